@@ -1,0 +1,393 @@
+//! The validated cell. Every length is in metres, every angle in radians, every pose an
+//! isometry named `a_from_b`. Built once from the TOML spec and never mutated.
+
+use std::path::PathBuf;
+
+use crate::math::{Iso3, Joints, Point3, UnitQuaternion, Vector3};
+use crate::model::RobotModel;
+
+/// A part colour. The producer, the bins and the detector's HSV ranges all use these.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum PartColor {
+    /// Red (its hue range wraps around 0).
+    Red,
+    /// Green.
+    Green,
+    /// Blue.
+    Blue,
+}
+
+impl PartColor {
+    /// Every colour.
+    pub const ALL: [PartColor; 3] = [Self::Red, Self::Green, Self::Blue];
+
+    /// The cell-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Red => "red",
+            Self::Green => "green",
+            Self::Blue => "blue",
+        }
+    }
+
+    /// Parses a cell-file name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.name() == s)
+    }
+
+    /// The surface colour used when rendering cubes and bins (sRGB, 0–255).
+    pub fn rgb(self) -> [u8; 3] {
+        match self {
+            Self::Red => [200, 30, 30],
+            Self::Green => [30, 170, 50],
+            Self::Blue => [30, 60, 200],
+        }
+    }
+}
+
+/// Gripper type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GripperKind {
+    /// Suction cup: the part's yaw does not matter.
+    Vacuum,
+    /// OnRobot RG2 two-finger gripper: fingers close on two opposite faces.
+    Rg2,
+}
+
+impl GripperKind {
+    /// The cell-file name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Vacuum => "vacuum",
+            Self::Rg2 => "rg2",
+        }
+    }
+}
+
+/// The gripper's geometry and behaviour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Gripper {
+    /// Which gripper.
+    pub kind: GripperKind,
+    /// Radius of the cylinder that models the gripper body for collision (m).
+    pub body_radius_m: f64,
+    /// Length of the gripper body from the flange along the tool axis (m).
+    pub body_length_m: f64,
+    /// Vacuum: accepted offset of the cup from the top-face centre (m).
+    pub cup_tolerance_m: f64,
+    /// RG2: maximum finger opening (m).
+    pub stroke_m: f64,
+    /// RG2: maximum grip force (N).
+    pub force_n: f64,
+    /// Time to close or open (vacuum build-up / finger travel) (s).
+    pub actuation_time_s: f64,
+}
+
+/// The tool: where the TCP is and which gripper.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tool {
+    /// TCP pose in the flange frame.
+    pub flange_from_tcp: Iso3,
+    /// Gripper description.
+    pub gripper: Gripper,
+}
+
+/// The conveyor. Its frame: origin on the belt's top surface at the producer end, on the
+/// centre line; x along the direction of travel, z up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Conveyor {
+    /// Conveyor frame in the world.
+    pub world_from_conveyor: Iso3,
+    /// Belt length along x (m).
+    pub length_m: f64,
+    /// Belt width (m).
+    pub width_m: f64,
+    /// Height of the belt's top surface above the floor (m); equals the z of the
+    /// conveyor frame's origin.
+    pub belt_height_m: f64,
+    /// Belt speed (m/s).
+    pub speed_m_s: f64,
+    /// Position of the stop sensor along the belt, from the producer end (m). A cube
+    /// stopped by it rests with its centre here: this is the pick point.
+    pub stop_x_m: f64,
+    /// Height of the side rails above the belt (m).
+    pub rail_height_m: f64,
+}
+
+impl Conveyor {
+    /// The point on the belt surface (world) where cubes stop, on the centre line.
+    pub fn stop_point_world(&self) -> Point3<f64> {
+        self.world_from_conveyor * Point3::new(self.stop_x_m, 0.0, 0.0)
+    }
+
+    /// Unit vector of travel in the world frame.
+    pub fn travel_dir_world(&self) -> Vector3<f64> {
+        self.world_from_conveyor * Vector3::x()
+    }
+}
+
+/// The part producer at the belt's start.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Producer {
+    /// Time between drops (s).
+    pub interval_s: f64,
+    /// The colours produced.
+    pub colors: Vec<PartColor>,
+    /// Never more than this many cubes of one colour in a row (the seed: 2).
+    pub max_same_in_row: u32,
+    /// Where cubes are dropped, along the belt from its start (m).
+    pub drop_x_m: f64,
+    /// Drop height above the belt (m).
+    pub drop_height_m: f64,
+    /// Cubes land with their centre within ± this of the belt centre line (m).
+    pub lateral_spread_m: f64,
+    /// Cubes land with yaw within ± this (rad).
+    pub yaw_spread_rad: f64,
+    /// Cube edge length (m).
+    pub cube_size_m: f64,
+    /// Cube mass (kg).
+    pub cube_mass_kg: f64,
+}
+
+/// Axis-aligned box in its own frame, used for fixtures (camera mount).
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoxFixture {
+    /// Centre pose in the world.
+    pub world_from_box: Iso3,
+    /// Half extents (m).
+    pub half_extents_m: Vector3<f64>,
+}
+
+/// The camera: a pinhole looking at the stop point. Its optical frame: z along the view
+/// direction, x to the image right, y to the image bottom (OpenCV's convention).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Camera {
+    /// Optical frame in the world.
+    pub world_from_camera: Iso3,
+    /// Image width (px).
+    pub width_px: u32,
+    /// Image height (px).
+    pub height_px: u32,
+    /// Horizontal field of view (rad); the vertical one follows from square pixels.
+    pub hfov_rad: f64,
+    /// The mount that holds the camera, an obstacle for the robot.
+    pub mount: Option<BoxFixture>,
+}
+
+impl Camera {
+    /// Focal length in pixels: `fx = fy = (width / 2) / tan(hfov / 2)`; the principal
+    /// point is the image centre `(width/2, height/2)` in pixel-edge coordinates.
+    pub fn focal_px(&self) -> f64 {
+        0.5 * self.width_px as f64 / (0.5 * self.hfov_rad).tan()
+    }
+}
+
+/// A bin for one colour. Its frame: origin at the centre of the inner floor, z up.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bin {
+    /// Unique id.
+    pub id: String,
+    /// Which colour belongs here.
+    pub color: PartColor,
+    /// Bin frame in the world.
+    pub world_from_bin: Iso3,
+    /// Inner size x, y (m).
+    pub inner_size_m: [f64; 2],
+    /// Wall height above the inner floor (m).
+    pub wall_height_m: f64,
+    /// Wall thickness (m).
+    pub wall_thickness_m: f64,
+    /// Height of the TCP drop point above the inner floor (m).
+    pub drop_height_m: f64,
+}
+
+impl Bin {
+    /// TCP drop point in the world.
+    pub fn drop_point_world(&self) -> Point3<f64> {
+        self.world_from_bin * Point3::new(0.0, 0.0, self.drop_height_m)
+    }
+}
+
+/// Geometry of an extra obstacle.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ObstacleShape {
+    /// A box with the given half extents (m).
+    Box {
+        /// Half extents (m).
+        half_extents_m: Vector3<f64>,
+    },
+    /// A cylinder along its local z.
+    Cylinder {
+        /// Radius (m).
+        radius_m: f64,
+        /// Half height (m).
+        half_height_m: f64,
+    },
+    /// A triangle mesh read from an STL file.
+    Mesh {
+        /// Where it was read from.
+        path: PathBuf,
+        /// Vertices in the obstacle frame (m, after the file's scale).
+        vertices_m: Vec<Point3<f64>>,
+        /// Triangles as vertex indices.
+        triangles: Vec<[u32; 3]>,
+    },
+}
+
+/// An extra obstacle in the cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Obstacle {
+    /// Unique id.
+    pub id: String,
+    /// Pose in the world.
+    pub world_from_obstacle: Iso3,
+    /// Geometry.
+    pub shape: ObstacleShape,
+}
+
+/// HSV range for one colour in OpenCV units: H 0–180, S and V 0–255. When
+/// `h_min > h_max` the range wraps around hue 0 (red).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HsvRange {
+    /// Lowest hue.
+    pub h_min: u8,
+    /// Highest hue.
+    pub h_max: u8,
+    /// Lowest saturation.
+    pub s_min: u8,
+    /// Highest saturation.
+    pub s_max: u8,
+    /// Lowest value.
+    pub v_min: u8,
+    /// Highest value.
+    pub v_max: u8,
+}
+
+impl HsvRange {
+    /// Whether an OpenCV-scaled HSV triple is inside, honouring hue wrap-around.
+    #[inline]
+    pub fn contains(&self, h: u8, s: u8, v: u8) -> bool {
+        let h_ok = if self.h_min <= self.h_max {
+            h >= self.h_min && h <= self.h_max
+        } else {
+            h >= self.h_min || h <= self.h_max
+        };
+        h_ok && s >= self.s_min && s <= self.s_max && v >= self.v_min && v <= self.v_max
+    }
+}
+
+/// Vision parameters (the seed's pipeline).
+#[derive(Clone, Debug, PartialEq)]
+pub struct VisionParams {
+    /// Pixels with grey level above this are masked out first (seed: 230).
+    pub bright_threshold: u8,
+    /// HSV range per colour.
+    pub hsv: Vec<(PartColor, HsvRange)>,
+    /// Smallest blob kept, as a fraction of the expected cube top-face area in pixels.
+    pub min_area_fraction: f64,
+}
+
+impl VisionParams {
+    /// The HSV range of a colour, if configured.
+    pub fn range(&self, color: PartColor) -> Option<&HsvRange> {
+        self.hsv.iter().find(|(c, _)| *c == color).map(|(_, r)| r)
+    }
+}
+
+/// Named targets and IK seeds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Targets {
+    /// Home configuration (rad).
+    pub home: Joints,
+    /// Height of the approach/retreat poses above pick and drop (m).
+    pub approach_height_m: f64,
+    /// Tool orientation for picking and dropping, `world_from_tcp` rotation.
+    pub world_from_tcp_down: UnitQuaternion<f64>,
+    /// IK seeds per target name (`pick`, or a bin id), as the seed project needed.
+    pub seeds: Vec<(String, Joints)>,
+}
+
+/// Thresholds for `verify`'s margins and certification.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Thresholds {
+    /// Minimum reach slack (m).
+    pub reach_slack_m: f64,
+    /// Minimum joint-limit slack (rad).
+    pub joint_slack_rad: f64,
+    /// Minimum robot-to-cell clearance (m).
+    pub clearance_m: f64,
+    /// Minimum self-clearance between non-adjacent links (m).
+    pub self_clearance_m: f64,
+    /// Minimum Yoshikawa manipulability.
+    pub manipulability_min: f64,
+    /// Minimum distance to a singularity (see the kinematics docs for the measure).
+    pub singularity_min: f64,
+    /// Largest joint motion between two collision checks along a path (m of link travel).
+    pub path_check_step_m: f64,
+    /// Certification: minimum throughput (cubes/min).
+    pub throughput_min_per_min: f64,
+    /// Certification: minimum sort accuracy (0–1).
+    pub accuracy_min: f64,
+}
+
+/// The validated cell.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// Name from the file.
+    pub name: String,
+    /// The file it came from; `None` for the built-in default.
+    pub source: Option<PathBuf>,
+    /// The robot.
+    pub robot: RobotModel,
+    /// The tool.
+    pub tool: Tool,
+    /// Height of the floor plane in the world (m); `None` for no floor.
+    pub floor_z_m: Option<f64>,
+    /// The conveyor.
+    pub conveyor: Conveyor,
+    /// The part producer.
+    pub producer: Producer,
+    /// The camera.
+    pub camera: Camera,
+    /// The bins, one per colour at least.
+    pub bins: Vec<Bin>,
+    /// Extra obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// Targets and seeds.
+    pub targets: Targets,
+    /// Vision parameters.
+    pub vision: VisionParams,
+    /// Thresholds for checks.
+    pub thresholds: Thresholds,
+}
+
+impl Cell {
+    /// The bin for a colour.
+    pub fn bin_for(&self, color: PartColor) -> Option<&Bin> {
+        self.bins.iter().find(|b| b.color == color)
+    }
+
+    /// The nominal pick pose, `world_from_tcp`: TCP on the top face of a cube resting at
+    /// the stop point, tool pointing down.
+    pub fn pick_pose_world(&self) -> Iso3 {
+        let p = self.conveyor.stop_point_world() + Vector3::z() * self.producer.cube_size_m;
+        Iso3::from_parts(p.coords.into(), self.targets.world_from_tcp_down)
+    }
+
+    /// The drop pose of a bin, `world_from_tcp`, tool pointing down.
+    pub fn drop_pose_world(&self, bin: &Bin) -> Iso3 {
+        Iso3::from_parts(
+            bin.drop_point_world().coords.into(),
+            self.targets.world_from_tcp_down,
+        )
+    }
+
+    /// The seed configuration given for a target, if any.
+    pub fn seed_for(&self, target: &str) -> Option<&Joints> {
+        self.targets
+            .seeds
+            .iter()
+            .find(|(n, _)| n == target)
+            .map(|(_, q)| q)
+    }
+}

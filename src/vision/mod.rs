@@ -1,0 +1,1 @@
+//! Synthetic camera and the colour-cube detector.
