@@ -9,6 +9,7 @@
 //! on bare scalars (`tol_m`, `speed_rad_s`).
 #![warn(missing_docs)]
 
+pub mod cli;
 pub mod collision;
 pub mod kinematics;
 pub mod math;

@@ -1,1 +1,6 @@
+//! The one integration-test binary: CLI runs of the real binary and end-to-end checks.
 
+mod cli;
+mod collision;
+mod kinematics;
+mod vision;
