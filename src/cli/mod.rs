@@ -1,7 +1,18 @@
 //! The command-line interface: clap arguments and one file per subcommand.
 //!
-//! Every subcommand is `run(&Args) -> anyhow::Result<Status>`; `main` maps
-//! [`Status::Ok`] to exit 0, [`Status::Problems`] to exit 1 and any error to exit 2.
+//! Every subcommand is `run(&Args) -> anyhow::Result<Status>`; [`main`] maps
+//! [`Status::Ok`] to exit 0, [`Status::Problems`] to exit 1 and any error to exit 2,
+//! printing the error with its whole chain of context.
+
+mod check;
+mod common;
+mod fk;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub use common::{Format, load_cell, write_atomic};
 
 /// What a command that ran to completion found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -10,4 +21,52 @@ pub enum Status {
     Ok,
     /// The command ran and found a problem (no IK solution, a failed check): exit 1.
     Problems,
+}
+
+/// Design and certify robotic pick-and-place cells offline.
+#[derive(Debug, Parser)]
+#[command(name = "celldesign", version, about, long_about = None)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validate a cell file and print a one-screen summary.
+    Check(check::CheckArgs),
+    /// Forward kinematics: joint values → flange or TCP pose.
+    Fk(fk::FkArgs),
+}
+
+/// Runs the CLI with the process arguments and returns the exit code.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    let result = match &cli.command {
+        Command::Check(a) => check::run(a),
+        Command::Fk(a) => fk::run(a),
+    };
+    match result {
+        Ok(Status::Ok) => ExitCode::SUCCESS,
+        Ok(Status::Problems) => ExitCode::from(1),
+        Err(e) => {
+            if common::is_broken_pipe(&e) {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("error: {e}");
+            for cause in e.chain().skip(1) {
+                eprintln!("  caused by: {cause}");
+            }
+            ExitCode::from(2)
+        }
+    }
 }

@@ -1,0 +1,211 @@
+//! `celldesign fk`: joint values → flange or TCP pose, one configuration or a batch.
+
+use std::io::{BufRead, Write};
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+
+use super::Status;
+use super::common::{Format, fmt_f, load_cell};
+use crate::kinematics::{base_from_flange, pose_row12};
+use crate::math::{Iso3, Joints};
+use crate::model::Cell;
+
+/// Which frame `fk` reports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Frame {
+    /// The robot flange (tool0).
+    Flange,
+    /// The tool centre point of the cell's tool.
+    Tcp,
+}
+
+/// Arguments of `fk`.
+#[derive(Debug, clap::Args)]
+pub struct FkArgs {
+    /// Cell file (default: the built-in cell). Sets the robot model, base pose and tool.
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// Report the flange or the TCP pose.
+    #[arg(long, value_enum, default_value_t = Frame::Flange)]
+    pub frame: Frame,
+    /// Joint values are in degrees (input and text output).
+    #[arg(long)]
+    pub deg: bool,
+    /// Express the pose in the cell's world frame instead of the robot base frame.
+    #[arg(long)]
+    pub world: bool,
+    /// Read rows of 6 joint values (comma or space separated) from FILE, or `-` for
+    /// stdin; write `q1..q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz` rows.
+    #[arg(long, value_name = "FILE")]
+    pub batch: Option<PathBuf>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Six joint values, joint 1 first (radians unless --deg).
+    #[arg(allow_negative_numbers = true, num_args = 0..=6)]
+    pub q: Vec<f64>,
+}
+
+fn pose_of(cell: &Cell, args: &FkArgs, q: &Joints) -> Iso3 {
+    let mut pose = base_from_flange(&cell.robot, q);
+    if args.frame == Frame::Tcp {
+        pose *= cell.tool.flange_from_tcp;
+    }
+    if args.world {
+        pose = cell.robot.world_from_base * pose;
+    }
+    pose
+}
+
+/// Parses one row of joint values; `what` names the source for errors.
+pub(crate) fn parse_row<const N: usize>(line: &str, what: &str) -> anyhow::Result<[f64; N]> {
+    let vals: Vec<&str> = line
+        .split(|c: char| c == ',' || c.is_whitespace())
+        .filter(|s| !s.is_empty())
+        .collect();
+    if vals.len() != N {
+        bail!("{what}: expected {N} numbers, found {}", vals.len());
+    }
+    let mut out = [0.0; N];
+    for (i, v) in vals.iter().enumerate() {
+        let x: f64 = v
+            .parse()
+            .with_context(|| format!("{what}: value {} `{v}` is not a number", i + 1))?;
+        if !x.is_finite() {
+            bail!("{what}: value {} is not finite", i + 1);
+        }
+        out[i] = x;
+    }
+    Ok(out)
+}
+
+/// Runs `fk`.
+pub fn run(args: &FkArgs) -> anyhow::Result<Status> {
+    let cell = load_cell(args.cell.as_deref())?;
+    let scale = if args.deg {
+        std::f64::consts::PI / 180.0
+    } else {
+        1.0
+    };
+    if let Some(batch) = &args.batch {
+        if !args.q.is_empty() {
+            bail!("give either joint values or --batch, not both");
+        }
+        return run_batch(&cell, args, batch, scale);
+    }
+    if args.q.len() != 6 {
+        bail!(
+            "expected 6 joint values, got {} (or use --batch FILE)",
+            args.q.len()
+        );
+    }
+    if let Some(bad) = args.q.iter().find(|x| !x.is_finite()) {
+        bail!("joint value {bad} is not finite");
+    }
+    let q: Joints = std::array::from_fn(|i| args.q[i] * scale);
+    let pose = pose_of(&cell, args, &q);
+    let m = pose_row12(&pose);
+    let frame = match args.frame {
+        Frame::Flange => "flange",
+        Frame::Tcp => "tcp",
+    };
+    let parent = if args.world { "world" } else { "base" };
+    let (roll, pitch, yaw) = pose.rotation.euler_angles();
+    match args.format {
+        Format::Json => {
+            let v = serde_json::json!({
+                "q_rad": q,
+                "frame": frame,
+                "expressed_in": parent,
+                "position_m": [m[3], m[7], m[11]],
+                "rotation": [[m[0], m[1], m[2]], [m[4], m[5], m[6]], [m[8], m[9], m[10]]],
+                "rpy_rad": [roll, pitch, yaw],
+            });
+            println!("{}", serde_json::to_string_pretty(&v)?);
+        }
+        Format::Csv => {
+            println!("q1,q2,q3,q4,q5,q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz");
+            println!("{}", csv_row(&q, &m));
+        }
+        Format::Text => {
+            println!("{parent}_from_{frame}:");
+            println!(
+                "  position (m)   x {:>9}  y {:>9}  z {:>9}",
+                fmt_f(m[3], 6),
+                fmt_f(m[7], 6),
+                fmt_f(m[11], 6)
+            );
+            let (u, d) = if args.deg {
+                (180.0 / std::f64::consts::PI, "deg")
+            } else {
+                (1.0, "rad")
+            };
+            println!(
+                "  rpy ({d})      r {:>9}  p {:>9}  y {:>9}",
+                fmt_f(roll * u, 4),
+                fmt_f(pitch * u, 4),
+                fmt_f(yaw * u, 4)
+            );
+            println!("  rotation");
+            for r in 0..3 {
+                println!(
+                    "    [{:>10} {:>10} {:>10}]",
+                    fmt_f(m[4 * r], 6),
+                    fmt_f(m[4 * r + 1], 6),
+                    fmt_f(m[4 * r + 2], 6)
+                );
+            }
+        }
+    }
+    Ok(Status::Ok)
+}
+
+fn csv_row(q: &Joints, m: &[f64; 12]) -> String {
+    q.iter()
+        .chain(m.iter())
+        .map(|x| format!("{x:.17e}"))
+        .map(|s| trim_exp(&s))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Shortest round-trip representation of a float (Rust's `{}` is exact and minimal).
+fn trim_exp(s: &str) -> String {
+    let x: f64 = s.parse().unwrap_or(f64::NAN);
+    format!("{x}")
+}
+
+fn run_batch(cell: &Cell, args: &FkArgs, path: &PathBuf, scale: f64) -> anyhow::Result<Status> {
+    let name = path.display().to_string();
+    let reader: Box<dyn BufRead> = if name == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        let f = std::fs::File::open(path).with_context(|| format!("cannot open `{name}`"))?;
+        Box::new(std::io::BufReader::new(f))
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    writeln!(
+        out,
+        "q1,q2,q3,q4,q5,q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz"
+    )?;
+    for (n, line) in reader.lines().enumerate() {
+        let line = line.with_context(|| format!("cannot read `{name}`"))?;
+        let t = line.trim();
+        if t.is_empty()
+            || t.starts_with('#')
+            || (n == 0 && t.starts_with(|c: char| c.is_alphabetic()))
+        {
+            continue;
+        }
+        // Accept the reference layout too: take the first six numbers of longer rows.
+        let first6: String = t.split(',').take(6).collect::<Vec<_>>().join(",");
+        let row = if t.contains(',') { first6.as_str() } else { t };
+        let q: Joints = parse_row::<6>(row, &format!("{name}:{}", n + 1))?.map(|x| x * scale);
+        let m = pose_row12(&pose_of(cell, args, &q));
+        writeln!(out, "{}", csv_row(&q, &m))?;
+    }
+    out.flush()?;
+    Ok(Status::Ok)
+}

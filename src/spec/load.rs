@@ -1,0 +1,1180 @@
+//! Raw TOML → validated [`Cell`]: every number checked, every default documented.
+
+use std::collections::{BTreeSet, HashSet};
+use std::path::{Path, PathBuf};
+
+use super::error::{CellError, InvalidKey, line_col};
+use super::raw::*;
+use crate::math::{
+    Iso3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3, iso_from_xyz_rpy,
+};
+use crate::model::*;
+
+/// The built-in default cell (the seed's layout), embedded in the binary.
+pub const DEFAULT_CELL_TOML: &str = include_str!("../../cells/default.toml");
+
+/// Name used for the embedded default cell in messages.
+pub const DEFAULT_CELL_NAME: &str = "<built-in default cell>";
+
+/// The built-in default cell.
+///
+/// # Panics
+/// Never in a released binary: the embedded file is checked by the test suite.
+pub fn default_cell() -> Cell {
+    parse_cell(DEFAULT_CELL_TOML, DEFAULT_CELL_NAME, None)
+        .unwrap_or_else(|e| panic!("the embedded default cell is invalid: {e}"))
+}
+
+/// Reads and validates a cell file. Mesh paths are relative to the file's directory.
+pub fn load_cell_file(path: &Path) -> Result<Cell, CellError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| CellError::Io {
+        file: file.clone(),
+        source,
+    })?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    let mut cell = parse_cell(&text, &file, Some(&dir))?;
+    cell.source = Some(path.to_path_buf());
+    Ok(cell)
+}
+
+/// Parses and validates cell TOML text. `file` names it in errors; `dir` is where
+/// relative mesh paths start (`None`: the current directory).
+pub fn parse_cell(text: &str, file: &str, dir: Option<&Path>) -> Result<Cell, CellError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| syntax_error(text, file, &e))?;
+    let raw: RawCell = serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        structure_error(text, file, &path, &inner)
+    })?;
+    let v = Validator {
+        file: file.to_string(),
+        text,
+        dir: dir.map(Path::to_path_buf).unwrap_or_default(),
+    };
+    v.cell(raw)
+}
+
+fn syntax_error(text: &str, file: &str, e: &toml::de::Error) -> CellError {
+    let (line, column) = e.span().map_or((1, 1), |s| line_col(text, s.start));
+    CellError::Syntax {
+        file: file.to_string(),
+        line,
+        column,
+        message: e.message().trim().to_string(),
+    }
+}
+
+fn structure_error(text: &str, file: &str, path: &str, e: &toml::de::Error) -> CellError {
+    let location = e.span().map(|s| line_col(text, s.start));
+    let msg = e.message().trim().to_string();
+    // serde's unknown-field message: "unknown field `x`, expected one of `a`, `b`".
+    if let Some(rest) = msg.strip_prefix("unknown field `") {
+        let name = rest.split('`').next().unwrap_or("");
+        let expected: Vec<&str> = rest
+            .split_once("expected")
+            .map(|(_, list)| list.split('`').skip(1).step_by(2).collect())
+            .unwrap_or_default();
+        let key = join_key(path, name);
+        let suggestion = nearest(name, &expected);
+        let message = match suggestion {
+            Some(s) => format!("unknown key `{name}`; did you mean `{s}`?"),
+            None => format!("unknown key `{name}`"),
+        };
+        return invalid_at(file, location, key, message, expected.join(", "));
+    }
+    let key = if path.is_empty() || path == "." {
+        "(top level)".to_string()
+    } else {
+        path.to_string()
+    };
+    let allowed = if msg.contains("invalid type") || msg.contains("invalid length") {
+        "see the cell-file reference in README.md".to_string()
+    } else {
+        String::new()
+    };
+    invalid_at(file, location, key, msg, allowed)
+}
+
+fn join_key(path: &str, name: &str) -> String {
+    // serde_path_to_error reports the field itself for unknown keys in some
+    // deserializers and the parent table in others; avoid doubling the name.
+    if path.is_empty() || path == "." {
+        name.to_string()
+    } else if path == name || path.ends_with(&format!(".{name}")) {
+        path.to_string()
+    } else {
+        format!("{path}.{name}")
+    }
+}
+
+fn nearest<'a>(name: &str, options: &[&'a str]) -> Option<&'a str> {
+    options
+        .iter()
+        .map(|o| (strsim::jaro_winkler(name, o), *o))
+        .filter(|(score, _)| *score > 0.75)
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, o)| o)
+}
+
+fn invalid_at(
+    file: &str,
+    location: Option<(usize, usize)>,
+    key: String,
+    message: String,
+    allowed: String,
+) -> CellError {
+    CellError::Invalid(Box::new(InvalidKey {
+        file: file.to_string(),
+        location,
+        key,
+        message,
+        allowed,
+    }))
+}
+
+struct Validator<'t> {
+    file: String,
+    text: &'t str,
+    dir: PathBuf,
+}
+
+type R<T> = Result<T, CellError>;
+
+impl Validator<'_> {
+    fn err<T>(&self, key: &str, message: impl Into<String>, allowed: impl Into<String>) -> R<T> {
+        Err(invalid_at(
+            &self.file,
+            self.locate(key),
+            key.to_string(),
+            message.into(),
+            allowed.into(),
+        ))
+    }
+
+    /// Best-effort line of a key: the last path segment at the start of a line.
+    fn locate(&self, key: &str) -> Option<(usize, usize)> {
+        let last = key.rsplit('.').next()?.split('[').next()?;
+        if last.is_empty() {
+            return None;
+        }
+        // Count which occurrence to take for array-of-tables paths like `bins[2].x`.
+        let index: usize = key
+            .split('[')
+            .nth(1)
+            .and_then(|s| s.split(']').next())
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0);
+        let table = key.split('[').next().unwrap_or("");
+        let mut offset = 0;
+        if key.contains('[') {
+            let header = format!("[[{table}]]");
+            let pos = self.text.match_indices(&header).nth(index).map(|(i, _)| i);
+            offset = pos?;
+        }
+        let mut line_start = offset;
+        for line in self.text[offset..].split_inclusive('\n') {
+            let t = line.trim_start();
+            if t.starts_with(last) && t[last.len()..].trim_start().starts_with('=') {
+                let col_off = line.len() - t.len();
+                return Some(line_col(self.text, line_start + col_off));
+            }
+            line_start += line.len();
+        }
+        None
+    }
+
+    fn finite(&self, key: &str, x: f64) -> R<f64> {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            self.err(
+                key,
+                format!("must be a finite number, got {x}"),
+                "a finite number",
+            )
+        }
+    }
+
+    fn finite_n<const N: usize>(&self, key: &str, xs: [f64; N]) -> R<[f64; N]> {
+        for (i, x) in xs.iter().enumerate() {
+            if !x.is_finite() {
+                return self.err(
+                    key,
+                    format!("element {i} must be a finite number, got {x}"),
+                    "finite numbers",
+                );
+            }
+        }
+        Ok(xs)
+    }
+
+    fn positive(&self, key: &str, x: f64) -> R<f64> {
+        let x = self.finite(key, x)?;
+        if x > 0.0 {
+            Ok(x)
+        } else {
+            self.err(key, format!("must be positive, got {x}"), "> 0")
+        }
+    }
+
+    fn non_negative(&self, key: &str, x: f64) -> R<f64> {
+        let x = self.finite(key, x)?;
+        if x >= 0.0 {
+            Ok(x)
+        } else {
+            self.err(key, format!("must not be negative, got {x}"), ">= 0")
+        }
+    }
+
+    fn positive_n<const N: usize>(&self, key: &str, xs: [f64; N]) -> R<[f64; N]> {
+        let xs = self.finite_n(key, xs)?;
+        for (i, x) in xs.iter().enumerate() {
+            if *x <= 0.0 {
+                return self.err(key, format!("element {i} must be positive, got {x}"), "> 0");
+            }
+        }
+        Ok(xs)
+    }
+
+    /// A scalar angle given as `key` (rad) or `key_deg`.
+    fn angle(
+        &self,
+        prefix: &str,
+        name: &str,
+        rad: Option<f64>,
+        deg: Option<f64>,
+        default: f64,
+    ) -> R<f64> {
+        match (rad, deg) {
+            (Some(_), Some(_)) => self.err(
+                &format!("{prefix}{name}_deg"),
+                format!("both `{name}` and `{name}_deg` are given"),
+                format!("one of `{name}` (rad) or `{name}_deg` (degrees)"),
+            ),
+            (Some(r), None) => self.finite(&format!("{prefix}{name}"), r),
+            (None, Some(d)) => Ok(self.finite(&format!("{prefix}{name}_deg"), d)?.to_radians()),
+            (None, None) => Ok(default),
+        }
+    }
+
+    /// An angle array given as `key` (rad) or `key_deg` (the `_deg_s`, `_deg_s2` forms
+    /// use `deg_suffix`).
+    fn angles<const N: usize>(
+        &self,
+        prefix: &str,
+        name: &str,
+        deg_suffix: &str,
+        rad: Option<[f64; N]>,
+        deg: Option<[f64; N]>,
+        default: [f64; N],
+    ) -> R<[f64; N]> {
+        match (rad, deg) {
+            (Some(_), Some(_)) => self.err(
+                &format!("{prefix}{name}{deg_suffix}"),
+                format!("both `{name}` and `{name}{deg_suffix}` are given"),
+                format!("one of `{name}` (radians) or `{name}{deg_suffix}` (degrees)"),
+            ),
+            (Some(r), None) => self.finite_n(&format!("{prefix}{name}"), r),
+            (None, Some(d)) => Ok(self
+                .finite_n(&format!("{prefix}{name}{deg_suffix}"), d)?
+                .map(f64::to_radians)),
+            (None, None) => Ok(default),
+        }
+    }
+
+    fn color(&self, key: &str, s: &str) -> R<PartColor> {
+        PartColor::from_name(s).map_or_else(
+            || {
+                self.err(
+                    key,
+                    format!("unknown colour `{s}`"),
+                    PartColor::ALL.map(PartColor::name).join(", "),
+                )
+            },
+            Ok,
+        )
+    }
+
+    fn id(&self, key: &str, id: Option<&String>, seen: &mut HashSet<String>) -> R<String> {
+        let Some(id) = id else {
+            return self.err(key, "missing", "a non-empty, unique string");
+        };
+        if id.trim().is_empty() {
+            return self.err(key, "must not be empty", "a non-empty, unique string");
+        }
+        if !seen.insert(id.clone()) {
+            return self.err(
+                key,
+                format!("duplicate id `{id}`"),
+                "ids unique within the section",
+            );
+        }
+        Ok(id.clone())
+    }
+
+    fn cell(&self, raw: RawCell) -> R<Cell> {
+        let robot = self.robot(raw.robot)?;
+        let tool = self.tool(raw.tool)?;
+        let floor_z_m = match (raw.floor.enabled.unwrap_or(true), raw.floor.z) {
+            (true, z) => Some(self.finite("floor.z", z.unwrap_or(0.0))?),
+            (false, _) => None,
+        };
+        let conveyor = self.conveyor(raw.conveyor, floor_z_m.unwrap_or(0.0))?;
+        let producer = self.producer(raw.producer, &conveyor)?;
+        let camera = self.camera(raw.camera, &conveyor)?;
+        let bins = self.bins(raw.bins)?;
+        for (i, c) in producer.colors.iter().enumerate() {
+            if !bins.iter().any(|b| b.color == *c) {
+                return self.err(
+                    &format!("producer.colors[{i}]"),
+                    format!("colour `{}` is produced but no bin takes it", c.name()),
+                    format!(
+                        "colours that have a bin: {}",
+                        bins.iter()
+                            .map(|b| b.color.name())
+                            .collect::<BTreeSet<_>>()
+                            .into_iter()
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                );
+            }
+        }
+        let obstacles = self.obstacles(raw.obstacles)?;
+        let targets = self.targets(raw.targets, &robot, &bins)?;
+        let vision = self.vision(raw.vision)?;
+        let thresholds = self.thresholds(raw.thresholds)?;
+        Ok(Cell {
+            name: raw.name.unwrap_or_else(|| "unnamed cell".to_string()),
+            source: None,
+            robot,
+            tool,
+            floor_z_m,
+            conveyor,
+            producer,
+            camera,
+            bins,
+            obstacles,
+            targets,
+            vision,
+            thresholds,
+        })
+    }
+
+    fn robot(&self, r: RawRobot) -> R<RobotModel> {
+        let name = r.model.as_deref().unwrap_or("ur10");
+        let Some(preset) = RobotPreset::from_name(name) else {
+            return self.err(
+                "robot.model",
+                format!("unknown robot model `{name}`"),
+                RobotPreset::ALL.map(RobotPreset::name).join(", "),
+            );
+        };
+        let mut m = RobotModel::from_preset(preset);
+        let pos = self.finite_n("robot.position", r.position.unwrap_or([0.0; 3]))?;
+        let rpy = self.angles("robot.", "rpy", "_deg", r.rpy, r.rpy_deg, [0.0; 3])?;
+        m.world_from_base = iso_from_xyz_rpy(pos, rpy);
+        let lower = self.angles(
+            "robot.",
+            "lower",
+            "_deg",
+            r.lower,
+            r.lower_deg,
+            m.limits.lower_rad,
+        )?;
+        let upper = self.angles(
+            "robot.",
+            "upper",
+            "_deg",
+            r.upper,
+            r.upper_deg,
+            m.limits.upper_rad,
+        )?;
+        for i in 0..6 {
+            if lower[i] >= upper[i] {
+                return self.err(
+                    if r.upper_deg.is_some() {
+                        "robot.upper_deg"
+                    } else {
+                        "robot.upper"
+                    },
+                    format!(
+                        "joint {} has lower limit {:.4} rad ≥ upper limit {:.4} rad",
+                        i + 1,
+                        lower[i],
+                        upper[i]
+                    ),
+                    "lower < upper for every joint",
+                );
+            }
+        }
+        m.limits.lower_rad = lower;
+        m.limits.upper_rad = upper;
+        let speed = self.angles(
+            "robot.",
+            "max_speed",
+            "_deg_s",
+            r.max_speed,
+            r.max_speed_deg_s,
+            m.limits.speed_rad_s,
+        )?;
+        let key = if r.max_speed_deg_s.is_some() {
+            "robot.max_speed_deg_s"
+        } else {
+            "robot.max_speed"
+        };
+        m.limits.speed_rad_s = self.positive_n(key, speed)?;
+        let accel = self.angles(
+            "robot.",
+            "max_accel",
+            "_deg_s2",
+            r.max_accel,
+            r.max_accel_deg_s2,
+            m.limits.accel_rad_s2,
+        )?;
+        let key = if r.max_accel_deg_s2.is_some() {
+            "robot.max_accel_deg_s2"
+        } else {
+            "robot.max_accel"
+        };
+        m.limits.accel_rad_s2 = self.positive_n(key, accel)?;
+        let l = &mut m.links;
+        let links = r.links;
+        for (key, val, dst) in [
+            (
+                "robot.links.base_radius",
+                links.base_radius,
+                &mut l.base_radius_m,
+            ),
+            (
+                "robot.links.shoulder_radius",
+                links.shoulder_radius,
+                &mut l.shoulder_radius_m,
+            ),
+            (
+                "robot.links.upper_arm_radius",
+                links.upper_arm_radius,
+                &mut l.upper_arm_radius_m,
+            ),
+            (
+                "robot.links.forearm_radius",
+                links.forearm_radius,
+                &mut l.forearm_radius_m,
+            ),
+            (
+                "robot.links.wrist_radius",
+                links.wrist_radius,
+                &mut l.wrist_radius_m,
+            ),
+        ] {
+            if let Some(v) = val {
+                *dst = self.positive(key, v)?;
+            }
+        }
+        Ok(m)
+    }
+
+    fn tool(&self, t: RawTool) -> R<Tool> {
+        let kind = match t.gripper.as_deref().unwrap_or("vacuum") {
+            "vacuum" => GripperKind::Vacuum,
+            "rg2" => GripperKind::Rg2,
+            other => {
+                return self.err(
+                    "tool.gripper",
+                    format!("unknown gripper `{other}`"),
+                    "vacuum, rg2",
+                );
+            }
+        };
+        let (d_len, d_rad, d_tcp, d_act) = match kind {
+            // Vacuum cup on a short stem; RG2 body (OnRobot data sheet: 213 mm long with
+            // fingers, ~80 mm wide).
+            GripperKind::Vacuum => (0.09, 0.03, 0.10, 0.2),
+            GripperKind::Rg2 => (0.18, 0.045, 0.20, 0.5),
+        };
+        let offset = self.finite_n("tool.tcp_offset", t.tcp_offset.unwrap_or([0.0, 0.0, d_tcp]))?;
+        let rpy = self.angles(
+            "tool.",
+            "tcp_rpy",
+            "_deg",
+            t.tcp_rpy,
+            t.tcp_rpy_deg,
+            [0.0; 3],
+        )?;
+        let gripper = Gripper {
+            kind,
+            body_radius_m: self.positive("tool.body_radius", t.body_radius.unwrap_or(d_rad))?,
+            body_length_m: self.positive("tool.body_length", t.body_length.unwrap_or(d_len))?,
+            cup_tolerance_m: self
+                .positive("tool.cup_tolerance", t.cup_tolerance.unwrap_or(0.01))?,
+            stroke_m: self.positive("tool.stroke", t.stroke.unwrap_or(0.11))?,
+            force_n: self.positive("tool.force", t.force.unwrap_or(40.0))?,
+            actuation_time_s: self
+                .non_negative("tool.actuation_time", t.actuation_time.unwrap_or(d_act))?,
+        };
+        Ok(Tool {
+            flange_from_tcp: iso_from_xyz_rpy(offset, rpy),
+            gripper,
+        })
+    }
+
+    fn conveyor(&self, c: RawConveyor, floor_z_m: f64) -> R<Conveyor> {
+        let start = self.finite_n("conveyor.start", c.start.unwrap_or([0.0, -2.6]))?;
+        let yaw = self.angle(
+            "conveyor.",
+            "yaw",
+            c.yaw,
+            c.yaw_deg,
+            std::f64::consts::FRAC_PI_2,
+        )?;
+        let length_m = self.positive("conveyor.length", c.length.unwrap_or(2.0))?;
+        let width_m = self.positive("conveyor.width", c.width.unwrap_or(0.3))?;
+        let belt_height_m =
+            self.positive("conveyor.belt_height", c.belt_height.unwrap_or(0.345))?;
+        if belt_height_m <= floor_z_m {
+            return self.err(
+                "conveyor.belt_height",
+                format!("belt at {belt_height_m} m is not above the floor at {floor_z_m} m"),
+                "above floor.z",
+            );
+        }
+        let speed_m_s = self.positive("conveyor.speed", c.speed.unwrap_or(0.25))?;
+        let stop_x_m = self.positive("conveyor.stop_at", c.stop_at.unwrap_or(1.8))?;
+        if stop_x_m >= length_m {
+            return self.err(
+                "conveyor.stop_at",
+                format!("stop sensor at {stop_x_m} m is beyond the belt's length {length_m} m"),
+                format!("0 < stop_at < length ({length_m})"),
+            );
+        }
+        let rail_height_m =
+            self.non_negative("conveyor.rail_height", c.rail_height.unwrap_or(0.03))?;
+        Ok(Conveyor {
+            world_from_conveyor: iso_from_xyz_rpy(
+                [start[0], start[1], belt_height_m],
+                [0.0, 0.0, yaw],
+            ),
+            length_m,
+            width_m,
+            belt_height_m,
+            speed_m_s,
+            stop_x_m,
+            rail_height_m,
+        })
+    }
+
+    fn producer(&self, p: RawProducer, conveyor: &Conveyor) -> R<Producer> {
+        let names = p
+            .colors
+            .unwrap_or_else(|| vec!["red".into(), "green".into(), "blue".into()]);
+        if names.is_empty() {
+            return self.err(
+                "producer.colors",
+                "must list at least one colour",
+                "red, green, blue",
+            );
+        }
+        let mut colors = Vec::new();
+        for (i, n) in names.iter().enumerate() {
+            let c = self.color(&format!("producer.colors[{i}]"), n)?;
+            if colors.contains(&c) {
+                return self.err(
+                    &format!("producer.colors[{i}]"),
+                    format!("colour `{n}` listed twice"),
+                    "each colour once",
+                );
+            }
+            colors.push(c);
+        }
+        let max_same_in_row = match (p.max_same_in_row, colors.len()) {
+            (Some(_), 1) => {
+                return self.err(
+                    "producer.max_same_in_row",
+                    "cannot be honoured with a single colour",
+                    "omit it, or list more than one colour",
+                );
+            }
+            (None, 1) => u32::MAX,
+            (v, _) => {
+                let n = v.unwrap_or(2);
+                match u32::try_from(n) {
+                    Ok(n) if n >= 1 => n,
+                    _ => {
+                        return self.err(
+                            "producer.max_same_in_row",
+                            format!("{n} is out of range"),
+                            ">= 1",
+                        );
+                    }
+                }
+            }
+        };
+        let cube_size_m = self.positive("producer.cube_size", p.cube_size.unwrap_or(0.06))?;
+        let lateral_spread_m =
+            self.non_negative("producer.lateral_spread", p.lateral_spread.unwrap_or(0.05))?;
+        if lateral_spread_m + 0.5 * cube_size_m > 0.5 * conveyor.width_m {
+            return self.err(
+                "producer.lateral_spread",
+                format!(
+                    "cubes up to {lateral_spread_m} m off centre would overhang a {} m belt",
+                    conveyor.width_m
+                ),
+                format!(
+                    "<= {:.4} (half the belt width minus half a cube)",
+                    0.5 * conveyor.width_m - 0.5 * cube_size_m
+                ),
+            );
+        }
+        let drop_x_m = self.non_negative("producer.drop_at", p.drop_at.unwrap_or(0.15))?;
+        if drop_x_m >= conveyor.stop_x_m {
+            return self.err(
+                "producer.drop_at",
+                format!(
+                    "drop point {drop_x_m} m is not before the stop sensor at {} m",
+                    conveyor.stop_x_m
+                ),
+                "0 <= drop_at < conveyor.stop_at",
+            );
+        }
+        Ok(Producer {
+            interval_s: self.positive("producer.interval", p.interval.unwrap_or(4.5))?,
+            colors,
+            max_same_in_row,
+            drop_x_m,
+            drop_height_m: self
+                .non_negative("producer.drop_height", p.drop_height.unwrap_or(0.05))?,
+            lateral_spread_m,
+            yaw_spread_rad: self.angle(
+                "producer.",
+                "yaw_spread",
+                p.yaw_spread,
+                p.yaw_spread_deg,
+                45f64.to_radians(),
+            )?,
+            cube_size_m,
+            cube_mass_kg: self.positive("producer.cube_mass", p.cube_mass.unwrap_or(0.1))?,
+        })
+    }
+
+    fn camera(&self, c: RawCamera, conveyor: &Conveyor) -> R<Camera> {
+        let stop = conveyor.stop_point_world();
+        let position = self.finite_n(
+            "camera.position",
+            c.position.unwrap_or([stop.x, stop.y, 1.2]),
+        )?;
+        let look_at = self.finite_n(
+            "camera.look_at",
+            c.look_at.unwrap_or([stop.x, stop.y, stop.z]),
+        )?;
+        let travel = conveyor.travel_dir_world();
+        let right = self.finite_n(
+            "camera.image_right",
+            c.image_right.unwrap_or([travel.x, travel.y, travel.z]),
+        )?;
+        let eye = Point3::from(position);
+        let z = Point3::from(look_at) - eye;
+        if z.norm() < 1e-6 {
+            return self.err(
+                "camera.look_at",
+                "equals camera.position",
+                "a point away from the camera",
+            );
+        }
+        let z = z.normalize();
+        let r = Vector3::from(right);
+        let x = r - z * z.dot(&r);
+        if x.norm() < 1e-6 {
+            return self.err(
+                "camera.image_right",
+                "is parallel to the viewing direction",
+                "a direction not along position → look_at",
+            );
+        }
+        let x = x.normalize();
+        let y = z.cross(&x);
+        let rot = Rotation3::from_basis_unchecked(&[x, y, z]);
+        let width = c.width.unwrap_or(256);
+        let height = c.height.unwrap_or(128);
+        for (key, v) in [("camera.width", width), ("camera.height", height)] {
+            if !(8..=8192).contains(&v) {
+                return self.err(key, format!("{v} px is out of range"), "8 … 8192");
+            }
+        }
+        let hfov_rad = self.angle("camera.", "hfov", c.hfov, c.hfov_deg, 40f64.to_radians())?;
+        if !(hfov_rad > 0.0 && hfov_rad < std::f64::consts::PI * 0.95) {
+            return self.err(
+                "camera.hfov",
+                format!(
+                    "{:.2}° is not a usable field of view",
+                    hfov_rad.to_degrees()
+                ),
+                "0° < hfov < 171°",
+            );
+        }
+        let mount = c
+            .mount
+            .map(|m| -> R<BoxFixture> {
+                let p = self.finite_n("camera.mount.position", m.position.unwrap_or(position))?;
+                let s = self.positive_n("camera.mount.size", m.size.unwrap_or([0.05; 3]))?;
+                Ok(BoxFixture {
+                    world_from_box: Iso3::translation(p[0], p[1], p[2]),
+                    half_extents_m: Vector3::from(s) * 0.5,
+                })
+            })
+            .transpose()?;
+        Ok(Camera {
+            world_from_camera: Iso3::from_parts(
+                Translation3::from(eye.coords),
+                UnitQuaternion::from_rotation_matrix(&rot),
+            ),
+            width_px: width as u32,
+            height_px: height as u32,
+            hfov_rad,
+            mount,
+        })
+    }
+
+    fn bins(&self, raw: Vec<RawBin>) -> R<Vec<Bin>> {
+        if raw.is_empty() {
+            return self.err(
+                "bins",
+                "the cell has no bins",
+                "one [[bins]] table per produced colour",
+            );
+        }
+        let mut seen = HashSet::new();
+        let mut out = Vec::new();
+        for (i, b) in raw.into_iter().enumerate() {
+            let k = |f: &str| format!("bins[{i}].{f}");
+            let id = self.id(&k("id"), b.id.as_ref(), &mut seen)?;
+            let Some(cname) = b.color.as_deref() else {
+                return self.err(
+                    &k("color"),
+                    "missing",
+                    PartColor::ALL.map(PartColor::name).join(", "),
+                );
+            };
+            let color = self.color(&k("color"), cname)?;
+            let Some(pos) = b.position else {
+                return self.err(
+                    &k("position"),
+                    "missing",
+                    "[x, y, z] of the inner floor centre, metres",
+                );
+            };
+            let pos = self.finite_n(&k("position"), pos)?;
+            let yaw = self.angle(&format!("bins[{i}]."), "yaw", b.yaw, b.yaw_deg, 0.0)?;
+            let wall_height_m = self.positive(&k("wall_height"), b.wall_height.unwrap_or(0.25))?;
+            let drop_height_m = self.positive(&k("drop_height"), b.drop_height.unwrap_or(0.65))?;
+            if drop_height_m <= wall_height_m {
+                return self.err(
+                    &k("drop_height"),
+                    format!(
+                        "drop point {drop_height_m} m is not above the walls ({wall_height_m} m)"
+                    ),
+                    "drop_height > wall_height",
+                );
+            }
+            out.push(Bin {
+                id,
+                color,
+                world_from_bin: iso_from_xyz_rpy(pos, [0.0, 0.0, yaw]),
+                inner_size_m: self
+                    .positive_n(&k("inner_size"), b.inner_size.unwrap_or([0.3, 0.3]))?,
+                wall_height_m,
+                wall_thickness_m: self
+                    .positive(&k("wall_thickness"), b.wall_thickness.unwrap_or(0.01))?,
+                drop_height_m,
+            });
+        }
+        Ok(out)
+    }
+
+    fn obstacles(&self, raw: Vec<RawObstacle>) -> R<Vec<Obstacle>> {
+        let mut seen = HashSet::new();
+        let mut out = Vec::new();
+        for (i, o) in raw.into_iter().enumerate() {
+            let k = |f: &str| format!("obstacles[{i}].{f}");
+            let id = self.id(&k("id"), o.id.as_ref(), &mut seen)?;
+            let Some(pos) = o.position else {
+                return self.err(
+                    &k("position"),
+                    "missing",
+                    "[x, y, z] of the obstacle frame, metres",
+                );
+            };
+            let pos = self.finite_n(&k("position"), pos)?;
+            let rpy = self.angles(
+                &format!("obstacles[{i}]."),
+                "rpy",
+                "_deg",
+                o.rpy,
+                o.rpy_deg,
+                [0.0; 3],
+            )?;
+            let unused = |name: &str, given: bool, shape: &str| -> R<()> {
+                if given {
+                    self.err(
+                        &k(name),
+                        format!("not used by shape `{shape}`"),
+                        "only the keys of the chosen shape",
+                    )
+                } else {
+                    Ok(())
+                }
+            };
+            let shape = match o.shape.as_deref() {
+                Some("box") => {
+                    unused("radius", o.radius.is_some(), "box")?;
+                    unused("path", o.path.is_some(), "box")?;
+                    let Some(size) = o.size else {
+                        return self.err(
+                            &k("size"),
+                            "missing",
+                            "[x, y, z] full edge lengths, metres",
+                        );
+                    };
+                    ObstacleShape::Box {
+                        half_extents_m: Vector3::from(self.positive_n(&k("size"), size)?) * 0.5,
+                    }
+                }
+                Some("cylinder") => {
+                    unused("size", o.size.is_some(), "cylinder")?;
+                    unused("path", o.path.is_some(), "cylinder")?;
+                    let (Some(r), Some(h)) = (o.radius, o.height) else {
+                        let missing = if o.radius.is_none() {
+                            "radius"
+                        } else {
+                            "height"
+                        };
+                        return self.err(
+                            &k(missing),
+                            "missing",
+                            "radius and height (m) of a cylinder along local z",
+                        );
+                    };
+                    ObstacleShape::Cylinder {
+                        radius_m: self.positive(&k("radius"), r)?,
+                        half_height_m: 0.5 * self.positive(&k("height"), h)?,
+                    }
+                }
+                Some("mesh") => {
+                    unused("size", o.size.is_some(), "mesh")?;
+                    unused("radius", o.radius.is_some(), "mesh")?;
+                    let Some(rel) = o.path.as_ref() else {
+                        return self.err(
+                            &k("path"),
+                            "missing",
+                            "an STL file path, relative to the cell file",
+                        );
+                    };
+                    let scale = self.positive(&k("scale"), o.scale.unwrap_or(1.0))?;
+                    self.mesh(&k("path"), rel, scale)?
+                }
+                Some(other) => {
+                    return self.err(
+                        &k("shape"),
+                        format!("unknown shape `{other}`"),
+                        "box, cylinder, mesh",
+                    );
+                }
+                None => return self.err(&k("shape"), "missing", "box, cylinder, mesh"),
+            };
+            out.push(Obstacle {
+                id,
+                world_from_obstacle: iso_from_xyz_rpy(pos, rpy),
+                shape,
+            });
+        }
+        Ok(out)
+    }
+
+    fn mesh(&self, key: &str, rel: &str, scale: f64) -> R<ObstacleShape> {
+        let path = self.dir.join(rel);
+        let mut f = match std::fs::File::open(&path) {
+            Ok(f) => f,
+            Err(e) => {
+                return self.err(
+                    key,
+                    format!("cannot open mesh `{}`: {e}", path.display()),
+                    "an existing STL file, relative to the cell file",
+                );
+            }
+        };
+        let mesh = match stl_io::read_stl(&mut f) {
+            Ok(m) => m,
+            Err(e) => {
+                return self.err(
+                    key,
+                    format!("`{}` is not a readable STL file: {e}", path.display()),
+                    "binary or ASCII STL",
+                );
+            }
+        };
+        if mesh.faces.is_empty() {
+            return self.err(
+                key,
+                format!("`{}` has no triangles", path.display()),
+                "an STL file with at least one triangle",
+            );
+        }
+        let vertices_m: Vec<Point3<f64>> = mesh
+            .vertices
+            .iter()
+            .map(|v| Point3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])) * scale)
+            .collect();
+        if vertices_m
+            .iter()
+            .any(|p| !p.coords.iter().all(|c| c.is_finite()))
+        {
+            return self.err(
+                key,
+                format!("`{}` has non-finite vertices", path.display()),
+                "finite coordinates",
+            );
+        }
+        let triangles = mesh
+            .faces
+            .iter()
+            .map(|f| f.vertices.map(|i| i as u32))
+            .collect();
+        Ok(ObstacleShape::Mesh {
+            path,
+            vertices_m,
+            triangles,
+        })
+    }
+
+    fn targets(&self, t: RawTargets, robot: &RobotModel, bins: &[Bin]) -> R<Targets> {
+        let home = self.angles(
+            "targets.",
+            "home",
+            "_deg",
+            t.home,
+            t.home_deg,
+            DEFAULT_HOME_RAD,
+        )?;
+        if !robot.limits.contains(&home) {
+            let (slack, j) = robot.limits.slack_rad(&home);
+            return self.err(
+                if t.home_deg.is_some() {
+                    "targets.home_deg"
+                } else {
+                    "targets.home"
+                },
+                format!("joint {} is {:.4} rad outside its limits", j + 1, -slack),
+                "every joint within robot.lower … robot.upper",
+            );
+        }
+        let zyx = self.angles(
+            "targets.",
+            "tool_down_zyx",
+            "_deg",
+            t.tool_down_zyx,
+            t.tool_down_zyx_deg,
+            TOOL_DOWN_ZYX_RAD,
+        )?;
+        let rot = UnitQuaternion::from_euler_angles(zyx[2], zyx[1], zyx[0]);
+        let mut seeds = Vec::new();
+        let known: Vec<String> = std::iter::once("pick".to_string())
+            .chain(bins.iter().map(|b| b.id.clone()))
+            .collect();
+        if t.seeds.is_some() && t.seeds_deg.is_some() {
+            return self.err(
+                "targets.seeds_deg",
+                "both `seeds` and `seeds_deg` are given",
+                "one of `seeds` (rad) or `seeds_deg` (degrees)",
+            );
+        }
+        let (table, deg, key) = match (t.seeds, t.seeds_deg) {
+            (Some(s), None) => (s, false, "targets.seeds"),
+            (None, Some(s)) => (s, true, "targets.seeds_deg"),
+            _ => (Default::default(), false, "targets.seeds"),
+        };
+        for (name, q) in table {
+            let k = format!("{key}.{name}");
+            if !known.contains(&name) {
+                return self.err(&k, format!("no target named `{name}`"), known.join(", "));
+            }
+            let q = self.finite_n(&k, q)?;
+            seeds.push((name, if deg { q.map(f64::to_radians) } else { q }));
+        }
+        Ok(Targets {
+            home,
+            approach_height_m: self
+                .positive("targets.approach_height", t.approach_height.unwrap_or(0.1))?,
+            world_from_tcp_down: rot,
+            seeds,
+        })
+    }
+
+    fn vision(&self, v: RawVision) -> R<VisionParams> {
+        let bright = v.bright_threshold.unwrap_or(230);
+        if !(0..=255).contains(&bright) {
+            return self.err(
+                "vision.bright_threshold",
+                format!("{bright} is out of range"),
+                "0 … 255",
+            );
+        }
+        let mut hsv: Vec<(PartColor, HsvRange)> = DEFAULT_HSV.to_vec();
+        for (name, r) in v.hsv.unwrap_or_default() {
+            let k = format!("vision.hsv.{name}");
+            let color = self.color(&k, &name)?;
+            let slot = hsv.iter_mut().find(|(c, _)| *c == color).map(|(_, r)| r);
+            let Some(slot) = slot else {
+                unreachable_color()
+            };
+            let pair = |f: &str, val: Option<[i64; 2]>, max: i64, cur: [u8; 2]| -> R<[u8; 2]> {
+                let Some([a, b]) = val else { return Ok(cur) };
+                for x in [a, b] {
+                    if !(0..=max).contains(&x) {
+                        return self.err(
+                            &format!("{k}.{f}"),
+                            format!("{x} is out of range"),
+                            format!("0 … {max} (OpenCV units)"),
+                        );
+                    }
+                }
+                if f != "h" && a > b {
+                    return self.err(
+                        &format!("{k}.{f}"),
+                        format!("[{a}, {b}] is empty"),
+                        "[min, max] with min <= max (only hue wraps)",
+                    );
+                }
+                Ok([a as u8, b as u8])
+            };
+            let [h_min, h_max] = pair("h", r.h, 180, [slot.h_min, slot.h_max])?;
+            let [s_min, s_max] = pair("s", r.s, 255, [slot.s_min, slot.s_max])?;
+            let [v_min, v_max] = pair("v", r.v, 255, [slot.v_min, slot.v_max])?;
+            *slot = HsvRange {
+                h_min,
+                h_max,
+                s_min,
+                s_max,
+                v_min,
+                v_max,
+            };
+        }
+        let min_area_fraction = self.positive(
+            "vision.min_area_fraction",
+            v.min_area_fraction.unwrap_or(0.3),
+        )?;
+        if min_area_fraction > 1.0 {
+            return self.err(
+                "vision.min_area_fraction",
+                format!("{min_area_fraction} would reject whole cubes"),
+                "0 < fraction <= 1",
+            );
+        }
+        Ok(VisionParams {
+            bright_threshold: bright as u8,
+            hsv,
+            min_area_fraction,
+        })
+    }
+
+    fn thresholds(&self, t: RawThresholds) -> R<Thresholds> {
+        let frac = |key: &str, v: Option<f64>, d: f64| -> R<f64> {
+            let x = self.non_negative(key, v.unwrap_or(d))?;
+            if x > 1.0 {
+                return self.err(key, format!("{x} is more than 1"), "0 … 1");
+            }
+            Ok(x)
+        };
+        Ok(Thresholds {
+            reach_slack_m: self
+                .non_negative("thresholds.reach_slack", t.reach_slack.unwrap_or(0.02))?,
+            joint_slack_rad: {
+                let a = self.angle(
+                    "thresholds.",
+                    "joint_slack",
+                    t.joint_slack,
+                    t.joint_slack_deg,
+                    5f64.to_radians(),
+                )?;
+                self.non_negative("thresholds.joint_slack", a)?
+            },
+            clearance_m: self.non_negative("thresholds.clearance", t.clearance.unwrap_or(0.01))?,
+            self_clearance_m: self.non_negative(
+                "thresholds.self_clearance",
+                t.self_clearance.unwrap_or(0.005),
+            )?,
+            manipulability_min: self.non_negative(
+                "thresholds.manipulability_min",
+                t.manipulability_min.unwrap_or(0.01),
+            )?,
+            singularity_min: self.non_negative(
+                "thresholds.singularity_min",
+                t.singularity_min.unwrap_or(0.05),
+            )?,
+            path_check_step_m: self.positive(
+                "thresholds.path_check_step",
+                t.path_check_step.unwrap_or(0.01),
+            )?,
+            throughput_min_per_min: self.non_negative(
+                "thresholds.throughput_min",
+                t.throughput_min.unwrap_or(10.0),
+            )?,
+            accuracy_min: frac("thresholds.accuracy_min", t.accuracy_min, 1.0)?,
+        })
+    }
+}
+
+fn unreachable_color() -> ! {
+    // DEFAULT_HSV lists every PartColor, so the lookup above always finds a slot.
+    panic!("DEFAULT_HSV must list every PartColor")
+}
+
+/// Default home configuration (rad): the arm upright over the base, tool down.
+pub const DEFAULT_HOME_RAD: [f64; 6] = [
+    -std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+    std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2,
+    0.0,
+];
+
+/// The seed's tool-down orientation, ZYX Euler (θz, θy, θx) = (π/2, π, 0).
+pub const TOOL_DOWN_ZYX_RAD: [f64; 3] = [std::f64::consts::FRAC_PI_2, std::f64::consts::PI, 0.0];
+
+/// Default HSV ranges (OpenCV units) for the three colours, tuned to the seed's
+/// saturated cube colours; red wraps around hue 0.
+pub const DEFAULT_HSV: [(PartColor, HsvRange); 3] = [
+    (
+        PartColor::Red,
+        HsvRange {
+            h_min: 170,
+            h_max: 10,
+            s_min: 100,
+            s_max: 255,
+            v_min: 60,
+            v_max: 255,
+        },
+    ),
+    (
+        PartColor::Green,
+        HsvRange {
+            h_min: 40,
+            h_max: 85,
+            s_min: 100,
+            s_max: 255,
+            v_min: 60,
+            v_max: 255,
+        },
+    ),
+    (
+        PartColor::Blue,
+        HsvRange {
+            h_min: 95,
+            h_max: 135,
+            s_min: 100,
+            s_max: 255,
+            v_min: 60,
+            v_max: 255,
+        },
+    ),
+];

@@ -1,0 +1,9 @@
+//! The cell file: serde structs mirroring the TOML, and the loader that validates them
+//! into a [`crate::model::Cell`]. See README.md, "Cell-file reference".
+
+mod error;
+mod load;
+mod raw;
+
+pub use error::{CellError, InvalidKey};
+pub use load::*;
