@@ -18,3 +18,4 @@ pub mod math;
 pub mod model;
 pub mod spec;
 pub mod vision;
+pub mod workspace;
