@@ -78,6 +78,74 @@ pub fn pose_error(a: &Iso3, b: &Iso3) -> (f64, f64) {
     (pos_err_m, rot_err_rad)
 }
 
+/// Angle (rad) of a rotation given as a matrix, accurate near zero: `atan2(|v|, (tr − 1)/2)`
+/// where `v` is the axial vector of the skew part, so `sin θ = |v|`.
+///
+/// [`UnitQuaternion::angle`] uses `2·acos(w)`, which cannot resolve angles below about
+/// 2e-8 rad; this form resolves them to rounding (≈1e-16 rad).
+#[inline]
+pub fn rotation_angle_rad(r: &Matrix3<f64>) -> f64 {
+    let v = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
+    let cos = 0.5 * (r.trace() - 1.0);
+    (0.5 * v.norm()).atan2(cos)
+}
+
+/// Rotation vector `θ·axis` (rad) of a rotation matrix (the matrix logarithm), accurate
+/// for tiny angles (no `acos`) and robust at θ → π (axis from the symmetric part).
+#[inline]
+pub fn rotation_log_rad(r: &Matrix3<f64>) -> Vector3<f64> {
+    let v = 0.5
+        * Vector3::new(
+            r[(2, 1)] - r[(1, 2)],
+            r[(0, 2)] - r[(2, 0)],
+            r[(1, 0)] - r[(0, 1)],
+        );
+    let sin = v.norm();
+    let cos = 0.5 * (r.trace() - 1.0);
+    let theta = sin.atan2(cos);
+    if cos > -0.99 {
+        // θ/sin θ → 1 as θ → 0; below 1e-8 the factor is 1 to rounding.
+        let k = if sin < 1e-8 { 1.0 } else { theta / sin };
+        v * k
+    } else {
+        // Near π: R + Rᵀ ≈ 2·(a·aᵀ(1 − cos θ) + I·cos θ); take the largest column.
+        let b = (r + r.transpose()) * 0.5 - Matrix3::identity() * cos;
+        let mut best = 0;
+        for i in 1..3 {
+            if b[(i, i)] > b[(best, best)] {
+                best = i;
+            }
+        }
+        let mut axis = b.column(best).into_owned();
+        let n = axis.norm();
+        if n > 0.0 {
+            axis /= n;
+        }
+        if axis.dot(&v) < 0.0 {
+            axis = -axis;
+        }
+        axis * theta
+    }
+}
+
+/// Position error (m) and rotation error (rad) between two poses given as rotation
+/// matrix and position, both resolved to rounding (see [`rotation_angle_rad`]).
+#[inline]
+pub fn pose_error_rt(
+    rot_a: &Matrix3<f64>,
+    pos_a: &Vector3<f64>,
+    rot_b: &Matrix3<f64>,
+    pos_b: &Vector3<f64>,
+) -> (f64, f64) {
+    let pos_err_m = (pos_a - pos_b).norm();
+    let rot_err_rad = rotation_angle_rad(&(rot_a.transpose() * rot_b));
+    (pos_err_m, rot_err_rad)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -101,5 +169,25 @@ mod tests {
             assert!((wrap_pi(a) - 0.3).abs() < 1e-12);
         }
         assert!((wrap_pi(-std::f64::consts::PI) - std::f64::consts::PI).abs() < 1e-15);
+    }
+
+    #[test]
+    fn rotation_log_matches_axis_angle_over_the_range() {
+        let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+        for &a in &[0.0, 1e-13, 1e-9, 0.3, 2.0, 3.0, 3.14, std::f64::consts::PI - 1e-9] {
+            let r = Rotation3::from_axis_angle(&axis, a);
+            let w = rotation_log_rad(r.matrix());
+            assert!((w - axis.into_inner() * a).norm() < 1e-12, "a={a} w={w}");
+        }
+    }
+
+    #[test]
+    fn rotation_angle_resolves_tiny_and_large_angles() {
+        for &a in &[1e-12, 1e-9, 0.3, 3.0, std::f64::consts::PI] {
+            let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
+            let r = Rotation3::from_axis_angle(&axis, a);
+            let got = rotation_angle_rad(r.matrix());
+            assert!((got - a).abs() <= 1e-15 + 1e-12 * a, "a={a} got={got}");
+        }
     }
 }
