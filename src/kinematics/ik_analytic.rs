@@ -7,8 +7,10 @@
 //! 1. **θ1** — the wrist centre `p05 = p − d6·z6` (frame-5 origin) lies `d4` along the
 //!    joint-2 axis `z1 = (sin θ1, −cos θ1, 0)`: `p05 · z1 = d4`, so
 //!    `θ1 = atan2(p05y, p05x) + π/2 ± acos(d4 / |p05xy|)` (shoulder left: `+`, right: `−`).
-//! 2. **θ5** — `z6 · z1 = cos θ5` and `p · z1 = d4 + d6·cos θ5`, so
+//! 2. **θ5** — `z6 · z1 = cos θ5` and `p · z1 = d4 + d6·cos θ5`, so Hawkins has
 //!    `θ5 = ±acos((px·sin θ1 − py·cos θ1 − d4) / d6)` (wrist no-flip: `+`, flip: `−`).
+//!    Here it is `atan2(±|(x6·z1, y6·z1)|, z6·z1)`, the same angle without acos's loss
+//!    of half the digits near θ5 = 0.
 //! 3. **θ6** — `z1` seen from the flange is `(sin θ5·cos θ6, −sin θ5·sin θ6, cos θ5)`, so
 //!    `θ6 = atan2(−(y6·z1)/sin θ5, (x6·z1)/sin θ5)`.
 //! 4. **θ2, θ3, θ4** — with θ5, θ6 known the frame-4 origin and x axis follow from the
@@ -39,13 +41,17 @@ use super::KinematicsError;
 /// `acos`/`asin` arguments within this of ±1 are clamped (rounding), beyond it the branch
 /// has no solution. Relative to a 1 m arm this is a ≈1e-9 m position slack.
 pub const CLAMP_TOL: f64 = 1e-9;
-/// `|sin θ5|` below which the wrist is treated as singular and θ6 taken from the hint.
+/// `|sin θ5|` below which the wrist is treated as singular and θ6 taken from the hint
+/// (`sin θ5` is computed without cancellation, so this can be tight).
 pub const WRIST_SINGULAR_TOL: f64 = 1e-10;
-/// `|sin θ3|` below which a solution is flagged elbow-singular.
-pub const ELBOW_SINGULAR_TOL: f64 = 1e-10;
+/// `|sin θ3|` below which a solution is flagged elbow-singular. θ3 comes from a law of
+/// cosines, so at the singularity it is only known to ≈ √ε ≈ 1.5e-8; the flag threshold
+/// sits above that.
+pub const ELBOW_SINGULAR_TOL: f64 = 1e-7;
 /// Wrist-centre distance from the shoulder plane (m) below which a solution is flagged
-/// shoulder-singular.
-pub const SHOULDER_SINGULAR_TOL_M: f64 = 1e-10;
+/// shoulder-singular. That distance is `sqrt(r² − d4²)`, known only to ≈ √ε·r ≈ 1.5e-8 m
+/// at the singularity; the flag threshold sits above that.
+pub const SHOULDER_SINGULAR_TOL_M: f64 = 1e-7;
 
 /// Shoulder branch: sign in front of `acos(d4/|p05xy|)` for θ1.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -410,24 +416,26 @@ impl UrIk {
 
         for (si, &t1) in theta1.iter().enumerate() {
             let (s1, c1) = t1.sin_cos();
-            // θ5: z6·z1 with z1 = (s1, −c1, 0).
-            let c5_raw = (p.x * s1 - p.y * c1 - d4) / d6;
-            // |c5_raw| ≤ 1 holds up to rounding by construction of θ1 (it equals z6·z1).
-            let c5 = c5_raw.clamp(-1.0, 1.0);
-            let t5_abs = c5.acos();
+            // θ5: z1 seen from the flange is (s5·c6, −s5·s6, c5), z1 = (s1, −c1, 0).
+            // atan2 of the exact sine (no acos): accurate to rounding at θ5 → 0, where
+            // acos would lose half the digits. (z6·z1 = (p·z1 − d4)/d6 by construction
+            // of θ1, Hawkins' formula; the dot product is the better-conditioned form.)
+            let x6z1 = x6.x * s1 - x6.y * c1;
+            let y6z1 = y6.x * s1 - y6.y * c1;
+            let c5 = z6.x * s1 - z6.y * c1;
+            let s5_abs = x6z1.hypot(y6z1);
             for wi in 0..2 {
-                let t5 = if wi == 0 { t5_abs } else { -t5_abs };
-                let s5 = t5.sin();
+                let s5 = if wi == 0 { s5_abs } else { -s5_abs };
+                let t5 = s5.atan2(c5);
+                let c5 = t5.cos();
                 let mut deg = Degeneracy {
                     shoulder: shoulder_flag,
                     ..Degeneracy::default()
                 };
-                let t6 = if s5.abs() < WRIST_SINGULAR_TOL {
+                let t6 = if s5_abs < WRIST_SINGULAR_TOL {
                     deg.wrist = true;
                     q6_hint_rad + self.theta_offset_rad[5]
                 } else {
-                    let x6z1 = x6.x * s1 - x6.y * c1;
-                    let y6z1 = y6.x * s1 - y6.y * c1;
                     (-y6z1 / s5).atan2(x6z1 / s5)
                 };
                 let (s6, c6) = t6.sin_cos();

@@ -77,7 +77,7 @@ impl Default for BfgsSettings {
             max_iter: 400,
             tol_m: 1e-6,
             tol_rad: 1e-6,
-            grad_tol: 1e-10,
+            grad_tol: 1e-12,
         }
     }
 }
