@@ -50,6 +50,15 @@ pub fn vec_from_parry(v: PVec) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
+/// Rotation matrix (orthonormal up to rounding) and translation → parry pose, without
+/// going through an nalgebra quaternion. Used by the collision hot path.
+#[inline]
+pub fn pose_to_parry_from_rt(rot: &Matrix3<f64>, pos: &Vector3<f64>) -> PPose {
+    let col = |j: usize| PVec::new(rot[(0, j)], rot[(1, j)], rot[(2, j)]);
+    let m = parry3d_f64::math::Mat3::from_cols(col(0), col(1), col(2));
+    PPose::from_parts(vec_to_parry(pos), parry3d_f64::math::Rot3::from_mat3(&m))
+}
+
 /// Pose from a translation (m) and roll-pitch-yaw angles (rad), `R = Rz(yaw)·Ry(pitch)·Rx(roll)`.
 pub fn iso_from_xyz_rpy(xyz_m: [f64; 3], rpy_rad: [f64; 3]) -> Iso3 {
     Iso3::from_parts(

@@ -1,1 +1,31 @@
 //! Robot and cell collision model (parry3d-f64). Every parry call lives here.
+//!
+//! - [`robot_links`]: the UR links as capsules (and the base column and gripper as
+//!   cylinders) in their DH frames, with the numbers and their sources.
+//! - [`cell_bodies`]: floor, conveyor, bins, camera and mount, obstacles, each with an
+//!   id and a [`BodyKind`].
+//! - [`CollisionModel`]: both together; [`CollisionModel::in_collision`] is the fast
+//!   boolean for sweeps (allocation-free, bounding-box culled, per-link candidate
+//!   lists, one [`Scratch`] per worker), [`CollisionModel::report`] the full answer
+//!   with contacts and clearances.
+//!
+//! Being in collision is a result; [`CollisionError`] only says a cell cannot be turned
+//! into geometry (a negative size, a bad mesh).
+
+mod cell_bodies;
+mod error;
+mod model;
+mod narrow;
+mod report;
+mod robot_links;
+
+pub use cell_bodies::{
+    BodyKind, CAMERA_HALF_EXTENTS_M, CONVEYOR_BEAM_DEPTH_M, CellBody, LEG_SIZE_M,
+    RAIL_THICKNESS_M, cell_bodies, obstacle_body,
+};
+pub use error::CollisionError;
+pub use model::{CollisionModel, Scratch};
+pub use report::{CellPair, CollisionReport, LinkPair};
+pub use robot_links::{
+    BASE_LIFT_M, LinkId, LinkPrimitive, N_LINKS, RobotLink, TIP_RADIUS_M, adjacent, robot_links,
+};

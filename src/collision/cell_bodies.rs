@@ -1,0 +1,350 @@
+//! The cell as collision bodies: floor, conveyor, bins, camera and its mount, obstacles.
+//!
+//! Every body has an id (`"bin:red/wall+x"`) and a [`BodyKind`] so a report can say
+//! "forearm hits bin 'red'". Compound fixtures (conveyor, bins) are split into boxes so
+//! the bounding-box cull stays tight.
+//!
+//! ## Dimensions not given by the cell file (chosen here, m)
+//! - conveyor: the belt and its frame beam are one box [`CONVEYOR_BEAM_DEPTH_M`] deep
+//!   under the belt's top surface; side rails [`RAIL_THICKNESS_M`] thick, just outside
+//!   the belt width, from the belt top to `rail_height_m` above it; four legs
+//!   [`LEG_SIZE_M`] square at the corners, from the beam's underside to the floor
+//!   (`belt_height_m` below the belt top).
+//! - bins: an inner floor slab `wall_thickness_m` thick under the bin frame and four
+//!   walls `wall_thickness_m` thick from the slab's underside to `wall_height_m`.
+//! - camera body: a box [`CAMERA_HALF_EXTENTS_M`] behind the optical centre (the lens
+//!   looks along optical +z, so the body spans optical z −0.10 … 0).
+
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::shape::{HalfSpace, SharedShape};
+
+use crate::math::{
+    Iso3, PPose, PVec, Point3, Translation3, Vector3, point_to_parry, to_parry, vec_from_parry,
+};
+use crate::model::{Cell, Obstacle, ObstacleShape};
+
+use super::CollisionError;
+use super::robot_links::frame_from_z_cylinder;
+
+/// Depth of the belt-plus-frame box under the belt surface (m).
+pub const CONVEYOR_BEAM_DEPTH_M: f64 = 0.10;
+/// Thickness of the conveyor's side rails (m).
+pub const RAIL_THICKNESS_M: f64 = 0.02;
+/// Side of the conveyor's square legs (m).
+pub const LEG_SIZE_M: f64 = 0.05;
+/// Half extents of the camera body in its optical frame (m).
+pub const CAMERA_HALF_EXTENTS_M: [f64; 3] = [0.04, 0.04, 0.05];
+
+/// What a cell body belongs to.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub enum BodyKind {
+    /// The floor plane.
+    Floor,
+    /// Any part of the conveyor.
+    Conveyor,
+    /// A bin, by id.
+    Bin(String),
+    /// The camera body or its mount.
+    Camera,
+    /// An extra obstacle, by id.
+    Obstacle(String),
+}
+
+impl BodyKind {
+    /// Short machine tag: `floor`, `conveyor`, `bin:<id>`, `camera`, `obstacle:<id>`.
+    pub fn tag(&self) -> String {
+        match self {
+            Self::Floor => "floor".into(),
+            Self::Conveyor => "conveyor".into(),
+            Self::Bin(id) => format!("bin:{id}"),
+            Self::Camera => "camera".into(),
+            Self::Obstacle(id) => format!("obstacle:{id}"),
+        }
+    }
+}
+
+impl std::fmt::Display for BodyKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Floor => f.write_str("the floor"),
+            Self::Conveyor => f.write_str("the conveyor"),
+            Self::Bin(id) => write!(f, "bin '{id}'"),
+            Self::Camera => f.write_str("the camera"),
+            Self::Obstacle(id) => write!(f, "obstacle '{id}'"),
+        }
+    }
+}
+
+/// One static body of the cell.
+#[derive(Clone)]
+pub struct CellBody {
+    /// Unique id: the kind's tag plus the part, e.g. `conveyor/rail_left`.
+    pub id: String,
+    /// What it belongs to.
+    pub kind: BodyKind,
+    /// The parry shape in the body frame.
+    pub shape: SharedShape,
+    /// Body frame in the world.
+    pub world_from_body: Iso3,
+    pub(crate) pose: PPose,
+    /// World bounding box (infinite for the floor).
+    pub(crate) aabb: Aabb,
+    /// `Some(z)` for a horizontal floor plane at height z (analytic queries).
+    pub(crate) floor_z_m: Option<f64>,
+}
+
+impl std::fmt::Debug for CellBody {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CellBody")
+            .field("id", &self.id)
+            .field("kind", &self.kind)
+            .field("world_from_body", &self.world_from_body)
+            .finish()
+    }
+}
+
+impl CellBody {
+    /// A body from any parry shape at a world pose.
+    pub fn new(
+        id: impl Into<String>,
+        kind: BodyKind,
+        shape: SharedShape,
+        world_from_body: Iso3,
+    ) -> Result<Self, CollisionError> {
+        let id = id.into();
+        let finite = world_from_body.translation.vector.iter().all(|v| v.is_finite())
+            && world_from_body.rotation.coords.iter().all(|v| v.is_finite());
+        if !finite {
+            return Err(CollisionError::BadPose { body: id });
+        }
+        let pose = to_parry(&world_from_body);
+        let aabb = shape.compute_aabb(&pose);
+        Ok(Self {
+            id,
+            kind,
+            shape,
+            world_from_body,
+            pose,
+            aabb,
+            floor_z_m: None,
+        })
+    }
+
+    /// A box with half extents (m) at a world pose of its centre.
+    pub fn cuboid(
+        id: impl Into<String>,
+        kind: BodyKind,
+        half_extents_m: Vector3<f64>,
+        world_from_box: Iso3,
+    ) -> Result<Self, CollisionError> {
+        let id = id.into();
+        for (axis, h) in ["half extent x", "half extent y", "half extent z"]
+            .into_iter()
+            .zip(half_extents_m.iter())
+        {
+            positive(&id, axis, *h)?;
+        }
+        let shape = SharedShape::cuboid(half_extents_m.x, half_extents_m.y, half_extents_m.z);
+        Self::new(id, kind, shape, world_from_box)
+    }
+
+    /// The floor: the half-space below `z_m` (world z up).
+    pub fn floor(z_m: f64) -> Result<Self, CollisionError> {
+        finite("floor", "floor_z_m", z_m)?;
+        let shape = SharedShape::new(HalfSpace::new(PVec::Z));
+        let mut body = Self::new("floor", BodyKind::Floor, shape, Iso3::translation(0.0, 0.0, z_m))?;
+        body.floor_z_m = Some(z_m);
+        body.aabb = Aabb::new(
+            PVec::new(f64::MIN, f64::MIN, f64::MIN),
+            PVec::new(f64::MAX, f64::MAX, z_m),
+        );
+        Ok(body)
+    }
+
+    /// World bounding box, `(mins, maxs)` (m).
+    pub fn aabb_world(&self) -> (Point3<f64>, Point3<f64>) {
+        (
+            Point3::from(vec_from_parry(self.aabb.mins)),
+            Point3::from(vec_from_parry(self.aabb.maxs)),
+        )
+    }
+}
+
+fn positive(body: &str, what: &'static str, value_m: f64) -> Result<f64, CollisionError> {
+    if value_m.is_finite() && value_m > 0.0 {
+        Ok(value_m)
+    } else {
+        Err(CollisionError::BadLength {
+            body: body.to_string(),
+            what,
+            value_m,
+        })
+    }
+}
+
+fn finite(body: &str, what: &'static str, v: f64) -> Result<f64, CollisionError> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(CollisionError::BadLength {
+            body: body.to_string(),
+            what,
+            value_m: v,
+        })
+    }
+}
+
+/// Every static body of a cell, floor first.
+pub fn cell_bodies(cell: &Cell) -> Result<Vec<CellBody>, CollisionError> {
+    let mut out = Vec::new();
+    if let Some(z) = cell.floor_z_m {
+        out.push(CellBody::floor(z)?);
+    }
+    conveyor_bodies(cell, &mut out)?;
+    for bin in &cell.bins {
+        bin_bodies(bin, &mut out)?;
+    }
+    let cam = &cell.camera;
+    out.push(CellBody::cuboid(
+        "camera/body",
+        BodyKind::Camera,
+        Vector3::from(CAMERA_HALF_EXTENTS_M),
+        cam.world_from_camera * Iso3::translation(0.0, 0.0, -CAMERA_HALF_EXTENTS_M[2]),
+    )?);
+    if let Some(mount) = &cam.mount {
+        out.push(CellBody::cuboid(
+            "camera/mount",
+            BodyKind::Camera,
+            mount.half_extents_m,
+            mount.world_from_box,
+        )?);
+    }
+    for obstacle in &cell.obstacles {
+        out.push(obstacle_body(obstacle)?);
+    }
+    Ok(out)
+}
+
+fn conveyor_bodies(cell: &Cell, out: &mut Vec<CellBody>) -> Result<(), CollisionError> {
+    let c = &cell.conveyor;
+    let length_m = positive("conveyor", "length_m", c.length_m)?;
+    let width_m = positive("conveyor", "width_m", c.width_m)?;
+    let height_m = positive("conveyor", "belt_height_m", c.belt_height_m)?;
+    let world_from_conveyor = c.world_from_conveyor;
+    let at = |x: f64, y: f64, z: f64| world_from_conveyor * Iso3::translation(x, y, z);
+    let half_w = 0.5 * width_m;
+    let beam_depth_m = CONVEYOR_BEAM_DEPTH_M.min(height_m);
+    out.push(CellBody::cuboid(
+        "conveyor/belt",
+        BodyKind::Conveyor,
+        Vector3::new(0.5 * length_m, half_w + RAIL_THICKNESS_M, 0.5 * beam_depth_m),
+        at(0.5 * length_m, 0.0, -0.5 * beam_depth_m),
+    )?);
+    if c.rail_height_m > 0.0 {
+        let rail_height_m = positive("conveyor", "rail_height_m", c.rail_height_m)?;
+        for (name, side) in [("conveyor/rail_left", 1.0), ("conveyor/rail_right", -1.0)] {
+            out.push(CellBody::cuboid(
+                name,
+                BodyKind::Conveyor,
+                Vector3::new(0.5 * length_m, 0.5 * RAIL_THICKNESS_M, 0.5 * rail_height_m),
+                at(
+                    0.5 * length_m,
+                    side * (half_w + 0.5 * RAIL_THICKNESS_M),
+                    0.5 * rail_height_m,
+                ),
+            )?);
+        }
+    }
+    let leg_len_m = height_m - beam_depth_m;
+    if leg_len_m > 1e-6 {
+        let hx = 0.5 * LEG_SIZE_M;
+        let xs = [hx, length_m - hx];
+        let ys = [half_w - hx, -(half_w - hx)];
+        for (i, x) in xs.iter().enumerate() {
+            for (j, y) in ys.iter().enumerate() {
+                out.push(CellBody::cuboid(
+                    format!("conveyor/leg{}", 2 * i + j),
+                    BodyKind::Conveyor,
+                    Vector3::new(hx, hx, 0.5 * leg_len_m),
+                    at(*x, *y, -beam_depth_m - 0.5 * leg_len_m),
+                )?);
+            }
+        }
+    }
+    Ok(())
+}
+
+fn bin_bodies(bin: &crate::model::Bin, out: &mut Vec<CellBody>) -> Result<(), CollisionError> {
+    let name = format!("bin '{}'", bin.id);
+    let ix = positive(&name, "inner size x", bin.inner_size_m[0])?;
+    let iy = positive(&name, "inner size y", bin.inner_size_m[1])?;
+    let t = positive(&name, "wall_thickness_m", bin.wall_thickness_m)?;
+    let h = positive(&name, "wall_height_m", bin.wall_height_m)?;
+    let kind = BodyKind::Bin(bin.id.clone());
+    let tag = kind.tag();
+    let at = |x: f64, y: f64, z: f64| bin.world_from_bin * Iso3::translation(x, y, z);
+    out.push(CellBody::cuboid(
+        format!("{tag}/floor"),
+        kind.clone(),
+        Vector3::new(0.5 * ix + t, 0.5 * iy + t, 0.5 * t),
+        at(0.0, 0.0, -0.5 * t),
+    )?);
+    // Walls span from the slab's underside (−t) to the wall top (h).
+    let hz = 0.5 * (h + t);
+    let zc = 0.5 * (h - t);
+    for (suffix, sx) in [("wall+x", 1.0), ("wall-x", -1.0)] {
+        out.push(CellBody::cuboid(
+            format!("{tag}/{suffix}"),
+            kind.clone(),
+            Vector3::new(0.5 * t, 0.5 * iy + t, hz),
+            at(sx * (0.5 * ix + 0.5 * t), 0.0, zc),
+        )?);
+    }
+    for (suffix, sy) in [("wall+y", 1.0), ("wall-y", -1.0)] {
+        out.push(CellBody::cuboid(
+            format!("{tag}/{suffix}"),
+            kind.clone(),
+            Vector3::new(0.5 * ix, 0.5 * t, hz),
+            at(0.0, sy * (0.5 * iy + 0.5 * t), zc),
+        )?);
+    }
+    Ok(())
+}
+
+/// The collision body of an obstacle.
+pub fn obstacle_body(obstacle: &Obstacle) -> Result<CellBody, CollisionError> {
+    let kind = BodyKind::Obstacle(obstacle.id.clone());
+    let id = kind.tag();
+    let name = format!("obstacle '{}'", obstacle.id);
+    match &obstacle.shape {
+        ObstacleShape::Box { half_extents_m } => {
+            CellBody::cuboid(id, kind, *half_extents_m, obstacle.world_from_obstacle)
+        }
+        ObstacleShape::Cylinder {
+            radius_m,
+            half_height_m,
+        } => {
+            let r = positive(&name, "radius_m", *radius_m)?;
+            let hh = positive(&name, "half_height_m", *half_height_m)?;
+            let shape = SharedShape::cylinder(hh, r);
+            // parry's cylinder runs along its local y; the obstacle's along its z.
+            let mut y_to_z = frame_from_z_cylinder(-hh, hh);
+            y_to_z.translation = Translation3::identity();
+            CellBody::new(id, kind, shape, obstacle.world_from_obstacle * y_to_z)
+        }
+        ObstacleShape::Mesh {
+            vertices_m,
+            triangles,
+            ..
+        } => {
+            let vertices: Vec<PVec> = vertices_m.iter().map(point_to_parry).collect();
+            let shape = SharedShape::trimesh(vertices, triangles.clone()).map_err(|e| {
+                CollisionError::BadMesh {
+                    id: obstacle.id.clone(),
+                    reason: format!("{e:?}"),
+                }
+            })?;
+            CellBody::new(id, kind, shape, obstacle.world_from_obstacle)
+        }
+    }
+}

@@ -1,0 +1,424 @@
+//! The collision model of one cell: robot links, cell bodies, the pairs to check, and
+//! the queries (boolean with early exit, full report with clearances).
+
+use parry3d_f64::shape::{Shape, SharedShape};
+
+use crate::kinematics::link_frames;
+use crate::math::{Iso3, Joints, Matrix3, Point3, Vector3, pose_to_parry_from_rt};
+use crate::model::{Cell, Obstacle, RobotModel};
+
+use super::cell_bodies::{CellBody, cell_bodies, obstacle_body};
+use super::narrow::{WorldLink, aabb_gap_m, aabb_overlap, link_body_m, link_link_m};
+use super::report::{CellPair, CollisionReport, LinkPair};
+use super::robot_links::{LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links};
+use super::CollisionError;
+
+/// Bodies farther than a link's reach plus this (m) are never tested against it by the
+/// boolean queries; margins larger than this fall back to testing every body.
+const CANDIDATE_SLACK_M: f64 = 0.25;
+
+/// Per-worker scratch space for the queries: link frames and world primitives. Create
+/// one per rayon worker with [`Scratch::default`]; no query allocates.
+#[derive(Clone, Debug)]
+pub struct Scratch {
+    rot: [Matrix3<f64>; 7],
+    pos: [Vector3<f64>; 7],
+    links: [WorldLink; N_LINKS],
+}
+
+impl Default for Scratch {
+    fn default() -> Self {
+        Self {
+            rot: [Matrix3::identity(); 7],
+            pos: [Vector3::zeros(); 7],
+            links: [WorldLink::default(); N_LINKS],
+        }
+    }
+}
+
+/// A body's world bounding box, kept apart from the body for cache-friendly culling.
+#[derive(Clone, Copy, Debug)]
+struct Bounds {
+    lo: Vector3<f64>,
+    hi: Vector3<f64>,
+}
+
+/// Link ends in the link's DH frame, for the hot path.
+#[derive(Clone, Copy, Debug)]
+struct LocalLink {
+    frame: usize,
+    a: Vector3<f64>,
+    b: Vector3<f64>,
+    radius_m: f64,
+    cylinder: bool,
+}
+
+/// The robot plus the cell, ready for queries. Immutable and `Sync`: share one across
+/// rayon workers, each with its own [`Scratch`].
+#[derive(Clone, Debug)]
+pub struct CollisionModel {
+    robot: RobotModel,
+    links: [RobotLink; N_LINKS],
+    local: [LocalLink; N_LINKS],
+    bodies: Vec<CellBody>,
+    bounds: Vec<Bounds>,
+    /// Per moving link, the bodies it can reach at all (sphere around the shoulder).
+    candidates: [Vec<u32>; N_LINKS],
+    /// Non-adjacent link pairs, in (a, b) order.
+    self_pairs: Vec<(u8, u8)>,
+    /// The base column's world primitive (static).
+    base_world: WorldLink,
+    /// Cell bodies in collision with the static base column (never the floor).
+    base_contacts: Vec<CellPair>,
+    base_clearance: Option<CellPair>,
+}
+
+impl CollisionModel {
+    /// Builds the model of a cell: the robot's links with its tool, and every cell body.
+    pub fn new(cell: &Cell) -> Result<Self, CollisionError> {
+        let links = robot_links(&cell.robot, &cell.tool)?;
+        Self::from_parts(&cell.robot, links, cell_bodies(cell)?)
+    }
+
+    /// Builds a model from robot links and an explicit list of bodies.
+    pub fn from_parts(
+        robot: &RobotModel,
+        links: [RobotLink; N_LINKS],
+        bodies: Vec<CellBody>,
+    ) -> Result<Self, CollisionError> {
+        let t = robot.world_from_base.translation.vector;
+        if !t.iter().all(|v| v.is_finite()) {
+            return Err(CollisionError::BadPose {
+                body: "robot base".into(),
+            });
+        }
+        let local = links.each_ref().map(|l| {
+            let frame = l.id.frame();
+            match l.primitive {
+                LinkPrimitive::Capsule {
+                    a_frame,
+                    b_frame,
+                    radius_m,
+                } => LocalLink {
+                    frame,
+                    a: a_frame.coords,
+                    b: b_frame.coords,
+                    radius_m,
+                    cylinder: false,
+                },
+                LinkPrimitive::Cylinder {
+                    z0_m,
+                    z1_m,
+                    radius_m,
+                } => LocalLink {
+                    frame,
+                    a: Vector3::new(0.0, 0.0, z0_m),
+                    b: Vector3::new(0.0, 0.0, z1_m),
+                    radius_m,
+                    cylinder: true,
+                },
+            }
+        });
+        let mut self_pairs = Vec::new();
+        for i in 0..N_LINKS {
+            for j in i + 1..N_LINKS {
+                if !adjacent(LinkId::ALL[i], LinkId::ALL[j]) {
+                    self_pairs.push((i as u8, j as u8));
+                }
+            }
+        }
+        let mut model = Self {
+            robot: robot.clone(),
+            links,
+            local,
+            bodies: Vec::new(),
+            bounds: Vec::new(),
+            candidates: Default::default(),
+            self_pairs,
+            base_world: WorldLink::default(),
+            base_contacts: Vec::new(),
+            base_clearance: None,
+        };
+        let mut scratch = Scratch::default();
+        model.place(&[0.0; 6], &mut scratch);
+        model.base_world = scratch.links[LinkId::Base.index()];
+        for body in bodies {
+            model.push_body(body);
+        }
+        Ok(model)
+    }
+
+    /// This model with one more obstacle.
+    pub fn with_extra_obstacle(&self, obstacle: &Obstacle) -> Result<Self, CollisionError> {
+        Ok(self.with_body(obstacle_body(obstacle)?))
+    }
+
+    /// This model with one more body.
+    pub fn with_body(&self, body: CellBody) -> Self {
+        let mut m = self.clone();
+        m.push_body(body);
+        m
+    }
+
+    fn push_body(&mut self, body: CellBody) {
+        let index = self.bodies.len();
+        let (lo, hi) = body.aabb_world();
+        let bounds = Bounds {
+            lo: lo.coords,
+            hi: hi.coords,
+        };
+        // Reach of each moving link from the shoulder: |shoulder → frame origin| is at
+        // most the sum of the DH lengths up to that frame; add the primitive's extent.
+        let [_, a2, a3, d4, d5, d6] = self.robot.lengths_m();
+        let origin_reach_m = [
+            0.0,
+            0.0,
+            a2.abs(),
+            a2.abs() + a3.abs(),
+            a2.abs() + a3.abs() + d4.abs(),
+            a2.abs() + a3.abs() + d4.abs() + d5.abs(),
+            a2.abs() + a3.abs() + d4.abs() + d5.abs() + d6.abs(),
+        ];
+        let shoulder_world =
+            self.robot.world_from_base * Point3::from(Vector3::from(self.robot.shoulder_base_m()));
+        let s = shoulder_world.coords;
+        for (k, link) in self.links.iter().enumerate() {
+            if link.id == LinkId::Base {
+                continue;
+            }
+            let reach_m =
+                origin_reach_m[link.id.frame()] + link.primitive.extent_from_origin_m();
+            let gap_m = aabb_gap_m(&s, &s, &bounds.lo, &bounds.hi);
+            if gap_m <= reach_m + CANDIDATE_SLACK_M {
+                self.candidates[k].push(index as u32);
+            }
+        }
+        // The base column is static: check it once. The floor is allowed against it.
+        if body.floor_z_m.is_none() {
+            let base = &self.base_world;
+            let shape = &*self.links[LinkId::Base.index()].shape;
+            let c = link_body_m(base, shape, &body, true);
+            let pair = CellPair {
+                link: LinkId::Base,
+                body: index,
+                clearance_m: c,
+            };
+            if c <= 0.0 {
+                self.base_contacts.push(pair);
+            }
+            if self.base_clearance.is_none_or(|b| c < b.clearance_m) {
+                self.base_clearance = Some(pair);
+            }
+        }
+        self.bodies.push(body);
+        self.bounds.push(bounds);
+    }
+
+    /// The robot model the links were built for.
+    pub fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+
+    /// The robot's collision links (shapes and primitives in their DH frames).
+    pub fn links(&self) -> &[RobotLink; N_LINKS] {
+        &self.links
+    }
+
+    /// Every cell body: id, kind, shape, world pose.
+    pub fn bodies(&self) -> &[CellBody] {
+        &self.bodies
+    }
+
+    /// Clearance between the static base column and the nearest cell body other than the
+    /// floor (m), the same for every configuration.
+    pub fn base_clearance(&self) -> Option<CellPair> {
+        self.base_clearance
+    }
+
+    /// The non-adjacent link pairs that are checked, in (a, b) order.
+    pub fn self_pairs(&self) -> impl Iterator<Item = (LinkId, LinkId)> + '_ {
+        self.self_pairs
+            .iter()
+            .map(|&(a, b)| (LinkId::ALL[a as usize], LinkId::ALL[b as usize]))
+    }
+
+    /// Each link's shape and its world pose, `world_from_shape`, for configuration `q`
+    /// (rad). The renderer and the physics simulation use these.
+    pub fn robot_shapes(&self, q: &Joints) -> [(LinkId, &SharedShape, Iso3); N_LINKS] {
+        let frames = link_frames(&self.robot, q);
+        let world_from_base = self.robot.world_from_base;
+        let links = &self.links;
+        std::array::from_fn(|k| {
+            let l = &links[k];
+            (
+                l.id,
+                &l.shape,
+                world_from_base * frames[l.id.frame()] * l.frame_from_shape,
+            )
+        })
+    }
+
+    /// A one-line description of a robot–cell pair: "forearm hits bin 'red'
+    /// (bin:red/wall+x), clearance −0.012 m".
+    pub fn describe(&self, pair: &CellPair) -> String {
+        let body = &self.bodies[pair.body];
+        let verb = if pair.clearance_m <= 0.0 {
+            "hits"
+        } else {
+            "is clear of"
+        };
+        format!(
+            "{} {verb} {} ({}), clearance {:.4} m",
+            pair.link, body.kind, body.id, pair.clearance_m
+        )
+    }
+
+    /// Places every link in the world for `q`: DH frames (world), primitive ends,
+    /// bounding boxes and, for cylinders, the parry pose.
+    fn place(&self, q: &Joints, s: &mut Scratch) {
+        let wb = &self.robot.world_from_base;
+        let mut rot = *wb.rotation.to_rotation_matrix().matrix();
+        let mut pos = wb.translation.vector;
+        s.rot[0] = rot;
+        s.pos[0] = pos;
+        for i in 0..6 {
+            let row = &self.robot.dh[i];
+            let (st, ct) = (q[i] + row.theta_offset_rad).sin_cos();
+            let (sa, ca) = row.alpha_rad.sin_cos();
+            let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
+            pos += rot * Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
+            rot *= local;
+            s.rot[i + 1] = rot;
+            s.pos[i + 1] = pos;
+        }
+        for (k, l) in self.local.iter().enumerate() {
+            let r = &s.rot[l.frame];
+            let p = &s.pos[l.frame];
+            let w = &mut s.links[k];
+            w.a = r * l.a + p;
+            w.b = r * l.b + p;
+            w.radius_m = l.radius_m;
+            w.cylinder = l.cylinder;
+            if l.cylinder {
+                // parry cylinder: local y = frame z; local z = −frame y.
+                let shape_rot =
+                    Matrix3::from_columns(&[r.column(0).into(), r.column(2).into(), -r.column(1)]);
+                w.pose = pose_to_parry_from_rt(&shape_rot, &(0.5 * (w.a + w.b)));
+            }
+            w.update_aabb();
+        }
+    }
+
+    /// `true` when the robot at `q` (rad) touches any cell body or two non-adjacent
+    /// links touch (clearance ≤ 0). Allocation-free, exits at the first hit.
+    #[inline]
+    pub fn in_collision(&self, q: &Joints, scratch: &mut Scratch) -> bool {
+        self.in_collision_within(q, 0.0, scratch)
+    }
+
+    /// `true` when any checked pair is closer than `margin_m` (clearance ≤ margin).
+    /// With `margin_m = 0` this is [`Self::in_collision`].
+    pub fn in_collision_within(&self, q: &Joints, margin_m: f64, scratch: &mut Scratch) -> bool {
+        if self.base_clearance.is_some_and(|b| b.clearance_m <= margin_m) {
+            return true;
+        }
+        if margin_m > CANDIDATE_SLACK_M {
+            return self.report_within(q, margin_m, scratch);
+        }
+        self.place(q, scratch);
+        let links = &scratch.links;
+        // Self pairs first: the arm folding into itself is rarer than reaching a body,
+        // but these tests are the cheapest (analytic capsule–capsule).
+        for &(i, j) in &self.self_pairs {
+            let (l1, l2) = (&links[i as usize], &links[j as usize]);
+            if !aabb_overlap(&l1.lo, &l1.hi, &l2.lo, &l2.hi, margin_m) {
+                continue;
+            }
+            let (s1, s2) = (&*self.links[i as usize].shape, &*self.links[j as usize].shape);
+            if link_link_m(l1, s1, l2, s2, false) <= margin_m {
+                return true;
+            }
+        }
+        for (k, cands) in self.candidates.iter().enumerate() {
+            let l = &links[k];
+            let shape: &dyn Shape = &*self.links[k].shape;
+            for &b in cands {
+                let bounds = &self.bounds[b as usize];
+                if !aabb_overlap(&l.lo, &l.hi, &bounds.lo, &bounds.hi, margin_m) {
+                    continue;
+                }
+                if link_body_m(l, shape, &self.bodies[b as usize], false) <= margin_m {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+
+    fn report_within(&self, q: &Joints, margin_m: f64, scratch: &mut Scratch) -> bool {
+        let r = self.report(q, scratch);
+        r.in_collision
+            || r.min_clearance.is_some_and(|p| p.clearance_m <= margin_m)
+            || r.min_self_clearance.is_some_and(|p| p.clearance_m <= margin_m)
+    }
+
+    /// The full result for `q` (rad): every pair in collision, the smallest robot–cell
+    /// clearance and the smallest self-clearance, each with its pair.
+    pub fn report(&self, q: &Joints, scratch: &mut Scratch) -> CollisionReport {
+        self.place(q, scratch);
+        let links = &scratch.links;
+        let mut out = CollisionReport {
+            cell_contacts: self.base_contacts.clone(),
+            ..Default::default()
+        };
+        for &(i, j) in &self.self_pairs {
+            let (l1, l2) = (&links[i as usize], &links[j as usize]);
+            let gap_m = aabb_gap_m(&l1.lo, &l1.hi, &l2.lo, &l2.hi);
+            if gap_m > 0.0 && out.min_self_clearance.is_some_and(|p| p.clearance_m <= gap_m) {
+                continue;
+            }
+            let (s1, s2) = (&*self.links[i as usize].shape, &*self.links[j as usize].shape);
+            let c = link_link_m(l1, s1, l2, s2, true);
+            let pair = LinkPair {
+                a: LinkId::ALL[i as usize],
+                b: LinkId::ALL[j as usize],
+                clearance_m: c,
+            };
+            if c <= 0.0 {
+                out.self_contacts.push(pair);
+            }
+            if out.min_self_clearance.is_none_or(|p| c < p.clearance_m) {
+                out.min_self_clearance = Some(pair);
+            }
+        }
+        // Every body against every moving link: the reach-based candidate lists are only
+        // valid for the boolean test, not for the minimum.
+        for (k, l) in links.iter().enumerate().skip(1) {
+            let shape: &dyn Shape = &*self.links[k].shape;
+            for (b, body) in self.bodies.iter().enumerate() {
+                if body.floor_z_m.is_none() {
+                    let bounds = &self.bounds[b];
+                    let gap_m = aabb_gap_m(&l.lo, &l.hi, &bounds.lo, &bounds.hi);
+                    if gap_m > 0.0 && out.min_clearance.is_some_and(|p| p.clearance_m <= gap_m) {
+                        continue;
+                    }
+                }
+                let c = link_body_m(l, shape, body, true);
+                let pair = CellPair {
+                    link: LinkId::ALL[k],
+                    body: b,
+                    clearance_m: c,
+                };
+                if c <= 0.0 {
+                    out.cell_contacts.push(pair);
+                }
+                if out.min_clearance.is_none_or(|p| c < p.clearance_m) {
+                    out.min_clearance = Some(pair);
+                }
+            }
+        }
+        out.cell_contacts.sort_by_key(|c| (c.link, c.body));
+        out.in_collision = !out.cell_contacts.is_empty() || !out.self_contacts.is_empty();
+        out
+    }
+}

@@ -1,0 +1,291 @@
+//! Narrow phase: exact distances between one robot link (in the world) and one cell
+//! body or another link. Capsule–capsule and anything–floor are analytic; the rest goes
+//! through parry (GJK on a segment, which is a polytope, so it converges exactly; the
+//! capsule radius is subtracted afterwards).
+
+use parry3d_f64::query;
+use parry3d_f64::shape::{Ball, Segment, Shape};
+
+use crate::math::{PPose, Vector3, vec_to_parry};
+
+use super::cell_bodies::CellBody;
+
+/// A link primitive placed in the world for one configuration.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WorldLink {
+    /// Capsule: segment ends. Cylinder: axis ends (the flat faces' centres).
+    pub a: Vector3<f64>,
+    pub b: Vector3<f64>,
+    pub radius_m: f64,
+    /// `true` for a cylinder (flat ends), `false` for a capsule.
+    pub cylinder: bool,
+    /// World pose of the parry shape; only kept up to date for cylinders.
+    pub pose: PPose,
+    /// World bounding box.
+    pub lo: Vector3<f64>,
+    pub hi: Vector3<f64>,
+}
+
+impl Default for WorldLink {
+    fn default() -> Self {
+        Self {
+            a: Vector3::zeros(),
+            b: Vector3::zeros(),
+            radius_m: 0.0,
+            cylinder: false,
+            pose: PPose::IDENTITY,
+            lo: Vector3::zeros(),
+            hi: Vector3::zeros(),
+        }
+    }
+}
+
+impl WorldLink {
+    /// Recomputes the bounding box from the ends and radius.
+    #[inline]
+    pub fn update_aabb(&mut self) {
+        if self.cylinder {
+            let d = self.b - self.a;
+            let len = d.norm();
+            let u = if len > 0.0 { d / len } else { Vector3::z() };
+            let c = 0.5 * (self.a + self.b);
+            let ext = Vector3::from_fn(|i, _| {
+                0.5 * len * u[i].abs() + self.radius_m * (1.0 - u[i] * u[i]).max(0.0).sqrt()
+            });
+            self.lo = c - ext;
+            self.hi = c + ext;
+        } else {
+            let r = Vector3::repeat(self.radius_m);
+            self.lo = self.a.inf(&self.b) - r;
+            self.hi = self.a.sup(&self.b) + r;
+        }
+    }
+
+    /// Lowest world z of the primitive's surface.
+    #[inline]
+    pub fn min_z_m(&self) -> f64 {
+        if self.cylinder {
+            let d = self.b - self.a;
+            let len = d.norm();
+            let uz = if len > 0.0 { d.z / len } else { 1.0 };
+            0.5 * (self.a.z + self.b.z)
+                - 0.5 * len * uz.abs()
+                - self.radius_m * (1.0 - uz * uz).max(0.0).sqrt()
+        } else {
+            self.a.z.min(self.b.z) - self.radius_m
+        }
+    }
+}
+
+/// Squared distance between two boxes (0 when they overlap).
+#[inline]
+pub(crate) fn aabb_gap_m(
+    lo1: &Vector3<f64>,
+    hi1: &Vector3<f64>,
+    lo2: &Vector3<f64>,
+    hi2: &Vector3<f64>,
+) -> f64 {
+    let mut s = 0.0;
+    for i in 0..3 {
+        let g = (lo2[i] - hi1[i]).max(lo1[i] - hi2[i]).max(0.0);
+        s += g * g;
+    }
+    s.sqrt()
+}
+
+/// Whether two boxes overlap after growing the first by `margin_m`.
+#[inline]
+pub(crate) fn aabb_overlap(
+    lo1: &Vector3<f64>,
+    hi1: &Vector3<f64>,
+    lo2: &Vector3<f64>,
+    hi2: &Vector3<f64>,
+    margin_m: f64,
+) -> bool {
+    (0..3).all(|i| lo1[i] - margin_m <= hi2[i] && lo2[i] <= hi1[i] + margin_m)
+}
+
+/// Distance between segments `[p1, q1]` and `[p2, q2]` (Ericson, *Real-Time Collision
+/// Detection*, §5.1.9), robust for parallel and degenerate segments.
+pub(crate) fn segment_segment_m(
+    p1: &Vector3<f64>,
+    q1: &Vector3<f64>,
+    p2: &Vector3<f64>,
+    q2: &Vector3<f64>,
+) -> f64 {
+    const EPS: f64 = 1e-18;
+    let d1 = q1 - p1;
+    let d2 = q2 - p2;
+    let r = p1 - p2;
+    let a = d1.dot(&d1);
+    let e = d2.dot(&d2);
+    let f = d2.dot(&r);
+    let (s, t);
+    if a <= EPS && e <= EPS {
+        return r.norm();
+    }
+    if a <= EPS {
+        s = 0.0;
+        t = (f / e).clamp(0.0, 1.0);
+    } else {
+        let c = d1.dot(&r);
+        if e <= EPS {
+            t = 0.0;
+            s = (-c / a).clamp(0.0, 1.0);
+        } else {
+            let b = d1.dot(&d2);
+            let denom = a * e - b * b;
+            let mut s0 = if denom > EPS * a * e {
+                ((b * f - c * e) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t0 = (b * s0 + f) / e;
+            if t0 < 0.0 {
+                t0 = 0.0;
+                s0 = (-c / a).clamp(0.0, 1.0);
+            } else if t0 > 1.0 {
+                t0 = 1.0;
+                s0 = ((b - c) / a).clamp(0.0, 1.0);
+            }
+            s = s0;
+            t = t0;
+        }
+    }
+    let c1 = p1 + d1 * s;
+    let c2 = p2 + d2 * t;
+    (c1 - c2).norm()
+}
+
+/// Distance (m) between a parry shape at `pose` and a link; negative inside when
+/// `exact_depth` (penetration depth from parry's contact query), otherwise clamped: a
+/// capsule whose core segment touches the shape reports `−radius`.
+fn shape_vs_link_m(
+    pose: &PPose,
+    shape: &dyn Shape,
+    link: &WorldLink,
+    link_shape: &dyn Shape,
+    exact_depth: bool,
+) -> f64 {
+    let (core_pose, core, inflate_m): (PPose, &dyn Shape, f64);
+    let seg;
+    let ball;
+    if link.cylinder {
+        core_pose = link.pose;
+        core = link_shape;
+        inflate_m = 0.0;
+    } else if (link.b - link.a).norm_squared() < 1e-24 {
+        ball = Ball::new(link.radius_m);
+        core_pose = PPose::from_translation(vec_to_parry(&link.a));
+        core = &ball;
+        inflate_m = 0.0;
+    } else {
+        seg = Segment::new(vec_to_parry(&link.a), vec_to_parry(&link.b));
+        core_pose = PPose::IDENTITY;
+        core = &seg;
+        inflate_m = link.radius_m;
+    }
+    // Every pair built here (segment/ball/cylinder against cuboid, cylinder, half-space
+    // or triangle mesh) is supported by parry's default dispatcher; an unsupported pair
+    // would be a construction bug, counted as touching to stay on the safe side.
+    let d = query::distance(&core_pose, core, pose, shape).map_or(0.0, |d| d.distance);
+    if d > 0.0 || !exact_depth {
+        return d - inflate_m;
+    }
+    let depth = query::contact(&core_pose, core, pose, shape, 0.0)
+        .ok()
+        .flatten()
+        .map_or(0.0, |c| c.dist.min(0.0));
+    depth - inflate_m
+}
+
+/// Clearance (m) between a link and a cell body; ≤ 0 means in collision.
+#[inline]
+pub(crate) fn link_body_m(
+    link: &WorldLink,
+    link_shape: &dyn Shape,
+    body: &CellBody,
+    exact_depth: bool,
+) -> f64 {
+    if let Some(z) = body.floor_z_m {
+        return link.min_z_m() - z;
+    }
+    shape_vs_link_m(&body.pose, &*body.shape, link, link_shape, exact_depth)
+}
+
+/// Clearance (m) between two links; ≤ 0 means in collision.
+#[inline]
+pub(crate) fn link_link_m(
+    l1: &WorldLink,
+    s1: &dyn Shape,
+    l2: &WorldLink,
+    s2: &dyn Shape,
+    exact_depth: bool,
+) -> f64 {
+    match (l1.cylinder, l2.cylinder) {
+        (false, false) => {
+            segment_segment_m(&l1.a, &l1.b, &l2.a, &l2.b) - l1.radius_m - l2.radius_m
+        }
+        (true, _) => shape_vs_link_m(&l1.pose, s1, l2, s2, exact_depth),
+        (false, true) => shape_vs_link_m(&l2.pose, s2, l1, s1, exact_depth),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segment_distance_matches_hand_values() {
+        let v = Vector3::new;
+        // Skew perpendicular segments 0.3 apart.
+        let d = segment_segment_m(
+            &v(-1.0, 0.0, 0.0),
+            &v(1.0, 0.0, 0.0),
+            &v(0.0, -1.0, 0.3),
+            &v(0.0, 1.0, 0.3),
+        );
+        assert!((d - 0.3).abs() < 1e-15);
+        // Parallel, overlapping in x, 0.2 apart.
+        let d = segment_segment_m(
+            &v(0.0, 0.0, 0.0),
+            &v(1.0, 0.0, 0.0),
+            &v(0.5, 0.2, 0.0),
+            &v(2.0, 0.2, 0.0),
+        );
+        assert!((d - 0.2).abs() < 1e-15);
+        // Collinear with a gap of 0.5.
+        let d = segment_segment_m(
+            &v(0.0, 0.0, 0.0),
+            &v(1.0, 0.0, 0.0),
+            &v(1.5, 0.0, 0.0),
+            &v(2.0, 0.0, 0.0),
+        );
+        assert!((d - 0.5).abs() < 1e-15);
+        // Point against segment: end-to-end distance √(0.3² + 0.4²).
+        let d = segment_segment_m(
+            &v(0.0, 0.0, 0.0),
+            &v(0.0, 0.0, 0.0),
+            &v(0.3, 0.4, 0.0),
+            &v(0.3, 1.4, 0.0),
+        );
+        assert!((d - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn cylinder_lowest_point_is_analytic() {
+        // Axis tilted 30° from vertical, centre at z = 1, half height 0.2, radius 0.1.
+        let (s, c) = 30f64.to_radians().sin_cos();
+        let centre = Vector3::new(0.0, 0.0, 1.0);
+        let u = Vector3::new(s, 0.0, c);
+        let link = WorldLink {
+            a: centre - u * 0.2,
+            b: centre + u * 0.2,
+            radius_m: 0.1,
+            cylinder: true,
+            ..Default::default()
+        };
+        let expect = 1.0 - 0.2 * c - 0.1 * s;
+        assert!((link.min_z_m() - expect).abs() < 1e-15);
+    }
+}
