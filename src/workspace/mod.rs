@@ -3,6 +3,10 @@
 
 mod grid;
 mod mesh;
+mod reach_map;
+mod sweep;
 
 pub use grid::*;
 pub use mesh::*;
+pub use reach_map::*;
+pub use sweep::*;

@@ -1,0 +1,516 @@
+//! `celldesign workspace`: the reachable workspace of a cell — a collision-checked
+//! joint sweep (the seed's method) or a reachability map with orientations — exported
+//! as a watertight boundary STL, CSV and plots.
+
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::Status;
+use super::common::{Format, fmt_f, load_cell, write_atomic};
+use crate::collision::{BodyKind, CellBody, CollisionModel, robot_links};
+use crate::kinematics::Branch;
+use crate::model::Cell;
+use crate::report::{PlotScene, reach_slice, stl_bytes, workspace_views};
+use crate::workspace::{
+    JointSweep, OrientationSet, ReachMap, SweepSample, SweepSpec, VoxelGrid, boundary_mesh,
+    check_mesh, compute_reach_map, map_grid, run_sweep,
+};
+
+/// What to compute.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Mode {
+    /// Reachability map: voxel centres × tool orientations through analytic IK.
+    Map,
+    /// Joint sweep: step the chosen joints, keep the collision-free configurations.
+    Sweep,
+}
+
+/// Arguments of `workspace`.
+#[derive(Debug, clap::Args)]
+pub struct WorkspaceArgs {
+    /// Cell file (default: the built-in cell).
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// Map (default) or sweep.
+    #[arg(long, value_enum, default_value_t = Mode::Map)]
+    pub mode: Mode,
+    /// Boundary STL of the reachable set (binary, metres, world frame).
+    #[arg(long, default_value = "out/workspace.stl")]
+    pub out: PathBuf,
+    /// Also write the samples (sweep) or voxels (map) as CSV.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    /// Write PNG and SVG plots into this directory.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
+    /// Voxel edge length (m) of the map and of the STL's occupancy grid.
+    #[arg(long, default_value_t = 0.05)]
+    pub resolution: f64,
+    /// Map: approach directions per voxel (spread evenly over the sphere).
+    #[arg(long, default_value_t = 50)]
+    pub directions: usize,
+    /// Map: roll angles about each approach direction.
+    #[arg(long, default_value_t = 2)]
+    pub rolls: usize,
+    /// Sweep: a swept joint as JOINT:START_DEG:END_DEG:STEPS (joint 1–6), repeatable.
+    /// Example (the seed's planar sweep): --sweep 2:-180:176.4:100 --sweep 3:-180:176.4:100
+    #[arg(long, value_name = "J:START:END:STEPS")]
+    pub sweep: Vec<String>,
+    /// Sweep: sweep joints 1–5 over a full turn each at this step (degrees).
+    #[arg(long, value_name = "DEG")]
+    pub full_step_deg: Option<f64>,
+    /// Sweep: values of the joints that are not swept, degrees (default: home).
+    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, num_args = 6)]
+    pub hold_deg: Option<Vec<f64>>,
+    /// Map: also write one STL per IK branch (`<out stem>_<branch>.stl`).
+    #[arg(long)]
+    pub per_branch: bool,
+    /// Map: also write the tool-down region as STL here.
+    #[arg(long, value_name = "FILE")]
+    pub tool_down_stl: Option<PathBuf>,
+    /// Taubin smoothing iterations on the STL (0: the exact voxel surface).
+    #[arg(long, default_value_t = 0)]
+    pub smooth: usize,
+    /// Ignore the cell's fixtures: the robot alone on its floor.
+    #[arg(long)]
+    pub robot_only: bool,
+    /// Worker threads (default: all cores). Output is identical for any count.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Refuse to start when the estimated memory exceeds this (MB).
+    #[arg(long, default_value_t = 1024)]
+    pub max_memory_mb: u64,
+    /// Summary format.
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The collision model the workspace uses: the whole cell, or the robot on its floor.
+pub(crate) fn collision_for(cell: &Cell, robot_only: bool) -> anyhow::Result<CollisionModel> {
+    if robot_only {
+        let links = robot_links(&cell.robot, &cell.tool)?;
+        let bodies = match cell.floor_z_m {
+            Some(z) => vec![CellBody::floor(z)?],
+            None => Vec::new(),
+        };
+        Ok(CollisionModel::from_parts(&cell.robot, links, bodies)?)
+    } else {
+        Ok(CollisionModel::new(cell)?)
+    }
+}
+
+fn parse_sweep(s: &str) -> anyhow::Result<JointSweep> {
+    let parts: Vec<&str> = s.split(':').collect();
+    let what = || format!("--sweep `{s}`: expected JOINT:START_DEG:END_DEG:STEPS, e.g. 2:-180:176.4:100");
+    if parts.len() != 4 {
+        bail!(what());
+    }
+    let joint: usize = parts[0].parse().with_context(what)?;
+    if !(1..=6).contains(&joint) {
+        bail!("--sweep `{s}`: joint must be 1–6, got {joint}");
+    }
+    let start: f64 = parts[1].parse().with_context(what)?;
+    let end: f64 = parts[2].parse().with_context(what)?;
+    let steps: usize = parts[3].parse().with_context(what)?;
+    if !start.is_finite() || !end.is_finite() {
+        bail!("--sweep `{s}`: start and end must be finite");
+    }
+    if steps == 0 {
+        bail!("--sweep `{s}`: steps must be at least 1");
+    }
+    Ok(JointSweep { joint: joint - 1, start_rad: start.to_radians(), end_rad: end.to_radians(), steps })
+}
+
+fn progress_bar(len: u64, quiet: bool, what: &str) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{msg} {bar:40.cyan/blue} {percent:>3}% {human_pos}/{human_len} ETA {eta}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    pb.set_message(what.to_string());
+    pb
+}
+
+fn plot_scene(cell: &Cell, collision: &CollisionModel, robot_only: bool) -> PlotScene {
+    let mut scene = PlotScene::default();
+    if !robot_only {
+        for b in collision.bodies() {
+            if b.kind == BodyKind::Floor {
+                continue;
+            }
+            let (lo, hi) = b.aabb_world();
+            let label = match &b.kind {
+                BodyKind::Bin(id) if b.id.ends_with("floor") => format!("bin {id}"),
+                BodyKind::Obstacle(id) => id.clone(),
+                _ => String::new(),
+            };
+            scene.outlines.push((label, lo, hi));
+        }
+    }
+    scene.targets.push(("pick".into(), nalgebra::Point3::from(cell.pick_pose_world().translation.vector)));
+    for b in &cell.bins {
+        scene.targets.push((format!("drop {}", b.id), b.drop_point_world()));
+    }
+    scene
+}
+
+/// Checks an output path's directory exists and is writable before a long run.
+fn check_writable(path: &Path) -> anyhow::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    tempfile::NamedTempFile::new_in(&dir)
+        .with_context(|| format!("cannot write `{}`: directory `{}` is not writable or does not exist", path.display(), dir.display()))?;
+    Ok(())
+}
+
+struct MeshSummary {
+    path: PathBuf,
+    triangles: usize,
+    watertight: bool,
+    euler: i64,
+    volume_m3: f64,
+    voxels_added: usize,
+}
+
+fn write_mesh(path: &Path, grid: &VoxelGrid, occ: &[bool], smooth: usize) -> anyhow::Result<MeshSummary> {
+    let (mesh, stats) = boundary_mesh(grid, occ, smooth);
+    let check = check_mesh(&mesh);
+    let bytes = stl_bytes(&mesh).context("cannot encode the STL")?;
+    write_atomic(path, &bytes)?;
+    Ok(MeshSummary {
+        path: path.to_path_buf(),
+        triangles: check.triangles,
+        watertight: check.is_watertight(),
+        euler: check.euler,
+        volume_m3: check.volume_m3,
+        voxels_added: stats.voxels_added,
+    })
+}
+
+fn sibling(path: &Path, suffix: &str) -> PathBuf {
+    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "workspace".into());
+    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "stl".into());
+    path.with_file_name(format!("{stem}_{suffix}.{ext}"))
+}
+
+/// Runs `workspace`.
+pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
+    if !(args.resolution.is_finite() && args.resolution > 0.0) {
+        bail!("--resolution must be a positive number of metres, got {}", args.resolution);
+    }
+    let cell = load_cell(args.cell.as_deref())?;
+    let collision = collision_for(&cell, args.robot_only)?;
+    let mut outputs = vec![args.out.clone()];
+    outputs.extend(args.csv.clone());
+    outputs.extend(args.tool_down_stl.clone());
+    for p in &outputs {
+        check_writable(p)?;
+    }
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create the plot directory `{}`", dir.display()))?;
+    }
+    if args.mode == Mode::Sweep && (args.per_branch || args.tool_down_stl.is_some()) {
+        bail!("--per-branch and --tool-down-stl need --mode map (a sweep has no orientation set)");
+    }
+    if args.mode == Mode::Map && (!args.sweep.is_empty() || args.full_step_deg.is_some() || args.hold_deg.is_some()) {
+        bail!("--sweep, --full-step-deg and --hold-deg need --mode sweep");
+    }
+    let grid = map_grid(&collision, &cell.tool.flange_from_tcp, cell.floor_z_m, args.resolution);
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = args.threads {
+        if n == 0 {
+            bail!("--threads must be at least 1");
+        }
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build().context("cannot start the worker threads")?;
+    let started = Instant::now();
+    let summary = pool.install(|| match args.mode {
+        Mode::Map => run_map(args, &cell, &collision, grid),
+        Mode::Sweep => run_sweep_mode(args, &cell, &collision, grid),
+    })?;
+    let elapsed_s = started.elapsed().as_secs_f64();
+    print_summary(args, &summary, elapsed_s)?;
+    Ok(Status::Ok)
+}
+
+struct Summary {
+    mode: Mode,
+    tried: u64,
+    kept: u64,
+    orientations: usize,
+    grid: VoxelGrid,
+    voxels_reachable: usize,
+    voxels_tool_down: Option<usize>,
+    meshes: Vec<MeshSummary>,
+    csv: Option<PathBuf>,
+    plots: Vec<PathBuf>,
+}
+
+fn estimate_memory_mb(grid: &VoxelGrid, per_voxel_bytes: u64) -> u64 {
+    // Map results + occupancy + the padded grid and lattice index of the mesher.
+    (grid.len() as u64 * (per_voxel_bytes + 1 + 1 + 4)) / (1 << 20) + 16
+}
+
+fn refuse_if_too_big(args: &WorkspaceArgs, grid: &VoxelGrid, per_voxel_bytes: u64) -> anyhow::Result<()> {
+    let mb = estimate_memory_mb(grid, per_voxel_bytes);
+    if mb > args.max_memory_mb {
+        bail!(
+            "a {}×{}×{} grid at {} m needs about {mb} MB, more than --max-memory-mb {}; use a coarser --resolution (memory grows with 1/resolution³)",
+            grid.dims[0], grid.dims[1], grid.dims[2], args.resolution, args.max_memory_mb
+        );
+    }
+    Ok(())
+}
+
+fn write_plots(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel, grid: &VoxelGrid, occ: &[bool], map: Option<&ReachMap>) -> anyhow::Result<Vec<PathBuf>> {
+    let Some(dir) = &args.plots else { return Ok(Vec::new()) };
+    let scene = plot_scene(cell, collision, args.robot_only);
+    let mut plots = workspace_views(grid, occ, &scene)?;
+    if let Some(map) = map {
+        let pick_z = cell.pick_pose_world().translation.vector.z;
+        let drop_z = cell.bins.first().map_or(pick_z, |b| b.drop_point_world().z);
+        for (name, z) in [("slice_pick", pick_z), ("slice_drop", drop_z)] {
+            match reach_slice(map, name, z, &scene)? {
+                Some(p) => plots.push(p),
+                None => bail!("the {name} height {z:.3} m lies outside the map's grid"),
+            }
+        }
+    }
+    let mut written = Vec::new();
+    for p in plots {
+        let png = dir.join(format!("{}.png", p.name));
+        let svg = dir.join(format!("{}.svg", p.name));
+        write_atomic(&png, &p.png)?;
+        write_atomic(&svg, p.svg.as_bytes())?;
+        written.push(png);
+        written.push(svg);
+    }
+    Ok(written)
+}
+
+fn run_map(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel, grid: VoxelGrid) -> anyhow::Result<Summary> {
+    if args.directions == 0 || args.rolls == 0 {
+        bail!("--directions and --rolls must be at least 1");
+    }
+    refuse_if_too_big(args, &grid, std::mem::size_of::<crate::workspace::VoxelReach>() as u64)?;
+    let orientations = OrientationSet { directions: args.directions, rolls: args.rolls };
+    let pb = progress_bar(grid.len() as u64, args.quiet, "reachability map");
+    let map = compute_reach_map(collision, &cell.tool.flange_from_tcp, &cell.targets.world_from_tcp_down, grid.clone(), orientations, &|n| pb.inc(n))?;
+    pb.finish_and_clear();
+    let occ = map.reachable();
+    let mut meshes = vec![write_mesh(&args.out, &grid, &occ, args.smooth)?];
+    if args.per_branch {
+        for b in Branch::ALL {
+            let occ_b = map.reachable_by_branch(b.index());
+            meshes.push(write_mesh(&sibling(&args.out, b.label()), &grid, &occ_b, args.smooth)?);
+        }
+    }
+    let down = map.tool_down();
+    if let Some(p) = &args.tool_down_stl {
+        meshes.push(write_mesh(p, &grid, &down, args.smooth)?);
+    }
+    if let Some(p) = &args.csv {
+        write_atomic(p, map_csv(&map).as_bytes())?;
+    }
+    let plots = write_plots(args, cell, collision, &grid, &occ, Some(&map))?;
+    Ok(Summary {
+        mode: Mode::Map,
+        tried: map.solutions_checked,
+        kept: occ.iter().filter(|&&o| o).count() as u64,
+        orientations: orientations.count(),
+        voxels_reachable: occ.iter().filter(|&&o| o).count(),
+        voxels_tool_down: Some(down.iter().filter(|&&o| o).count()),
+        grid,
+        meshes,
+        csv: args.csv.clone(),
+        plots,
+    })
+}
+
+/// One CSV row per voxel: `x,y,z,reach_index,tool_down,manipulability,branches`.
+pub fn map_csv(map: &ReachMap) -> String {
+    let mut s = String::from("x,y,z,reach_index,tool_down,manipulability,branches\n");
+    for (idx, v) in map.voxels.iter().enumerate() {
+        let [i, j, k] = map.grid.coords(idx);
+        let c = map.grid.center(i, j, k);
+        let branches: Vec<&str> = Branch::ALL.iter().filter(|b| v.branches & (1 << b.index()) != 0).map(|b| b.label()).collect();
+        s += &format!("{},{},{},{},{},{},{}\n", c.x, c.y, c.z, v.reach_index, u8::from(v.tool_down), v.manipulability, branches.join("|"));
+    }
+    s
+}
+
+fn sample_row(out: &mut impl Write, s: &SweepSample) -> std::io::Result<()> {
+    write!(out, "{},{},{},{}", s.p_world.x, s.p_world.y, s.p_world.z, s.angle_rad)?;
+    for q in s.q {
+        write!(out, ",{q}")?;
+    }
+    writeln!(out)
+}
+
+fn run_sweep_mode(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel, grid: VoxelGrid) -> anyhow::Result<Summary> {
+    let hold = match &args.hold_deg {
+        Some(v) => {
+            if v.iter().any(|x| !x.is_finite()) {
+                bail!("--hold-deg values must be finite");
+            }
+            std::array::from_fn(|i| v[i].to_radians())
+        }
+        None => cell.targets.home,
+    };
+    let spec = match (args.full_step_deg, args.sweep.is_empty()) {
+        (Some(_), false) => bail!("give --sweep or --full-step-deg, not both"),
+        (Some(step), true) => {
+            if !(step.is_finite() && step > 0.0) {
+                bail!("--full-step-deg must be positive, got {step}");
+            }
+            SweepSpec::full(step.to_radians(), hold)
+        }
+        (None, false) => {
+            let joints: Vec<JointSweep> = args.sweep.iter().map(|s| parse_sweep(s)).collect::<anyhow::Result<_>>()?;
+            for (i, a) in joints.iter().enumerate() {
+                if joints[..i].iter().any(|b| b.joint == a.joint) {
+                    bail!("joint {} is swept twice", a.joint + 1);
+                }
+            }
+            SweepSpec { joints, hold_rad: hold }
+        }
+        (None, true) => bail!("--mode sweep needs --sweep J:START:END:STEPS (repeatable) or --full-step-deg DEG"),
+    };
+    refuse_if_too_big(args, &grid, 0)?;
+    let total = spec.count();
+    let pb = progress_bar(total, args.quiet, "joint sweep");
+    let mut occ = vec![false; grid.len()];
+    let mut csv = match &args.csv {
+        Some(p) => {
+            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+            let tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| format!("cannot write `{}`", p.display()))?;
+            let mut w = std::io::BufWriter::new(tmp);
+            writeln!(w, "x,y,z,angle_rad,q1,q2,q3,q4,q5,q6")?;
+            Some(w)
+        }
+        None => None,
+    };
+    let mut io_err: Option<std::io::Error> = None;
+    let (tried, kept) = run_sweep(
+        collision,
+        &cell.tool.flange_from_tcp,
+        &spec,
+        |samples| {
+            for s in samples {
+                if let Some([i, j, k]) = grid.voxel_of(&s.p_world) {
+                    occ[grid.index(i, j, k)] = true;
+                }
+                if let (Some(w), None) = (csv.as_mut(), io_err.as_ref()) {
+                    if let Err(e) = sample_row(w, s) {
+                        io_err = Some(e);
+                    }
+                }
+            }
+        },
+        |done| pb.set_position(done),
+    );
+    pb.finish_and_clear();
+    if let Some(e) = io_err {
+        return Err(e).context("cannot write the CSV");
+    }
+    if let (Some(w), Some(p)) = (csv, &args.csv) {
+        let tmp = w.into_inner().map_err(|e| e.into_error()).context("cannot write the CSV")?;
+        tmp.persist(p).with_context(|| format!("cannot write `{}`", p.display()))?;
+    }
+    let meshes = if occ.iter().any(|&o| o) {
+        vec![write_mesh(&args.out, &grid, &occ, args.smooth)?]
+    } else {
+        bail!("no collision-free configuration in the sweep: nothing to mesh (checked {tried})");
+    };
+    let plots = write_plots(args, cell, collision, &grid, &occ, None)?;
+    Ok(Summary {
+        mode: Mode::Sweep,
+        tried,
+        kept,
+        orientations: 0,
+        voxels_reachable: occ.iter().filter(|&&o| o).count(),
+        voxels_tool_down: None,
+        grid,
+        meshes,
+        csv: args.csv.clone(),
+        plots,
+    })
+}
+
+fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::Result<()> {
+    let voxel_m3 = s.grid.voxel_volume_m3();
+    let volume_m3 = s.voxels_reachable as f64 * voxel_m3;
+    let rate = s.tried as f64 / elapsed_s.max(1e-9);
+    match args.format {
+        Format::Json => {
+            let v = serde_json::json!({
+                "mode": match s.mode { Mode::Map => "map", Mode::Sweep => "sweep" },
+                "grid": {"dims": s.grid.dims, "voxel_m": s.grid.voxel_m, "origin_m": [s.grid.origin_m.x, s.grid.origin_m.y, s.grid.origin_m.z]},
+                "configurations_tried": s.tried,
+                "configurations_kept": if s.mode == Mode::Sweep { Some(s.kept) } else { None },
+                "orientations_per_voxel": if s.mode == Mode::Map { Some(s.orientations) } else { None },
+                "voxels_reachable": s.voxels_reachable,
+                "voxels_tool_down": s.voxels_tool_down,
+                "reachable_volume_m3": volume_m3,
+                "meshes": s.meshes.iter().map(|m| serde_json::json!({
+                    "path": m.path.display().to_string(), "triangles": m.triangles, "watertight": m.watertight,
+                    "euler_characteristic": m.euler, "volume_m3": m.volume_m3, "voxels_added_by_repair": m.voxels_added,
+                })).collect::<Vec<_>>(),
+                "csv": s.csv.as_ref().map(|p| p.display().to_string()),
+                "plots": s.plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+                "timing": {"wall_s": elapsed_s, "configurations_per_s": rate},
+            });
+            println!("{}", serde_json::to_string_pretty(&v)?);
+        }
+        _ => {
+            let mut out = String::new();
+            let d = s.grid.dims;
+            match s.mode {
+                Mode::Sweep => {
+                    out += &format!("joint sweep: {} configurations checked, {} collision-free ({:.1} %)\n", s.tried, s.kept, 100.0 * s.kept as f64 / s.tried.max(1) as f64);
+                }
+                Mode::Map => {
+                    out += &format!("reachability map: {} orientations per voxel, {} IK solutions collision-checked\n", s.orientations, s.tried);
+                }
+            }
+            out += &format!("grid: {}×{}×{} voxels of {} m\n", d[0], d[1], d[2], fmt_f(s.grid.voxel_m, 3));
+            out += &format!("reachable: {} voxels, {} m³\n", s.voxels_reachable, fmt_f(volume_m3, 3));
+            if let Some(n) = s.voxels_tool_down {
+                out += &format!("tool-down reachable: {n} voxels, {} m³\n", fmt_f(n as f64 * voxel_m3, 3));
+            }
+            for m in &s.meshes {
+                out += &format!(
+                    "wrote {}: {} triangles, {}, χ = {}, {} m³{}\n",
+                    m.path.display(),
+                    m.triangles,
+                    if m.watertight { "watertight" } else { "NOT watertight" },
+                    m.euler,
+                    fmt_f(m.volume_m3, 3),
+                    if m.voxels_added > 0 { format!(" ({} voxels added for a manifold surface)", m.voxels_added) } else { String::new() }
+                );
+            }
+            if let Some(p) = &s.csv {
+                out += &format!("wrote {}\n", p.display());
+            }
+            if !s.plots.is_empty() {
+                out += &format!("wrote {} plots into {}\n", s.plots.len(), args.plots.as_ref().map(|p| p.display().to_string()).unwrap_or_default());
+            }
+            out += &format!("time: {:.2} s, {:.0} configurations/s\n", elapsed_s, rate);
+            print!("{out}");
+        }
+    }
+    Ok(())
+}
