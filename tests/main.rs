@@ -4,3 +4,4 @@ mod cli;
 mod collision;
 mod kinematics;
 mod vision;
+mod workspace;

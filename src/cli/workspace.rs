@@ -30,7 +30,7 @@ pub enum Mode {
 }
 
 /// Arguments of `workspace`.
-#[derive(Debug, clap::Args)]
+#[derive(Clone, Debug, clap::Args)]
 pub struct WorkspaceArgs {
     /// Cell file (default: the built-in cell).
     #[arg(long)]
@@ -38,9 +38,10 @@ pub struct WorkspaceArgs {
     /// Map (default) or sweep.
     #[arg(long, value_enum, default_value_t = Mode::Map)]
     pub mode: Mode,
-    /// Boundary STL of the reachable set (binary, metres, world frame).
-    #[arg(long, default_value = "out/workspace.stl")]
-    pub out: PathBuf,
+    /// Boundary STL of the reachable set (binary, metres, world frame). Default:
+    /// `out/workspace.stl` (the `out/` directory is created when missing).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
     /// Also write the samples (sweep) or voxels (map) as CSV.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -48,7 +49,7 @@ pub struct WorkspaceArgs {
     #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
     /// Voxel edge length (m) of the map and of the STL's occupancy grid.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
     pub resolution: f64,
     /// Map: approach directions per voxel (spread evenly over the sphere).
     #[arg(long, default_value_t = 50)]
@@ -64,7 +65,12 @@ pub struct WorkspaceArgs {
     #[arg(long, value_name = "DEG")]
     pub full_step_deg: Option<f64>,
     /// Sweep: values of the joints that are not swept, degrees (default: home).
-    #[arg(long, value_delimiter = ',', allow_negative_numbers = true, num_args = 6)]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_negative_numbers = true,
+        num_args = 6
+    )]
     pub hold_deg: Option<Vec<f64>>,
     /// Map: also write one STL per IK branch (`<out stem>_<branch>.stl`).
     #[arg(long)]
@@ -92,6 +98,14 @@ pub struct WorkspaceArgs {
     pub quiet: bool,
 }
 
+impl WorkspaceArgs {
+    fn out_path(&self) -> &Path {
+        self.out
+            .as_deref()
+            .unwrap_or(Path::new("out/workspace.stl"))
+    }
+}
+
 /// The collision model the workspace uses: the whole cell, or the robot on its floor.
 pub(crate) fn collision_for(cell: &Cell, robot_only: bool) -> anyhow::Result<CollisionModel> {
     if robot_only {
@@ -108,7 +122,8 @@ pub(crate) fn collision_for(cell: &Cell, robot_only: bool) -> anyhow::Result<Col
 
 fn parse_sweep(s: &str) -> anyhow::Result<JointSweep> {
     let parts: Vec<&str> = s.split(':').collect();
-    let what = || format!("--sweep `{s}`: expected JOINT:START_DEG:END_DEG:STEPS, e.g. 2:-180:176.4:100");
+    let what =
+        || format!("--sweep `{s}`: expected JOINT:START_DEG:END_DEG:STEPS, e.g. 2:-180:176.4:100");
     if parts.len() != 4 {
         bail!(what());
     }
@@ -125,7 +140,12 @@ fn parse_sweep(s: &str) -> anyhow::Result<JointSweep> {
     if steps == 0 {
         bail!("--sweep `{s}`: steps must be at least 1");
     }
-    Ok(JointSweep { joint: joint - 1, start_rad: start.to_radians(), end_rad: end.to_radians(), steps })
+    Ok(JointSweep {
+        joint: joint - 1,
+        start_rad: start.to_radians(),
+        end_rad: end.to_radians(),
+        steps,
+    })
 }
 
 fn progress_bar(len: u64, quiet: bool, what: &str) -> ProgressBar {
@@ -134,8 +154,10 @@ fn progress_bar(len: u64, quiet: bool, what: &str) -> ProgressBar {
     }
     let pb = ProgressBar::new(len);
     pb.set_style(
-        ProgressStyle::with_template("{msg} {bar:40.cyan/blue} {percent:>3}% {human_pos}/{human_len} ETA {eta}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        ProgressStyle::with_template(
+            "{msg} {bar:40.cyan/blue} {percent:>3}% {human_pos}/{human_len} ETA {eta}",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     pb.set_message(what.to_string());
     pb
@@ -157,9 +179,14 @@ fn plot_scene(cell: &Cell, collision: &CollisionModel, robot_only: bool) -> Plot
             scene.outlines.push((label, lo, hi));
         }
     }
-    scene.targets.push(("pick".into(), nalgebra::Point3::from(cell.pick_pose_world().translation.vector)));
+    scene.targets.push((
+        "pick".into(),
+        nalgebra::Point3::from(cell.pick_pose_world().translation.vector),
+    ));
     for b in &cell.bins {
-        scene.targets.push((format!("drop {}", b.id), b.drop_point_world()));
+        scene
+            .targets
+            .push((format!("drop {}", b.id), b.drop_point_world()));
     }
     scene
 }
@@ -170,8 +197,13 @@ fn check_writable(path: &Path) -> anyhow::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    tempfile::NamedTempFile::new_in(&dir)
-        .with_context(|| format!("cannot write `{}`: directory `{}` is not writable or does not exist", path.display(), dir.display()))?;
+    tempfile::NamedTempFile::new_in(&dir).with_context(|| {
+        format!(
+            "cannot write `{}`: directory `{}` is not writable or does not exist",
+            path.display(),
+            dir.display()
+        )
+    })?;
     Ok(())
 }
 
@@ -184,7 +216,12 @@ struct MeshSummary {
     voxels_added: usize,
 }
 
-fn write_mesh(path: &Path, grid: &VoxelGrid, occ: &[bool], smooth: usize) -> anyhow::Result<MeshSummary> {
+fn write_mesh(
+    path: &Path,
+    grid: &VoxelGrid,
+    occ: &[bool],
+    smooth: usize,
+) -> anyhow::Result<MeshSummary> {
     let (mesh, stats) = boundary_mesh(grid, occ, smooth);
     let check = check_mesh(&mesh);
     let bytes = stl_bytes(&mesh).context("cannot encode the STL")?;
@@ -200,34 +237,63 @@ fn write_mesh(path: &Path, grid: &VoxelGrid, occ: &[bool], smooth: usize) -> any
 }
 
 fn sibling(path: &Path, suffix: &str) -> PathBuf {
-    let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "workspace".into());
-    let ext = path.extension().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "stl".into());
+    let stem = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "workspace".into());
+    let ext = path
+        .extension()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "stl".into());
     path.with_file_name(format!("{stem}_{suffix}.{ext}"))
 }
 
 /// Runs `workspace`.
 pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
     if !(args.resolution.is_finite() && args.resolution > 0.0) {
-        bail!("--resolution must be a positive number of metres, got {}", args.resolution);
+        bail!(
+            "--resolution must be a positive number of metres, got {}",
+            args.resolution
+        );
     }
     let cell = load_cell(args.cell.as_deref())?;
     let collision = collision_for(&cell, args.robot_only)?;
-    let mut outputs = vec![args.out.clone()];
+    let out = match &args.out {
+        Some(p) => p.clone(),
+        None => {
+            std::fs::create_dir_all("out")
+                .context("cannot create the default output directory `out`")?;
+            PathBuf::from("out/workspace.stl")
+        }
+    };
+    let args = &WorkspaceArgs {
+        out: Some(out),
+        ..args.clone()
+    };
+    let mut outputs = vec![args.out_path().to_path_buf()];
     outputs.extend(args.csv.clone());
     outputs.extend(args.tool_down_stl.clone());
     for p in &outputs {
         check_writable(p)?;
     }
     if let Some(dir) = &args.plots {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create the plot directory `{}`", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create the plot directory `{}`", dir.display()))?;
     }
     if args.mode == Mode::Sweep && (args.per_branch || args.tool_down_stl.is_some()) {
         bail!("--per-branch and --tool-down-stl need --mode map (a sweep has no orientation set)");
     }
-    if args.mode == Mode::Map && (!args.sweep.is_empty() || args.full_step_deg.is_some() || args.hold_deg.is_some()) {
+    if args.mode == Mode::Map
+        && (!args.sweep.is_empty() || args.full_step_deg.is_some() || args.hold_deg.is_some())
+    {
         bail!("--sweep, --full-step-deg and --hold-deg need --mode sweep");
     }
-    let grid = map_grid(&collision, &cell.tool.flange_from_tcp, cell.floor_z_m, args.resolution);
+    let grid = map_grid(
+        &collision,
+        &cell.tool.flange_from_tcp,
+        cell.floor_z_m,
+        args.resolution,
+    );
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(n) = args.threads {
         if n == 0 {
@@ -264,19 +330,36 @@ fn estimate_memory_mb(grid: &VoxelGrid, per_voxel_bytes: u64) -> u64 {
     (grid.len() as u64 * (per_voxel_bytes + 1 + 1 + 4)) / (1 << 20) + 16
 }
 
-fn refuse_if_too_big(args: &WorkspaceArgs, grid: &VoxelGrid, per_voxel_bytes: u64) -> anyhow::Result<()> {
+fn refuse_if_too_big(
+    args: &WorkspaceArgs,
+    grid: &VoxelGrid,
+    per_voxel_bytes: u64,
+) -> anyhow::Result<()> {
     let mb = estimate_memory_mb(grid, per_voxel_bytes);
     if mb > args.max_memory_mb {
         bail!(
             "a {}×{}×{} grid at {} m needs about {mb} MB, more than --max-memory-mb {}; use a coarser --resolution (memory grows with 1/resolution³)",
-            grid.dims[0], grid.dims[1], grid.dims[2], args.resolution, args.max_memory_mb
+            grid.dims[0],
+            grid.dims[1],
+            grid.dims[2],
+            args.resolution,
+            args.max_memory_mb
         );
     }
     Ok(())
 }
 
-fn write_plots(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel, grid: &VoxelGrid, occ: &[bool], map: Option<&ReachMap>) -> anyhow::Result<Vec<PathBuf>> {
-    let Some(dir) = &args.plots else { return Ok(Vec::new()) };
+fn write_plots(
+    args: &WorkspaceArgs,
+    cell: &Cell,
+    collision: &CollisionModel,
+    grid: &VoxelGrid,
+    occ: &[bool],
+    map: Option<&ReachMap>,
+) -> anyhow::Result<Vec<PathBuf>> {
+    let Some(dir) = &args.plots else {
+        return Ok(Vec::new());
+    };
     let scene = plot_scene(cell, collision, args.robot_only);
     let mut plots = workspace_views(grid, occ, &scene)?;
     if let Some(map) = map {
@@ -301,21 +384,45 @@ fn write_plots(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel, gr
     Ok(written)
 }
 
-fn run_map(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel, grid: VoxelGrid) -> anyhow::Result<Summary> {
+fn run_map(
+    args: &WorkspaceArgs,
+    cell: &Cell,
+    collision: &CollisionModel,
+    grid: VoxelGrid,
+) -> anyhow::Result<Summary> {
     if args.directions == 0 || args.rolls == 0 {
         bail!("--directions and --rolls must be at least 1");
     }
-    refuse_if_too_big(args, &grid, std::mem::size_of::<crate::workspace::VoxelReach>() as u64)?;
-    let orientations = OrientationSet { directions: args.directions, rolls: args.rolls };
+    refuse_if_too_big(
+        args,
+        &grid,
+        std::mem::size_of::<crate::workspace::VoxelReach>() as u64,
+    )?;
+    let orientations = OrientationSet {
+        directions: args.directions,
+        rolls: args.rolls,
+    };
     let pb = progress_bar(grid.len() as u64, args.quiet, "reachability map");
-    let map = compute_reach_map(collision, &cell.tool.flange_from_tcp, &cell.targets.world_from_tcp_down, grid.clone(), orientations, &|n| pb.inc(n))?;
+    let map = compute_reach_map(
+        collision,
+        &cell.tool.flange_from_tcp,
+        &cell.targets.world_from_tcp_down,
+        grid.clone(),
+        orientations,
+        &|n| pb.inc(n),
+    )?;
     pb.finish_and_clear();
     let occ = map.reachable();
-    let mut meshes = vec![write_mesh(&args.out, &grid, &occ, args.smooth)?];
+    let mut meshes = vec![write_mesh(args.out_path(), &grid, &occ, args.smooth)?];
     if args.per_branch {
         for b in Branch::ALL {
             let occ_b = map.reachable_by_branch(b.index());
-            meshes.push(write_mesh(&sibling(&args.out, b.label()), &grid, &occ_b, args.smooth)?);
+            meshes.push(write_mesh(
+                &sibling(args.out_path(), b.label()),
+                &grid,
+                &occ_b,
+                args.smooth,
+            )?);
         }
     }
     let down = map.tool_down();
@@ -346,21 +453,43 @@ pub fn map_csv(map: &ReachMap) -> String {
     for (idx, v) in map.voxels.iter().enumerate() {
         let [i, j, k] = map.grid.coords(idx);
         let c = map.grid.center(i, j, k);
-        let branches: Vec<&str> = Branch::ALL.iter().filter(|b| v.branches & (1 << b.index()) != 0).map(|b| b.label()).collect();
-        s += &format!("{},{},{},{},{},{},{}\n", c.x, c.y, c.z, v.reach_index, u8::from(v.tool_down), v.manipulability, branches.join("|"));
+        let branches: Vec<&str> = Branch::ALL
+            .iter()
+            .filter(|b| v.branches & (1 << b.index()) != 0)
+            .map(|b| b.label())
+            .collect();
+        s += &format!(
+            "{},{},{},{},{},{},{}\n",
+            c.x,
+            c.y,
+            c.z,
+            v.reach_index,
+            u8::from(v.tool_down),
+            v.manipulability,
+            branches.join("|")
+        );
     }
     s
 }
 
 fn sample_row(out: &mut impl Write, s: &SweepSample) -> std::io::Result<()> {
-    write!(out, "{},{},{},{}", s.p_world.x, s.p_world.y, s.p_world.z, s.angle_rad)?;
+    write!(
+        out,
+        "{},{},{},{}",
+        s.p_world.x, s.p_world.y, s.p_world.z, s.angle_rad
+    )?;
     for q in s.q {
         write!(out, ",{q}")?;
     }
     writeln!(out)
 }
 
-fn run_sweep_mode(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel, grid: VoxelGrid) -> anyhow::Result<Summary> {
+fn run_sweep_mode(
+    args: &WorkspaceArgs,
+    cell: &Cell,
+    collision: &CollisionModel,
+    grid: VoxelGrid,
+) -> anyhow::Result<Summary> {
     let hold = match &args.hold_deg {
         Some(v) => {
             if v.iter().any(|x| !x.is_finite()) {
@@ -379,15 +508,24 @@ fn run_sweep_mode(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel,
             SweepSpec::full(step.to_radians(), hold)
         }
         (None, false) => {
-            let joints: Vec<JointSweep> = args.sweep.iter().map(|s| parse_sweep(s)).collect::<anyhow::Result<_>>()?;
+            let joints: Vec<JointSweep> = args
+                .sweep
+                .iter()
+                .map(|s| parse_sweep(s))
+                .collect::<anyhow::Result<_>>()?;
             for (i, a) in joints.iter().enumerate() {
                 if joints[..i].iter().any(|b| b.joint == a.joint) {
                     bail!("joint {} is swept twice", a.joint + 1);
                 }
             }
-            SweepSpec { joints, hold_rad: hold }
+            SweepSpec {
+                joints,
+                hold_rad: hold,
+            }
         }
-        (None, true) => bail!("--mode sweep needs --sweep J:START:END:STEPS (repeatable) or --full-step-deg DEG"),
+        (None, true) => bail!(
+            "--mode sweep needs --sweep J:START:END:STEPS (repeatable) or --full-step-deg DEG"
+        ),
     };
     refuse_if_too_big(args, &grid, 0)?;
     let total = spec.count();
@@ -395,8 +533,12 @@ fn run_sweep_mode(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel,
     let mut occ = vec![false; grid.len()];
     let mut csv = match &args.csv {
         Some(p) => {
-            let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
-            let tmp = tempfile::NamedTempFile::new_in(dir).with_context(|| format!("cannot write `{}`", p.display()))?;
+            let dir = p
+                .parent()
+                .filter(|d| !d.as_os_str().is_empty())
+                .unwrap_or(Path::new("."));
+            let tmp = tempfile::NamedTempFile::new_in(dir)
+                .with_context(|| format!("cannot write `{}`", p.display()))?;
             let mut w = std::io::BufWriter::new(tmp);
             writeln!(w, "x,y,z,angle_rad,q1,q2,q3,q4,q5,q6")?;
             Some(w)
@@ -427,11 +569,15 @@ fn run_sweep_mode(args: &WorkspaceArgs, cell: &Cell, collision: &CollisionModel,
         return Err(e).context("cannot write the CSV");
     }
     if let (Some(w), Some(p)) = (csv, &args.csv) {
-        let tmp = w.into_inner().map_err(|e| e.into_error()).context("cannot write the CSV")?;
-        tmp.persist(p).with_context(|| format!("cannot write `{}`", p.display()))?;
+        let tmp = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .context("cannot write the CSV")?;
+        tmp.persist(p)
+            .with_context(|| format!("cannot write `{}`", p.display()))?;
     }
     let meshes = if occ.iter().any(|&o| o) {
-        vec![write_mesh(&args.out, &grid, &occ, args.smooth)?]
+        vec![write_mesh(args.out_path(), &grid, &occ, args.smooth)?]
     } else {
         bail!("no collision-free configuration in the sweep: nothing to mesh (checked {tried})");
     };
@@ -480,33 +626,69 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
             let d = s.grid.dims;
             match s.mode {
                 Mode::Sweep => {
-                    out += &format!("joint sweep: {} configurations checked, {} collision-free ({:.1} %)\n", s.tried, s.kept, 100.0 * s.kept as f64 / s.tried.max(1) as f64);
+                    out += &format!(
+                        "joint sweep: {} configurations checked, {} collision-free ({:.1} %)\n",
+                        s.tried,
+                        s.kept,
+                        100.0 * s.kept as f64 / s.tried.max(1) as f64
+                    );
                 }
                 Mode::Map => {
-                    out += &format!("reachability map: {} orientations per voxel, {} IK solutions collision-checked\n", s.orientations, s.tried);
+                    out += &format!(
+                        "reachability map: {} orientations per voxel, {} IK solutions collision-checked\n",
+                        s.orientations, s.tried
+                    );
                 }
             }
-            out += &format!("grid: {}×{}×{} voxels of {} m\n", d[0], d[1], d[2], fmt_f(s.grid.voxel_m, 3));
-            out += &format!("reachable: {} voxels, {} m³\n", s.voxels_reachable, fmt_f(volume_m3, 3));
+            out += &format!(
+                "grid: {}×{}×{} voxels of {} m\n",
+                d[0],
+                d[1],
+                d[2],
+                fmt_f(s.grid.voxel_m, 3)
+            );
+            out += &format!(
+                "reachable: {} voxels, {} m³\n",
+                s.voxels_reachable,
+                fmt_f(volume_m3, 3)
+            );
             if let Some(n) = s.voxels_tool_down {
-                out += &format!("tool-down reachable: {n} voxels, {} m³\n", fmt_f(n as f64 * voxel_m3, 3));
+                out += &format!(
+                    "tool-down reachable: {n} voxels, {} m³\n",
+                    fmt_f(n as f64 * voxel_m3, 3)
+                );
             }
             for m in &s.meshes {
                 out += &format!(
                     "wrote {}: {} triangles, {}, χ = {}, {} m³{}\n",
                     m.path.display(),
                     m.triangles,
-                    if m.watertight { "watertight" } else { "NOT watertight" },
+                    if m.watertight {
+                        "watertight"
+                    } else {
+                        "NOT watertight"
+                    },
                     m.euler,
                     fmt_f(m.volume_m3, 3),
-                    if m.voxels_added > 0 { format!(" ({} voxels added for a manifold surface)", m.voxels_added) } else { String::new() }
+                    if m.voxels_added > 0 {
+                        format!(" ({} voxels added for a manifold surface)", m.voxels_added)
+                    } else {
+                        String::new()
+                    }
                 );
             }
             if let Some(p) = &s.csv {
                 out += &format!("wrote {}\n", p.display());
             }
             if !s.plots.is_empty() {
-                out += &format!("wrote {} plots into {}\n", s.plots.len(), args.plots.as_ref().map(|p| p.display().to_string()).unwrap_or_default());
+                out += &format!(
+                    "wrote {} plots into {}\n",
+                    s.plots.len(),
+                    args.plots
+                        .as_ref()
+                        .map(|p| p.display().to_string())
+                        .unwrap_or_default()
+                );
             }
             out += &format!("time: {:.2} s, {:.0} configurations/s\n", elapsed_s, rate);
             print!("{out}");

@@ -67,31 +67,66 @@ struct View {
 }
 
 const VIEWS: [View; 3] = [
-    View { name: "top", title: "Top view (x–y): reachable without collision", h: 0, v: 1, depth: 2 },
-    View { name: "side_xz", title: "Side view (x–z): reachable without collision", h: 0, v: 2, depth: 1 },
-    View { name: "side_yz", title: "Side view (y–z): reachable without collision", h: 1, v: 2, depth: 0 },
+    View {
+        name: "top",
+        title: "Top view (x–y): reachable without collision",
+        h: 0,
+        v: 1,
+        depth: 2,
+    },
+    View {
+        name: "side_xz",
+        title: "Side view (x–z): reachable without collision",
+        h: 0,
+        v: 2,
+        depth: 1,
+    },
+    View {
+        name: "side_yz",
+        title: "Side view (y–z): reachable without collision",
+        h: 1,
+        v: 2,
+        depth: 0,
+    },
 ];
 
 const AXIS: [&str; 3] = ["x (m)", "y (m)", "z (m)"];
 
-fn render(name: &str, draw: impl Fn(DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult + Copy, draw_svg: impl Fn(DrawingArea<SVGBackend<'_>, Shift>) -> DrawResult) -> Result<Plot, PlotError> {
+fn render(
+    name: &str,
+    draw: impl Fn(DrawingArea<BitMapBackend<'_>, Shift>) -> DrawResult + Copy,
+    draw_svg: impl Fn(DrawingArea<SVGBackend<'_>, Shift>) -> DrawResult,
+) -> Result<Plot, PlotError> {
     register_font();
-    let err = |e: Box<dyn std::error::Error>| PlotError { plot: name.to_string(), message: e.to_string() };
+    let err = |e: Box<dyn std::error::Error>| PlotError {
+        plot: name.to_string(),
+        message: e.to_string(),
+    };
     let mut rgb = vec![0u8; (W * H * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (W, H)).into_drawing_area();
         draw(root).map_err(err)?;
     }
-    let img = image::RgbImage::from_raw(W, H, rgb).ok_or_else(|| PlotError { plot: name.into(), message: "bad buffer size".into() })?;
+    let img = image::RgbImage::from_raw(W, H, rgb).ok_or_else(|| PlotError {
+        plot: name.into(),
+        message: "bad buffer size".into(),
+    })?;
     let mut png = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
-        .map_err(|e| PlotError { plot: name.into(), message: e.to_string() })?;
+        .map_err(|e| PlotError {
+            plot: name.into(),
+            message: e.to_string(),
+        })?;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (W, H)).into_drawing_area();
         draw_svg(root).map_err(err)?;
     }
-    Ok(Plot { name: name.to_string(), png, svg })
+    Ok(Plot {
+        name: name.to_string(),
+        png,
+        svg,
+    })
 }
 
 /// Range of the grid along axis `a` (m).
@@ -99,7 +134,13 @@ fn axis_range(grid: &VoxelGrid, a: usize) -> std::ops::Range<f64> {
     grid.origin_m[a]..grid.origin_m[a] + grid.dims[a] as f64 * grid.voxel_m
 }
 
-fn draw_view<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, grid: &VoxelGrid, occ: &[bool], scene: &PlotScene, view: View) -> DrawResult
+fn draw_view<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    grid: &VoxelGrid,
+    occ: &[bool],
+    scene: &PlotScene,
+    view: View,
+) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
@@ -137,12 +178,24 @@ where
     }
     let s = grid.voxel_m;
     let (oh, ov) = (grid.origin_m[view.h], grid.origin_m[view.v]);
-    chart.draw_series(proj.iter().enumerate().filter(|(_, r)| **r).map(|(n, _)| {
-        let (a, b) = ((n % nh) as f64, (n / nh) as f64);
-        Rectangle::new([(oh + a * s, ov + b * s), (oh + (a + 1.0) * s, ov + (b + 1.0) * s)], RGBColor(110, 170, 230).filled())
-    }))?
-    .label("reachable")
-    .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], RGBColor(110, 170, 230).filled()));
+    chart
+        .draw_series(proj.iter().enumerate().filter(|(_, r)| **r).map(|(n, _)| {
+            let (a, b) = ((n % nh) as f64, (n / nh) as f64);
+            Rectangle::new(
+                [
+                    (oh + a * s, ov + b * s),
+                    (oh + (a + 1.0) * s, ov + (b + 1.0) * s),
+                ],
+                RGBColor(110, 170, 230).filled(),
+            )
+        }))?
+        .label("reachable")
+        .legend(|(x, y)| {
+            Rectangle::new(
+                [(x, y - 5), (x + 12, y + 5)],
+                RGBColor(110, 170, 230).filled(),
+            )
+        });
     draw_scene(&mut chart, scene, view.h, view.v)?;
     chart
         .configure_series_labels()
@@ -155,7 +208,11 @@ where
 }
 
 fn draw_scene<DB: DrawingBackend>(
-    chart: &mut ChartContext<'_, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    chart: &mut ChartContext<
+        '_,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
     scene: &PlotScene,
     h: usize,
     v: usize,
@@ -164,27 +221,56 @@ where
     DB::ErrorType: 'static,
 {
     for (label, lo, hi) in &scene.outlines {
-        chart.draw_series(std::iter::once(Rectangle::new([(lo[h], lo[v]), (hi[h], hi[v])], BLACK.stroke_width(2))))?;
-        chart.draw_series(std::iter::once(Text::new(label.clone(), (lo[h], hi[v]), (FAMILY, 12).into_font().color(&BLACK))))?;
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(lo[h], lo[v]), (hi[h], hi[v])],
+            BLACK.stroke_width(2),
+        )))?;
+        chart.draw_series(std::iter::once(Text::new(
+            label.clone(),
+            (lo[h], hi[v]),
+            (FAMILY, 12).into_font().color(&BLACK),
+        )))?;
     }
     for (label, p) in &scene.targets {
-        chart.draw_series(std::iter::once(Cross::new((p[h], p[v]), 7, RGBColor(210, 30, 30).stroke_width(3))))?;
-        chart.draw_series(std::iter::once(Text::new(label.clone(), (p[h], p[v]), (FAMILY, 13).into_font().color(&RGBColor(160, 0, 0)))))?;
+        chart.draw_series(std::iter::once(Cross::new(
+            (p[h], p[v]),
+            7,
+            RGBColor(210, 30, 30).stroke_width(3),
+        )))?;
+        chart.draw_series(std::iter::once(Text::new(
+            label.clone(),
+            (p[h], p[v]),
+            (FAMILY, 13).into_font().color(&RGBColor(160, 0, 0)),
+        )))?;
     }
     Ok(())
 }
 
 /// Top view and the two side views of an occupancy grid.
-pub fn workspace_views(grid: &VoxelGrid, occupied: &[bool], scene: &PlotScene) -> Result<Vec<Plot>, PlotError> {
+pub fn workspace_views(
+    grid: &VoxelGrid,
+    occupied: &[bool],
+    scene: &PlotScene,
+) -> Result<Vec<Plot>, PlotError> {
     VIEWS
         .iter()
         .map(|&view| {
-            render(view.name, |root| draw_view(root, grid, occupied, scene, view), |root| draw_view(root, grid, occupied, scene, view))
+            render(
+                view.name,
+                |root| draw_view(root, grid, occupied, scene, view),
+                |root| draw_view(root, grid, occupied, scene, view),
+            )
         })
         .collect()
 }
 
-fn draw_slice<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, map: &ReachMap, k: usize, title: &str, scene: &PlotScene) -> DrawResult
+fn draw_slice<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    map: &ReachMap,
+    k: usize,
+    title: &str,
+    scene: &PlotScene,
+) -> DrawResult
 where
     DB::ErrorType: 'static,
 {
@@ -241,7 +327,12 @@ where
 
 /// Heat map of the reachability index on the horizontal voxel layer containing `z_m`.
 /// `None` when `z_m` is outside the map.
-pub fn reach_slice(map: &ReachMap, name: &str, z_m: f64, scene: &PlotScene) -> Result<Option<Plot>, PlotError> {
+pub fn reach_slice(
+    map: &ReachMap,
+    name: &str,
+    z_m: f64,
+    scene: &PlotScene,
+) -> Result<Option<Plot>, PlotError> {
     let grid = &map.grid;
     let k = ((z_m - grid.origin_m.z) / grid.voxel_m).floor();
     if !(k >= 0.0 && (k as usize) < grid.dims[2]) {
@@ -250,5 +341,10 @@ pub fn reach_slice(map: &ReachMap, name: &str, z_m: f64, scene: &PlotScene) -> R
     let k = k as usize;
     let zc = grid.origin_m.z + (k as f64 + 0.5) * grid.voxel_m;
     let title = format!("Reachability index at z = {zc:.3} m ({name})");
-    render(name, |root| draw_slice(root, map, k, &title, scene), |root| draw_slice(root, map, k, &title, scene)).map(Some)
+    render(
+        name,
+        |root| draw_slice(root, map, k, &title, scene),
+        |root| draw_slice(root, map, k, &title, scene),
+    )
+    .map(Some)
 }

@@ -10,7 +10,8 @@ pub fn stl_bytes(mesh: &TriMesh) -> std::io::Result<Vec<u8>> {
         let [a, b, c] = t.map(|i| mesh.vertices[i as usize]);
         let n = (b - a).cross(&(c - a));
         let n = if n.norm() > 0.0 { n.normalize() } else { n };
-        let v = |p: nalgebra::Point3<f64>| stl_io::Vertex::new([p.x as f32, p.y as f32, p.z as f32]);
+        let v =
+            |p: nalgebra::Point3<f64>| stl_io::Vertex::new([p.x as f32, p.y as f32, p.z as f32]);
         stl_io::Triangle {
             normal: stl_io::Normal::new([n.x as f32, n.y as f32, n.z as f32]),
             vertices: [v(a), v(b), v(c)],
@@ -32,6 +33,10 @@ pub fn read_stl_mesh(bytes: &[u8]) -> std::io::Result<TriMesh> {
             .iter()
             .map(|v| nalgebra::Point3::new(f64::from(v[0]), f64::from(v[1]), f64::from(v[2])))
             .collect(),
-        triangles: m.faces.iter().map(|f| f.vertices.map(|i| i as u32)).collect(),
+        triangles: m
+            .faces
+            .iter()
+            .map(|f| f.vertices.map(|i| i as u32))
+            .collect(),
     })
 }

@@ -31,7 +31,9 @@ impl OrientationSet {
         for d in fibonacci_sphere(self.directions) {
             for r in 0..self.rolls {
                 let roll = std::f64::consts::TAU * r as f64 / self.rolls as f64;
-                out.push(frame_with_z(&d) * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), roll));
+                out.push(
+                    frame_with_z(&d) * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), roll),
+                );
             }
         }
         out
@@ -63,7 +65,11 @@ pub fn fibonacci_sphere(n: usize) -> Vec<Vector3<f64>> {
 
 /// A rotation whose z axis is `z` (unit), x chosen from world x (or y when parallel).
 fn frame_with_z(z: &Vector3<f64>) -> UnitQuaternion<f64> {
-    let reference = if z.x.abs() < 0.9 { Vector3::x() } else { Vector3::y() };
+    let reference = if z.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
     let x = (reference - z * z.dot(&reference)).normalize();
     let y = z.cross(&x);
     UnitQuaternion::from_rotation_matrix(&Rotation3::from_basis_unchecked(&[x, y, *z]))
@@ -103,7 +109,10 @@ impl ReachMap {
 
     /// Occupancy of the voxels one branch reaches.
     pub fn reachable_by_branch(&self, branch: usize) -> Vec<bool> {
-        self.voxels.iter().map(|v| v.branches & (1 << branch) != 0).collect()
+        self.voxels
+            .iter()
+            .map(|v| v.branches & (1 << branch) != 0)
+            .collect()
     }
 
     /// Occupancy of the tool-down region.
@@ -120,7 +129,12 @@ impl ReachMap {
 
 /// The grid a map covers: a box around the shoulder of half-size the arm's full
 /// extension (links + tool), clipped below at the floor.
-pub fn map_grid(collision: &CollisionModel, flange_from_tcp: &Iso3, floor_z_m: Option<f64>, voxel_m: f64) -> VoxelGrid {
+pub fn map_grid(
+    collision: &CollisionModel,
+    flange_from_tcp: &Iso3,
+    floor_z_m: Option<f64>,
+    voxel_m: f64,
+) -> VoxelGrid {
     let robot = collision.robot();
     let radius = max_reach_m(robot, flange_from_tcp);
     let shoulder = robot.world_from_base * Point3::from(robot.shoulder_base_m());
@@ -135,7 +149,10 @@ pub fn map_grid(collision: &CollisionModel, flange_from_tcp: &Iso3, floor_z_m: O
 /// Farthest the TCP can be from the shoulder (m): every link length plus the tool.
 pub fn max_reach_m(robot: &crate::model::RobotModel, flange_from_tcp: &Iso3) -> f64 {
     let [_, a2, a3, d4, d5, d6] = robot.lengths_m();
-    a2.abs() + a3.abs() + (d4 * d4 + (d5.abs() + d6.abs() + flange_from_tcp.translation.vector.norm()).powi(2)).sqrt()
+    a2.abs()
+        + a3.abs()
+        + (d4 * d4 + (d5.abs() + d6.abs() + flange_from_tcp.translation.vector.norm()).powi(2))
+            .sqrt()
 }
 
 /// Computes the map. `progress` is called (from worker threads) with the number of
@@ -177,7 +194,9 @@ pub fn compute_reach_map(
                 let sols = ik.solve(&base_from_flange, 0.0);
                 let (mut ok, mut best, mut bits) = (false, 0.0f64, 0u8);
                 for s in &sols {
-                    let Some(q) = limit_equivalents(&s.q, &limits).next() else { continue };
+                    let Some(q) = limit_equivalents(&s.q, &limits).next() else {
+                        continue;
+                    };
                     checked += 1;
                     if collision.in_collision(&q, scratch) {
                         continue;

@@ -75,7 +75,8 @@ impl SweepSpec {
             .map(|joint| JointSweep {
                 joint,
                 start_rad: -std::f64::consts::PI,
-                end_rad: -std::f64::consts::PI + std::f64::consts::TAU * (steps - 1) as f64 / steps as f64,
+                end_rad: -std::f64::consts::PI
+                    + std::f64::consts::TAU * (steps - 1) as f64 / steps as f64,
                 steps,
             })
             .collect();
@@ -142,7 +143,11 @@ pub fn run_sweep(
                     let p_world = rot_wb * p_base + p_wb;
                     let axis_world = rot_wb * axis_base;
                     let angle_rad = axis_world.dot(&down).clamp(-1.0, 1.0).acos();
-                    out.push(SweepSample { p_world: Point3::from(p_world), angle_rad, q });
+                    out.push(SweepSample {
+                        p_world: Point3::from(p_world),
+                        angle_rad,
+                        q,
+                    });
                 }
                 out
             })
