@@ -1,1 +1,23 @@
 //! Synthetic camera and the colour-cube detector.
+//!
+//! - [`camera`]: pinhole intrinsics, projection and pixel rays ([`PinholeCamera`]).
+//! - [`scene`]: coloured shapes to render, built from a cell ([`Scene::from_cell`]).
+//! - [`render`]: ray-cast rendering with shading, noise and anti-aliasing.
+//! - [`detect`]: the seed project's per-colour pipeline, fixed ([`Detector`]).
+//! - [`locate`]: detections → cube positions on the belt, and pick selection.
+
+mod camera;
+mod detect;
+mod error;
+mod locate;
+mod render;
+mod scene;
+
+pub use camera::{PinholeCamera, WorldRay};
+pub use detect::{Detection, Detector, DetectorConfig, fold_yaw_rad};
+pub use error::VisionError;
+pub use locate::{CubeLocator, LocatedCube};
+pub use render::{RenderOptions, render};
+pub use scene::{
+    BELT_RGB, CubePose, FLOOR_RGB, FRAME_RGB, OBSTACLE_RGB, RAIL_RGB, Scene, SceneItem,
+};

@@ -1,0 +1,303 @@
+//! Ray-cast rendering of a [`Scene`] through a [`PinholeCamera`].
+//!
+//! Shading is flat: each face gets `rgb · (ambient + (1 − ambient) · max(0, n·l))`,
+//! then the whole frame is scaled by `brightness`, Gaussian noise is added and the
+//! result is rounded to 8 bits. Colours are mixed directly in sRGB values (no gamma).
+//!
+//! Anti-aliasing is adaptive: rays are cast through every pixel *corner*; a pixel
+//! whose four corners see the same face has exactly that face's colour (flat
+//! shading), every other pixel is supersampled with `n × n` rays on a regular grid.
+//! Detail thinner than a pixel that no corner sees can be missed.
+//!
+//! Culling: each item's world AABB is projected to a screen rectangle once per frame;
+//! a ray tests only the items whose rectangle contains it. Rows are traced in
+//! parallel (rayon); every pixel is a pure function of its coordinates, and noise is
+//! drawn sequentially afterwards from one seeded stream, so the output is the same
+//! for any thread count.
+
+use image::RgbImage;
+use parry3d_f64::query::Ray;
+use parry3d_f64::shape::SharedShape;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use rayon::prelude::*;
+
+use crate::math::{PPose, Point3, Vector3, point_to_parry, to_parry, vec_from_parry, vec_to_parry};
+
+use super::{PinholeCamera, Scene, VisionError};
+
+/// How to render.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RenderOptions {
+    /// Rays per pixel edge on pixels that straddle an edge: 1 = one ray through each
+    /// pixel centre (no anti-aliasing), `n ≥ 2` = adaptive `n × n` supersampling.
+    pub supersample: u32,
+    /// Global brightness factor applied after shading (1 = nominal).
+    pub brightness: f64,
+    /// Standard deviation of the Gaussian noise added to every channel (grey levels).
+    pub noise_sigma: f64,
+    /// Direction towards the light in the world (need not be unit length).
+    pub light_dir_world: Vector3<f64>,
+    /// Ambient fraction of the shading, in [0, 1].
+    pub ambient: f64,
+    /// Seed of the noise stream.
+    pub seed: u64,
+    /// Colour of rays that hit nothing (sRGB).
+    pub background_rgb: [u8; 3],
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        Self {
+            supersample: 4,
+            brightness: 1.0,
+            noise_sigma: 0.0,
+            light_dir_world: Vector3::new(0.3, 0.2, 1.0),
+            ambient: 0.25,
+            seed: 0,
+            background_rgb: [0, 0, 0],
+        }
+    }
+}
+
+/// One scene item prepared for tracing.
+struct Prepared {
+    shape: SharedShape,
+    pose: PPose,
+    rgb: [f32; 3],
+    /// Screen rectangle `[u_min, v_min, u_max, v_max]` (px), conservative.
+    rect_px: [f64; 4],
+}
+
+/// What a ray saw: the item index (`u32::MAX` for nothing) and the shaded colour.
+#[derive(Clone, Copy)]
+struct Sample {
+    item: u32,
+    rgb: [f32; 3],
+}
+
+struct Tracer<'a> {
+    camera: &'a PinholeCamera,
+    items: Vec<Prepared>,
+    light_world: Vector3<f64>,
+    ambient: f64,
+    background: [f32; 3],
+}
+
+impl Tracer<'_> {
+    /// Indices of the items whose screen rectangle overlaps the rows `[v0, v1]`.
+    fn candidates(&self, v0_px: f64, v1_px: f64) -> Vec<u32> {
+        (0..self.items.len() as u32)
+            .filter(|&k| {
+                let r = &self.items[k as usize].rect_px;
+                r[1] <= v1_px && r[3] >= v0_px
+            })
+            .collect()
+    }
+
+    fn trace(&self, candidates: &[u32], u_px: f64, v_px: f64) -> Sample {
+        let wray = self.camera.ray(u_px, v_px);
+        let ray = Ray::new(point_to_parry(&wray.origin_world), vec_to_parry(&wray.dir_world));
+        let mut best_toi = f64::MAX;
+        let mut best: Option<(u32, Vector3<f64>)> = None;
+        for &k in candidates {
+            let item = &self.items[k as usize];
+            let r = &item.rect_px;
+            if u_px < r[0] || u_px > r[2] || v_px < r[1] || v_px > r[3] {
+                continue;
+            }
+            if let Some(hit) = item
+                .shape
+                .cast_ray_and_get_normal(&item.pose, &ray, best_toi, true)
+                && hit.time_of_impact < best_toi
+            {
+                best_toi = hit.time_of_impact;
+                best = Some((k, vec_from_parry(hit.normal)));
+            }
+        }
+        match best {
+            None => Sample {
+                item: u32::MAX,
+                rgb: self.background,
+            },
+            Some((k, mut n_world)) => {
+                if n_world.dot(&wray.dir_world) > 0.0 {
+                    n_world = -n_world;
+                }
+                let lambert = n_world.dot(&self.light_world).max(0.0);
+                let shade = (self.ambient + (1.0 - self.ambient) * lambert) as f32;
+                let c = self.items[k as usize].rgb;
+                Sample {
+                    item: k,
+                    rgb: [c[0] * shade, c[1] * shade, c[2] * shade],
+                }
+            }
+        }
+    }
+}
+
+/// Conservative screen rectangle of a world AABB; `None` when it cannot be seen.
+fn screen_rect(camera: &PinholeCamera, mins: Vector3<f64>, maxs: Vector3<f64>) -> Option<[f64; 4]> {
+    let mut rect = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+    let mut any_in_front = false;
+    let mut any_behind = false;
+    for k in 0..8 {
+        let p_world = Point3::new(
+            if k & 1 == 0 { mins.x } else { maxs.x },
+            if k & 2 == 0 { mins.y } else { maxs.y },
+            if k & 4 == 0 { mins.z } else { maxs.z },
+        );
+        let p_camera = camera.world_from_camera.inverse_transform_point(&p_world);
+        match camera.project_camera(&p_camera) {
+            Some([u, v]) if p_camera.z > 1e-6 => {
+                any_in_front = true;
+                rect = [rect[0].min(u), rect[1].min(v), rect[2].max(u), rect[3].max(v)];
+            }
+            _ => any_behind = true,
+        }
+    }
+    if !any_in_front {
+        return None;
+    }
+    if any_behind {
+        // Straddles the camera plane: projection bounds are meaningless.
+        return Some([f64::MIN, f64::MIN, f64::MAX, f64::MAX]);
+    }
+    let (w, h) = (camera.width_px as f64, camera.height_px as f64);
+    let rect = [rect[0] - 1.0, rect[1] - 1.0, rect[2] + 1.0, rect[3] + 1.0];
+    (rect[2] >= 0.0 && rect[3] >= 0.0 && rect[0] <= w && rect[1] <= h).then_some(rect)
+}
+
+/// Renders `scene` as seen by `camera`.
+pub fn render(
+    scene: &Scene,
+    camera: &PinholeCamera,
+    options: &RenderOptions,
+) -> Result<RgbImage, VisionError> {
+    let o = options;
+    if o.supersample == 0 || o.supersample > 16 {
+        return Err(VisionError::BadRenderOption {
+            name: "supersample",
+            value: o.supersample as f64,
+            allowed: "1..=16",
+        });
+    }
+    if !(o.brightness.is_finite() && o.brightness >= 0.0) {
+        return Err(VisionError::BadRenderOption {
+            name: "brightness",
+            value: o.brightness,
+            allowed: "a finite factor ≥ 0",
+        });
+    }
+    if !(o.noise_sigma.is_finite() && o.noise_sigma >= 0.0) {
+        return Err(VisionError::BadRenderOption {
+            name: "noise_sigma",
+            value: o.noise_sigma,
+            allowed: "a finite value ≥ 0 (grey levels)",
+        });
+    }
+    if !(0.0..=1.0).contains(&o.ambient) {
+        return Err(VisionError::BadRenderOption {
+            name: "ambient",
+            value: o.ambient,
+            allowed: "0..=1",
+        });
+    }
+    let light_norm = o.light_dir_world.norm();
+    if !(light_norm.is_finite() && light_norm > 0.0) {
+        return Err(VisionError::BadRenderOption {
+            name: "light_dir_world",
+            value: light_norm,
+            allowed: "a non-zero finite vector",
+        });
+    }
+    let items = scene
+        .items
+        .iter()
+        .filter_map(|item| {
+            let pose = to_parry(&item.world_from_item);
+            let aabb = item.shape.compute_aabb(&pose);
+            let rect_px = screen_rect(camera, vec_from_parry(aabb.mins), vec_from_parry(aabb.maxs))?;
+            Some(Prepared {
+                shape: item.shape.clone(),
+                pose,
+                rgb: item.rgb.map(f32::from),
+                rect_px,
+            })
+        })
+        .collect();
+    let tracer = Tracer {
+        camera,
+        items,
+        light_world: o.light_dir_world / light_norm,
+        ambient: o.ambient,
+        background: o.background_rgb.map(f32::from),
+    };
+    let (w, h) = (camera.width_px as usize, camera.height_px as usize);
+    let mut linear = vec![[0f32; 3]; w * h];
+    let n = o.supersample as usize;
+    if n == 1 {
+        linear.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+            let cand = tracer.candidates(j as f64, j as f64 + 1.0);
+            for (i, px) in row.iter_mut().enumerate() {
+                *px = tracer.trace(&cand, i as f64 + 0.5, j as f64 + 0.5).rgb;
+            }
+        });
+    } else {
+        let corners: Vec<Vec<Sample>> = (0..=h)
+            .into_par_iter()
+            .map(|j| {
+                let cand = tracer.candidates(j as f64, j as f64);
+                (0..=w).map(|i| tracer.trace(&cand, i as f64, j as f64)).collect()
+            })
+            .collect();
+        let inv_n = 1.0 / n as f64;
+        let inv_nn = 1.0 / (n * n) as f32;
+        linear.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+            let cand = tracer.candidates(j as f64, j as f64 + 1.0);
+            let (top, bottom) = (&corners[j], &corners[j + 1]);
+            for (i, px) in row.iter_mut().enumerate() {
+                let c = [top[i], top[i + 1], bottom[i], bottom[i + 1]];
+                let uniform = c.iter().all(|s| s.item == c[0].item && s.rgb == c[0].rgb);
+                if uniform {
+                    *px = c[0].rgb;
+                    continue;
+                }
+                let mut acc = [0f32; 3];
+                for b in 0..n {
+                    let v = j as f64 + (b as f64 + 0.5) * inv_n;
+                    for a in 0..n {
+                        let u = i as f64 + (a as f64 + 0.5) * inv_n;
+                        let s = tracer.trace(&cand, u, v).rgb;
+                        acc[0] += s[0];
+                        acc[1] += s[1];
+                        acc[2] += s[2];
+                    }
+                }
+                *px = acc.map(|x| x * inv_nn);
+            }
+        });
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
+    let noise = (o.noise_sigma > 0.0)
+        .then(|| Normal::new(0.0f32, o.noise_sigma as f32))
+        .transpose()
+        .map_err(|_| VisionError::BadRenderOption {
+            name: "noise_sigma",
+            value: o.noise_sigma,
+            allowed: "a finite value ≥ 0 (grey levels)",
+        })?;
+    let brightness = o.brightness as f32;
+    let mut out = RgbImage::new(camera.width_px, camera.height_px);
+    for (px, lin) in out.pixels_mut().zip(&linear) {
+        for ch in 0..3 {
+            let mut x = lin[ch] * brightness;
+            if let Some(noise) = &noise {
+                x += noise.sample(&mut rng);
+            }
+            px.0[ch] = x.round().clamp(0.0, 255.0) as u8;
+        }
+    }
+    Ok(out)
+}

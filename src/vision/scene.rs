@@ -1,0 +1,248 @@
+//! A renderable scene: shapes with poses and colours, built from a cell or by hand.
+
+use parry3d_f64::shape::SharedShape;
+
+use crate::math::{Iso3, Point3, Translation3, UnitQuaternion, Vector3, point_to_parry};
+use crate::model::{Cell, ObstacleShape, PartColor};
+
+/// Belt surface colour (sRGB).
+pub const BELT_RGB: [u8; 3] = [55, 55, 58];
+/// Side-rail colour (sRGB).
+pub const RAIL_RGB: [u8; 3] = [150, 150, 155];
+/// Conveyor frame colour (sRGB).
+pub const FRAME_RGB: [u8; 3] = [90, 92, 96];
+/// Floor colour (sRGB).
+pub const FLOOR_RGB: [u8; 3] = [105, 100, 92];
+/// Obstacle colour (sRGB).
+pub const OBSTACLE_RGB: [u8; 3] = [120, 120, 120];
+
+/// Thickness of the rendered belt slab below its top surface (m).
+const BELT_THICKNESS_M: f64 = 0.03;
+/// Thickness of the rendered side rails (m).
+const RAIL_THICKNESS_M: f64 = 0.02;
+/// Half size of the rendered floor slab (m).
+const FLOOR_HALF_SIZE_M: f64 = 10.0;
+
+/// A cube to place in the scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CubePose {
+    /// Its colour.
+    pub color: PartColor,
+    /// Centre of the cube in the world (m).
+    pub center_world: Point3<f64>,
+    /// Rotation about the world z axis (rad).
+    pub yaw_rad: f64,
+}
+
+impl CubePose {
+    /// The cube's pose, `world_from_part`.
+    pub fn world_from_part(&self) -> Iso3 {
+        Iso3::from_parts(
+            Translation3::from(self.center_world.coords),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), self.yaw_rad),
+        )
+    }
+}
+
+/// One renderable object.
+#[derive(Clone)]
+pub struct SceneItem {
+    /// A name for debugging (`belt`, `rail-left`, `cube-0`, a bin id, …).
+    pub name: String,
+    /// The geometry in the item frame.
+    pub shape: SharedShape,
+    /// Item frame in the world.
+    pub world_from_item: Iso3,
+    /// Surface colour (sRGB, 0–255) before shading.
+    pub rgb: [u8; 3],
+}
+
+impl std::fmt::Debug for SceneItem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SceneItem")
+            .field("name", &self.name)
+            .field("world_from_item", &self.world_from_item)
+            .field("rgb", &self.rgb)
+            .finish_non_exhaustive()
+    }
+}
+
+/// A set of coloured shapes. Robot links or anything else can be added with
+/// [`Scene::push`].
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// The objects, in no particular order.
+    pub items: Vec<SceneItem>,
+}
+
+impl Scene {
+    /// An empty scene.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds an item.
+    pub fn push(
+        &mut self,
+        name: impl Into<String>,
+        shape: SharedShape,
+        world_from_item: Iso3,
+        rgb: [u8; 3],
+    ) {
+        self.items.push(SceneItem {
+            name: name.into(),
+            shape,
+            world_from_item,
+            rgb,
+        });
+    }
+
+    /// Adds a box with half extents (m) centred at `world_from_box`.
+    pub fn push_box(
+        &mut self,
+        name: impl Into<String>,
+        world_from_box: Iso3,
+        half_extents_m: Vector3<f64>,
+        rgb: [u8; 3],
+    ) {
+        let shape = SharedShape::cuboid(half_extents_m.x, half_extents_m.y, half_extents_m.z);
+        self.push(name, shape, world_from_box, rgb);
+    }
+
+    /// Adds a cube of edge `size_m` coloured by its [`PartColor::rgb`].
+    pub fn push_cube(&mut self, cube: &CubePose, size_m: f64) {
+        let name = format!("cube-{}-{}", cube.color.name(), self.items.len());
+        let h = 0.5 * size_m;
+        self.push_box(
+            name,
+            cube.world_from_part(),
+            Vector3::new(h, h, h),
+            cube.color.rgb(),
+        );
+    }
+
+    /// The cell as the camera sees it: floor, conveyor (belt, frame, side rails), bins,
+    /// box/cylinder/mesh obstacles, and the given cubes (edge `producer.cube_size_m`).
+    /// The camera mount is left out: the camera sits inside it.
+    pub fn from_cell(cell: &Cell, cubes: &[CubePose]) -> Scene {
+        let mut scene = Scene::new();
+        if let Some(floor_z_m) = cell.floor_z_m {
+            scene.push_box(
+                "floor",
+                Iso3::translation(0.0, 0.0, floor_z_m - 0.005),
+                Vector3::new(FLOOR_HALF_SIZE_M, FLOOR_HALF_SIZE_M, 0.005),
+                FLOOR_RGB,
+            );
+        }
+        let conv = &cell.conveyor;
+        let w_from_c = conv.world_from_conveyor;
+        let half_len_m = 0.5 * conv.length_m;
+        let half_w_m = 0.5 * conv.width_m;
+        scene.push_box(
+            "belt",
+            w_from_c * Iso3::translation(half_len_m, 0.0, -0.5 * BELT_THICKNESS_M),
+            Vector3::new(half_len_m, half_w_m, 0.5 * BELT_THICKNESS_M),
+            BELT_RGB,
+        );
+        let frame_h_m = (conv.belt_height_m - BELT_THICKNESS_M).max(0.0);
+        if frame_h_m > 0.0 {
+            scene.push_box(
+                "conveyor-frame",
+                w_from_c * Iso3::translation(half_len_m, 0.0, -BELT_THICKNESS_M - 0.5 * frame_h_m),
+                Vector3::new(half_len_m, 0.8 * half_w_m, 0.5 * frame_h_m),
+                FRAME_RGB,
+            );
+        }
+        let rail_half_h_m = 0.5 * (conv.rail_height_m + BELT_THICKNESS_M);
+        let rail_zc_m = conv.rail_height_m - rail_half_h_m;
+        for (name, side) in [("rail-left", 1.0), ("rail-right", -1.0)] {
+            scene.push_box(
+                name,
+                w_from_c
+                    * Iso3::translation(
+                        half_len_m,
+                        side * (half_w_m + 0.5 * RAIL_THICKNESS_M),
+                        rail_zc_m,
+                    ),
+                Vector3::new(half_len_m, 0.5 * RAIL_THICKNESS_M, rail_half_h_m),
+                RAIL_RGB,
+            );
+        }
+        for bin in &cell.bins {
+            push_bin(&mut scene, bin);
+        }
+        for obstacle in &cell.obstacles {
+            let (shape, item_from_shape) = match &obstacle.shape {
+                ObstacleShape::Box { half_extents_m } => (
+                    SharedShape::cuboid(half_extents_m.x, half_extents_m.y, half_extents_m.z),
+                    Iso3::identity(),
+                ),
+                // parry's cylinder axis is its local y; the cell's is z.
+                ObstacleShape::Cylinder {
+                    radius_m,
+                    half_height_m,
+                } => (
+                    SharedShape::cylinder(*half_height_m, *radius_m),
+                    Iso3::rotation(Vector3::x() * std::f64::consts::FRAC_PI_2),
+                ),
+                ObstacleShape::Mesh {
+                    vertices_m,
+                    triangles,
+                    ..
+                } => {
+                    let vertices = vertices_m.iter().map(point_to_parry).collect();
+                    match SharedShape::trimesh(vertices, triangles.clone()) {
+                        Ok(shape) => (shape, Iso3::identity()),
+                        // A mesh parry cannot index is not drawn; the cell loader and
+                        // the collision model report it.
+                        Err(_) => continue,
+                    }
+                }
+            };
+            scene.push(
+                obstacle.id.clone(),
+                shape,
+                obstacle.world_from_obstacle * item_from_shape,
+                OBSTACLE_RGB,
+            );
+        }
+        for cube in cubes {
+            scene.push_cube(cube, cell.producer.cube_size_m);
+        }
+        scene
+    }
+}
+
+/// A bin as an inner-floor slab and four walls, all in the bin's colour.
+fn push_bin(scene: &mut Scene, bin: &crate::model::Bin) {
+    let [ix_m, iy_m] = bin.inner_size_m;
+    let t_m = bin.wall_thickness_m.max(1e-3);
+    let h_m = bin.wall_height_m;
+    let rgb = bin.color.rgb();
+    let w_from_b = bin.world_from_bin;
+    let outer_x_m = 0.5 * ix_m + t_m;
+    let outer_y_m = 0.5 * iy_m + t_m;
+    scene.push_box(
+        format!("{}-floor", bin.id),
+        w_from_b * Iso3::translation(0.0, 0.0, -0.5 * t_m),
+        Vector3::new(outer_x_m, outer_y_m, 0.5 * t_m),
+        rgb,
+    );
+    let zc_m = 0.5 * h_m;
+    for (k, (x_m, y_m, hx_m, hy_m)) in [
+        (0.5 * ix_m + 0.5 * t_m, 0.0, 0.5 * t_m, outer_y_m),
+        (-(0.5 * ix_m + 0.5 * t_m), 0.0, 0.5 * t_m, outer_y_m),
+        (0.0, 0.5 * iy_m + 0.5 * t_m, 0.5 * ix_m, 0.5 * t_m),
+        (0.0, -(0.5 * iy_m + 0.5 * t_m), 0.5 * ix_m, 0.5 * t_m),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        scene.push_box(
+            format!("{}-wall-{k}", bin.id),
+            w_from_b * Iso3::translation(x_m, y_m, zc_m),
+            Vector3::new(hx_m, hy_m, 0.5 * h_m),
+            rgb,
+        );
+    }
+}
