@@ -4,15 +4,19 @@
 //! [`Status::Ok`] to exit 0, [`Status::Problems`] to exit 1 and any error to exit 2,
 //! printing the error with its whole chain of context.
 
+mod camera;
 mod check;
 mod common;
 mod fk;
+mod vision;
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub use camera::CameraArgs;
 pub use common::{Format, load_cell, write_atomic};
+pub use vision::VisionArgs;
 
 /// What a command that ran to completion found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -39,6 +43,10 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Forward kinematics: joint values → flange or TCP pose.
     Fk(fk::FkArgs),
+    /// Render the camera's view of the cell with cubes on the belt to a PNG.
+    Camera(camera::CameraArgs),
+    /// Detect coloured cubes in images (with a cell: world positions and the pick).
+    Vision(vision::VisionArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
@@ -54,6 +62,8 @@ pub fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Fk(a) => fk::run(a),
+        Command::Camera(a) => camera::run(a),
+        Command::Vision(a) => vision::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
