@@ -97,9 +97,13 @@ pub fn test_cell() -> Cell {
 }
 
 fn cube(color: PartColor, x_m: f64, y_m: f64, yaw_deg: f64) -> CubePose {
+    cube_on(0.75, color, x_m, y_m, yaw_deg)
+}
+
+fn cube_on(belt_z_m: f64, color: PartColor, x_m: f64, y_m: f64, yaw_deg: f64) -> CubePose {
     CubePose {
         color,
-        center_world: Point3::new(x_m, y_m, 0.75 + 0.5 * CUBE_M),
+        center_world: Point3::new(x_m, y_m, belt_z_m + 0.5 * CUBE_M),
         yaw_rad: yaw_deg.to_radians(),
     }
 }
@@ -367,4 +371,75 @@ fn vision_render_is_the_same_for_any_thread_count() {
     let a = one.install(|| render(&scene, &cam, &options).unwrap());
     let b = render(&scene, &cam, &options).unwrap();
     assert_eq!(a.as_raw(), b.as_raw());
+}
+
+#[test]
+fn vision_default_cell_cubes_near_the_stop_point() {
+    let cell = celldesign::spec::default_cell();
+    assert_eq!(cell.producer.cube_size_m, CUBE_M);
+    let z = cell.conveyor.belt_height_m;
+    let stop = cell.conveyor.stop_point_world();
+    let cubes = [
+        cube_on(z, PartColor::Red, stop.x, stop.y, 15.0),
+        cube_on(z, PartColor::Green, stop.x - 0.04, stop.y - 0.13, -30.0),
+        cube_on(z, PartColor::Blue, stop.x + 0.05, stop.y - 0.22, 41.0),
+        cube_on(z, PartColor::Green, stop.x + 0.03, stop.y + 0.15, 3.0),
+    ];
+    for (brightness, noise_sigma) in [(1.0, 0.0), (0.7, 6.0), (1.3, 6.0)] {
+        let options = RenderOptions { brightness, noise_sigma, seed: 11, ..RenderOptions::default() };
+        let e = check_frame(&cell, &cubes, &options);
+        assert_accurate(&format!("default cell, brightness {brightness} noise {noise_sigma}"), &e);
+    }
+}
+
+mod cli {
+    use crate::cli::{run_in, stderr, stdout};
+
+    #[test]
+    fn vision_cli_camera_then_vision_round_trip() {
+        let dir = tempfile::tempdir().unwrap();
+        let o = run_in(dir.path(), &["camera", "--cubes", "red:0,-0.8,20;blue:0.03,-1.0,-10", "--noise", "3", "--seed", "5"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert!(dir.path().join("out/camera.png").is_file());
+        let o = run_in(dir.path(), &["vision", "out/camera.png", "--cell", crate::cli::repo("cells/default.toml").to_str().unwrap(), "--format", "json"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        let d = v["detections"].as_array().unwrap();
+        assert_eq!(d.len(), 2, "{v}");
+        let red = d.iter().find(|x| x["color"] == "red").unwrap();
+        assert_eq!(red["pick"], true);
+        assert!((red["x_m"].as_f64().unwrap() - 0.0).abs() < 0.002, "{red}");
+        assert!((red["y_m"].as_f64().unwrap() + 0.8).abs() < 0.002, "{red}");
+        assert!((red["yaw_world_deg"].as_f64().unwrap() - 20.0).abs() < 2.0, "{red}");
+        let blue = d.iter().find(|x| x["color"] == "blue").unwrap();
+        assert!((blue["x_m"].as_f64().unwrap() - 0.03).abs() < 0.002, "{blue}");
+        assert!((blue["y_m"].as_f64().unwrap() + 1.0).abs() < 0.002, "{blue}");
+        // Only blue asked for.
+        let o = run_in(dir.path(), &["vision", "out/camera.png", "--color", "b"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let text = stdout(&o);
+        assert_eq!(text.lines().count(), 1, "{text}");
+        assert!(text.contains("blue") && !text.contains("world"), "{text}");
+    }
+
+    #[test]
+    fn vision_cli_nothing_found_is_exit_1_and_bad_files_exit_2() {
+        let dir = tempfile::tempdir().unwrap();
+        let o = run_in(dir.path(), &["camera", "--cubes", "", "--out", "empty.png"]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let o = run_in(dir.path(), &["vision", "empty.png", "--format", "json"]);
+        assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
+        assert_eq!(v["detections"].as_array().unwrap().len(), 0);
+        std::fs::write(dir.path().join("notes.png"), "not an image").unwrap();
+        for (file, phrase) in [("notes.png", "`notes.png`"), ("missing.png", "`missing.png`")] {
+            let o = run_in(dir.path(), &["vision", "empty.png", file]);
+            assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+            assert!(stderr(&o).contains(phrase), "{}", stderr(&o));
+            assert!(!stderr(&o).contains("panicked"), "{}", stderr(&o));
+        }
+        let o = run_in(dir.path(), &["camera", "--cubes", "red:1,2"]);
+        assert_eq!(o.status.code(), Some(2));
+        assert!(stderr(&o).contains("red:1,2"), "{}", stderr(&o));
+    }
 }
