@@ -142,7 +142,8 @@ fn check_frame(cell: &Cell, cubes: &[CubePose], options: &RenderOptions) -> Erro
     for c in cubes {
         let top = c.center_world + Vector3::z() * (0.5 * CUBE_M);
         let uv = cam.project(&top).unwrap();
-        let edge = c.center_world + Vector3::new(c.yaw_rad.cos(), c.yaw_rad.sin(), 0.0) * 0.01
+        let edge = c.center_world
+            + Vector3::new(c.yaw_rad.cos(), c.yaw_rad.sin(), 0.0) * 0.01
             + Vector3::z() * (0.5 * CUBE_M);
         let uv2 = cam.project(&edge).unwrap();
         let yaw_img = (uv2[1] - uv[1]).atan2(uv2[0] - uv[0]);
@@ -172,17 +173,30 @@ fn check_frame(cell: &Cell, cubes: &[CubePose], options: &RenderOptions) -> Erro
 
 fn assert_accurate(what: &str, e: &Errors) {
     eprintln!("{what}: {e:?}");
-    assert!(e.center_px <= 0.5, "{what}: centre error {} px", e.center_px);
+    assert!(
+        e.center_px <= 0.5,
+        "{what}: centre error {} px",
+        e.center_px
+    );
     assert!(e.yaw_deg <= 2.0, "{what}: image yaw error {}°", e.yaw_deg);
     assert!(e.world_mm <= 2.0, "{what}: world error {} mm", e.world_mm);
-    assert!(e.world_yaw_deg <= 2.0, "{what}: world yaw error {}°", e.world_yaw_deg);
+    assert!(
+        e.world_yaw_deg <= 2.0,
+        "{what}: world yaw error {}°",
+        e.world_yaw_deg
+    );
 }
 
 #[test]
 fn vision_every_colour_alone_is_found_accurately() {
     let cell = test_cell();
     for (k, color) in PartColor::ALL.into_iter().enumerate() {
-        for (x, y, yaw) in [(0.6, 0.7, 0.0), (0.45, 0.78, 17.0), (0.83, 0.62, -33.0), (0.3, 0.7, 44.0)] {
+        for (x, y, yaw) in [
+            (0.6, 0.7, 0.0),
+            (0.45, 0.78, 17.0),
+            (0.83, 0.62, -33.0),
+            (0.3, 0.7, 44.0),
+        ] {
             let c = cube(color, x, y + 0.01 * k as f64, yaw + 3.0 * k as f64);
             let e = check_frame(&cell, &[c], &RenderOptions::default());
             assert_accurate(&format!("{} at ({x}, {y}) yaw {yaw}°", color.name()), &e);
@@ -231,9 +245,17 @@ fn vision_small_cube_the_seed_filter_drops_is_found() {
     let image = render(&scene, &locator.camera, &RenderOptions::default()).unwrap();
     let d = detector.detect(&image, &[PartColor::Blue]).unwrap();
     assert_eq!(d.len(), 1);
-    assert!(d[0].area_px < 500.0, "area {} px is not small", d[0].area_px);
+    assert!(
+        d[0].area_px < 500.0,
+        "area {} px is not small",
+        d[0].area_px
+    );
     let expected = locator.expected_top_area_px();
-    assert!((d[0].area_px - expected).abs() < 0.25 * expected, "{} vs {expected}", d[0].area_px);
+    assert!(
+        (d[0].area_px - expected).abs() < 0.25 * expected,
+        "{} vs {expected}",
+        d[0].area_px
+    );
 }
 
 #[test]
@@ -241,13 +263,21 @@ fn vision_grey_and_white_cubes_are_no_colour() {
     let cell = test_cell();
     let (locator, mut detector) = detector_for(&cell);
     let mut scene = Scene::from_cell(&cell, &[]);
-    for (k, rgb) in [[128, 128, 128], [250, 250, 250], [200, 200, 205]].into_iter().enumerate() {
+    for (k, rgb) in [[128, 128, 128], [250, 250, 250], [200, 200, 205]]
+        .into_iter()
+        .enumerate()
+    {
         let p = Iso3::translation(0.45 + 0.15 * k as f64, 0.7, 0.78);
         scene.push_box("grey", p, Vector3::repeat(0.5 * CUBE_M), rgb);
     }
     for options in [
         RenderOptions::default(),
-        RenderOptions { brightness: 1.3, noise_sigma: 6.0, seed: 9, ..RenderOptions::default() },
+        RenderOptions {
+            brightness: 1.3,
+            noise_sigma: 6.0,
+            seed: 9,
+            ..RenderOptions::default()
+        },
     ] {
         let image = render(&scene, &locator.camera, &options).unwrap();
         let d = detector.detect(&image, &[]).unwrap();
@@ -260,16 +290,26 @@ fn vision_selection_takes_the_cube_nearest_the_pick_point() {
     let cell = test_cell();
     let (locator, mut detector) = detector_for(&cell);
     // The far cube is lower in the image (larger v) than the one at the stop point.
-    let cubes = [cube(PartColor::Green, 0.62, 0.7, 10.0), cube(PartColor::Green, 0.35, 0.6, -20.0)];
-    let image = render(&Scene::from_cell(&cell, &cubes), &locator.camera, &RenderOptions::default())
-        .unwrap();
+    let cubes = [
+        cube(PartColor::Green, 0.62, 0.7, 10.0),
+        cube(PartColor::Green, 0.35, 0.6, -20.0),
+    ];
+    let image = render(
+        &Scene::from_cell(&cell, &cubes),
+        &locator.camera,
+        &RenderOptions::default(),
+    )
+    .unwrap();
     let located = locator.locate_all(&detector.detect(&image, &[]).unwrap());
     assert_eq!(located.len(), 2);
     let largest_v = located
         .iter()
         .max_by(|a, b| a.detection.centroid_px[1].total_cmp(&b.detection.centroid_px[1]))
         .unwrap();
-    assert!((largest_v.center_world.x - 0.35).abs() < 0.01, "test premise: seed rule picks the far cube");
+    assert!(
+        (largest_v.center_world.x - 0.35).abs() < 0.01,
+        "test premise: seed rule picks the far cube"
+    );
     let chosen = locator.select(&located).unwrap();
     assert!((chosen.center_world - cubes[0].center_world).norm() < 0.002);
     assert!(yaw_err_rad(chosen.yaw_world_rad, 10f64.to_radians()) < 2f64.to_radians());
@@ -277,13 +317,25 @@ fn vision_selection_takes_the_cube_nearest_the_pick_point() {
 
 /// Draws a rotated square by area sampling (`n × n` samples per pixel), independent
 /// of the renderer. Centre in pixel-edge coordinates, side in px, angle from +x to +y.
-fn draw_square(img: &mut RgbImage, center_px: [f64; 2], side_px: f64, angle_rad: f64, rgb: [u8; 3]) {
+fn draw_square(
+    img: &mut RgbImage,
+    center_px: [f64; 2],
+    side_px: f64,
+    angle_rad: f64,
+    rgb: [u8; 3],
+) {
     let n = 8;
     let (s, c) = angle_rad.sin_cos();
     let h = 0.5 * side_px;
     let r = h * std::f64::consts::SQRT_2 + 1.0;
-    let (x0, x1) = ((center_px[0] - r).floor().max(0.0) as u32, ((center_px[0] + r).ceil() as u32).min(img.width()));
-    let (y0, y1) = ((center_px[1] - r).floor().max(0.0) as u32, ((center_px[1] + r).ceil() as u32).min(img.height()));
+    let (x0, x1) = (
+        (center_px[0] - r).floor().max(0.0) as u32,
+        ((center_px[0] + r).ceil() as u32).min(img.width()),
+    );
+    let (y0, y1) = (
+        (center_px[1] - r).floor().max(0.0) as u32,
+        ((center_px[1] + r).ceil() as u32).min(img.height()),
+    );
     for y in y0..y1 {
         for x in x0..x1 {
             let mut inside = 0;
@@ -299,8 +351,8 @@ fn draw_square(img: &mut RgbImage, center_px: [f64; 2], side_px: f64, angle_rad:
             }
             let f = inside as f64 / (n * n) as f64;
             let p = img.get_pixel_mut(x, y);
-            for ch in 0..3 {
-                p.0[ch] = (f * rgb[ch] as f64 + (1.0 - f) * p.0[ch] as f64).round() as u8;
+            for (out, &c) in p.0.iter_mut().zip(&rgb) {
+                *out = (f * c as f64 + (1.0 - f) * *out as f64).round() as u8;
             }
         }
     }
@@ -327,7 +379,10 @@ fn vision_hand_drawn_squares_are_measured_accurately() {
         for side_px in [12.0, 16.0, 24.0] {
             for step in 0..9 {
                 let angle = (-44.0 + 11.0 * step as f64 + 0.37 * k as f64).to_radians();
-                let center = [60.3 + 13.7 * step as f64 % 130.0, 40.0 + 0.21 * step as f64 + 30.0 * k as f64 % 50.0];
+                let center = [
+                    60.3 + 13.7 * step as f64 % 130.0,
+                    40.0 + 0.21 * step as f64 + 30.0 * k as f64 % 50.0,
+                ];
                 let mut img = RgbImage::from_pixel(256, 128, Rgb([60, 60, 60]));
                 draw_square(&mut img, center, side_px, angle, color.rgb());
                 let mut det = hand_detector(side_px * side_px);
@@ -340,7 +395,10 @@ fn vision_hand_drawn_squares_are_measured_accurately() {
                 max_c = max_c.max(ce);
                 max_y = max_y.max(ye);
                 max_area_rel = max_area_rel.max((d.area_px / (side_px * side_px) - 1.0).abs());
-                assert!(ce <= 0.5 && ye <= 2.0, "{color:?} side {side_px} angle {angle}: centre {ce} px yaw {ye}°");
+                assert!(
+                    ce <= 0.5 && ye <= 2.0,
+                    "{color:?} side {side_px} angle {angle}: centre {ce} px yaw {ye}°"
+                );
             }
         }
     }
@@ -366,8 +424,15 @@ fn vision_render_is_the_same_for_any_thread_count() {
     let cell = test_cell();
     let cam = PinholeCamera::from_camera(&cell.camera).unwrap();
     let scene = Scene::from_cell(&cell, &[cube(PartColor::Red, 0.55, 0.7, 20.0)]);
-    let options = RenderOptions { noise_sigma: 5.0, seed: 42, ..RenderOptions::default() };
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let options = RenderOptions {
+        noise_sigma: 5.0,
+        seed: 42,
+        ..RenderOptions::default()
+    };
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
     let a = one.install(|| render(&scene, &cam, &options).unwrap());
     let b = render(&scene, &cam, &options).unwrap();
     assert_eq!(a.as_raw(), b.as_raw());
@@ -386,9 +451,17 @@ fn vision_default_cell_cubes_near_the_stop_point() {
         cube_on(z, PartColor::Green, stop.x + 0.03, stop.y + 0.15, 3.0),
     ];
     for (brightness, noise_sigma) in [(1.0, 0.0), (0.7, 6.0), (1.3, 6.0)] {
-        let options = RenderOptions { brightness, noise_sigma, seed: 11, ..RenderOptions::default() };
+        let options = RenderOptions {
+            brightness,
+            noise_sigma,
+            seed: 11,
+            ..RenderOptions::default()
+        };
         let e = check_frame(&cell, &cubes, &options);
-        assert_accurate(&format!("default cell, brightness {brightness} noise {noise_sigma}"), &e);
+        assert_accurate(
+            &format!("default cell, brightness {brightness} noise {noise_sigma}"),
+            &e,
+        );
     }
 }
 
@@ -398,10 +471,31 @@ mod cli {
     #[test]
     fn vision_cli_camera_then_vision_round_trip() {
         let dir = tempfile::tempdir().unwrap();
-        let o = run_in(dir.path(), &["camera", "--cubes", "red:0,-0.8,20;blue:0.03,-1.0,-10", "--noise", "3", "--seed", "5"]);
+        let o = run_in(
+            dir.path(),
+            &[
+                "camera",
+                "--cubes",
+                "red:0,-0.8,20;blue:0.03,-1.0,-10",
+                "--noise",
+                "3",
+                "--seed",
+                "5",
+            ],
+        );
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         assert!(dir.path().join("out/camera.png").is_file());
-        let o = run_in(dir.path(), &["vision", "out/camera.png", "--cell", crate::cli::repo("cells/default.toml").to_str().unwrap(), "--format", "json"]);
+        let o = run_in(
+            dir.path(),
+            &[
+                "vision",
+                "out/camera.png",
+                "--cell",
+                crate::cli::repo("cells/default.toml").to_str().unwrap(),
+                "--format",
+                "json",
+            ],
+        );
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
         let d = v["detections"].as_array().unwrap();
@@ -410,10 +504,19 @@ mod cli {
         assert_eq!(red["pick"], true);
         assert!((red["x_m"].as_f64().unwrap() - 0.0).abs() < 0.002, "{red}");
         assert!((red["y_m"].as_f64().unwrap() + 0.8).abs() < 0.002, "{red}");
-        assert!((red["yaw_world_deg"].as_f64().unwrap() - 20.0).abs() < 2.0, "{red}");
+        assert!(
+            (red["yaw_world_deg"].as_f64().unwrap() - 20.0).abs() < 2.0,
+            "{red}"
+        );
         let blue = d.iter().find(|x| x["color"] == "blue").unwrap();
-        assert!((blue["x_m"].as_f64().unwrap() - 0.03).abs() < 0.002, "{blue}");
-        assert!((blue["y_m"].as_f64().unwrap() + 1.0).abs() < 0.002, "{blue}");
+        assert!(
+            (blue["x_m"].as_f64().unwrap() - 0.03).abs() < 0.002,
+            "{blue}"
+        );
+        assert!(
+            (blue["y_m"].as_f64().unwrap() + 1.0).abs() < 0.002,
+            "{blue}"
+        );
         // Only blue asked for.
         let o = run_in(dir.path(), &["vision", "out/camera.png", "--color", "b"]);
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -432,7 +535,10 @@ mod cli {
         let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
         assert_eq!(v["detections"].as_array().unwrap().len(), 0);
         std::fs::write(dir.path().join("notes.png"), "not an image").unwrap();
-        for (file, phrase) in [("notes.png", "`notes.png`"), ("missing.png", "`missing.png`")] {
+        for (file, phrase) in [
+            ("notes.png", "`notes.png`"),
+            ("missing.png", "`missing.png`"),
+        ] {
             let o = run_in(dir.path(), &["vision", "empty.png", file]);
             assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
             assert!(stderr(&o).contains(phrase), "{}", stderr(&o));

@@ -93,7 +93,11 @@ pub fn parse_cubes(cell: &Cell, text: &str) -> anyhow::Result<Vec<CubePose>> {
             .collect::<Result<_, _>>()
             .with_context(|| format!("{}: x, y and yaw_deg must be numbers", what()))?;
         let [x_m, y_m, yaw_deg] = values[..] else {
-            bail!("{}: expected three numbers x,y,yaw_deg, got {}", what(), values.len());
+            bail!(
+                "{}: expected three numbers x,y,yaw_deg, got {}",
+                what(),
+                values.len()
+            );
         };
         if !(x_m.is_finite() && y_m.is_finite() && yaw_deg.is_finite()) {
             bail!("{}: values must be finite", what());

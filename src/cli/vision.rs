@@ -87,7 +87,11 @@ pub fn run(args: &VisionArgs) -> anyhow::Result<Status> {
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
     if args.format == Format::Csv {
-        let extra = if world { ",x_m,y_m,z_m,yaw_world_deg,pick" } else { "" };
+        let extra = if world {
+            ",x_m,y_m,z_m,yaw_world_deg,pick"
+        } else {
+            ""
+        };
         writeln!(out, "image,color,u_px,v_px,yaw_deg,area_px{extra}")?;
     }
     let mut status = Status::Ok;

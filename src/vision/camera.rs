@@ -143,7 +143,8 @@ mod tests {
     use crate::math::iso_from_xyz_rpy;
 
     fn down_camera() -> PinholeCamera {
-        let world_from_camera = iso_from_xyz_rpy([0.2, -0.1, 1.5], [std::f64::consts::PI, 0.0, 0.3]);
+        let world_from_camera =
+            iso_from_xyz_rpy([0.2, -0.1, 1.5], [std::f64::consts::PI, 0.0, 0.3]);
         PinholeCamera::new(world_from_camera, 256, 128, 60f64.to_radians()).unwrap()
     }
 
@@ -171,7 +172,10 @@ mod tests {
             .intersect_plane(uv[0], uv[1], &Point3::new(0.0, 0.0, 0.83), &Vector3::z())
             .unwrap();
         assert!((back - p).norm() < 1e-12, "{back} vs {p}");
-        assert!(cam.project(&(cam.world_from_camera * Point3::new(0.0, 0.0, -1.0))).is_none());
+        assert!(
+            cam.project(&(cam.world_from_camera * Point3::new(0.0, 0.0, -1.0)))
+                .is_none()
+        );
     }
 
     #[test]

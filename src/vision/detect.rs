@@ -106,12 +106,20 @@ impl DetectorConfig {
             return bad("ranges", self.ranges.len() as f64, "at most 4 colours");
         }
         if !(self.expected_area_px.is_finite() && self.expected_area_px > 0.0) {
-            return bad("expected_area_px", self.expected_area_px, "a finite area > 0");
+            return bad(
+                "expected_area_px",
+                self.expected_area_px,
+                "a finite area > 0",
+            );
         }
         if !(self.min_area_fraction.is_finite() && self.min_area_fraction >= 0.0) {
-            return bad("min_area_fraction", self.min_area_fraction, "a finite value ≥ 0");
+            return bad(
+                "min_area_fraction",
+                self.min_area_fraction,
+                "a finite value ≥ 0",
+            );
         }
-        if !(self.max_area_fraction >= self.min_area_fraction) {
+        if self.max_area_fraction.is_nan() || self.max_area_fraction < self.min_area_fraction {
             return bad(
                 "max_area_fraction",
                 self.max_area_fraction,
@@ -142,7 +150,11 @@ pub struct Detection {
 pub fn fold_yaw_rad(yaw_rad: f64) -> f64 {
     let q = std::f64::consts::FRAC_PI_2;
     let folded = (yaw_rad + 0.5 * q).rem_euclid(q) - 0.5 * q;
-    if folded >= 0.5 * q { folded - q } else { folded }
+    if folded >= 0.5 * q {
+        folded - q
+    } else {
+        folded
+    }
 }
 
 /// The detector with its scratch buffers, reused between frames.
@@ -406,13 +418,7 @@ impl Detector {
     }
 
     /// Steps 7–9 for the blob in `self.blob`.
-    fn measure(
-        &self,
-        k: usize,
-        bit: u8,
-        min_area_px: f64,
-        max_area_px: f64,
-    ) -> Option<Detection> {
+    fn measure(&self, k: usize, bit: u8, min_area_px: f64, max_area_px: f64) -> Option<Detection> {
         let w = self.width;
         let mut hist = [0u32; 256];
         let mut n_raw = 0u32;
@@ -450,10 +456,7 @@ impl Detector {
         if n == 0 || area_px < min_area_px || area_px > max_area_px {
             return None;
         }
-        let centroid_px = [
-            sx as f64 / n as f64 + 0.5,
-            sy as f64 / n as f64 + 0.5,
-        ];
+        let centroid_px = [sx as f64 / n as f64 + 0.5, sy as f64 / n as f64 + 0.5];
         let yaw_rad = fold_yaw_rad(self.edge_yaw_rad());
         Some(Detection {
             color: self.config.ranges[k].0,
@@ -477,9 +480,11 @@ impl Detector {
             let p = |dx: isize, dy: isize| -> f32 {
                 v[(i as isize + dy * w as isize + dx) as usize] as f32
             };
-            let gx = 3.0 * (p(1, -1) - p(-1, -1)) + 10.0 * (p(1, 0) - p(-1, 0))
+            let gx = 3.0 * (p(1, -1) - p(-1, -1))
+                + 10.0 * (p(1, 0) - p(-1, 0))
                 + 3.0 * (p(1, 1) - p(-1, 1));
-            let gy = 3.0 * (p(-1, 1) - p(-1, -1)) + 10.0 * (p(0, 1) - p(0, -1))
+            let gy = 3.0 * (p(-1, 1) - p(-1, -1))
+                + 10.0 * (p(0, 1) - p(0, -1))
                 + 3.0 * (p(1, 1) - p(1, -1));
             let m2 = gx * gx + gy * gy;
             if m2 < 1.0 {
@@ -501,8 +506,18 @@ mod tests {
     #[test]
     fn fold_lands_in_half_open_quarter() {
         let q = std::f64::consts::FRAC_PI_4;
-        for (a, e) in [(0.1, 0.1), (q, -q), (-q, -q), (0.5 * std::f64::consts::PI + 0.2, 0.2), (-1.0, -1.0 + 2.0 * q)] {
-            assert!((fold_yaw_rad(a) - e).abs() < 1e-12, "{a} → {} ≠ {e}", fold_yaw_rad(a));
+        for (a, e) in [
+            (0.1, 0.1),
+            (q, -q),
+            (-q, -q),
+            (0.5 * std::f64::consts::PI + 0.2, 0.2),
+            (-1.0, -1.0 + 2.0 * q),
+        ] {
+            assert!(
+                (fold_yaw_rad(a) - e).abs() < 1e-12,
+                "{a} → {} ≠ {e}",
+                fold_yaw_rad(a)
+            );
         }
     }
 

@@ -75,7 +75,9 @@ impl CubeLocator {
     pub fn expected_top_area_px(&self) -> f64 {
         let n = self.belt_normal_world;
         // Two unit vectors spanning the belt plane.
-        let e1 = (Vector3::x() - n * n.x).try_normalize(1e-9).unwrap_or_else(|| Vector3::y());
+        let e1 = (Vector3::x() - n * n.x)
+            .try_normalize(1e-9)
+            .unwrap_or_else(Vector3::y);
         let e2 = n.cross(&e1);
         let top = self.pick_center_world + n * (0.5 * self.cube_size_m);
         let h = 0.5 * self.cube_size_m;

@@ -98,7 +98,10 @@ impl Tracer<'_> {
 
     fn trace(&self, candidates: &[u32], u_px: f64, v_px: f64) -> Sample {
         let wray = self.camera.ray(u_px, v_px);
-        let ray = Ray::new(point_to_parry(&wray.origin_world), vec_to_parry(&wray.dir_world));
+        let ray = Ray::new(
+            point_to_parry(&wray.origin_world),
+            vec_to_parry(&wray.dir_world),
+        );
         let mut best_toi = f64::MAX;
         let mut best: Option<(u32, Vector3<f64>)> = None;
         for &k in candidates {
@@ -152,7 +155,12 @@ fn screen_rect(camera: &PinholeCamera, mins: Vector3<f64>, maxs: Vector3<f64>) -
         match camera.project_camera(&p_camera) {
             Some([u, v]) if p_camera.z > 1e-6 => {
                 any_in_front = true;
-                rect = [rect[0].min(u), rect[1].min(v), rect[2].max(u), rect[3].max(v)];
+                rect = [
+                    rect[0].min(u),
+                    rect[1].min(v),
+                    rect[2].max(u),
+                    rect[3].max(v),
+                ];
             }
             _ => any_behind = true,
         }
@@ -218,7 +226,8 @@ pub fn render(
         .filter_map(|item| {
             let pose = to_parry(&item.world_from_item);
             let aabb = item.shape.compute_aabb(&pose);
-            let rect_px = screen_rect(camera, vec_from_parry(aabb.mins), vec_from_parry(aabb.maxs))?;
+            let rect_px =
+                screen_rect(camera, vec_from_parry(aabb.mins), vec_from_parry(aabb.maxs))?;
             Some(Prepared {
                 shape: item.shape.clone(),
                 pose,
@@ -249,7 +258,9 @@ pub fn render(
             .into_par_iter()
             .map(|j| {
                 let cand = tracer.candidates(j as f64, j as f64);
-                (0..=w).map(|i| tracer.trace(&cand, i as f64, j as f64)).collect()
+                (0..=w)
+                    .map(|i| tracer.trace(&cand, i as f64, j as f64))
+                    .collect()
             })
             .collect();
         let inv_n = 1.0 / n as f64;
