@@ -1,10 +1,10 @@
 //! Synthetic camera and the colour-cube detector.
 //!
-//! - [`camera`]: pinhole intrinsics, projection and pixel rays ([`PinholeCamera`]).
-//! - [`scene`]: coloured shapes to render, built from a cell ([`Scene::from_cell`]).
-//! - [`render`]: ray-cast rendering with shading, noise and anti-aliasing.
-//! - [`detect`]: the seed project's per-colour pipeline, fixed ([`Detector`]).
-//! - [`locate`]: detections → cube positions on the belt, and pick selection.
+//! - `camera`: pinhole intrinsics, projection and pixel rays ([`PinholeCamera`]).
+//! - `scene`: coloured shapes to render, built from a cell ([`Scene::from_cell`]).
+//! - `render`: ray-cast rendering with shading, noise and anti-aliasing.
+//! - `detect`: the seed project's per-colour pipeline, fixed ([`Detector`]).
+//! - `locate`: detections → cube positions on the belt, and pick selection.
 
 mod camera;
 mod detect;
