@@ -177,8 +177,9 @@ pub struct Detector {
     dil: Vec<u8>,
     tmp: Vec<u8>,
     vsum: Vec<u16>,
-    stack: Vec<u32>,
-    blob: Vec<u32>,
+    stack: Vec<(u32, u32)>,
+    /// Pixels `(x, y)` of the current blob.
+    blob: Vec<(u32, u32)>,
 }
 
 impl Detector {
@@ -238,27 +239,35 @@ impl Detector {
     }
 
     /// OpenCV's 8-bit RGB → HSV (H 0–180).
-    #[inline]
+    #[cfg(test)]
     fn hsv(&self, r: i32, g: i32, b: i32) -> (u8, u8, u8) {
-        let v = r.max(g).max(b);
-        let vmin = r.min(g).min(b);
-        let diff = v - vmin;
-        let half = 1 << (HSV_SHIFT - 1);
-        let s = (diff * self.sdiv[v as usize] + half) >> HSV_SHIFT;
-        let h = if v == r {
-            g - b
-        } else if v == g {
-            b - r + 2 * diff
-        } else {
-            r - g + 4 * diff
-        };
-        let mut h = (h * self.hdiv[diff as usize] + half) >> HSV_SHIFT;
-        if h < 0 {
-            h += 180;
-        }
-        (h as u8, s as u8, v as u8)
+        hsv_opencv(&self.sdiv, &self.hdiv, r, g, b)
     }
+}
 
+/// OpenCV's 8-bit RGB → HSV with its fixed-point division tables.
+#[inline]
+fn hsv_opencv(sdiv: &[i32; 256], hdiv: &[i32; 256], r: i32, g: i32, b: i32) -> (u8, u8, u8) {
+    let v = r.max(g).max(b);
+    let vmin = r.min(g).min(b);
+    let diff = v - vmin;
+    let half = 1 << (HSV_SHIFT - 1);
+    let s = (diff * sdiv[v as usize] + half) >> HSV_SHIFT;
+    let h = if v == r {
+        g - b
+    } else if v == g {
+        b - r + 2 * diff
+    } else {
+        r - g + 4 * diff
+    };
+    let mut h = (h * hdiv[diff as usize] + half) >> HSV_SHIFT;
+    if h < 0 {
+        h += 180;
+    }
+    (h as u8, s as u8, v as u8)
+}
+
+impl Detector {
     /// Steps 1–5: bright mask, blur, HSV, per-colour ranges, dilation.
     fn masks(&mut self, image: &RgbImage) {
         let (w, h) = (self.width, self.height);
@@ -275,6 +284,16 @@ impl Detector {
             }
         };
         let thr = self.config.bright_threshold as u32 * 1000;
+        // No colour accepts S below this, so most background pixels skip the hue.
+        let s_floor = self
+            .config
+            .ranges
+            .iter()
+            .map(|(_, r)| r.s_min as i32)
+            .min()
+            .unwrap_or(0);
+        let mut blurred = std::mem::take(&mut self.tmp);
+        blurred.resize(w * 3, 0);
         for y in 0..h {
             let ym = reflect(y as isize - 1, h);
             let yp = reflect(y as isize + 1, h);
@@ -288,46 +307,81 @@ impl Detector {
                     *s = a as u16 + 2 * b as u16 + c as u16;
                 }
             }
+            // Horizontal [1 2 1]: interior in one vectorisable pass, then the two ends.
+            let vs = &self.vsum;
+            if w >= 2 {
+                for ((o, (&a, &b)), &c) in blurred[3..3 * w - 3]
+                    .iter_mut()
+                    .zip(vs.iter().zip(&vs[3..]))
+                    .zip(&vs[6..])
+                {
+                    *o = ((a as u32 + 2 * b as u32 + c as u32 + 8) >> 4) as u8;
+                }
+                for c in 0..3 {
+                    let (x0, x1) = (c, 3 * (w - 1) + c);
+                    let (n0, n1) = (3 + c, 3 * (w - 2) + c);
+                    blurred[x0] = ((2 * vs[n0] as u32 + 2 * vs[x0] as u32 + 8) >> 4) as u8;
+                    blurred[x1] = ((2 * vs[n1] as u32 + 2 * vs[x1] as u32 + 8) >> 4) as u8;
+                }
+            } else {
+                for c in 0..3 {
+                    blurred[c] = ((4 * vs[c] as u32 + 8) >> 4) as u8;
+                }
+            }
             let row_raw = &raw[y * w * 3..(y + 1) * w * 3];
-            for x in 0..w {
-                let xm = reflect(x as isize - 1, w);
-                let xp = reflect(x as isize + 1, w);
-                let blur = |c: usize| -> i32 {
-                    let s = self.vsum[xm * 3 + c] as u32
-                        + 2 * self.vsum[x * 3 + c] as u32
-                        + self.vsum[xp * 3 + c] as u32;
-                    ((s + 8) >> 4) as i32
-                };
-                let (hh, ss, vv) = self.hsv(blur(0), blur(1), blur(2));
-                let p = &row_raw[x * 3..x * 3 + 3];
+            let v_row = &mut self.v[y * w..(y + 1) * w];
+            let bits_row = &mut self.bits[y * w..(y + 1) * w];
+            for (((p, b), v_out), bits_out) in row_raw
+                .chunks_exact(3)
+                .zip(blurred.chunks_exact(3))
+                .zip(v_row.iter_mut())
+                .zip(bits_row.iter_mut())
+            {
+                let (r, g, bl) = (b[0] as i32, b[1] as i32, b[2] as i32);
+                let v = r.max(g).max(bl);
+                *v_out = v as u8;
+                let diff = v - r.min(g).min(bl);
                 let grey = 299 * p[0] as u32 + 587 * p[1] as u32 + 114 * p[2] as u32;
-                let i = y * w + x;
-                self.v[i] = vv;
-                self.bits[i] = if grey > thr {
+                *bits_out = if grey > thr || diff * 255 < s_floor * v - v {
                     0
                 } else {
+                    let (hh, ss, vv) = hsv_opencv(&self.sdiv, &self.hdiv, r, g, bl);
                     self.h_lut[hh as usize] & self.s_lut[ss as usize] & self.v_lut[vv as usize]
                 };
             }
         }
         // Dilation with a 3×3 rectangle: horizontal OR, then vertical OR; outside is 0.
-        for y in 0..h {
-            let row = &self.bits[y * w..(y + 1) * w];
-            let out = &mut self.tmp[y * w..(y + 1) * w];
-            for x in 0..w {
-                let l = if x > 0 { row[x - 1] } else { 0 };
-                let r = if x + 1 < w { row[x + 1] } else { 0 };
-                out[x] = l | row[x] | r;
+        blurred.resize(w * h, 0);
+        let hor = &mut blurred;
+        for (row, out) in self.bits.chunks_exact(w).zip(hor.chunks_exact_mut(w)) {
+            out[0] = row[0] | row.get(1).copied().unwrap_or(0);
+            if w >= 2 {
+                out[w - 1] = row[w - 2] | row[w - 1];
+                for ((o, &a), (&b, &c)) in out[1..w - 1]
+                    .iter_mut()
+                    .zip(row.iter())
+                    .zip(row[1..].iter().zip(&row[2..]))
+                {
+                    *o = a | b | c;
+                }
             }
         }
         for y in 0..h {
-            for x in 0..w {
-                let i = y * w + x;
-                let u = if y > 0 { self.tmp[i - w] } else { 0 };
-                let d = if y + 1 < h { self.tmp[i + w] } else { 0 };
-                self.dil[i] = u | self.tmp[i] | d;
+            let mid = &hor[y * w..(y + 1) * w];
+            let out = &mut self.dil[y * w..(y + 1) * w];
+            out.copy_from_slice(mid);
+            if y > 0 {
+                for (o, &u) in out.iter_mut().zip(&hor[(y - 1) * w..y * w]) {
+                    *o |= u;
+                }
+            }
+            if y + 1 < h {
+                for (o, &d) in out.iter_mut().zip(&hor[(y + 1) * w..(y + 2) * w]) {
+                    *o |= d;
+                }
             }
         }
+        self.tmp = blurred;
     }
 
     /// Finds the cubes of the requested colours (every configured colour when
@@ -367,6 +421,12 @@ impl Detector {
         let max_area_px = self.config.max_area_fraction * self.config.expected_area_px;
         let mut found: Vec<(usize, usize, Detection)> = Vec::new();
         for start in 0..w * h {
+            if start % 8 == 0
+                && start + 8 <= w * h
+                && u64::from_ne_bytes(self.dil[start..start + 8].try_into().unwrap_or([0; 8])) == 0
+            {
+                continue;
+            }
             let d = self.dil[start];
             let todo = d & active & !(d >> 4);
             if todo == 0 {
@@ -397,20 +457,19 @@ impl Detector {
         let seen = bit << 4;
         self.blob.clear();
         self.stack.clear();
-        self.stack.push(start as u32);
+        self.stack.push(((start % w) as u32, (start / w) as u32));
         self.dil[start] |= seen;
-        while let Some(i) = self.stack.pop() {
-            self.blob.push(i);
-            let (x, y) = (i as usize % w, i as usize / w);
+        while let Some((x, y)) = self.stack.pop() {
+            self.blob.push((x, y));
+            let (x, y) = (x as usize, y as usize);
             let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
             let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
             for ny in y0..=y1 {
-                for nx in x0..=x1 {
-                    let j = ny * w + nx;
-                    let d = self.dil[j];
-                    if d & bit != 0 && d & seen == 0 {
-                        self.dil[j] = d | seen;
-                        self.stack.push(j as u32);
+                let row = &mut self.dil[ny * w..(ny + 1) * w];
+                for (nx, d) in row.iter_mut().enumerate().take(x1 + 1).skip(x0) {
+                    if *d & bit != 0 && *d & seen == 0 {
+                        *d |= seen;
+                        self.stack.push((nx as u32, ny as u32));
                     }
                 }
             }
@@ -422,9 +481,10 @@ impl Detector {
         let w = self.width;
         let mut hist = [0u32; 256];
         let mut n_raw = 0u32;
-        for &i in &self.blob {
-            if self.bits[i as usize] & bit != 0 {
-                hist[self.v[i as usize] as usize] += 1;
+        for &(x, y) in &self.blob {
+            let i = y as usize * w + x as usize;
+            if self.bits[i] & bit != 0 {
+                hist[self.v[i] as usize] += 1;
                 n_raw += 1;
             }
         }
@@ -444,12 +504,12 @@ impl Detector {
         }
         let v_min = (self.config.top_face_fraction * v_ref as f64).ceil() as u8;
         let (mut n, mut sx, mut sy) = (0u64, 0u64, 0u64);
-        for &i in &self.blob {
-            let i = i as usize;
+        for &(x, y) in &self.blob {
+            let i = y as usize * w + x as usize;
             if self.bits[i] & bit != 0 && self.v[i] >= v_min {
                 n += 1;
-                sx += (i % w) as u64;
-                sy += (i / w) as u64;
+                sx += x as u64;
+                sy += y as u64;
             }
         }
         let area_px = n as f64;
@@ -471,9 +531,9 @@ impl Detector {
         let (w, h) = (self.width, self.height);
         let v = &self.v;
         let (mut re, mut im) = (0f64, 0f64);
-        for &i in &self.blob {
-            let i = i as usize;
-            let (x, y) = (i % w, i / w);
+        for &(x, y) in &self.blob {
+            let (x, y) = (x as usize, y as usize);
+            let i = y * w + x;
             if x == 0 || y == 0 || x + 1 >= w || y + 1 >= h {
                 continue;
             }

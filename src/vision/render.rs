@@ -23,7 +23,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use rayon::prelude::*;
 
-use crate::math::{PPose, Point3, Vector3, point_to_parry, to_parry, vec_from_parry, vec_to_parry};
+use crate::math::{
+    Matrix3, PVec, Point3, Vector3, point_to_parry, to_parry, vec_from_parry, vec_to_parry,
+};
 
 use super::{PinholeCamera, Scene, VisionError};
 
@@ -64,7 +66,12 @@ impl Default for RenderOptions {
 /// One scene item prepared for tracing.
 struct Prepared {
     shape: SharedShape,
-    pose: PPose,
+    /// The camera centre in the item frame (every ray starts there).
+    origin_item: PVec,
+    /// `item_from_world` rotation, to turn ray directions into the item frame.
+    item_from_world: Matrix3<f64>,
+    /// `world_from_item` rotation, to turn the hit normal back.
+    world_from_item: Matrix3<f64>,
     rgb: [f32; 3],
     /// Screen rectangle `[u_min, v_min, u_max, v_max]` (px), conservative.
     rect_px: [f64; 4],
@@ -98,10 +105,6 @@ impl Tracer<'_> {
 
     fn trace(&self, candidates: &[u32], u_px: f64, v_px: f64) -> Sample {
         let wray = self.camera.ray(u_px, v_px);
-        let ray = Ray::new(
-            point_to_parry(&wray.origin_world),
-            vec_to_parry(&wray.dir_world),
-        );
         let mut best_toi = f64::MAX;
         let mut best: Option<(u32, Vector3<f64>)> = None;
         for &k in candidates {
@@ -110,13 +113,17 @@ impl Tracer<'_> {
             if u_px < r[0] || u_px > r[2] || v_px < r[1] || v_px > r[3] {
                 continue;
             }
+            let ray = Ray::new(
+                item.origin_item,
+                vec_to_parry(&(item.item_from_world * wray.dir_world)),
+            );
             if let Some(hit) = item
                 .shape
-                .cast_ray_and_get_normal(&item.pose, &ray, best_toi, true)
+                .cast_local_ray_and_get_normal(&ray, best_toi, true)
                 && hit.time_of_impact < best_toi
             {
                 best_toi = hit.time_of_impact;
-                best = Some((k, vec_from_parry(hit.normal)));
+                best = Some((k, item.world_from_item * vec_from_parry(hit.normal)));
             }
         }
         match best {
@@ -141,36 +148,45 @@ impl Tracer<'_> {
 }
 
 /// Conservative screen rectangle of a world AABB; `None` when it cannot be seen.
+///
+/// The part of the box in front of the near plane `z = NEAR_M` (camera frame) is the
+/// convex hull of the corners in front of it and of the points where the box's edges
+/// cross it, so the projections of those points bound the box's image.
 fn screen_rect(camera: &PinholeCamera, mins: Vector3<f64>, maxs: Vector3<f64>) -> Option<[f64; 4]> {
-    let mut rect = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
-    let mut any_in_front = false;
-    let mut any_behind = false;
-    for k in 0..8 {
-        let p_world = Point3::new(
-            if k & 1 == 0 { mins.x } else { maxs.x },
-            if k & 2 == 0 { mins.y } else { maxs.y },
-            if k & 4 == 0 { mins.z } else { maxs.z },
-        );
-        let p_camera = camera.world_from_camera.inverse_transform_point(&p_world);
-        match camera.project_camera(&p_camera) {
-            Some([u, v]) if p_camera.z > 1e-6 => {
-                any_in_front = true;
-                rect = [
-                    rect[0].min(u),
-                    rect[1].min(v),
-                    rect[2].max(u),
-                    rect[3].max(v),
-                ];
-            }
-            _ => any_behind = true,
-        }
-    }
-    if !any_in_front {
+    const NEAR_M: f64 = 1e-3;
+    let corners: Vec<Point3<f64>> = (0..8)
+        .map(|k| {
+            let p_world = Point3::new(
+                if k & 1 == 0 { mins.x } else { maxs.x },
+                if k & 2 == 0 { mins.y } else { maxs.y },
+                if k & 4 == 0 { mins.z } else { maxs.z },
+            );
+            camera.world_from_camera.inverse_transform_point(&p_world)
+        })
+        .collect();
+    let mut points: Vec<Point3<f64>> = corners.iter().filter(|p| p.z >= NEAR_M).copied().collect();
+    if points.is_empty() {
         return None;
     }
-    if any_behind {
-        // Straddles the camera plane: projection bounds are meaningless.
-        return Some([f64::MIN, f64::MIN, f64::MAX, f64::MAX]);
+    for a in 0..8usize {
+        for bit in [1usize, 2, 4] {
+            let b = a | bit;
+            let (pa, pb) = (corners[a], corners[b]);
+            if b != a && (pa.z - NEAR_M) * (pb.z - NEAR_M) < 0.0 {
+                let t = (NEAR_M - pa.z) / (pb.z - pa.z);
+                points.push(pa + (pb - pa) * t);
+            }
+        }
+    }
+    let mut rect = [f64::MAX, f64::MAX, f64::MIN, f64::MIN];
+    for p in &points {
+        let [u, v] = camera.project_camera(&Point3::new(p.x, p.y, p.z.max(NEAR_M)))?;
+        rect = [
+            rect[0].min(u),
+            rect[1].min(v),
+            rect[2].max(u),
+            rect[3].max(v),
+        ];
     }
     let (w, h) = (camera.width_px as f64, camera.height_px as f64);
     let rect = [rect[0] - 1.0, rect[1] - 1.0, rect[2] + 1.0, rect[3] + 1.0];
@@ -228,9 +244,17 @@ pub fn render(
             let aabb = item.shape.compute_aabb(&pose);
             let rect_px =
                 screen_rect(camera, vec_from_parry(aabb.mins), vec_from_parry(aabb.maxs))?;
+            let origin_camera_world = Point3::from(camera.world_from_camera.translation.vector);
+            let world_from_item = *item.world_from_item.rotation.to_rotation_matrix().matrix();
             Some(Prepared {
                 shape: item.shape.clone(),
-                pose,
+                origin_item: point_to_parry(
+                    &item
+                        .world_from_item
+                        .inverse_transform_point(&origin_camera_world),
+                ),
+                item_from_world: world_from_item.transpose(),
+                world_from_item,
                 rgb: item.rgb.map(f32::from),
                 rect_px,
             })
