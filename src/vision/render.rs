@@ -11,8 +11,8 @@
 //!
 //! Culling: each item's world AABB is projected to a screen rectangle once per frame;
 //! a ray tests only the items whose rectangle contains it. Rows are traced in
-//! parallel (rayon); every pixel is a pure function of its coordinates, and noise is
-//! drawn sequentially afterwards from one seeded stream, so the output is the same
+//! parallel (rayon); every pixel is a pure function of its coordinates, and the noise of
+//! row j comes from stream j of one seeded ChaCha8 generator, so the output is the same
 //! for any thread count.
 
 use image::RgbImage;
@@ -314,7 +314,6 @@ pub fn render(
             }
         });
     }
-    let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
     let noise = (o.noise_sigma > 0.0)
         .then(|| Normal::new(0.0f32, o.noise_sigma as f32))
         .transpose()
@@ -325,14 +324,23 @@ pub fn render(
         })?;
     let brightness = o.brightness as f32;
     let mut out = RgbImage::new(camera.width_px, camera.height_px);
-    for (px, lin) in out.pixels_mut().zip(&linear) {
-        for ch in 0..3 {
-            let mut x = lin[ch] * brightness;
-            if let Some(noise) = &noise {
-                x += noise.sample(&mut rng);
+    // Row j draws its noise from stream j of the seeded generator: the same bytes for
+    // any thread count.
+    out.par_chunks_mut(3 * w)
+        .zip(linear.par_chunks(w))
+        .enumerate()
+        .for_each(|(j, (row, lin))| {
+            let mut rng = ChaCha8Rng::seed_from_u64(o.seed);
+            rng.set_stream(j as u64);
+            for (px, l) in row.chunks_exact_mut(3).zip(lin) {
+                for (out_ch, &x) in px.iter_mut().zip(l) {
+                    let mut x = x * brightness;
+                    if let Some(noise) = &noise {
+                        x += noise.sample(&mut rng);
+                    }
+                    *out_ch = x.round().clamp(0.0, 255.0) as u8;
+                }
             }
-            px.0[ch] = x.round().clamp(0.0, 255.0) as u8;
-        }
-    }
+        });
     Ok(out)
 }
