@@ -517,7 +517,7 @@ impl Detector {
             return None;
         }
         let centroid_px = [sx as f64 / n as f64 + 0.5, sy as f64 / n as f64 + 0.5];
-        let yaw_rad = fold_yaw_rad(self.edge_yaw_rad(bit));
+        let yaw_rad = fold_yaw_rad(self.edge_yaw_rad());
         Some(Detection {
             color: self.config.ranges[k].0,
             centroid_px,
@@ -526,9 +526,9 @@ impl Detector {
         })
     }
 
-    /// Step 9: `arg(Σ g⁴/|g|²) / 4` over the blob's mask-edge pixels, with Scharr
-    /// gradients of V.
-    fn edge_yaw_rad(&self, bit: u8) -> f64 {
+    /// Step 9: `arg(Σ g⁴/|g|²) / 4` over the blob, with Scharr gradients of V. (Using
+    /// only mask-edge pixels is faster but doubled the yaw error in tests.)
+    fn edge_yaw_rad(&self) -> f64 {
         let (w, h) = (self.width, self.height);
         let v = &self.v;
         let (mut re, mut im) = (0f64, 0f64);
@@ -536,12 +536,6 @@ impl Detector {
             let (x, y) = (x as usize, y as usize);
             let i = y * w + x;
             if x == 0 || y == 0 || x + 1 >= w || y + 1 >= h {
-                continue;
-            }
-            // Inside the mask the image is flat: only pixels at a mask edge carry the
-            // cube's outline.
-            let b = &self.bits;
-            if b[i] & b[i - 1] & b[i + 1] & b[i - w] & b[i + w] & bit != 0 {
                 continue;
             }
             let p = |dx: isize, dy: isize| -> f32 {
