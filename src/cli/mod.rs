@@ -4,16 +4,20 @@
 //! [`Status::Ok`] to exit 0, [`Status::Problems`] to exit 1 and any error to exit 2,
 //! printing the error with its whole chain of context.
 
+mod camera;
 mod check;
 mod common;
 mod fk;
 mod workspace;
+mod vision;
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+pub use camera::CameraArgs;
 pub use common::{Format, load_cell, write_atomic};
+pub use vision::VisionArgs;
 
 /// What a command that ran to completion found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -42,6 +46,10 @@ pub enum Command {
     Fk(fk::FkArgs),
     /// Reachable workspace: joint sweep or reachability map → STL, CSV, plots.
     Workspace(workspace::WorkspaceArgs),
+    /// Render the camera's view of the cell with cubes on the belt to a PNG.
+    Camera(camera::CameraArgs),
+    /// Detect coloured cubes in images (with a cell: world positions and the pick).
+    Vision(vision::VisionArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
@@ -58,6 +66,8 @@ pub fn main() -> ExitCode {
         Command::Check(a) => check::run(a),
         Command::Fk(a) => fk::run(a),
         Command::Workspace(a) => workspace::run(a),
+        Command::Camera(a) => camera::run(a),
+        Command::Vision(a) => vision::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
