@@ -522,35 +522,83 @@ fn seed_target(xyz: [f64; 3]) -> Iso3 {
     )
 }
 
-const SEED_TARGETS: [(&str, [f64; 3]); 6] = [
+/// The seed's drop targets and pick poses at z = 0.405 (TCP = flange here). The last
+/// three are where BFGS from q0 = 0 really fails: found by running a 9 × 5 grid of pick
+/// positions (x ∈ [−0.4, 0.4], y ∈ [−1.0, −0.6], 0.1 m steps); those three are its only
+/// failures, all at the far edge y = −1.0.
+const SEED_TARGETS: [(&str, [f64; 3]); 9] = [
     ("red drop", [0.9, 0.0, 0.65]),
     ("blue drop", [0.001, 0.9, 0.65]),
     ("green drop", [-0.9, 0.0, 0.65]),
     ("pick centre", [0.0, -0.8, 0.405]),
-    ("pick +x", [0.25, -0.75, 0.405]),
-    ("pick -x", [-0.25, -0.85, 0.405]),
+    ("pick +x", [0.2, -0.7, 0.405]),
+    ("pick -x", [-0.2, -0.9, 0.405]),
+    ("pick far +x", [0.3, -1.0, 0.405]),
+    ("pick far -x", [-0.3, -1.0, 0.405]),
+    ("pick far -x2", [-0.4, -1.0, 0.405]),
 ];
 
 #[test]
-fn bfgs_from_zero_on_the_seed_targets() {
+fn bfgs_from_zero_fails_where_it_really_does_and_analytic_seeds_fix_it() {
     let model = RobotModel::ur10();
     let settings = BfgsSettings::default();
+    let mut failed = Vec::new();
+    let mut outside_limits = Vec::new();
     for (name, xyz) in SEED_TARGETS {
         let target = seed_target(xyz);
         let res = ik_bfgs(&model, &target, &[0.0; 6], &settings);
-        eprintln!(
-            "{name}: {:?} conv={} it={} pos={:e} rot={:e} cost={:e} q={:?}",
-            res.reason, res.converged, res.iterations, res.pos_err_m, res.rot_err_rad, res.cost, res.q
-        );
+        // Residuals are honest: they are what FK gives at the returned q.
+        let (r, p) = flange_rt(&model, &res.q);
+        let rt = target.rotation.to_rotation_matrix().into_inner();
+        let (ep, er) = pose_error_rt(&r, &p, &rt, &target.translation.vector);
+        assert!((ep - res.pos_err_m).abs() < 1e-15 && (er - res.rot_err_rad).abs() < 1e-15);
+        if res.converged {
+            assert_eq!(res.reason, StopReason::Converged);
+            assert!(res.pos_err_m <= 1e-6 && res.rot_err_rad <= 1e-6);
+            if !model.limits.contains(&res.q) {
+                outside_limits.push(name);
+            }
+        } else {
+            // A real failure: centimetres off, not a tolerance quibble.
+            assert!(res.pos_err_m > 1e-2, "{name}: {res:?}");
+            failed.push((name, res.reason));
+        }
+    }
+    assert_eq!(
+        failed,
+        [
+            ("pick far +x", StopReason::LocalMinimum),
+            ("pick far -x", StopReason::MaxIterations),
+            ("pick far -x2", StopReason::MaxIterations),
+        ]
+    );
+    // Unconstrained, it also "succeeds" by winding joints past ±360° on two drops:
+    // the seed's "out of its region" symptom.
+    assert_eq!(outside_limits, ["red drop", "blue drop"]);
+
+    // Seeded from the analytic branch nearest to q0 = 0, BFGS converges on every target:
+    // exactly (0 iterations) from the analytic solution, and from that solution rounded
+    // to 0.01 rad (a hand-typed seed) without leaving the branch.
+    for (name, xyz) in SEED_TARGETS {
+        let target = seed_target(xyz);
         let sols = ik_analytic(&model, &target, 0.0).unwrap();
         let near = nearest_solution(&sols, &model.limits, &[0.0; 6], &[1.0; 6]).unwrap();
-        let res2 = ik_bfgs(&model, &target, &near.q, &settings);
-        eprintln!("  from {}: {:?} it={}", near.branch, res2.reason, res2.iterations);
-        let res3 = ik_dls(&model, &target, &[0.0; 6], &DlsSettings::default());
-        eprintln!(
-            "  dls from 0: {:?} it={} pos={:e} rot={:e}",
-            res3.reason, res3.iterations, res3.pos_err_m, res3.rot_err_rad
-        );
+        let exact = ik_bfgs(&model, &target, &near.q, &settings);
+        assert!(exact.converged && exact.iterations == 0, "{name}: {exact:?}");
+        let mut rounded = near.q;
+        for v in &mut rounded {
+            *v = (*v * 100.0).round() / 100.0;
+        }
+        let res = ik_bfgs(&model, &target, &rounded, &settings);
+        assert!(res.converged, "{name} from {}: {res:?}", near.branch);
+        assert!(res.pos_err_m <= 1e-6 && res.rot_err_rad <= 1e-6);
+        let moved = (0..6)
+            .map(|i| (res.q[i] - near.q[i]).abs())
+            .fold(0.0, f64::max);
+        assert!(moved < 0.02, "{name}: left the branch ({moved})");
+        // DLS from the same rounded seed reaches 1e-10.
+        let dls = ik_dls(&model, &target, &rounded, &DlsSettings::default());
+        assert!(dls.converged && dls.pos_err_m <= 1e-10 && dls.rot_err_rad <= 1e-10);
     }
 }
 
@@ -566,4 +614,142 @@ fn random_tight_limits(rng: &mut ChaCha8Rng, centre: &Joints) -> JointLimits {
         lim.upper_rad[i] = centre[i] + above;
     }
     lim
+}
+
+fn weighted_cost(model: &RobotModel, q: &Joints, rt: &Matrix3<f64>, pt: &Vector3<f64>, w: f64) -> f64 {
+    let (r, p) = flange_rt(model, q);
+    let e = pose_error_twist(&r, &p, rt, pt);
+    (0..3).map(|i| e[i] * e[i]).sum::<f64>() + w * w * (3..6).map(|i| e[i] * e[i]).sum::<f64>()
+}
+
+/// First-order optimality (KKT) of the weighted cost inside the box at `q`: free joints
+/// have zero gradient, joints at a limit have their gradient pointing outward.
+fn assert_kkt(model: &RobotModel, q: &Joints, rt: &Matrix3<f64>, pt: &Vector3<f64>, w: f64, what: &str) {
+    let h = 1e-7;
+    let tol = 1e-7;
+    for i in 0..6 {
+        let mut qp = *q;
+        let mut qm = *q;
+        qp[i] += h;
+        qm[i] -= h;
+        let g = (weighted_cost(model, &qp, rt, pt, w) - weighted_cost(model, &qm, rt, pt, w))
+            / (2.0 * h);
+        let at_lower = q[i] - model.limits.lower_rad[i] <= 1e-9;
+        let at_upper = model.limits.upper_rad[i] - q[i] <= 1e-9;
+        if at_lower {
+            assert!(g >= -tol, "{what} joint {i} at lower: g = {g:e}");
+        } else if at_upper {
+            assert!(g <= tol, "{what} joint {i} at upper: g = {g:e}");
+        } else {
+            assert!(g.abs() <= tol, "{what} joint {i} free: g = {g:e}");
+        }
+    }
+}
+
+/// Refines from `q_true` perturbed by up to `perturb_rad` inside random tight limits
+/// (width 0.1–1.0 rad) that contain `q_true`, with and without forcing every step through
+/// clarabel. Returns (runs, converged, clarabel solves).
+fn refine_feasible(cases: usize, perturb_rad: f64, seed: u64) -> (usize, usize, usize) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let w = RefineSettings::default().rot_weight_m_per_rad;
+    let mut lazy = QpRefiner::new(RefineSettings::default()).unwrap();
+    let mut forced = QpRefiner::new(RefineSettings {
+        force_qp: true,
+        ..RefineSettings::default()
+    })
+    .unwrap();
+    let (mut runs, mut converged, mut qp_solves) = (0, 0, 0);
+    for k in 0..cases {
+        let q_true = random_q(&mut rng, PI);
+        let mut model = RobotModel::ur10();
+        model.limits = random_tight_limits(&mut rng, &q_true);
+        let mut start = q_true;
+        for v in &mut start {
+            *v += rng.random_range(-perturb_rad..perturb_rad);
+        }
+        let (rt, pt) = flange_rt(&model, &q_true);
+        for refiner in [&mut lazy, &mut forced] {
+            let res = refiner.refine_rt(&model, &rt, &pt, &start);
+            runs += 1;
+            qp_solves += res.qp_solves;
+            assert!(model.limits.contains(&res.q), "case {k}: left the limits {res:?}");
+            assert_eq!(res.qp_failures, 0, "case {k}");
+            let (ep, er) = pose_err(&model, &res.q, &rt, &pt);
+            assert!((ep - res.pos_err_m).abs() < 1e-16 && (er - res.rot_err_rad).abs() < 1e-16);
+            if res.converged {
+                converged += 1;
+                assert!(res.pos_err_m <= 1e-10 && res.rot_err_rad <= 1e-10);
+            } else {
+                // Honest failure: a constrained stationary point, not a give-up.
+                assert_eq!(res.reason, RefineStop::Stationary, "case {k}: {res:?}");
+                assert!(res.at_limit.iter().any(|&a| a), "case {k}: {res:?}");
+                assert_kkt(&model, &res.q, &rt, &pt, w, &format!("case {k}"));
+            }
+        }
+    }
+    (runs, converged, qp_solves)
+}
+
+#[test]
+fn qp_refine_stays_in_tight_random_limits_and_reaches_1e_10_when_feasible() {
+    // Close starts (±0.05 rad): every run reaches 1e-10.
+    let (runs, converged, qp_solves) = refine_feasible(300, 0.05, 11);
+    assert_eq!(converged, runs);
+    assert!(qp_solves >= 300, "forced refiner must go through clarabel");
+    // Far starts (±0.3 rad, comparable to the box widths): a few runs stop at a
+    // constrained local minimum on a limit; those are checked to satisfy KKT above.
+    let (runs, converged, _) = refine_feasible(300, 0.3, 21);
+    eprintln!("far starts: {converged}/{runs} converged");
+    assert!(converged * 100 >= runs * 97, "{converged}/{runs}");
+}
+
+#[test]
+fn qp_refine_returns_the_nearest_feasible_point_when_a_limit_blocks_the_target() {
+    let mut rng = ChaCha8Rng::seed_from_u64(12);
+    let settings = RefineSettings::default();
+    let w = settings.rot_weight_m_per_rad;
+    let mut refiner = QpRefiner::new(settings).unwrap();
+    for k in 0..100 {
+        let q_true = random_q(&mut rng, PI);
+        let mut model = RobotModel::ur10();
+        model.limits = random_tight_limits(&mut rng, &q_true);
+        // Joint j's range stops short of q_true by 0.05..0.2 rad (its 2π equivalents are
+        // far outside the tight range too).
+        let j = rng.random_range(0..6);
+        let gap = rng.random_range(0.05..0.2);
+        if rng.random_bool(0.5) {
+            model.limits.upper_rad[j] = q_true[j] - gap;
+            model.limits.lower_rad[j] = q_true[j] - gap - 0.4;
+        } else {
+            model.limits.lower_rad[j] = q_true[j] + gap;
+            model.limits.upper_rad[j] = q_true[j] + gap + 0.4;
+        }
+        let (rt, pt) = flange_rt(&model, &q_true);
+        let res = refiner.refine_rt(&model, &rt, &pt, &q_true);
+        assert!(model.limits.contains(&res.q), "case {k}");
+        assert!(!res.converged, "case {k}: converged through a limit? {res:?}");
+        assert_eq!(res.reason, RefineStop::Stationary, "case {k}: {res:?}");
+        assert!(res.at_limit[j], "case {k}: blocking joint {j} not at its limit {res:?}");
+        assert!(res.pos_err_m + w * res.rot_err_rad > 1e-4, "case {k}: {res:?}");
+        let (ep, er) = pose_err(&model, &res.q, &rt, &pt);
+        assert!((ep - res.pos_err_m).abs() < 1e-16 && (er - res.rot_err_rad).abs() < 1e-16);
+        assert_kkt(&model, &res.q, &rt, &pt, w, &format!("case {k}"));
+    }
+}
+
+#[test]
+fn qp_refine_polishes_analytic_solutions_without_iterating() {
+    let model = RobotModel::ur10();
+    let ik = UrIk::new(&model).unwrap();
+    let mut refiner = QpRefiner::new(RefineSettings::default()).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(13);
+    for _ in 0..200 {
+        let q = random_q(&mut rng, TAU);
+        let (rt, pt) = flange_rt(&model, &q);
+        for s in &ik.solve_rt(&rt, &pt, q[5]) {
+            let res = refiner.refine_rt(&model, &rt, &pt, &s.q);
+            assert!(res.converged && res.iterations == 0 && res.qp_solves == 0);
+            assert_eq!(res.q, s.q);
+        }
+    }
 }

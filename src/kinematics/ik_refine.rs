@@ -17,7 +17,9 @@
 //! [`RefineSettings::force_qp`] sends every step through clarabel (for tests and
 //! honest benchmarks). The QP is solved in normalised variables `x = dq/σ`,
 //! `σ = ‖dq_free‖∞`, so clarabel's absolute tolerances stay meaningful when the
-//! residual is 1e-10.
+//! residual is 1e-10. clarabel's interior-point answer stops a hair inside the box, so
+//! it is polished: constraints whose dual exceeds their slack are taken as active, those
+//! variables fixed on their bounds, and the rest solved exactly (kept only if feasible).
 //!
 //! When the target needs a joint beyond its limit, the iteration converges to the
 //! nearest feasible configuration in this weighted sense (a constrained stationary
@@ -105,8 +107,9 @@ pub struct RefineResult {
     pub at_limit: [bool; 6],
     /// Steps that went through clarabel.
     pub qp_solves: usize,
-    /// clarabel solves that did not report `Solved`/`AlmostSolved`; those steps fell back
-    /// to the unconstrained step clipped to the box.
+    /// clarabel solves that did not report `Solved`/`AlmostSolved`. Such a step uses the
+    /// polished last iterate when that is feasible, else the unconstrained step clipped
+    /// to the box; either way the step is still backtracked and clamped.
     pub qp_failures: usize,
 }
 
@@ -118,6 +121,7 @@ pub struct QpRefiner {
     p_vals: Vec<f64>,
     q_vals: Vec<f64>,
     b_vals: Vec<f64>,
+    last_failed: bool,
 }
 
 impl std::fmt::Debug for QpRefiner {
@@ -138,9 +142,9 @@ fn clarabel_settings() -> Result<DefaultSettings<f64>, KinematicsError> {
         .presolve_enable(false)
         .input_sparse_dropzeros(false)
         .equilibrate_enable(false)
-        .tol_gap_abs(1e-10)
-        .tol_gap_rel(1e-10)
-        .tol_feas(1e-10)
+        .tol_gap_abs(1e-9)
+        .tol_gap_rel(1e-9)
+        .tol_feas(1e-9)
         .max_iter(50)
         .build()
         .map_err(|e| KinematicsError::QpSetup {
@@ -199,6 +203,7 @@ impl QpRefiner {
             p_vals: nzval,
             q_vals: q,
             b_vals: b,
+            last_failed: false,
         })
     }
 
@@ -231,13 +236,50 @@ impl QpRefiner {
         self.solver.update_q(&self.q_vals).ok()?;
         self.solver.update_b(&self.b_vals).ok()?;
         self.solver.solve();
-        match self.solver.solution.status {
-            SolverStatus::Solved | SolverStatus::AlmostSolved => {
-                let x = &self.solver.solution.x;
-                Some(Vector6::new(x[0], x[1], x[2], x[3], x[4], x[5]))
-            }
-            _ => None,
+        let sol = &self.solver.solution;
+        let ok = match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => true,
+            // The last iterate is still a good guess of the active set; the polish below
+            // checks feasibility, and the step is counted as a failure.
+            SolverStatus::InsufficientProgress | SolverStatus::MaxIterations => false,
+            _ => return None,
+        };
+        if !ok {
+            self.last_failed = true;
         }
+        // Active-set polish: clarabel's interior point stops a hair inside the box.
+        // Constraints with dual z > slack s are active: fix those variables on their
+        // bound and solve the remaining equality-constrained problem exactly.
+        let mut m = *h;
+        let mut rhs = *g;
+        let mut x_ip = Vector6::zeros();
+        for i in 0..6 {
+            x_ip[i] = sol.x[i].clamp(lo[i], hi[i]);
+            let fix = if sol.z[i] > sol.s[i] {
+                Some(hi[i])
+            } else if sol.z[6 + i] > sol.s[6 + i] {
+                Some(lo[i])
+            } else {
+                None
+            };
+            if let Some(b) = fix {
+                for c in 0..6 {
+                    m[(i, c)] = if c == i { 1.0 } else { 0.0 };
+                }
+                rhs[i] = b;
+            }
+        }
+        let polished = m.lu().solve(&rhs).filter(|x| {
+            (0..6).all(|i| x[i] >= lo[i] - 1e-12 && x[i] <= hi[i] + 1e-12)
+        });
+        let mut x = polished.unwrap_or(x_ip);
+        for i in 0..6 {
+            x[i] = x[i].clamp(lo[i], hi[i]);
+        }
+        if !ok && polished.is_none() {
+            return None;
+        }
+        Some(x)
     }
 
     /// Refines `q_start` toward the flange target `base_from_flange` (base frame) inside
@@ -318,10 +360,17 @@ impl QpRefiner {
                         hi_n[i] = (hi[i] / sigma).clamp(0.0, BOUND_CAP);
                     }
                     qp_solves += 1;
-                    match self.solve_box_qp(&h, &(g / sigma), &lo_n, &hi_n) {
+                    self.last_failed = false;
+                    let x = self.solve_box_qp(&h, &(g / sigma), &lo_n, &hi_n);
+                    if self.last_failed {
+                        qp_failures += 1;
+                    }
+                    match x {
                         Some(x) => x * sigma,
                         None => {
-                            qp_failures += 1;
+                            if !self.last_failed {
+                                qp_failures += 1;
+                            }
                             let mut d = free.unwrap_or_else(Vector6::zeros);
                             for i in 0..6 {
                                 d[i] = d[i].clamp(lo[i], hi[i]);
