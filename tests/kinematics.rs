@@ -78,7 +78,10 @@ fn round_trip(preset: RobotPreset, n: usize, range_rad: f64, seed: u64) -> (usiz
         let q = random_q(&mut rng, range_rad);
         let (rot, pos) = flange_rt(&model, &q);
         let sols = ik.solve_rt(&rot, &pos, q[5]);
-        assert!(!sols.is_empty(), "{preset:?} sample {k}: no solution for {q:?}");
+        assert!(
+            !sols.is_empty(),
+            "{preset:?} sample {k}: no solution for {q:?}"
+        );
         assert!(sols.unreachable.is_none());
         total += sols.len();
         for s in &sols {
@@ -146,11 +149,18 @@ fn ik_every_branch_label_appears_once_per_target() {
     let labels: Vec<&str> = sols.iter().map(|s| s.branch.label()).collect();
     assert_eq!(
         labels,
-        ["L-U-N", "L-U-F", "L-D-N", "L-D-F", "R-U-N", "R-U-F", "R-D-N", "R-D-F"]
+        [
+            "L-U-N", "L-U-F", "L-D-N", "L-D-F", "R-U-N", "R-U-F", "R-D-N", "R-D-F"
+        ]
     );
     // Branch semantics: wrist N ⇔ q5 ≥ 0; elbow U on L ⇔ q3 ≥ 0, on R ⇔ q3 ≤ 0.
     for s in &sols {
-        assert_eq!(s.branch.wrist == Wrist::NoFlip, s.q[4] >= 0.0, "{}", s.branch);
+        assert_eq!(
+            s.branch.wrist == Wrist::NoFlip,
+            s.q[4] >= 0.0,
+            "{}",
+            s.branch
+        );
         let up = s.branch.elbow == Elbow::Up;
         match s.branch.shoulder {
             Shoulder::Left => assert_eq!(up, s.q[2] >= 0.0),
@@ -251,11 +261,15 @@ fn ik_shoulder_singularity_is_flagged_and_branches_merge() {
             l.branch.wrist,
         );
         let r = sols.get(partner).unwrap();
-        assert!(joint_dist_mod_2pi(&l.q, &r.q) < 1e-6, "{} vs {}", l.branch, r.branch);
+        assert!(
+            joint_dist_mod_2pi(&l.q, &r.q) < 1e-6,
+            "{} vs {}",
+            l.branch,
+            r.branch
+        );
     }
     assert!(
-        sols.iter()
-            .any(|s| joint_dist_mod_2pi(&s.q, &q) < 1e-6),
+        sols.iter().any(|s| joint_dist_mod_2pi(&s.q, &q) < 1e-6),
         "generating q missing"
     );
 }
@@ -268,10 +282,8 @@ fn ik_unreachable_beyond_reach_reports_the_distance() {
     // Tool pointing down, wrist centre at (x, 0, z). Then z4 is horizontal and along
     // ±x1, so the frame-4 origin sits at radial |s| ∓ d5 (s = sqrt(x² − d4²)) and height
     // z − d1 in the arm plane; the closest branch misses by hypot(|s| − d5, z − d1) − reach.
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(
-        &Vector3::x_axis(),
-        PI,
-    ));
+    let rot =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(&Vector3::x_axis(), PI));
     for (x, z) in [(2.0, 0.5), (1.3, 0.9), (1.0, -0.8)] {
         let target = Iso3::from_parts(Translation3::new(x, 0.0, z - d6), rot);
         let sols = ik.solve(&target, 0.0);
@@ -280,14 +292,22 @@ fn ik_unreachable_beyond_reach_reports_the_distance() {
         assert_eq!(miss.cause, UnreachableCause::BeyondArmReach);
         let s = (x * x - d4 * d4).sqrt();
         let expect = (s - d5).hypot(z - d1) - (a2.abs() + a3.abs());
-        assert!((miss.by_m - expect).abs() < 1e-12, "({x}, {z}): {} vs {expect}", miss.by_m);
+        assert!(
+            (miss.by_m - expect).abs() < 1e-12,
+            "({x}, {z}): {} vs {expect}",
+            miss.by_m
+        );
     }
     // Just inside the reach on the best branch: solutions exist.
     let (x, z) = (1.0, 0.5);
     let s = (x * x - d4 * d4).sqrt();
     let scale = 0.999 * (a2.abs() + a3.abs()) / (s - d5).hypot(z - d1);
     let target = Iso3::from_parts(
-        Translation3::new(((s - d5) * scale + d5).hypot(d4), 0.0, (z - d1) * scale + d1 - d6),
+        Translation3::new(
+            ((s - d5) * scale + d5).hypot(d4),
+            0.0,
+            (z - d1) * scale + d1 - d6,
+        ),
         rot,
     );
     let sols = ik.solve(&target, 0.0);
@@ -300,10 +320,8 @@ fn ik_wrist_centre_on_the_base_axis_is_unreachable_by_d4() {
     let ik = UrIk::new(&model).unwrap();
     let [_, _, _, d4, _, d6] = model.lengths_m();
     // Tool pointing down (z6 = −z), wrist centre at (0, 0, 0.5).
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(
-        &Vector3::x_axis(),
-        PI,
-    ));
+    let rot =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(&Vector3::x_axis(), PI));
     let target = Iso3::from_parts(Translation3::new(0.0, 0.0, 0.5 - d6), rot);
     let sols = ik.solve(&target, 0.0);
     assert!(sols.is_empty());
@@ -408,9 +426,7 @@ fn nearest_solution_matches_brute_force_and_recovers_the_seed_branch() {
             *v += rng.random_range(-0.05..0.05);
         }
         let near = nearest_solution(&sols, &model.limits, &seed, &weights).unwrap();
-        let d_gen = (0..6)
-            .map(|i| (near.q[i] - q[i]).abs())
-            .fold(0.0, f64::max);
+        let d_gen = (0..6).map(|i| (near.q[i] - q[i]).abs()).fold(0.0, f64::max);
         assert!(d_gen < 1e-7, "nearest is not the generating q: {d_gen:e}");
         // Brute force over every limit-mapped equivalent.
         out.clear();
@@ -471,8 +487,16 @@ fn jacobian_matches_finite_differences_of_fk() {
                 let col = j.column(i);
                 let lin = Vector3::new(col[0], col[1], col[2]);
                 let ang = Vector3::new(col[3], col[4], col[5]);
-                assert!((v - lin).norm() < 1e-8, "lin joint {i}: {}", (v - lin).norm());
-                assert!((w - ang).norm() < 1e-8, "ang joint {i}: {}", (w - ang).norm());
+                assert!(
+                    (v - lin).norm() < 1e-8,
+                    "lin joint {i}: {}",
+                    (v - lin).norm()
+                );
+                assert!(
+                    (w - ang).norm() < 1e-8,
+                    "ang joint {i}: {}",
+                    (w - ang).norm()
+                );
             }
         }
     }
@@ -584,7 +608,10 @@ fn bfgs_from_zero_fails_where_it_really_does_and_analytic_seeds_fix_it() {
         let sols = ik_analytic(&model, &target, 0.0).unwrap();
         let near = nearest_solution(&sols, &model.limits, &[0.0; 6], &[1.0; 6]).unwrap();
         let exact = ik_bfgs(&model, &target, &near.q, &settings);
-        assert!(exact.converged && exact.iterations == 0, "{name}: {exact:?}");
+        assert!(
+            exact.converged && exact.iterations == 0,
+            "{name}: {exact:?}"
+        );
         let mut rounded = near.q;
         for v in &mut rounded {
             *v = (*v * 100.0).round() / 100.0;
@@ -607,16 +634,22 @@ fn bfgs_from_zero_fails_where_it_really_does_and_analytic_seeds_fix_it() {
 
 fn random_tight_limits(rng: &mut ChaCha8Rng, centre: &Joints) -> JointLimits {
     let mut lim = RobotModel::ur10().limits;
-    for i in 0..6 {
+    for (i, c) in centre.iter().enumerate() {
         let below = rng.random_range(0.05..0.5);
         let above = rng.random_range(0.05..0.5);
-        lim.lower_rad[i] = centre[i] - below;
-        lim.upper_rad[i] = centre[i] + above;
+        lim.lower_rad[i] = c - below;
+        lim.upper_rad[i] = c + above;
     }
     lim
 }
 
-fn weighted_cost(model: &RobotModel, q: &Joints, rt: &Matrix3<f64>, pt: &Vector3<f64>, w: f64) -> f64 {
+fn weighted_cost(
+    model: &RobotModel,
+    q: &Joints,
+    rt: &Matrix3<f64>,
+    pt: &Vector3<f64>,
+    w: f64,
+) -> f64 {
     let (r, p) = flange_rt(model, q);
     let e = pose_error_twist(&r, &p, rt, pt);
     (0..3).map(|i| e[i] * e[i]).sum::<f64>() + w * w * (3..6).map(|i| e[i] * e[i]).sum::<f64>()
@@ -624,7 +657,14 @@ fn weighted_cost(model: &RobotModel, q: &Joints, rt: &Matrix3<f64>, pt: &Vector3
 
 /// First-order optimality (KKT) of the weighted cost inside the box at `q`: free joints
 /// have zero gradient, joints at a limit have their gradient pointing outward.
-fn assert_kkt(model: &RobotModel, q: &Joints, rt: &Matrix3<f64>, pt: &Vector3<f64>, w: f64, what: &str) {
+fn assert_kkt(
+    model: &RobotModel,
+    q: &Joints,
+    rt: &Matrix3<f64>,
+    pt: &Vector3<f64>,
+    w: f64,
+    what: &str,
+) {
     let h = 1e-7;
     let tol = 1e-7;
     for i in 0..6 {
@@ -672,7 +712,10 @@ fn refine_feasible(cases: usize, perturb_rad: f64, seed: u64) -> (usize, usize, 
             let res = refiner.refine_rt(&model, &rt, &pt, &start);
             runs += 1;
             qp_solves += res.qp_solves;
-            assert!(model.limits.contains(&res.q), "case {k}: left the limits {res:?}");
+            assert!(
+                model.limits.contains(&res.q),
+                "case {k}: left the limits {res:?}"
+            );
             assert_eq!(res.qp_failures, 0, "case {k}");
             let (ep, er) = pose_err(&model, &res.q, &rt, &pt);
             assert!((ep - res.pos_err_m).abs() < 1e-16 && (er - res.rot_err_rad).abs() < 1e-16);
@@ -727,10 +770,19 @@ fn qp_refine_returns_the_nearest_feasible_point_when_a_limit_blocks_the_target()
         let (rt, pt) = flange_rt(&model, &q_true);
         let res = refiner.refine_rt(&model, &rt, &pt, &q_true);
         assert!(model.limits.contains(&res.q), "case {k}");
-        assert!(!res.converged, "case {k}: converged through a limit? {res:?}");
+        assert!(
+            !res.converged,
+            "case {k}: converged through a limit? {res:?}"
+        );
         assert_eq!(res.reason, RefineStop::Stationary, "case {k}: {res:?}");
-        assert!(res.at_limit[j], "case {k}: blocking joint {j} not at its limit {res:?}");
-        assert!(res.pos_err_m + w * res.rot_err_rad > 1e-4, "case {k}: {res:?}");
+        assert!(
+            res.at_limit[j],
+            "case {k}: blocking joint {j} not at its limit {res:?}"
+        );
+        assert!(
+            res.pos_err_m + w * res.rot_err_rad > 1e-4,
+            "case {k}: {res:?}"
+        );
         let (ep, er) = pose_err(&model, &res.q, &rt, &pt);
         assert!((ep - res.pos_err_m).abs() < 1e-16 && (er - res.rot_err_rad).abs() < 1e-16);
         assert_kkt(&model, &res.q, &rt, &pt, w, &format!("case {k}"));

@@ -3,13 +3,30 @@
 use crate::math::{Iso3, Joints, Matrix3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use crate::model::{DhRow, RobotModel};
 
+/// `(sin α, cos α)` of a DH twist, bit-identical to `α.sin_cos()`, without the libm call
+/// for the twists of UR tables (0, ±π/2); any other α goes through `sin_cos`.
+#[inline]
+pub(crate) fn alpha_sin_cos(alpha_rad: f64) -> (f64, f64) {
+    /// `FRAC_PI_2.cos()` as libm returns it (checked in the tests).
+    const COS_FRAC_PI_2: f64 = 6.123233995736766e-17;
+    if alpha_rad == 0.0 {
+        (0.0, 1.0)
+    } else if alpha_rad == std::f64::consts::FRAC_PI_2 {
+        (1.0, COS_FRAC_PI_2)
+    } else if alpha_rad == -std::f64::consts::FRAC_PI_2 {
+        (-1.0, COS_FRAC_PI_2)
+    } else {
+        alpha_rad.sin_cos()
+    }
+}
+
 /// Pose of DH frame i in frame i−1 for joint value `q_rad`:
 /// `Rz(θ) · Tz(d) · Tx(a) · Rx(α)`.
 #[inline]
 pub fn dh_transform(row: &DhRow, q_rad: f64) -> Iso3 {
     let theta = q_rad + row.theta_offset_rad;
     let (st, ct) = theta.sin_cos();
-    let (sa, ca) = row.alpha_rad.sin_cos();
+    let (sa, ca) = alpha_sin_cos(row.alpha_rad);
     let m = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
     let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(m));
     Iso3::from_parts(Translation3::new(row.a_m * ct, row.a_m * st, row.d_m), rot)
@@ -27,7 +44,7 @@ pub fn link_frames(model: &RobotModel, q: &Joints) -> [Iso3; 7] {
         let row = &model.dh[i];
         let theta = q[i] + row.theta_offset_rad;
         let (st, ct) = theta.sin_cos();
-        let (sa, ca) = row.alpha_rad.sin_cos();
+        let (sa, ca) = alpha_sin_cos(row.alpha_rad);
         let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
         let t_local = Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
         pos += rot * t_local;
@@ -52,7 +69,7 @@ pub fn flange_rt(model: &RobotModel, q: &Joints) -> (Matrix3<f64>, Vector3<f64>)
         let row = &model.dh[i];
         let theta = q[i] + row.theta_offset_rad;
         let (st, ct) = theta.sin_cos();
-        let (sa, ca) = row.alpha_rad.sin_cos();
+        let (sa, ca) = alpha_sin_cos(row.alpha_rad);
         let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
         pos += rot * Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
         rot *= local;
@@ -144,6 +161,18 @@ mod tests {
             (p - Vector3::new(-1.1843, -0.256141, 0.0116)).norm() < 1e-12,
             "{p}"
         );
+    }
+
+    #[test]
+    fn alpha_shortcut_is_bit_identical_to_sin_cos() {
+        for a in [
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            -std::f64::consts::FRAC_PI_2,
+            0.3,
+        ] {
+            assert_eq!(alpha_sin_cos(a), a.sin_cos(), "{a}");
+        }
     }
 
     #[test]

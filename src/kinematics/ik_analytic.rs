@@ -271,6 +271,25 @@ pub struct UrIk {
     theta_offset_rad: [f64; 6],
 }
 
+/// [`wrap_pi`] without `fmod` for the angles within one turn of (−π, π] that the closed
+/// form produces: for |a| ∈ [π, 3π] the single `a ∓ 2π` is exact (Sterbenz), so the
+/// result equals `wrap_pi`'s; anything else falls back to `wrap_pi`.
+#[inline]
+fn wrap_pi_fast(a: f64) -> f64 {
+    use std::f64::consts::PI;
+    if a > -PI && a <= PI {
+        a
+    } else if a > PI && a <= 3.0 * PI {
+        let b = a - TAU;
+        if b > -PI { b } else { wrap_pi(a) }
+    } else if a <= -PI && a > -3.0 * PI {
+        let b = a + TAU;
+        if b <= PI { b } else { wrap_pi(a) }
+    } else {
+        wrap_pi(a)
+    }
+}
+
 #[inline]
 fn clamp_unit(x: f64) -> Option<f64> {
     if x.abs() <= 1.0 {
@@ -350,7 +369,11 @@ impl UrIk {
     /// θ6 only at a wrist singularity (pass the current q6, or 0).
     pub fn solve(&self, base_from_flange: &Iso3, q6_hint_rad: f64) -> IkSolutions {
         let rot = base_from_flange.rotation.to_rotation_matrix();
-        self.solve_rt(rot.matrix(), &base_from_flange.translation.vector, q6_hint_rad)
+        self.solve_rt(
+            rot.matrix(),
+            &base_from_flange.translation.vector,
+            q6_hint_rad,
+        )
     }
 
     /// Every solution for a TCP target: `base_from_flange = base_from_tcp · tcp_from_flange`.
@@ -399,10 +422,7 @@ impl UrIk {
             } else {
                 None
             }) else {
-                miss(
-                    d4.abs() - r_m,
-                    UnreachableCause::InsideShoulderCylinder,
-                );
+                miss(d4.abs() - r_m, UnreachableCause::InsideShoulderCylinder);
                 out.unreachable = best_miss;
                 return out;
             };
@@ -473,7 +493,7 @@ impl UrIk {
                     let theta = [t1, t2, t3, t4, t5, t6];
                     let mut q = [0.0; 6];
                     for j in 0..6 {
-                        q[j] = wrap_pi(theta[j] - self.theta_offset_rad[j]);
+                        q[j] = wrap_pi_fast(theta[j] - self.theta_offset_rad[j]);
                     }
                     out.push(IkSolution {
                         q,

@@ -269,9 +269,10 @@ impl QpRefiner {
                 rhs[i] = b;
             }
         }
-        let polished = m.lu().solve(&rhs).filter(|x| {
-            (0..6).all(|i| x[i] >= lo[i] - 1e-12 && x[i] <= hi[i] + 1e-12)
-        });
+        let polished = m
+            .lu()
+            .solve(&rhs)
+            .filter(|x| (0..6).all(|i| x[i] >= lo[i] - 1e-12 && x[i] <= hi[i] + 1e-12));
         let mut x = polished.unwrap_or(x_ip);
         for i in 0..6 {
             x[i] = x[i].clamp(lo[i], hi[i]);

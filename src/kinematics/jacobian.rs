@@ -26,7 +26,7 @@ fn axes(model: &RobotModel, q: &Joints) -> Axes {
         let row = &model.dh[i];
         let theta = q[i] + row.theta_offset_rad;
         let (st, ct) = theta.sin_cos();
-        let (sa, ca) = row.alpha_rad.sin_cos();
+        let (sa, ca) = super::fk::alpha_sin_cos(row.alpha_rad);
         let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
         pos += rot * Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
         rot *= local;
@@ -169,7 +169,10 @@ mod tests {
                 let det = jacobian_flange(&m, &q).determinant().abs();
                 let s = singularity_distances(&m, &q);
                 let expect = (a2 * a3).abs() * s.elbow * s.wrist * s.shoulder_m;
-                assert!((det - expect).abs() < 1e-12, "{preset:?} det={det} expect={expect}");
+                assert!(
+                    (det - expect).abs() < 1e-12,
+                    "{preset:?} det={det} expect={expect}"
+                );
                 let d4 = m.lengths_m()[3];
                 let r = (s.shoulder_m.powi(2) + d4 * d4).sqrt();
                 assert!((r - s.wrist_centre_from_base_axis_m).abs() < 1e-12);

@@ -1,6 +1,10 @@
 //! UR kinematics: forward kinematics, Jacobian and singularities, analytic IK (every
 //! branch), numeric IK (BFGS as the seed did it, damped least squares) and QP
 //! refinement with clarabel.
+//!
+//! Loops run `for i in 0..6` over joints because several same-length arrays (DH rows,
+//! limits, joint values, Jacobian columns) are indexed together.
+#![allow(clippy::needless_range_loop)]
 
 mod error;
 mod fk;
