@@ -384,8 +384,9 @@ fn limit_mapping_gives_every_equivalent_inside_the_limits() {
         let sols = ik.solve_rt(&rot, &pos, 0.0);
         out.clear();
         let n = push_limit_equivalents(&sols, &model.limits, &mut out);
-        // ±360° joints: each principal value has two equivalents (except exactly ±π,
-        // which has none extra beyond ±2π... it has q and q∓2π too), so 64 per solution.
+        // ±360° joints: every principal value q ∈ (−π, π] has exactly two equivalents in
+        // [−2π, 2π] (q and q ∓ 2π; q = 0 would have three, which random draws never hit),
+        // so 2⁶ = 64 per solution.
         assert_eq!(n, 64 * sols.len());
         assert!(n > 8);
         for (qq, _) in &out {
