@@ -555,10 +555,10 @@ fn run_sweep_mode(
                 if let Some([i, j, k]) = grid.voxel_of(&s.p_world) {
                     occ[grid.index(i, j, k)] = true;
                 }
-                if let (Some(w), None) = (csv.as_mut(), io_err.as_ref()) {
-                    if let Err(e) = sample_row(w, s) {
-                        io_err = Some(e);
-                    }
+                if let (Some(w), None) = (csv.as_mut(), io_err.as_ref())
+                    && let Err(e) = sample_row(w, s)
+                {
+                    io_err = Some(e);
                 }
             }
         },

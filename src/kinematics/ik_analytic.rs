@@ -271,6 +271,25 @@ pub struct UrIk {
     theta_offset_rad: [f64; 6],
 }
 
+/// [`wrap_pi`] without `fmod` for the angles within one turn of (−π, π] that the closed
+/// form produces: for |a| ∈ [π, 3π] the single `a ∓ 2π` is exact (Sterbenz), so the
+/// result equals `wrap_pi`'s; anything else falls back to `wrap_pi`.
+#[inline]
+fn wrap_pi_fast(a: f64) -> f64 {
+    use std::f64::consts::PI;
+    if a > -PI && a <= PI {
+        a
+    } else if a > PI && a <= 3.0 * PI {
+        let b = a - TAU;
+        if b > -PI { b } else { wrap_pi(a) }
+    } else if a <= -PI && a > -3.0 * PI {
+        let b = a + TAU;
+        if b <= PI { b } else { wrap_pi(a) }
+    } else {
+        wrap_pi(a)
+    }
+}
+
 #[inline]
 fn clamp_unit(x: f64) -> Option<f64> {
     if x.abs() <= 1.0 {
@@ -474,7 +493,7 @@ impl UrIk {
                     let theta = [t1, t2, t3, t4, t5, t6];
                     let mut q = [0.0; 6];
                     for j in 0..6 {
-                        q[j] = wrap_pi(theta[j] - self.theta_offset_rad[j]);
+                        q[j] = wrap_pi_fast(theta[j] - self.theta_offset_rad[j]);
                     }
                     out.push(IkSolution {
                         q,

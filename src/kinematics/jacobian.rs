@@ -26,7 +26,7 @@ fn axes(model: &RobotModel, q: &Joints) -> Axes {
         let row = &model.dh[i];
         let theta = q[i] + row.theta_offset_rad;
         let (st, ct) = theta.sin_cos();
-        let (sa, ca) = row.alpha_rad.sin_cos();
+        let (sa, ca) = super::fk::alpha_sin_cos(row.alpha_rad);
         let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
         pos += rot * Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
         rot *= local;
