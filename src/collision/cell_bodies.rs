@@ -16,7 +16,7 @@
 //!   looks along optical +z, so the body spans optical z −0.10 … 0).
 
 use parry3d_f64::bounding_volume::Aabb;
-use parry3d_f64::shape::{HalfSpace, SharedShape};
+use parry3d_f64::shape::{HalfSpace, SharedShape, TriMesh, TriMeshBuilderError, TriMeshFlags};
 
 use crate::math::{
     Iso3, PPose, PVec, Point3, Translation3, Vector3, point_to_parry, to_parry, vec_from_parry,
@@ -91,6 +91,8 @@ pub struct CellBody {
     pub(crate) aabb: Aabb,
     /// `Some(z)` for a horizontal floor plane at height z (analytic queries).
     pub(crate) floor_z_m: Option<f64>,
+    /// A closed, oriented triangle mesh: points inside count as inside the body.
+    pub(crate) solid_mesh: bool,
 }
 
 impl std::fmt::Debug for CellBody {
@@ -127,6 +129,7 @@ impl CellBody {
             pose,
             aabb,
             floor_z_m: None,
+            solid_mesh: false,
         })
     }
 
@@ -159,6 +162,12 @@ impl CellBody {
             PVec::new(f64::MAX, f64::MAX, z_m),
         );
         Ok(body)
+    }
+
+    /// Whether the body is a closed triangle mesh treated as a solid (a link wholly
+    /// inside collides); open meshes are surfaces.
+    pub fn is_solid_mesh(&self) -> bool {
+        self.solid_mesh
     }
 
     /// World bounding box, `(mins, maxs)` (m).
@@ -338,13 +347,31 @@ pub fn obstacle_body(obstacle: &Obstacle) -> Result<CellBody, CollisionError> {
             ..
         } => {
             let vertices: Vec<PVec> = vertices_m.iter().map(point_to_parry).collect();
-            let shape = SharedShape::trimesh(vertices, triangles.clone()).map_err(|e| {
-                CollisionError::BadMesh {
-                    id: obstacle.id.clone(),
-                    reason: format!("{e:?}"),
-                }
-            })?;
-            CellBody::new(id, kind, shape, obstacle.world_from_obstacle)
+            let bad = |e: TriMeshBuilderError| CollisionError::BadMesh {
+                id: obstacle.id.clone(),
+                reason: format!("{e:?}"),
+            };
+            // A closed, consistently oriented mesh is a solid: a link wholly inside it
+            // counts as colliding. Anything else is treated as a surface.
+            let flags = TriMeshFlags::HALF_EDGE_TOPOLOGY
+                | TriMeshFlags::ORIENTED
+                | TriMeshFlags::MERGE_DUPLICATE_VERTICES;
+            let solid = TriMesh::with_flags(vertices.clone(), triangles.clone(), flags)
+                .ok()
+                .filter(|m| {
+                    m.topology()
+                        .is_some_and(|t| t.half_edges.iter().all(|h| h.twin != u32::MAX))
+                });
+            let (shape, solid_mesh) = match solid {
+                Some(mesh) => (SharedShape::new(mesh), true),
+                None => (
+                    SharedShape::trimesh(vertices, triangles.clone()).map_err(bad)?,
+                    false,
+                ),
+            };
+            let mut body = CellBody::new(id, kind, shape, obstacle.world_from_obstacle)?;
+            body.solid_mesh = solid_mesh;
+            Ok(body)
         }
     }
 }

@@ -210,7 +210,19 @@ pub(crate) fn link_body_m(
     if let Some(z) = body.floor_z_m {
         return link.min_z_m() - z;
     }
-    shape_vs_link_m(&body.pose, &*body.shape, link, link_shape, exact_depth)
+    let c = shape_vs_link_m(&body.pose, &*body.shape, link, link_shape, exact_depth);
+    if c > 0.0 && body.solid_mesh {
+        // Clear of the surface: either outside, or wholly inside the closed mesh. Inside,
+        // the clearance is minus the surface distance (a lower bound on the depth).
+        let inside = body
+            .shape
+            .project_point(&body.pose, vec_to_parry(&link.a), true)
+            .is_inside;
+        if inside {
+            return -c;
+        }
+    }
+    c
 }
 
 /// Clearance (m) between two links; ≤ 0 means in collision.
