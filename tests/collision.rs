@@ -102,11 +102,17 @@ fn collision_default_cell_bodies_have_ids_kinds_and_real_heights() {
     let bottom = |id: &str| m.bodies()[body_index(&m, id)].aabb_world().0.z;
     assert!((top("conveyor/belt") - 0.345).abs() < 1e-12);
     assert!((top("conveyor/rail_left") - (0.345 + 0.03)).abs() < 1e-12);
-    assert!(bottom("conveyor/leg0").abs() < 1e-12, "legs reach the floor");
+    assert!(
+        bottom("conveyor/leg0").abs() < 1e-12,
+        "legs reach the floor"
+    );
     assert!((top("bin:red/wall+x") - 0.25).abs() < 1e-12);
     // The belt runs along world y from y = −2.6 to −0.6 (yaw 90°).
     let (lo, hi) = m.bodies()[body_index(&m, "conveyor/belt")].aabb_world();
-    assert!((lo.y + 2.6).abs() < 1e-9 && (hi.y + 0.6).abs() < 1e-9, "{lo} {hi}");
+    assert!(
+        (lo.y + 2.6).abs() < 1e-9 && (hi.y + 0.6).abs() < 1e-9,
+        "{lo} {hi}"
+    );
     // Red bin's +x wall: inner face at 0.9 + 0.15, 0.01 thick.
     let (lo, hi) = m.bodies()[body_index(&m, "bin:red/wall+x")].aabb_world();
     assert!((lo.x - 1.05).abs() < 1e-12 && (hi.x - 1.06).abs() < 1e-12);
@@ -149,7 +155,11 @@ fn collision_tool_down_pick_is_free_and_nearest_body_is_the_belt() {
     assert_eq!(c.link, LinkId::Tip, "{}", m.describe(&c));
     assert_eq!(m.bodies()[c.body].id, "conveyor/belt");
     let expect = 0.405 - TIP_RADIUS_M - 0.345;
-    assert!((c.clearance_m - expect).abs() < 1e-9, "{} vs {expect}", c.clearance_m);
+    assert!(
+        (c.clearance_m - expect).abs() < 1e-9,
+        "{} vs {expect}",
+        c.clearance_m
+    );
 }
 
 #[test]
@@ -171,7 +181,10 @@ fn collision_zero_pose_puts_wrist_two_through_the_floor() {
         .iter()
         .find(|c| c.link == LinkId::Wrist2 && c.body == floor)
         .unwrap();
-    assert!((w2.clearance_m - (D1 - D5 - R_WRIST)).abs() < 1e-12, "{w2:?}");
+    assert!(
+        (w2.clearance_m - (D1 - D5 - R_WRIST)).abs() < 1e-12,
+        "{w2:?}"
+    );
     // …and the stretched forearm runs through the green bin at (−0.9, 0).
     assert!(r.hits(&m, LinkId::Forearm, "bin:green"));
 }
@@ -196,7 +209,10 @@ fn collision_arm_folded_into_the_floor_names_the_links() {
         .unwrap();
     let expect = D1 - 0.612 * 0.5f64.sin() - R_UPPER;
     assert!((elbow.clearance_m - expect).abs() < 1e-12, "{elbow:?}");
-    assert!(m.describe(elbow).starts_with("elbow hits the floor (floor)"));
+    assert!(
+        m.describe(elbow)
+            .starts_with("elbow hits the floor (floor)")
+    );
 }
 
 #[test]
@@ -209,7 +225,11 @@ fn collision_elbow_through_the_upper_arm_is_self_collision() {
     q[2] = PI;
     assert!(m.in_collision(&q, &mut s));
     let r = m.report(&q, &mut s);
-    assert!(r.self_hits(LinkId::Wrist1, LinkId::UpperArm), "{:?}", r.self_contacts);
+    assert!(
+        r.self_hits(LinkId::Wrist1, LinkId::UpperArm),
+        "{:?}",
+        r.self_contacts
+    );
     assert!(r.self_hits(LinkId::Wrist1, LinkId::Shoulder));
     assert!(r.self_hits(LinkId::Forearm, LinkId::Shoulder));
     let get = |a, b| {
@@ -258,7 +278,10 @@ fn collision_tool_in_a_bin_hits_that_bin() {
         .find(|c| c.link == LinkId::Gripper && c.body == wall)
         .expect("gripper in the wall");
     assert!((g.clearance_m + 0.03).abs() < 1e-4, "{g:?}");
-    assert!(m.describe(g).starts_with("gripper hits bin 'red' (bin:red/wall+x)"));
+    assert!(
+        m.describe(g)
+            .starts_with("gripper hits bin 'red' (bin:red/wall+x)")
+    );
     // Above the bin at the drop height it is clear.
     let q = tool_down(&cell, Vector3::new(0.9, 0.0, 0.65), cell.targets.home);
     assert!(!m.in_collision(&q, &mut s));
@@ -273,7 +296,10 @@ fn collision_clearances_match_hand_computed_distances() {
     let r = m.report(&[0.0; 6], &mut s);
     assert!(!r.in_collision);
     let c = r.min_clearance.unwrap();
-    assert!((c.clearance_m - (0.1 + D1 - D5 - R_WRIST)).abs() < 1e-9, "{c:?}");
+    assert!(
+        (c.clearance_m - (0.1 + D1 - D5 - R_WRIST)).abs() < 1e-9,
+        "{c:?}"
+    );
     // A box 0.1 m above the upper-arm tube (at q = 0 along −x at y = −0.220941,
     // z = d1), away from every other link.
     let bottom = D1 + R_UPPER + 0.1;
@@ -345,7 +371,11 @@ fn collision_boolean_agrees_with_the_report_on_random_configurations() {
         assert_eq!(m.in_collision_within(&q, 0.02, &mut s), min_all <= 0.02);
         // Every listed contact really has clearance ≤ 0, and none is adjacent.
         assert!(r.cell_contacts.iter().all(|c| c.clearance_m <= 0.0));
-        assert!(r.self_contacts.iter().all(|p| p.clearance_m <= 0.0 && !adjacent(p.a, p.b)));
+        assert!(
+            r.self_contacts
+                .iter()
+                .all(|p| p.clearance_m <= 0.0 && !adjacent(p.a, p.b))
+        );
         if fast {
             hits += 1;
         } else {
@@ -381,7 +411,11 @@ fn collision_extra_obstacle_only_adds_collisions() {
     let tcp = world_from_tcp(&cell.robot, &cell.targets.home, &cell.tool.flange_from_tcp);
     let block = Obstacle {
         id: "block".into(),
-        world_from_obstacle: Iso3::translation(tcp.translation.x, tcp.translation.y, tcp.translation.z),
+        world_from_obstacle: Iso3::translation(
+            tcp.translation.x,
+            tcp.translation.y,
+            tcp.translation.z,
+        ),
         shape: ObstacleShape::Box {
             half_extents_m: Vector3::new(0.1, 0.1, 0.1),
         },
@@ -414,7 +448,12 @@ fn collision_mesh_obstacles_collide_and_bad_meshes_are_errors() {
     let p = Point3::new;
     let mesh = ObstacleShape::Mesh {
         path: "tetra.stl".into(),
-        vertices_m: vec![p(0.0, 0.0, 0.0), p(0.2, 0.0, 0.0), p(0.0, 0.2, 0.0), p(0.0, 0.0, 0.2)],
+        vertices_m: vec![
+            p(0.0, 0.0, 0.0),
+            p(0.2, 0.0, 0.0),
+            p(0.0, 0.2, 0.0),
+            p(0.0, 0.0, 0.2),
+        ],
         triangles: vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]],
     };
     let obstacle = Obstacle {
@@ -454,7 +493,10 @@ fn collision_mesh_obstacles_collide_and_bad_meshes_are_errors() {
         },
     };
     let err = m.with_extra_obstacle(&bad).unwrap_err();
-    assert!(matches!(err, CollisionError::BadMesh { ref id, .. } if id == "empty"), "{err}");
+    assert!(
+        matches!(err, CollisionError::BadMesh { ref id, .. } if id == "empty"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -19,7 +19,8 @@ use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::shape::{HalfSpace, SharedShape, TriMesh, TriMeshBuilderError, TriMeshFlags};
 
 use crate::math::{
-    Iso3, PPose, PVec, Point3, Translation3, Vector3, point_to_parry, to_parry, vec_from_parry,
+    Iso3, Matrix3, PPose, PVec, Point3, Translation3, Vector3, point_to_parry, to_parry,
+    vec_from_parry,
 };
 use crate::model::{Cell, Obstacle, ObstacleShape};
 
@@ -93,6 +94,19 @@ pub struct CellBody {
     pub(crate) floor_z_m: Option<f64>,
     /// A closed, oriented triangle mesh: points inside count as inside the body.
     pub(crate) solid_mesh: bool,
+    /// For boxes: half extents and the body rotation/translation as matrices, for the
+    /// analytic segment–box distance.
+    pub(crate) cuboid: Option<BoxFrame>,
+}
+
+/// A box's half extents and world placement in matrix form.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct BoxFrame {
+    pub half_m: Vector3<f64>,
+    /// Rotation `world_from_body`, transposed: maps world vectors into the body frame.
+    pub body_from_world_rot: Matrix3<f64>,
+    /// Body origin in the world.
+    pub origin_world: Vector3<f64>,
 }
 
 impl std::fmt::Debug for CellBody {
@@ -114,8 +128,16 @@ impl CellBody {
         world_from_body: Iso3,
     ) -> Result<Self, CollisionError> {
         let id = id.into();
-        let finite = world_from_body.translation.vector.iter().all(|v| v.is_finite())
-            && world_from_body.rotation.coords.iter().all(|v| v.is_finite());
+        let finite = world_from_body
+            .translation
+            .vector
+            .iter()
+            .all(|v| v.is_finite())
+            && world_from_body
+                .rotation
+                .coords
+                .iter()
+                .all(|v| v.is_finite());
         if !finite {
             return Err(CollisionError::BadPose { body: id });
         }
@@ -130,6 +152,7 @@ impl CellBody {
             aabb,
             floor_z_m: None,
             solid_mesh: false,
+            cuboid: None,
         })
     }
 
@@ -148,14 +171,29 @@ impl CellBody {
             positive(&id, axis, *h)?;
         }
         let shape = SharedShape::cuboid(half_extents_m.x, half_extents_m.y, half_extents_m.z);
-        Self::new(id, kind, shape, world_from_box)
+        let mut body = Self::new(id, kind, shape, world_from_box)?;
+        body.cuboid = Some(BoxFrame {
+            half_m: half_extents_m,
+            body_from_world_rot: world_from_box
+                .rotation
+                .to_rotation_matrix()
+                .matrix()
+                .transpose(),
+            origin_world: world_from_box.translation.vector,
+        });
+        Ok(body)
     }
 
     /// The floor: the half-space below `z_m` (world z up).
     pub fn floor(z_m: f64) -> Result<Self, CollisionError> {
         finite("floor", "floor_z_m", z_m)?;
         let shape = SharedShape::new(HalfSpace::new(PVec::Z));
-        let mut body = Self::new("floor", BodyKind::Floor, shape, Iso3::translation(0.0, 0.0, z_m))?;
+        let mut body = Self::new(
+            "floor",
+            BodyKind::Floor,
+            shape,
+            Iso3::translation(0.0, 0.0, z_m),
+        )?;
         body.floor_z_m = Some(z_m);
         body.aabb = Aabb::new(
             PVec::new(f64::MIN, f64::MIN, f64::MIN),
@@ -246,7 +284,11 @@ fn conveyor_bodies(cell: &Cell, out: &mut Vec<CellBody>) -> Result<(), Collision
     out.push(CellBody::cuboid(
         "conveyor/belt",
         BodyKind::Conveyor,
-        Vector3::new(0.5 * length_m, half_w + RAIL_THICKNESS_M, 0.5 * beam_depth_m),
+        Vector3::new(
+            0.5 * length_m,
+            half_w + RAIL_THICKNESS_M,
+            0.5 * beam_depth_m,
+        ),
         at(0.5 * length_m, 0.0, -0.5 * beam_depth_m),
     )?);
     if c.rail_height_m > 0.0 {

@@ -7,11 +7,11 @@ use crate::kinematics::link_frames;
 use crate::math::{Iso3, Joints, Matrix3, Point3, Vector3, pose_to_parry_from_rt};
 use crate::model::{Cell, Obstacle, RobotModel};
 
+use super::CollisionError;
 use super::cell_bodies::{CellBody, cell_bodies, obstacle_body};
-use super::narrow::{WorldLink, aabb_gap_m, aabb_overlap, link_body_m, link_link_m};
+use super::narrow::{Need, WorldLink, aabb_gap_m, aabb_overlap, link_body_m, link_link_m};
 use super::report::{CellPair, CollisionReport, LinkPair};
 use super::robot_links::{LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links};
-use super::CollisionError;
 
 /// Bodies farther than a link's reach plus this (m) are never tested against it by the
 /// boolean queries; margins larger than this fall back to testing every body.
@@ -62,8 +62,11 @@ pub struct CollisionModel {
     local: [LocalLink; N_LINKS],
     bodies: Vec<CellBody>,
     bounds: Vec<Bounds>,
-    /// Per moving link, the bodies it can reach at all (sphere around the shoulder).
+    /// Per moving link, the non-floor bodies it can reach at all (sphere around the
+    /// shoulder).
     candidates: [Vec<u32>; N_LINKS],
+    /// Heights of the floor bodies (m), tested first and analytically.
+    floors_z_m: Vec<f64>,
     /// Non-adjacent link pairs, in (a, b) order.
     self_pairs: Vec<(u8, u8)>,
     /// The base column's world primitive (static).
@@ -134,6 +137,7 @@ impl CollisionModel {
             bodies: Vec::new(),
             bounds: Vec::new(),
             candidates: Default::default(),
+            floors_z_m: Vec::new(),
             self_pairs,
             base_world: WorldLink::default(),
             base_contacts: Vec::new(),
@@ -182,12 +186,17 @@ impl CollisionModel {
         let shoulder_world =
             self.robot.world_from_base * Point3::from(Vector3::from(self.robot.shoulder_base_m()));
         let s = shoulder_world.coords;
+        if let Some(z) = body.floor_z_m {
+            self.floors_z_m.push(z);
+        }
         for (k, link) in self.links.iter().enumerate() {
+            if body.floor_z_m.is_some() {
+                break;
+            }
             if link.id == LinkId::Base {
                 continue;
             }
-            let reach_m =
-                origin_reach_m[link.id.frame()] + link.primitive.extent_from_origin_m();
+            let reach_m = origin_reach_m[link.id.frame()] + link.primitive.extent_from_origin_m();
             let gap_m = aabb_gap_m(&s, &s, &bounds.lo, &bounds.hi);
             if gap_m <= reach_m + CANDIDATE_SLACK_M {
                 self.candidates[k].push(index as u32);
@@ -197,7 +206,7 @@ impl CollisionModel {
         if body.floor_z_m.is_none() {
             let base = &self.base_world;
             let shape = &*self.links[LinkId::Base.index()].shape;
-            let c = link_body_m(base, shape, &body, true);
+            let c = link_body_m(base, shape, &body, Need::Exact);
             let pair = CellPair {
                 link: LinkId::Base,
                 body: index,
@@ -319,7 +328,10 @@ impl CollisionModel {
     /// `true` when any checked pair is closer than `margin_m` (clearance ≤ margin).
     /// With `margin_m = 0` this is [`Self::in_collision`].
     pub fn in_collision_within(&self, q: &Joints, margin_m: f64, scratch: &mut Scratch) -> bool {
-        if self.base_clearance.is_some_and(|b| b.clearance_m <= margin_m) {
+        if self
+            .base_clearance
+            .is_some_and(|b| b.clearance_m <= margin_m)
+        {
             return true;
         }
         if margin_m > CANDIDATE_SLACK_M {
@@ -327,15 +339,23 @@ impl CollisionModel {
         }
         self.place(q, scratch);
         let links = &scratch.links;
-        // Self pairs first: the arm folding into itself is rarer than reaching a body,
-        // but these tests are the cheapest (analytic capsule–capsule).
+        // Cheapest and most common first: the floor, then the arm folding into itself,
+        // then the fixtures.
+        for &z in &self.floors_z_m {
+            if links[1..].iter().any(|l| l.min_z_m() - z <= margin_m) {
+                return true;
+            }
+        }
         for &(i, j) in &self.self_pairs {
             let (l1, l2) = (&links[i as usize], &links[j as usize]);
             if !aabb_overlap(&l1.lo, &l1.hi, &l2.lo, &l2.hi, margin_m) {
                 continue;
             }
-            let (s1, s2) = (&*self.links[i as usize].shape, &*self.links[j as usize].shape);
-            if link_link_m(l1, s1, l2, s2, false) <= margin_m {
+            let (s1, s2) = (
+                &*self.links[i as usize].shape,
+                &*self.links[j as usize].shape,
+            );
+            if link_link_m(l1, s1, l2, s2, Need::Below { margin_m }) <= margin_m {
                 return true;
             }
         }
@@ -347,7 +367,9 @@ impl CollisionModel {
                 if !aabb_overlap(&l.lo, &l.hi, &bounds.lo, &bounds.hi, margin_m) {
                     continue;
                 }
-                if link_body_m(l, shape, &self.bodies[b as usize], false) <= margin_m {
+                if link_body_m(l, shape, &self.bodies[b as usize], Need::Below { margin_m })
+                    <= margin_m
+                {
                     return true;
                 }
             }
@@ -359,7 +381,8 @@ impl CollisionModel {
         let r = self.report(q, scratch);
         r.in_collision
             || r.min_clearance.is_some_and(|p| p.clearance_m <= margin_m)
-            || r.min_self_clearance.is_some_and(|p| p.clearance_m <= margin_m)
+            || r.min_self_clearance
+                .is_some_and(|p| p.clearance_m <= margin_m)
     }
 
     /// The full result for `q` (rad): every pair in collision, the smallest robot–cell
@@ -374,11 +397,18 @@ impl CollisionModel {
         for &(i, j) in &self.self_pairs {
             let (l1, l2) = (&links[i as usize], &links[j as usize]);
             let gap_m = aabb_gap_m(&l1.lo, &l1.hi, &l2.lo, &l2.hi);
-            if gap_m > 0.0 && out.min_self_clearance.is_some_and(|p| p.clearance_m <= gap_m) {
+            if gap_m > 0.0
+                && out
+                    .min_self_clearance
+                    .is_some_and(|p| p.clearance_m <= gap_m)
+            {
                 continue;
             }
-            let (s1, s2) = (&*self.links[i as usize].shape, &*self.links[j as usize].shape);
-            let c = link_link_m(l1, s1, l2, s2, true);
+            let (s1, s2) = (
+                &*self.links[i as usize].shape,
+                &*self.links[j as usize].shape,
+            );
+            let c = link_link_m(l1, s1, l2, s2, Need::Exact);
             let pair = LinkPair {
                 a: LinkId::ALL[i as usize],
                 b: LinkId::ALL[j as usize],
@@ -403,7 +433,7 @@ impl CollisionModel {
                         continue;
                     }
                 }
-                let c = link_body_m(l, shape, body, true);
+                let c = link_body_m(l, shape, body, Need::Exact);
                 let pair = CellPair {
                     link: LinkId::ALL[k],
                     body: b,

@@ -199,16 +199,96 @@ fn shape_vs_link_m(
     depth - inflate_m
 }
 
+/// Distance (m) between the segment `[a, b]` and the solid box `|x_i| ≤ h_i`, all in
+/// the box frame; 0 when they intersect. Exact: the squared distance along the segment
+/// is piecewise quadratic in the segment parameter, with breaks where a coordinate
+/// crosses a face plane; each piece is minimised in closed form.
+pub(crate) fn segment_box_m(a: &Vector3<f64>, b: &Vector3<f64>, h: &Vector3<f64>) -> f64 {
+    let d = b - a;
+    let mut ts = [0.0f64; 8];
+    let mut n = 1;
+    for i in 0..3 {
+        if d[i] != 0.0 {
+            for face in [-h[i], h[i]] {
+                let t = (face - a[i]) / d[i];
+                if t > 0.0 && t < 1.0 {
+                    ts[n] = t;
+                    n += 1;
+                }
+            }
+        }
+    }
+    ts[n] = 1.0;
+    n += 1;
+    ts[..n].sort_unstable_by(f64::total_cmp);
+    let mut best = f64::INFINITY;
+    for w in ts[..n].windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        let tm = 0.5 * (t0 + t1);
+        // f(t) = Σ over coordinates outside the slab of (a_i + t d_i − s_i h_i)².
+        let (mut qa, mut qb, mut qc) = (0.0, 0.0, 0.0);
+        for i in 0..3 {
+            let x = a[i] + tm * d[i];
+            let face = if x > h[i] {
+                h[i]
+            } else if x < -h[i] {
+                -h[i]
+            } else {
+                continue;
+            };
+            let e = a[i] - face;
+            qa += d[i] * d[i];
+            qb += 2.0 * d[i] * e;
+            qc += e * e;
+        }
+        let t = if qa > 0.0 {
+            (-qb / (2.0 * qa)).clamp(t0, t1)
+        } else {
+            t0
+        };
+        best = best.min((qa * t + qb) * t + qc);
+        if best <= 0.0 {
+            return 0.0;
+        }
+    }
+    best.max(0.0).sqrt()
+}
+
+/// How precise a clearance must be.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Need {
+    /// Only whether it is ≤ `margin_m`: any value > margin may be a lower bound.
+    Below { margin_m: f64 },
+    /// The exact value, with penetration depths when in collision.
+    Exact,
+}
+
 /// Clearance (m) between a link and a cell body; ≤ 0 means in collision.
 #[inline]
 pub(crate) fn link_body_m(
     link: &WorldLink,
     link_shape: &dyn Shape,
     body: &CellBody,
-    exact_depth: bool,
+    need: Need,
 ) -> f64 {
     if let Some(z) = body.floor_z_m {
         return link.min_z_m() - z;
+    }
+    let exact_depth = need == Need::Exact;
+    if let Some(bf) = &body.cuboid {
+        // Exact for a capsule; for a cylinder link, the capsule on the same axis with
+        // the same radius contains it, so this is a lower bound.
+        let a = bf.body_from_world_rot * (link.a - bf.origin_world);
+        let b = bf.body_from_world_rot * (link.b - bf.origin_world);
+        let c = segment_box_m(&a, &b, &bf.half_m) - link.radius_m;
+        if !link.cylinder && (c > -link.radius_m || !exact_depth) {
+            return c;
+        }
+        if let Need::Below { margin_m } = need
+            && c > margin_m
+        {
+            return c;
+        }
     }
     let c = shape_vs_link_m(&body.pose, &*body.shape, link, link_shape, exact_depth);
     if c > 0.0 && body.solid_mesh {
@@ -232,12 +312,19 @@ pub(crate) fn link_link_m(
     s1: &dyn Shape,
     l2: &WorldLink,
     s2: &dyn Shape,
-    exact_depth: bool,
+    need: Need,
 ) -> f64 {
+    // Exact for two capsules; a lower bound when either is a cylinder (contained in
+    // the capsule on its axis).
+    let capsules = segment_segment_m(&l1.a, &l1.b, &l2.a, &l2.b) - l1.radius_m - l2.radius_m;
+    if let Need::Below { margin_m } = need
+        && capsules > margin_m
+    {
+        return capsules;
+    }
+    let exact_depth = need == Need::Exact;
     match (l1.cylinder, l2.cylinder) {
-        (false, false) => {
-            segment_segment_m(&l1.a, &l1.b, &l2.a, &l2.b) - l1.radius_m - l2.radius_m
-        }
+        (false, false) => capsules,
         (true, _) => shape_vs_link_m(&l1.pose, s1, l2, s2, exact_depth),
         (false, true) => shape_vs_link_m(&l2.pose, s2, l1, s1, exact_depth),
     }
@@ -282,6 +369,43 @@ mod tests {
             &v(0.3, 1.4, 0.0),
         );
         assert!((d - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
+    fn segment_box_distance_is_exact() {
+        let v = Vector3::new;
+        let h = v(0.1, 0.2, 0.3);
+        // Parallel to a face, 0.05 above it.
+        let d = segment_box_m(&v(-1.0, 0.0, 0.35), &v(1.0, 0.0, 0.35), &h);
+        assert!((d - 0.05).abs() < 1e-15);
+        // Passing an edge diagonally: closest to the edge (x = 0.1, y = 0.2) at 45°.
+        let d = segment_box_m(&v(0.2, 0.3, -1.0), &v(0.2, 0.3, 1.0), &h);
+        assert!((d - 0.1f64.hypot(0.1)).abs() < 1e-15);
+        // Through the box.
+        assert_eq!(
+            segment_box_m(&v(-1.0, 0.0, 0.0), &v(1.0, 0.1, 0.0), &h),
+            0.0
+        );
+        // Against parry's GJK on random segments.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+        let cuboid = parry3d_f64::shape::Cuboid::new(vec_to_parry(&h));
+        for _ in 0..2000 {
+            let mut p = || {
+                v(
+                    rng.random_range(-0.6..0.6),
+                    rng.random_range(-0.6..0.6),
+                    rng.random_range(-0.6..0.6),
+                )
+            };
+            let (a, b) = (p(), p());
+            let seg = Segment::new(vec_to_parry(&a), vec_to_parry(&b));
+            let g = query::distance(&PPose::IDENTITY, &seg, &PPose::IDENTITY, &cuboid)
+                .unwrap()
+                .distance;
+            let d = segment_box_m(&a, &b, &h);
+            assert!((d - g).abs() < 1e-9, "{a} {b}: {d} vs parry {g}");
+        }
     }
 
     #[test]
