@@ -8,8 +8,8 @@ mod camera;
 mod check;
 mod common;
 mod fk;
-mod workspace;
 mod vision;
+mod workspace;
 
 use std::process::ExitCode;
 
