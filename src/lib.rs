@@ -16,5 +16,6 @@ pub mod collision;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod sim;
 pub mod spec;
 pub mod vision;

@@ -330,6 +330,54 @@ pub struct Thresholds {
     pub accuracy_min: f64,
 }
 
+/// Parameters of the physics simulation, the cell file's `[sim]` section.
+///
+/// The arm's joints are PD position servos: torque
+/// `τ = kp·(q_ref − q) + kd·(q̇_ref − q̇)`, clamped to `max_torque_nm`. No gravity or
+/// payload feed-forward: a heavier cube sags and lags the arm, as it did for the seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimParams {
+    /// Physics time step (s).
+    pub dt_s: f64,
+    /// Solver iterations per step.
+    pub solver_iterations: usize,
+    /// Default simulated duration of a run (s).
+    pub duration_s: f64,
+    /// Proportional gain per joint (N·m/rad).
+    pub kp_nm_rad: [f64; 6],
+    /// Derivative gain per joint (N·m·s/rad); zeros give the seed's P-only control.
+    pub kd_nm_s_rad: [f64; 6],
+    /// Torque limit per joint (N·m).
+    pub max_torque_nm: [f64; 6],
+    /// How many times a failed detection or grasp is retried before it is reported.
+    pub retries: u32,
+    /// Time the arm waits at a grasp or release pose before acting (s).
+    pub settle_time_s: f64,
+    /// Friction coefficient between the belt and the cubes.
+    pub belt_friction: f64,
+    /// Friction coefficient between the RG2's finger pads and the cubes.
+    pub finger_friction: f64,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        Self {
+            dt_s: 1.0 / 120.0,
+            solver_iterations: 4,
+            duration_s: 300.0,
+            kp_nm_rad: [40_000.0, 40_000.0, 20_000.0, 4_000.0, 4_000.0, 2_000.0],
+            kd_nm_s_rad: [800.0, 800.0, 400.0, 80.0, 80.0, 40.0],
+            // UR10 (CB3) rated joint torques: base/shoulder 330 N·m, elbow 150 N·m,
+            // wrists 56 N·m (UR10 user manual, joint sizes 4, 3, 2).
+            max_torque_nm: [330.0, 330.0, 150.0, 56.0, 56.0, 56.0],
+            retries: 2,
+            settle_time_s: 0.05,
+            belt_friction: 0.8,
+            finger_friction: 1.0,
+        }
+    }
+}
+
 /// The validated cell.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Cell {
@@ -359,6 +407,8 @@ pub struct Cell {
     pub vision: VisionParams,
     /// Thresholds for checks.
     pub thresholds: Thresholds,
+    /// Physics simulation parameters (`[sim]`).
+    pub sim: SimParams,
 }
 
 impl Cell {

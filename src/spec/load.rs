@@ -345,6 +345,7 @@ impl Validator<'_> {
         let targets = self.targets(raw.targets, &robot, &bins)?;
         let vision = self.vision(raw.vision)?;
         let thresholds = self.thresholds(raw.thresholds)?;
+        let sim = self.sim(raw.sim)?;
         Ok(Cell {
             name: raw.name.unwrap_or_else(|| "unnamed cell".to_string()),
             source: None,
@@ -359,6 +360,7 @@ impl Validator<'_> {
             targets,
             vision,
             thresholds,
+            sim,
         })
     }
 
@@ -1119,6 +1121,67 @@ impl Validator<'_> {
                 t.throughput_min.unwrap_or(10.0),
             )?,
             accuracy_min: frac("thresholds.accuracy_min", t.accuracy_min, 1.0)?,
+        })
+    }
+}
+
+impl Validator<'_> {
+    fn sim(&self, s: RawSim) -> R<SimParams> {
+        let d = SimParams::default();
+        let dt_s = self.positive("sim.time_step", s.time_step.unwrap_or(d.dt_s))?;
+        if dt_s > 0.02 {
+            return self.err(
+                "sim.time_step",
+                format!("{dt_s} s is too coarse for the arm's joint motors"),
+                "0 < time_step <= 0.02 s",
+            );
+        }
+        let iters = s.solver_iterations.unwrap_or(d.solver_iterations as i64);
+        if !(1..=64).contains(&iters) {
+            return self.err(
+                "sim.solver_iterations",
+                format!("{iters} is out of range"),
+                "1 … 64",
+            );
+        }
+        let retries = s.retries.unwrap_or(i64::from(d.retries));
+        if !(0..=20).contains(&retries) {
+            return self.err(
+                "sim.retries",
+                format!("{retries} is out of range"),
+                "0 … 20",
+            );
+        }
+        let frac = |key: &str, v: Option<f64>, dflt: f64| -> R<f64> {
+            let x = self.non_negative(key, v.unwrap_or(dflt))?;
+            if x > 5.0 {
+                return self.err(key, format!("friction {x} is implausible"), "0 … 5");
+            }
+            Ok(x)
+        };
+        Ok(SimParams {
+            dt_s,
+            solver_iterations: iters as usize,
+            duration_s: self.positive("sim.duration", s.duration.unwrap_or(d.duration_s))?,
+            kp_nm_rad: self.positive_n("sim.kp", s.kp.unwrap_or(d.kp_nm_rad))?,
+            kd_nm_s_rad: {
+                let kd = self.finite_n("sim.kd", s.kd.unwrap_or(d.kd_nm_s_rad))?;
+                if let Some(i) = kd.iter().position(|x| *x < 0.0) {
+                    return self.err(
+                        "sim.kd",
+                        format!("element {i} must not be negative, got {}", kd[i]),
+                        ">= 0 (0 = P control, as the seed used)",
+                    );
+                }
+                kd
+            },
+            max_torque_nm: self
+                .positive_n("sim.max_torque", s.max_torque.unwrap_or(d.max_torque_nm))?,
+            retries: retries as u32,
+            settle_time_s: self
+                .non_negative("sim.settle_time", s.settle_time.unwrap_or(d.settle_time_s))?,
+            belt_friction: frac("sim.belt_friction", s.belt_friction, d.belt_friction)?,
+            finger_friction: frac("sim.finger_friction", s.finger_friction, d.finger_friction)?,
         })
     }
 }

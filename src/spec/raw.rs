@@ -37,6 +37,8 @@ pub struct RawCell {
     pub vision: RawVision,
     #[serde(default)]
     pub thresholds: RawThresholds,
+    #[serde(default)]
+    pub sim: RawSim,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -209,4 +211,19 @@ pub struct RawThresholds {
     pub path_check_step: Option<f64>,
     pub throughput_min: Option<f64>,
     pub accuracy_min: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSim {
+    pub time_step: Option<f64>,
+    pub solver_iterations: Option<i64>,
+    pub duration: Option<f64>,
+    pub kp: Option<[f64; 6]>,
+    pub kd: Option<[f64; 6]>,
+    pub max_torque: Option<[f64; 6]>,
+    pub retries: Option<i64>,
+    pub settle_time: Option<f64>,
+    pub belt_friction: Option<f64>,
+    pub finger_friction: Option<f64>,
 }

@@ -1,0 +1,717 @@
+//! The rapier world of the cell: floor, conveyor belt (a moving surface), rails, bins,
+//! the robot as a multibody under PD joint servos, the gripper, and the cubes.
+//!
+//! Every rapier call of the simulation lives here; the rest of [`crate::sim`] talks in
+//! nalgebra poses and joint arrays (conversions through [`crate::math`]).
+
+use rapier3d_f64::prelude::*;
+
+use crate::kinematics::dh_transform;
+use crate::math::{Iso3, Joints, PPose, PVec, Point3, Vector3, from_parry, to_parry, vec_to_parry};
+use crate::model::{Cell, GripperKind, PartColor};
+
+/// Collision group of the cubes.
+const G_CUBE: Group = Group::GROUP_1;
+/// Collision group of the static cell (floor, belt, rails, bins, base).
+const G_STATIC: Group = Group::GROUP_2;
+/// Collision group of the gripper (cup, fingers).
+const G_TOOL: Group = Group::GROUP_3;
+
+/// Mass (kg) of the tool mounted on the flange: the seed's Baxter vacuum cup on a stem,
+/// or the RG2 body (OnRobot data sheet: 0.78 kg) without its fingers.
+fn tool_mass_kg(kind: GripperKind) -> f64 {
+    match kind {
+        GripperKind::Vacuum => 0.3,
+        GripperKind::Rg2 => 0.7,
+    }
+}
+
+/// Mass of one RG2 finger (kg).
+const FINGER_MASS_KG: f64 = 0.04;
+/// Thickness of an RG2 finger pad along the closing direction (m).
+const FINGER_THICKNESS_M: f64 = 0.008;
+/// Width of an RG2 finger pad across the closing direction (m).
+const FINGER_WIDTH_M: f64 = 0.02;
+/// Length of the pad along the tool axis (m); it ends at the TCP.
+const FINGER_LENGTH_M: f64 = 0.05;
+
+/// Centres of mass of the UR10 links in their DH frames (m), UR's "Parameters for
+/// calculations of kinematics and dynamics". Other presets use the same fractions of
+/// their own link lengths.
+fn link_com_m(cell: &Cell) -> [Vector3<f64>; 6] {
+    let [_, a2, a3, _, _, _] = cell.robot.lengths_m();
+    // UR10: [0.021, 0, 0.027], [0.38, 0, 0.158], [0.24, 0, 0.068],
+    // [0, 0.007, 0.018], [0, 0.007, 0.018], [0, 0, -0.026]; a2/a3 scale the arm links.
+    let s2 = a2.abs() / 0.612;
+    let s3 = a3.abs() / 0.5723;
+    [
+        Vector3::new(0.021, 0.0, 0.027),
+        Vector3::new(0.38 * s2, 0.0, 0.158 * s2),
+        Vector3::new(0.24 * s3, 0.0, 0.068 * s3),
+        Vector3::new(0.0, 0.007, 0.018),
+        Vector3::new(0.0, 0.007, 0.018),
+        Vector3::new(0.0, 0.0, -0.026),
+    ]
+}
+
+/// Principal inertias (kg·m²) of a link of mass `m` and length `l` modelled as a rod of
+/// radius `r` along its local x (arm links) or a short cylinder (wrists).
+fn rod_inertia(m: f64, l: f64, r: f64) -> PVec {
+    let axial = 0.5 * m * r * r;
+    let perp = m * (3.0 * r * r + l * l) / 12.0;
+    PVec::new(axial, perp, perp)
+}
+
+/// One cube in the world.
+#[derive(Clone, Debug)]
+pub struct CubeBody {
+    /// Sequence number (0 = first produced).
+    pub id: usize,
+    /// Its colour.
+    pub color: PartColor,
+    /// The rapier body.
+    pub body: RigidBodyHandle,
+    /// The rapier collider.
+    pub collider: ColliderHandle,
+}
+
+/// What the gripper holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Hold {
+    /// Nothing.
+    None,
+    /// Vacuum: a fixed joint to cube `index`.
+    Vacuum {
+        cube: usize,
+        joint: ImpulseJointHandle,
+    },
+}
+
+/// The belt's contact hook: gives every belt–cube contact the belt's surface velocity.
+struct BeltHooks {
+    belt: ColliderHandle,
+    velocity: PVec,
+}
+
+impl PhysicsHooks for BeltHooks {
+    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
+        // The solver's tangent velocity is that of body 1 relative to body 2 as seen
+        // from body 2's side (checked by the belt test below).
+        let sign = if context.collider1 == self.belt {
+            1.0
+        } else if context.collider2 == self.belt {
+            -1.0
+        } else {
+            return;
+        };
+        let v = self.velocity * sign;
+        if let Some(m) = context.rigid_mut() {
+            for c in m.solver_contacts.iter_mut() {
+                c.tangent_velocity = v;
+            }
+        }
+    }
+}
+
+/// The simulated cell.
+pub struct World {
+    pw: PhysicsWorld,
+    belt: ColliderHandle,
+    /// Belt travel direction in the world.
+    belt_dir: PVec,
+    belt_speed_m_s: f64,
+    belt_running: bool,
+    links: [RigidBodyHandle; 6],
+    /// Joint coordinates are measured from this configuration (rad).
+    q_zero: Joints,
+    /// RG2 finger coordinates are measured from this half-opening (m).
+    finger_zero_m: f64,
+    joints: [MultibodyJointHandle; 6],
+    fingers: Option<[MultibodyJointHandle; 2]>,
+    kp: [f64; 6],
+    kd: [f64; 6],
+    finger_force_n: f64,
+    cube_half_m: f64,
+    cube_mass_kg: f64,
+    cube_friction: f64,
+    finger_friction: f64,
+    flange_from_tcp: Iso3,
+    cubes: Vec<CubeBody>,
+    hold: Hold,
+    time_s: f64,
+}
+
+impl World {
+    /// Builds the world with the arm at `q0` (rad).
+    pub fn new(cell: &Cell, gripper: GripperKind, q0: &Joints) -> Self {
+        let sim = &cell.sim;
+        let mut pw = PhysicsWorld::new();
+        pw.gravity = PVec::new(0.0, 0.0, -9.81);
+        pw.integration_parameters.dt = sim.dt_s;
+        pw.integration_parameters.num_solver_iterations = sim.solver_iterations;
+
+        let static_groups = InteractionGroups::new(G_STATIC, G_CUBE, InteractionTestMode::And);
+        let ground = pw.insert_body(RigidBodyBuilder::fixed());
+        let add_static = |pw: &mut PhysicsWorld, world_from_box: Iso3, half: Vector3<f64>| {
+            let c = ColliderBuilder::cuboid(half.x, half.y, half.z)
+                .position(to_parry(&world_from_box))
+                .collision_groups(static_groups)
+                .friction(0.6);
+            pw.colliders.insert_with_parent(c, ground, &mut pw.bodies)
+        };
+
+        // Floor: a thick slab whose top is the floor plane.
+        if let Some(z) = cell.floor_z_m {
+            add_static(
+                &mut pw,
+                Iso3::translation(0.0, 0.0, z - 0.05),
+                Vector3::new(5.0, 5.0, 0.05),
+            );
+        }
+        // Robot base column.
+        let d1 = cell.robot.dh[0].d_m;
+        let base_c = ColliderBuilder::cylinder(0.5 * d1, cell.robot.links.base_radius_m)
+            .position(to_parry(
+                &(cell.robot.world_from_base
+                    * Iso3::from_parts(
+                        Vector3::new(0.0, 0.0, 0.5 * d1).into(),
+                        crate::math::UnitQuaternion::from_euler_angles(
+                            std::f64::consts::FRAC_PI_2,
+                            0.0,
+                            0.0,
+                        ),
+                    )),
+            ))
+            .collision_groups(static_groups);
+        pw.colliders
+            .insert_with_parent(base_c, ground, &mut pw.bodies);
+
+        // Conveyor: one box from the floor to the belt top; its top face is the belt.
+        let conv = &cell.conveyor;
+        let floor_z = cell.floor_z_m.unwrap_or(0.0);
+        let half_h = 0.5 * (conv.belt_height_m - floor_z).max(0.02);
+        let world_from_belt_box =
+            conv.world_from_conveyor * Iso3::translation(0.5 * conv.length_m, 0.0, -half_h);
+        let belt_c = ColliderBuilder::cuboid(0.5 * conv.length_m, 0.5 * conv.width_m, half_h)
+            .position(to_parry(&world_from_belt_box))
+            .collision_groups(static_groups)
+            .friction(sim.belt_friction)
+            .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
+        let belt = pw
+            .colliders
+            .insert_with_parent(belt_c, ground, &mut pw.bodies);
+        // Side rails, and an end stop beyond the belt's end.
+        if conv.rail_height_m > 0.0 {
+            for side in [-1.0, 1.0] {
+                add_static(
+                    &mut pw,
+                    conv.world_from_conveyor
+                        * Iso3::translation(
+                            0.5 * conv.length_m,
+                            side * (0.5 * conv.width_m + 0.005),
+                            0.5 * conv.rail_height_m,
+                        ),
+                    Vector3::new(0.5 * conv.length_m, 0.005, 0.5 * conv.rail_height_m),
+                );
+            }
+        }
+        // Bins: floor plate and four walls around the inner floor.
+        for bin in &cell.bins {
+            let [ix, iy] = bin.inner_size_m;
+            let t = bin.wall_thickness_m;
+            let h = bin.wall_height_m;
+            add_static(
+                &mut pw,
+                bin.world_from_bin * Iso3::translation(0.0, 0.0, -0.5 * t),
+                Vector3::new(0.5 * ix + t, 0.5 * iy + t, 0.5 * t),
+            );
+            for (cx, cy, hx, hy) in [
+                (0.5 * (ix + t), 0.0, 0.5 * t, 0.5 * iy + t),
+                (-0.5 * (ix + t), 0.0, 0.5 * t, 0.5 * iy + t),
+                (0.0, 0.5 * (iy + t), 0.5 * ix, 0.5 * t),
+                (0.0, -0.5 * (iy + t), 0.5 * ix, 0.5 * t),
+            ] {
+                add_static(
+                    &mut pw,
+                    bin.world_from_bin * Iso3::translation(cx, cy, 0.5 * h),
+                    Vector3::new(hx, hy, 0.5 * h),
+                );
+            }
+        }
+
+        // The arm: a fixed root at the base frame and six revolute links, each body
+        // frame on its DH frame. Joint frames map rapier's free axis (local x) onto the
+        // DH joint axis (z of the parent frame).
+        let x_to_z =
+            crate::math::UnitQuaternion::from_euler_angles(0.0, -std::f64::consts::FRAC_PI_2, 0.0);
+        let f1 = to_parry(&Iso3::from_parts(Vector3::zeros().into(), x_to_z));
+        let root =
+            pw.insert_body(RigidBodyBuilder::fixed().pose(to_parry(&cell.robot.world_from_base)));
+        let frames = crate::kinematics::link_frames(&cell.robot, q0);
+        let coms = link_com_m(cell);
+        let masses = cell.robot.link_masses_kg;
+        let lengths = [
+            0.15,
+            cell.robot.dh[1].a_m.abs(),
+            cell.robot.dh[2].a_m.abs(),
+            0.12,
+            0.12,
+            0.05,
+        ];
+        let radii = [0.075, 0.06, 0.045, 0.046, 0.046, 0.046];
+        let mut links = [root; 6];
+        let mut joints_h = Vec::with_capacity(6);
+        let mut parent = root;
+        for i in 0..6 {
+            let mut mass = masses[i];
+            let mut com = coms[i];
+            if i == 5 {
+                // The tool body rides on the last link.
+                let m_tool = tool_mass_kg(gripper);
+                let com_tool = cell.tool.flange_from_tcp.translation.vector * 0.5;
+                com = (com * mass + com_tool * m_tool) / (mass + m_tool);
+                mass += m_tool;
+            }
+            let inertia = rod_inertia(mass, lengths[i], radii[i]);
+            let body = RigidBodyBuilder::dynamic()
+                .pose(to_parry(&(cell.robot.world_from_base * frames[i + 1])))
+                .additional_mass_properties(MassProperties::new(vec_to_parry(&com), mass, inertia))
+                .can_sleep(false);
+            let h = pw.insert_body(body);
+            // child = parent · F1 · Rx(q) · F2⁻¹ with F1 = R(x→z), F2 = B⁻¹·R(x→z),
+            // B = Tz(d)·Tx(a)·Rx(α) (the DH row at q = 0).
+            let b = dh_transform(&cell.robot.dh[i], 0.0);
+            let f2 = to_parry(&(b.inverse() * Iso3::from_parts(Vector3::zeros().into(), x_to_z)));
+            // The joint coordinate is measured from q0, so the multibody starts where the
+            // bodies were placed: F1 also carries Rz(q0).
+            let f1 = to_parry(&Iso3::rotation(Vector3::z() * q0[i])) * f1;
+            let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                .local_frame1(f1)
+                .local_frame2(f2)
+                .motor_model(JointAxis::AngX, MotorModel::ForceBased)
+                .motor_max_force(JointAxis::AngX, sim.max_torque_nm[i])
+                .build();
+            joint.set_motor(
+                JointAxis::AngX,
+                0.0,
+                0.0,
+                sim.kp_nm_rad[i],
+                sim.kd_nm_s_rad[i],
+            );
+            let jh = pw
+                .insert_multibody_joint(parent, h, joint)
+                .expect("a serial chain is a valid multibody");
+            joints_h.push(jh);
+            links[i] = h;
+            parent = h;
+        }
+        let joints: [MultibodyJointHandle; 6] = std::array::from_fn(|i| joints_h[i]);
+        // The gripper's contact geometry on the flange link (frame 6 = flange).
+        let tool_groups = InteractionGroups::new(G_TOOL, G_CUBE, InteractionTestMode::And);
+        let tcp_z = cell.tool.flange_from_tcp.translation.vector.z;
+        let fingers = match gripper {
+            GripperKind::Vacuum => {
+                // The cup: a short cylinder whose face is the TCP.
+                let cup_h = 0.01;
+                let flange_from_cup = cell.tool.flange_from_tcp
+                    * Iso3::from_parts(
+                        Vector3::new(0.0, 0.0, -0.5 * cup_h).into(),
+                        crate::math::UnitQuaternion::from_euler_angles(
+                            std::f64::consts::FRAC_PI_2,
+                            0.0,
+                            0.0,
+                        ),
+                    );
+                let c = ColliderBuilder::cylinder(0.5 * cup_h, 0.02)
+                    .position(to_parry(&flange_from_cup))
+                    .collision_groups(tool_groups)
+                    .density(0.0);
+                pw.colliders.insert_with_parent(c, links[5], &mut pw.bodies);
+                None
+            }
+            GripperKind::Rg2 => {
+                // Two pads that slide along the TCP y axis; joint coordinate = the pad's
+                // inner face distance from the TCP axis.
+                let open_m = 0.5 * cell.tool.gripper.stroke_m;
+                let mut out = Vec::new();
+                for side in [1.0, -1.0] {
+                    let tcp_from_pad = Iso3::translation(
+                        0.0,
+                        side * 0.5 * FINGER_THICKNESS_M,
+                        -0.5 * FINGER_LENGTH_M,
+                    );
+                    let world_from_pad = cell.robot.world_from_base
+                        * frames[6]
+                        * cell.tool.flange_from_tcp
+                        * Iso3::translation(0.0, side * open_m, 0.0)
+                        * tcp_from_pad;
+                    let body = RigidBodyBuilder::dynamic()
+                        .pose(to_parry(&world_from_pad))
+                        .can_sleep(false);
+                    let h = pw.insert_body(body);
+                    let c = ColliderBuilder::cuboid(
+                        0.5 * FINGER_WIDTH_M,
+                        0.5 * FINGER_THICKNESS_M,
+                        0.5 * FINGER_LENGTH_M,
+                    )
+                    .collision_groups(tool_groups)
+                    .friction(sim.finger_friction)
+                    .mass(FINGER_MASS_KG);
+                    pw.colliders.insert_with_parent(c, h, &mut pw.bodies);
+                    // Prismatic along the flange's ±y, anchored at the TCP on the flange.
+                    let flange_from_anchor = cell.tool.flange_from_tcp
+                        * Iso3::translation(0.0, side * open_m, 0.0)
+                        * Iso3::from_parts(
+                            Vector3::zeros().into(),
+                            crate::math::UnitQuaternion::from_euler_angles(
+                                0.0,
+                                0.0,
+                                side * std::f64::consts::FRAC_PI_2,
+                            ),
+                        );
+                    let pad_from_anchor = tcp_from_pad.inverse()
+                        * Iso3::from_parts(
+                            Vector3::zeros().into(),
+                            crate::math::UnitQuaternion::from_euler_angles(
+                                0.0,
+                                0.0,
+                                side * std::f64::consts::FRAC_PI_2,
+                            ),
+                        );
+                    let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+                        .local_frame1(to_parry(&flange_from_anchor))
+                        .local_frame2(to_parry(&pad_from_anchor))
+                        .limits(JointAxis::LinX, [-open_m, 0.002])
+                        .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+                        .motor_max_force(JointAxis::LinX, cell.tool.gripper.force_n)
+                        .build();
+                    joint.set_motor(JointAxis::LinX, 0.0, 0.0, 4000.0, 60.0);
+                    let jh = pw
+                        .insert_multibody_joint(links[5], h, joint)
+                        .expect("a finger on the flange is a valid multibody branch");
+                    out.push(jh);
+                }
+                Some([out[0], out[1]])
+            }
+        };
+        let _ = tcp_z;
+
+        let belt_dir = vec_to_parry(&conv.travel_dir_world());
+        Self {
+            pw,
+            belt,
+            belt_dir,
+            belt_speed_m_s: conv.speed_m_s,
+            belt_running: true,
+            links,
+            q_zero: *q0,
+            finger_zero_m: 0.5 * cell.tool.gripper.stroke_m,
+            joints,
+            fingers,
+            kp: sim.kp_nm_rad,
+            kd: sim.kd_nm_s_rad,
+            finger_force_n: cell.tool.gripper.force_n,
+            cube_half_m: 0.5 * cell.producer.cube_size_m,
+            cube_mass_kg: cell.producer.cube_mass_kg,
+            cube_friction: sim.belt_friction,
+            finger_friction: sim.finger_friction,
+            flange_from_tcp: cell.tool.flange_from_tcp,
+            cubes: Vec::new(),
+            hold: Hold::None,
+            time_s: 0.0,
+        }
+    }
+
+    /// Simulated time since the start (s).
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Advances the physics by one time step.
+    pub fn step(&mut self) {
+        let velocity = if self.belt_running {
+            self.belt_dir * self.belt_speed_m_s
+        } else {
+            PVec::ZERO
+        };
+        let hooks = BeltHooks {
+            belt: self.belt,
+            velocity,
+        };
+        self.pw.step_with_events(&hooks, &());
+        self.time_s += self.pw.integration_parameters.dt;
+    }
+
+    /// Starts or stops the belt. Restarting wakes the cubes resting on it.
+    pub fn set_belt_running(&mut self, running: bool) {
+        if running && !self.belt_running {
+            for c in &self.cubes {
+                self.pw.bodies[c.body].wake_up(true);
+            }
+        }
+        self.belt_running = running;
+    }
+
+    /// Whether the belt moves.
+    pub fn belt_running(&self) -> bool {
+        self.belt_running
+    }
+
+    /// Drops a cube with its centre at `world_from_cube`.
+    pub fn spawn_cube(&mut self, color: PartColor, world_from_cube: &Iso3) -> usize {
+        let h = self.cube_half_m;
+        let body = self.pw.insert_body(
+            RigidBodyBuilder::dynamic()
+                .pose(to_parry(world_from_cube))
+                .linear_damping(0.05)
+                .angular_damping(0.2),
+        );
+        let collider = ColliderBuilder::cuboid(h, h, h)
+            .mass(self.cube_mass_kg)
+            .friction(self.cube_friction)
+            .collision_groups(InteractionGroups::new(
+                G_CUBE,
+                G_CUBE | G_STATIC | G_TOOL,
+                InteractionTestMode::And,
+            ));
+        let collider = self
+            .pw
+            .colliders
+            .insert_with_parent(collider, body, &mut self.pw.bodies);
+        let id = self.cubes.len();
+        self.cubes.push(CubeBody {
+            id,
+            color,
+            body,
+            collider,
+        });
+        id
+    }
+
+    /// The cubes produced so far.
+    pub fn cubes(&self) -> &[CubeBody] {
+        &self.cubes
+    }
+
+    /// Pose of cube `i`'s centre in the world.
+    pub fn world_from_cube(&self, i: usize) -> Iso3 {
+        from_parry(self.pw.bodies[self.cubes[i].body].position())
+    }
+
+    /// Linear speed of cube `i` (m/s).
+    pub fn cube_speed_m_s(&self, i: usize) -> f64 {
+        self.pw.bodies[self.cubes[i].body].linvel().length()
+    }
+
+    /// Measured joint positions (rad).
+    pub fn joint_positions(&self) -> Joints {
+        let mut q = [0.0; 6];
+        for (i, jh) in self.joints.iter().enumerate() {
+            if let Some((mb, link)) = self.pw.multibody_joints.get(*jh) {
+                if let Some(l) = mb.link(link) {
+                    q[i] = self.q_zero[i] + l.joint().coords()[3];
+                }
+            }
+        }
+        q
+    }
+
+    /// The TCP pose in the world from the simulated links (not from FK).
+    pub fn world_from_tcp(&self) -> Iso3 {
+        from_parry(self.pw.bodies[self.links[5]].position()) * self.flange_from_tcp
+    }
+
+    /// Sets the servo references: position (rad) and velocity (rad/s) per joint.
+    pub fn command_joints(&mut self, q_ref: &Joints, qd_ref: &Joints) {
+        for (i, jh) in self.joints.iter().enumerate() {
+            if let Some((mb, link)) = self.pw.multibody_joints.get_mut(*jh) {
+                if let Some(l) = mb.link_mut(link) {
+                    l.joint.data.set_motor(
+                        JointAxis::AngX,
+                        q_ref[i] - self.q_zero[i],
+                        qd_ref[i],
+                        self.kp[i],
+                        self.kd[i],
+                    );
+                }
+            }
+        }
+    }
+
+    /// RG2: commands both fingers to an opening (distance of each pad's inner face from
+    /// the TCP axis, m). The motor force is capped at the gripper's force limit. No-op
+    /// for the vacuum cup.
+    pub fn command_fingers(&mut self, half_opening_m: f64) {
+        let Some(fingers) = self.fingers else { return };
+        for jh in fingers {
+            if let Some((mb, link)) = self.pw.multibody_joints.get_mut(jh) {
+                if let Some(l) = mb.link_mut(link) {
+                    l.joint.data.set_motor(
+                        JointAxis::LinX,
+                        half_opening_m - self.finger_zero_m,
+                        0.0,
+                        4000.0,
+                        60.0,
+                    );
+                    l.joint
+                        .data
+                        .set_motor_max_force(JointAxis::LinX, self.finger_force_n);
+                }
+            }
+        }
+    }
+
+    /// RG2: the current half-openings of the two fingers (m).
+    pub fn finger_positions_m(&self) -> Option<[f64; 2]> {
+        let fingers = self.fingers?;
+        let mut out = [0.0; 2];
+        for (k, jh) in fingers.iter().enumerate() {
+            let (mb, link) = self.pw.multibody_joints.get(*jh)?;
+            out[k] = self.finger_zero_m + mb.link(link)?.joint().coords()[0];
+        }
+        Some(out)
+    }
+
+    /// RG2: whether finger `k`'s pad touches cube `i`.
+    pub fn finger_touches(&self, i: usize) -> usize {
+        let Some(fingers) = self.fingers else {
+            return 0;
+        };
+        let cube = self.cubes[i].collider;
+        let mut n = 0;
+        for jh in fingers {
+            let Some((mb, link)) = self.pw.multibody_joints.get(jh) else {
+                continue;
+            };
+            let Some(l) = mb.link(link) else { continue };
+            let body = l.rigid_body_handle();
+            for &c in self.pw.bodies[body].colliders() {
+                if let Some(pair) = self.pw.narrow_phase.contact_pair(c, cube) {
+                    if pair.has_any_active_contact() {
+                        n += 1;
+                    }
+                }
+            }
+        }
+        n
+    }
+
+    /// Vacuum: attaches cube `i` rigidly to the flange where it is now.
+    pub fn vacuum_attach(&mut self, i: usize) {
+        self.vacuum_release();
+        let flange = self.links[5];
+        let world_from_flange = from_parry(self.pw.bodies[flange].position());
+        let world_from_cube = self.world_from_cube(i);
+        let flange_from_cube = world_from_flange.inverse() * world_from_cube;
+        let joint = FixedJointBuilder::new()
+            .local_frame1(to_parry(&flange_from_cube))
+            .local_frame2(PPose::IDENTITY)
+            .contacts_enabled(false);
+        let jh = self
+            .pw
+            .insert_impulse_joint(flange, self.cubes[i].body, joint);
+        self.hold = Hold::Vacuum { cube: i, joint: jh };
+    }
+
+    /// Vacuum: releases whatever the cup holds.
+    pub fn vacuum_release(&mut self) {
+        if let Hold::Vacuum { cube, joint } = self.hold {
+            self.pw.remove_impulse_joint(joint);
+            self.pw.bodies[self.cubes[cube].body].wake_up(true);
+        }
+        self.hold = Hold::None;
+    }
+
+    /// The cube the vacuum cup holds.
+    pub fn vacuum_held(&self) -> Option<usize> {
+        match self.hold {
+            Hold::Vacuum { cube, .. } => Some(cube),
+            Hold::None => None,
+        }
+    }
+
+    /// A cube centre's position in the world.
+    pub fn cube_center_world(&self, i: usize) -> Point3<f64> {
+        Point3::from(self.world_from_cube(i).translation.vector)
+    }
+
+    /// Finger friction coefficient in use.
+    pub fn finger_friction(&self) -> f64 {
+        self.finger_friction
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::world_from_tcp;
+    use crate::math::pose_error;
+    use crate::spec::default_cell;
+
+    #[test]
+    fn arm_links_start_on_the_dh_frames_and_hold_under_gravity() {
+        let cell = default_cell();
+        let q0 = cell.targets.home;
+        let mut w = World::new(&cell, GripperKind::Vacuum, &q0);
+        let fk = world_from_tcp(&cell.robot, &q0, &cell.tool.flange_from_tcp);
+        let (p, r) = pose_error(&w.world_from_tcp(), &fk);
+        assert!(p < 1e-9 && r < 1e-9, "start pose off by {p} m, {r} rad");
+        let q = w.joint_positions();
+        for i in 0..6 {
+            assert!(
+                (q[i] - q0[i]).abs() < 1e-12,
+                "joint {i}: {} vs {}",
+                q[i],
+                q0[i]
+            );
+        }
+        for _ in 0..240 {
+            w.step();
+        }
+        let q = w.joint_positions();
+        let err = (0..6).map(|i| (q[i] - q0[i]).abs()).fold(0.0, f64::max);
+        let fk = world_from_tcp(&cell.robot, &q, &cell.tool.flange_from_tcp);
+        let (p, _) = pose_error(&w.world_from_tcp(), &fk);
+        eprintln!("sag {err} rad, body-vs-fk {p} m");
+        assert!(err < 0.01, "gravity sag {err} rad");
+        assert!(p < 1e-6, "bodies drift from the joint coordinates by {p} m");
+    }
+
+    #[test]
+    fn belt_carries_a_cube_at_its_speed_and_stops() {
+        let cell = default_cell();
+        let mut w = World::new(&cell, GripperKind::Vacuum, &cell.targets.home);
+        let conv = &cell.conveyor;
+        let start = conv.world_from_conveyor
+            * Iso3::translation(0.3, 0.0, 0.5 * cell.producer.cube_size_m + 0.001);
+        let i = w.spawn_cube(PartColor::Red, &start);
+        for _ in 0..120 {
+            w.step();
+        }
+        let p0 = w.cube_center_world(i);
+        for _ in 0..120 {
+            w.step();
+        }
+        let p1 = w.cube_center_world(i);
+        let v = (p1 - p0).dot(&conv.travel_dir_world()) / 1.0;
+        eprintln!("belt speed {v}, p1 {p1}");
+        assert!(
+            (v - conv.speed_m_s).abs() < 0.01 * conv.speed_m_s,
+            "cube moved at {v} m/s"
+        );
+        w.set_belt_running(false);
+        for _ in 0..60 {
+            w.step();
+        }
+        let p2 = w.cube_center_world(i);
+        for _ in 0..120 {
+            w.step();
+        }
+        let p3 = w.cube_center_world(i);
+        assert!(
+            (p3 - p2).norm() < 1e-4,
+            "cube kept moving {}",
+            (p3 - p2).norm()
+        );
+    }
+}
