@@ -19,3 +19,4 @@ pub mod model;
 pub mod sim;
 pub mod spec;
 pub mod vision;
+pub mod workspace;
