@@ -183,7 +183,16 @@ mod tests {
     #[test]
     fn rotation_log_matches_axis_angle_over_the_range() {
         let axis = Unit::new_normalize(Vector3::new(0.3, -0.5, 0.8));
-        for &a in &[0.0, 1e-13, 1e-9, 0.3, 2.0, 3.0, 3.14, std::f64::consts::PI - 1e-9] {
+        for &a in &[
+            0.0,
+            1e-13,
+            1e-9,
+            0.3,
+            2.0,
+            3.0,
+            3.14,
+            std::f64::consts::PI - 1e-9,
+        ] {
             let r = Rotation3::from_axis_angle(&axis, a);
             let w = rotation_log_rad(r.matrix());
             assert!((w - axis.into_inner() * a).norm() < 1e-12, "a={a} w={w}");

@@ -78,7 +78,10 @@ fn round_trip(preset: RobotPreset, n: usize, range_rad: f64, seed: u64) -> (usiz
         let q = random_q(&mut rng, range_rad);
         let (rot, pos) = flange_rt(&model, &q);
         let sols = ik.solve_rt(&rot, &pos, q[5]);
-        assert!(!sols.is_empty(), "{preset:?} sample {k}: no solution for {q:?}");
+        assert!(
+            !sols.is_empty(),
+            "{preset:?} sample {k}: no solution for {q:?}"
+        );
         assert!(sols.unreachable.is_none());
         total += sols.len();
         for s in &sols {
@@ -146,11 +149,18 @@ fn ik_every_branch_label_appears_once_per_target() {
     let labels: Vec<&str> = sols.iter().map(|s| s.branch.label()).collect();
     assert_eq!(
         labels,
-        ["L-U-N", "L-U-F", "L-D-N", "L-D-F", "R-U-N", "R-U-F", "R-D-N", "R-D-F"]
+        [
+            "L-U-N", "L-U-F", "L-D-N", "L-D-F", "R-U-N", "R-U-F", "R-D-N", "R-D-F"
+        ]
     );
     // Branch semantics: wrist N ⇔ q5 ≥ 0; elbow U on L ⇔ q3 ≥ 0, on R ⇔ q3 ≤ 0.
     for s in &sols {
-        assert_eq!(s.branch.wrist == Wrist::NoFlip, s.q[4] >= 0.0, "{}", s.branch);
+        assert_eq!(
+            s.branch.wrist == Wrist::NoFlip,
+            s.q[4] >= 0.0,
+            "{}",
+            s.branch
+        );
         let up = s.branch.elbow == Elbow::Up;
         match s.branch.shoulder {
             Shoulder::Left => assert_eq!(up, s.q[2] >= 0.0),
@@ -251,11 +261,15 @@ fn ik_shoulder_singularity_is_flagged_and_branches_merge() {
             l.branch.wrist,
         );
         let r = sols.get(partner).unwrap();
-        assert!(joint_dist_mod_2pi(&l.q, &r.q) < 1e-6, "{} vs {}", l.branch, r.branch);
+        assert!(
+            joint_dist_mod_2pi(&l.q, &r.q) < 1e-6,
+            "{} vs {}",
+            l.branch,
+            r.branch
+        );
     }
     assert!(
-        sols.iter()
-            .any(|s| joint_dist_mod_2pi(&s.q, &q) < 1e-6),
+        sols.iter().any(|s| joint_dist_mod_2pi(&s.q, &q) < 1e-6),
         "generating q missing"
     );
 }
@@ -268,10 +282,8 @@ fn ik_unreachable_beyond_reach_reports_the_distance() {
     // Tool pointing down, wrist centre at (x, 0, z). Then z4 is horizontal and along
     // ±x1, so the frame-4 origin sits at radial |s| ∓ d5 (s = sqrt(x² − d4²)) and height
     // z − d1 in the arm plane; the closest branch misses by hypot(|s| − d5, z − d1) − reach.
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(
-        &Vector3::x_axis(),
-        PI,
-    ));
+    let rot =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(&Vector3::x_axis(), PI));
     for (x, z) in [(2.0, 0.5), (1.3, 0.9), (1.0, -0.8)] {
         let target = Iso3::from_parts(Translation3::new(x, 0.0, z - d6), rot);
         let sols = ik.solve(&target, 0.0);
@@ -280,14 +292,22 @@ fn ik_unreachable_beyond_reach_reports_the_distance() {
         assert_eq!(miss.cause, UnreachableCause::BeyondArmReach);
         let s = (x * x - d4 * d4).sqrt();
         let expect = (s - d5).hypot(z - d1) - (a2.abs() + a3.abs());
-        assert!((miss.by_m - expect).abs() < 1e-12, "({x}, {z}): {} vs {expect}", miss.by_m);
+        assert!(
+            (miss.by_m - expect).abs() < 1e-12,
+            "({x}, {z}): {} vs {expect}",
+            miss.by_m
+        );
     }
     // Just inside the reach on the best branch: solutions exist.
     let (x, z) = (1.0, 0.5);
     let s = (x * x - d4 * d4).sqrt();
     let scale = 0.999 * (a2.abs() + a3.abs()) / (s - d5).hypot(z - d1);
     let target = Iso3::from_parts(
-        Translation3::new(((s - d5) * scale + d5).hypot(d4), 0.0, (z - d1) * scale + d1 - d6),
+        Translation3::new(
+            ((s - d5) * scale + d5).hypot(d4),
+            0.0,
+            (z - d1) * scale + d1 - d6,
+        ),
         rot,
     );
     let sols = ik.solve(&target, 0.0);
@@ -300,10 +320,8 @@ fn ik_wrist_centre_on_the_base_axis_is_unreachable_by_d4() {
     let ik = UrIk::new(&model).unwrap();
     let [_, _, _, d4, _, d6] = model.lengths_m();
     // Tool pointing down (z6 = −z), wrist centre at (0, 0, 0.5).
-    let rot = UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(
-        &Vector3::x_axis(),
-        PI,
-    ));
+    let rot =
+        UnitQuaternion::from_rotation_matrix(&Rotation3::from_axis_angle(&Vector3::x_axis(), PI));
     let target = Iso3::from_parts(Translation3::new(0.0, 0.0, 0.5 - d6), rot);
     let sols = ik.solve(&target, 0.0);
     assert!(sols.is_empty());
@@ -408,9 +426,7 @@ fn nearest_solution_matches_brute_force_and_recovers_the_seed_branch() {
             *v += rng.random_range(-0.05..0.05);
         }
         let near = nearest_solution(&sols, &model.limits, &seed, &weights).unwrap();
-        let d_gen = (0..6)
-            .map(|i| (near.q[i] - q[i]).abs())
-            .fold(0.0, f64::max);
+        let d_gen = (0..6).map(|i| (near.q[i] - q[i]).abs()).fold(0.0, f64::max);
         assert!(d_gen < 1e-7, "nearest is not the generating q: {d_gen:e}");
         // Brute force over every limit-mapped equivalent.
         out.clear();
@@ -471,8 +487,16 @@ fn jacobian_matches_finite_differences_of_fk() {
                 let col = j.column(i);
                 let lin = Vector3::new(col[0], col[1], col[2]);
                 let ang = Vector3::new(col[3], col[4], col[5]);
-                assert!((v - lin).norm() < 1e-8, "lin joint {i}: {}", (v - lin).norm());
-                assert!((w - ang).norm() < 1e-8, "ang joint {i}: {}", (w - ang).norm());
+                assert!(
+                    (v - lin).norm() < 1e-8,
+                    "lin joint {i}: {}",
+                    (v - lin).norm()
+                );
+                assert!(
+                    (w - ang).norm() < 1e-8,
+                    "ang joint {i}: {}",
+                    (w - ang).norm()
+                );
             }
         }
     }
@@ -540,12 +564,21 @@ fn bfgs_from_zero_on_the_seed_targets() {
         let res = ik_bfgs(&model, &target, &[0.0; 6], &settings);
         eprintln!(
             "{name}: {:?} conv={} it={} pos={:e} rot={:e} cost={:e} q={:?}",
-            res.reason, res.converged, res.iterations, res.pos_err_m, res.rot_err_rad, res.cost, res.q
+            res.reason,
+            res.converged,
+            res.iterations,
+            res.pos_err_m,
+            res.rot_err_rad,
+            res.cost,
+            res.q
         );
         let sols = ik_analytic(&model, &target, 0.0).unwrap();
         let near = nearest_solution(&sols, &model.limits, &[0.0; 6], &[1.0; 6]).unwrap();
         let res2 = ik_bfgs(&model, &target, &near.q, &settings);
-        eprintln!("  from {}: {:?} it={}", near.branch, res2.reason, res2.iterations);
+        eprintln!(
+            "  from {}: {:?} it={}",
+            near.branch, res2.reason, res2.iterations
+        );
         let res3 = ik_dls(&model, &target, &[0.0; 6], &DlsSettings::default());
         eprintln!(
             "  dls from 0: {:?} it={} pos={:e} rot={:e}",

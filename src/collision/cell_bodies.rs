@@ -112,8 +112,16 @@ impl CellBody {
         world_from_body: Iso3,
     ) -> Result<Self, CollisionError> {
         let id = id.into();
-        let finite = world_from_body.translation.vector.iter().all(|v| v.is_finite())
-            && world_from_body.rotation.coords.iter().all(|v| v.is_finite());
+        let finite = world_from_body
+            .translation
+            .vector
+            .iter()
+            .all(|v| v.is_finite())
+            && world_from_body
+                .rotation
+                .coords
+                .iter()
+                .all(|v| v.is_finite());
         if !finite {
             return Err(CollisionError::BadPose { body: id });
         }
@@ -152,7 +160,12 @@ impl CellBody {
     pub fn floor(z_m: f64) -> Result<Self, CollisionError> {
         finite("floor", "floor_z_m", z_m)?;
         let shape = SharedShape::new(HalfSpace::new(PVec::Z));
-        let mut body = Self::new("floor", BodyKind::Floor, shape, Iso3::translation(0.0, 0.0, z_m))?;
+        let mut body = Self::new(
+            "floor",
+            BodyKind::Floor,
+            shape,
+            Iso3::translation(0.0, 0.0, z_m),
+        )?;
         body.floor_z_m = Some(z_m);
         body.aabb = Aabb::new(
             PVec::new(f64::MIN, f64::MIN, f64::MIN),
@@ -237,7 +250,11 @@ fn conveyor_bodies(cell: &Cell, out: &mut Vec<CellBody>) -> Result<(), Collision
     out.push(CellBody::cuboid(
         "conveyor/belt",
         BodyKind::Conveyor,
-        Vector3::new(0.5 * length_m, half_w + RAIL_THICKNESS_M, 0.5 * beam_depth_m),
+        Vector3::new(
+            0.5 * length_m,
+            half_w + RAIL_THICKNESS_M,
+            0.5 * beam_depth_m,
+        ),
         at(0.5 * length_m, 0.0, -0.5 * beam_depth_m),
     )?);
     if c.rail_height_m > 0.0 {

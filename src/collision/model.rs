@@ -7,11 +7,11 @@ use crate::kinematics::link_frames;
 use crate::math::{Iso3, Joints, Matrix3, Point3, Vector3, pose_to_parry_from_rt};
 use crate::model::{Cell, Obstacle, RobotModel};
 
+use super::CollisionError;
 use super::cell_bodies::{CellBody, cell_bodies, obstacle_body};
 use super::narrow::{WorldLink, aabb_gap_m, aabb_overlap, link_body_m, link_link_m};
 use super::report::{CellPair, CollisionReport, LinkPair};
 use super::robot_links::{LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links};
-use super::CollisionError;
 
 /// Bodies farther than a link's reach plus this (m) are never tested against it by the
 /// boolean queries; margins larger than this fall back to testing every body.
@@ -186,8 +186,7 @@ impl CollisionModel {
             if link.id == LinkId::Base {
                 continue;
             }
-            let reach_m =
-                origin_reach_m[link.id.frame()] + link.primitive.extent_from_origin_m();
+            let reach_m = origin_reach_m[link.id.frame()] + link.primitive.extent_from_origin_m();
             let gap_m = aabb_gap_m(&s, &s, &bounds.lo, &bounds.hi);
             if gap_m <= reach_m + CANDIDATE_SLACK_M {
                 self.candidates[k].push(index as u32);
@@ -319,7 +318,10 @@ impl CollisionModel {
     /// `true` when any checked pair is closer than `margin_m` (clearance ≤ margin).
     /// With `margin_m = 0` this is [`Self::in_collision`].
     pub fn in_collision_within(&self, q: &Joints, margin_m: f64, scratch: &mut Scratch) -> bool {
-        if self.base_clearance.is_some_and(|b| b.clearance_m <= margin_m) {
+        if self
+            .base_clearance
+            .is_some_and(|b| b.clearance_m <= margin_m)
+        {
             return true;
         }
         if margin_m > CANDIDATE_SLACK_M {
@@ -334,7 +336,10 @@ impl CollisionModel {
             if !aabb_overlap(&l1.lo, &l1.hi, &l2.lo, &l2.hi, margin_m) {
                 continue;
             }
-            let (s1, s2) = (&*self.links[i as usize].shape, &*self.links[j as usize].shape);
+            let (s1, s2) = (
+                &*self.links[i as usize].shape,
+                &*self.links[j as usize].shape,
+            );
             if link_link_m(l1, s1, l2, s2, false) <= margin_m {
                 return true;
             }
@@ -359,7 +364,8 @@ impl CollisionModel {
         let r = self.report(q, scratch);
         r.in_collision
             || r.min_clearance.is_some_and(|p| p.clearance_m <= margin_m)
-            || r.min_self_clearance.is_some_and(|p| p.clearance_m <= margin_m)
+            || r.min_self_clearance
+                .is_some_and(|p| p.clearance_m <= margin_m)
     }
 
     /// The full result for `q` (rad): every pair in collision, the smallest robot–cell
@@ -374,10 +380,17 @@ impl CollisionModel {
         for &(i, j) in &self.self_pairs {
             let (l1, l2) = (&links[i as usize], &links[j as usize]);
             let gap_m = aabb_gap_m(&l1.lo, &l1.hi, &l2.lo, &l2.hi);
-            if gap_m > 0.0 && out.min_self_clearance.is_some_and(|p| p.clearance_m <= gap_m) {
+            if gap_m > 0.0
+                && out
+                    .min_self_clearance
+                    .is_some_and(|p| p.clearance_m <= gap_m)
+            {
                 continue;
             }
-            let (s1, s2) = (&*self.links[i as usize].shape, &*self.links[j as usize].shape);
+            let (s1, s2) = (
+                &*self.links[i as usize].shape,
+                &*self.links[j as usize].shape,
+            );
             let c = link_link_m(l1, s1, l2, s2, true);
             let pair = LinkPair {
                 a: LinkId::ALL[i as usize],

@@ -223,9 +223,7 @@ pub(crate) fn link_link_m(
     exact_depth: bool,
 ) -> f64 {
     match (l1.cylinder, l2.cylinder) {
-        (false, false) => {
-            segment_segment_m(&l1.a, &l1.b, &l2.a, &l2.b) - l1.radius_m - l2.radius_m
-        }
+        (false, false) => segment_segment_m(&l1.a, &l1.b, &l2.a, &l2.b) - l1.radius_m - l2.radius_m,
         (true, _) => shape_vs_link_m(&l1.pose, s1, l2, s2, exact_depth),
         (false, true) => shape_vs_link_m(&l2.pose, s2, l1, s1, exact_depth),
     }

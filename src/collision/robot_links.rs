@@ -260,7 +260,10 @@ fn positive(body: &str, what: &'static str, value_m: f64) -> Result<f64, Collisi
 
 /// Builds the robot's collision links for a model and tool (see the module docs for
 /// every number).
-pub fn robot_links(model: &RobotModel, tool: &Tool) -> Result<[RobotLink; N_LINKS], CollisionError> {
+pub fn robot_links(
+    model: &RobotModel,
+    tool: &Tool,
+) -> Result<[RobotLink; N_LINKS], CollisionError> {
     let g = &model.links;
     let [d1, a2, a3, d4, d5, d6] = model.lengths_m();
     let r_base = positive("base column", "radius", g.base_radius_m)?;
@@ -307,9 +310,19 @@ pub fn robot_links(model: &RobotModel, tool: &Tool) -> Result<[RobotLink; N_LINK
     Ok([
         cyl(LinkId::Base, BASE_LIFT_M, d1, r_base),
         cap(LinkId::Shoulder, p(0.0, 0.0, 0.0), p(0.0, 0.0, off_s), r_sh),
-        cap(LinkId::UpperArm, p(-a2, 0.0, off_s), p(0.0, 0.0, off_s), r_ua),
+        cap(
+            LinkId::UpperArm,
+            p(-a2, 0.0, off_s),
+            p(0.0, 0.0, off_s),
+            r_ua,
+        ),
         cap(LinkId::Elbow, p(0.0, 0.0, off_e), p(0.0, 0.0, off_s), r_ua),
-        cap(LinkId::Forearm, p(-a3, 0.0, off_e), p(0.0, 0.0, off_e), r_fa),
+        cap(
+            LinkId::Forearm,
+            p(-a3, 0.0, off_e),
+            p(0.0, 0.0, off_e),
+            r_fa,
+        ),
         cap(LinkId::Wrist1, p(0.0, 0.0, off_e), p(0.0, 0.0, d4), r_w),
         cap(LinkId::Wrist2, p(0.0, 0.0, 0.0), p(0.0, 0.0, d5), r_w),
         cap(LinkId::Wrist3, p(0.0, 0.0, 0.0), p(0.0, 0.0, w3_end), r_w),
@@ -382,7 +395,11 @@ mod tests {
         let v = Vector3::new;
         let expect: [(LinkId, Vector3<f64>, Vector3<f64>); N_LINKS] = [
             (LinkId::Base, v(0.0, 0.0, 0.001), v(0.0, 0.0, 0.1273)),
-            (LinkId::Shoulder, v(0.0, 0.0, 0.1273), v(0.0, -0.220941, 0.1273)),
+            (
+                LinkId::Shoulder,
+                v(0.0, 0.0, 0.1273),
+                v(0.0, -0.220941, 0.1273),
+            ),
             (
                 LinkId::UpperArm,
                 v(0.0, -0.220941, 0.1273),

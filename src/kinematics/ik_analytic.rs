@@ -350,7 +350,11 @@ impl UrIk {
     /// θ6 only at a wrist singularity (pass the current q6, or 0).
     pub fn solve(&self, base_from_flange: &Iso3, q6_hint_rad: f64) -> IkSolutions {
         let rot = base_from_flange.rotation.to_rotation_matrix();
-        self.solve_rt(rot.matrix(), &base_from_flange.translation.vector, q6_hint_rad)
+        self.solve_rt(
+            rot.matrix(),
+            &base_from_flange.translation.vector,
+            q6_hint_rad,
+        )
     }
 
     /// Every solution for a TCP target: `base_from_flange = base_from_tcp · tcp_from_flange`.
@@ -399,10 +403,7 @@ impl UrIk {
             } else {
                 None
             }) else {
-                miss(
-                    d4.abs() - r_m,
-                    UnreachableCause::InsideShoulderCylinder,
-                );
+                miss(d4.abs() - r_m, UnreachableCause::InsideShoulderCylinder);
                 out.unreachable = best_miss;
                 return out;
             };

@@ -169,7 +169,10 @@ mod tests {
                 let det = jacobian_flange(&m, &q).determinant().abs();
                 let s = singularity_distances(&m, &q);
                 let expect = (a2 * a3).abs() * s.elbow * s.wrist * s.shoulder_m;
-                assert!((det - expect).abs() < 1e-12, "{preset:?} det={det} expect={expect}");
+                assert!(
+                    (det - expect).abs() < 1e-12,
+                    "{preset:?} det={det} expect={expect}"
+                );
                 let d4 = m.lengths_m()[3];
                 let r = (s.shoulder_m.powi(2) + d4 * d4).sqrt();
                 assert!((r - s.wrist_centre_from_base_axis_m).abs() < 1e-12);

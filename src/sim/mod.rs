@@ -1,9 +1,29 @@
 //! The pick-and-place simulation: a rapier world of the cell (conveyor, producer,
 //! sensors, bins, UR arm under joint servos, vacuum or RG2 gripper), the seed's main
 //! loop as a controller, and the sorting metrics.
+//!
+//! Entry points: [`simulate`] (default perception and IK) and [`simulate_with`]
+//! (plug in a [`Perception`]).
 
+mod perception;
+mod producer;
+mod report;
+mod run;
+mod topview;
 mod trajectory;
 mod world;
 
+pub use perception::*;
+pub use producer::*;
+pub use report::*;
+pub use run::*;
+pub use topview::render_top_view;
 pub use trajectory::*;
 pub use world::*;
+
+use crate::model::Cell;
+
+/// The perception the simulation uses by default.
+pub fn default_perception(_cell: &Cell) -> Box<dyn Perception> {
+    Box::new(TruthPerception)
+}

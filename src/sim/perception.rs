@@ -1,0 +1,206 @@
+//! The controller's plug-in steps: perception (camera → pick target) and IK.
+
+use crate::kinematics::{QpRefiner, RefineSettings, UrIk, nearest_solution};
+use crate::math::{Iso3, Joints, Point3};
+use crate::model::{Cell, HsvRange, PartColor, VisionParams};
+
+/// A cube as the simulation knows it, handed to perception to render from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CubeState {
+    /// Sequence number.
+    pub id: usize,
+    /// True colour.
+    pub color: PartColor,
+    /// Centre pose in the world.
+    pub world_from_cube: Iso3,
+}
+
+/// What perception hands the controller: which bin, and where to grasp.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PickTarget {
+    /// The colour the detector saw (decides the bin).
+    pub color: PartColor,
+    /// Centre of the cube's top face in the world (m).
+    pub top_world: Point3<f64>,
+    /// Yaw of the cube about the world z axis, folded into (−π/4, π/4] (rad).
+    pub yaw_rad: f64,
+    /// The camera frame the target came from, when the perception renders one.
+    pub frame: Option<image::RgbImage>,
+}
+
+/// The perception step: look at the stop point and choose the cube to pick.
+pub trait Perception {
+    /// `None` when nothing is detected.
+    fn perceive(&mut self, cell: &Cell, cubes: &[CubeState]) -> Option<PickTarget>;
+}
+
+/// The IK step: a joint configuration for a TCP pose.
+pub trait IkSolver {
+    /// `world_from_tcp` target; `seed` is the current configuration. `None` when
+    /// unreachable within the limits.
+    fn solve(&mut self, world_from_tcp: &Iso3, seed: &Joints) -> Option<Joints>;
+}
+
+/// Folds a cube yaw into (−π/4, π/4]: a cube looks the same every quarter turn.
+pub fn fold_quarter_turn(yaw_rad: f64) -> f64 {
+    let q = std::f64::consts::FRAC_PI_2;
+    let mut y = yaw_rad % q;
+    if y > 0.5 * q {
+        y -= q;
+    } else if y <= -0.5 * q {
+        y += q;
+    }
+    y
+}
+
+/// OpenCV-scaled HSV (H 0–180, S, V 0–255) of an sRGB colour.
+pub fn rgb_to_hsv_cv(rgb: [u8; 3]) -> (u8, u8, u8) {
+    let [r, g, b] = rgb.map(f64::from);
+    let v = r.max(g).max(b);
+    let mn = r.min(g).min(b);
+    let d = v - mn;
+    let s = if v > 0.0 { 255.0 * d / v } else { 0.0 };
+    let h_deg = if d == 0.0 {
+        0.0
+    } else if v == r {
+        60.0 * (g - b) / d
+    } else if v == g {
+        120.0 + 60.0 * (b - r) / d
+    } else {
+        240.0 + 60.0 * (r - g) / d
+    };
+    let h_deg = if h_deg < 0.0 { h_deg + 360.0 } else { h_deg };
+    (
+        (h_deg / 2.0).round() as u8 % 180,
+        s.round() as u8,
+        v.round() as u8,
+    )
+}
+
+/// The colour whose HSV range contains `rgb`, first in the cell's order.
+pub fn classify_rgb(vision: &VisionParams, rgb: [u8; 3]) -> Option<PartColor> {
+    let (h, s, v) = rgb_to_hsv_cv(rgb);
+    vision
+        .hsv
+        .iter()
+        .find(|(_, r): &&(PartColor, HsvRange)| r.contains(h, s, v))
+        .map(|(c, _)| *c)
+}
+
+/// Perception from the simulation's own state: the cube nearest the pick point, its
+/// colour classified by the cell's HSV ranges from its surface colour, exact position
+/// and yaw. A reference for the camera pipeline, and the fallback when no camera is
+/// configured.
+#[derive(Clone, Debug, Default)]
+pub struct TruthPerception;
+
+impl Perception for TruthPerception {
+    fn perceive(&mut self, cell: &Cell, cubes: &[CubeState]) -> Option<PickTarget> {
+        let stop = cell.conveyor.stop_point_world();
+        let half = 0.5 * cell.producer.cube_size_m;
+        let view_m = 0.5 * cell.conveyor.width_m;
+        let (cube, d) = cubes
+            .iter()
+            .map(|c| {
+                let p = c.world_from_cube.translation.vector;
+                (c, ((p.x - stop.x).powi(2) + (p.y - stop.y).powi(2)).sqrt())
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        if d > view_m {
+            return None;
+        }
+        let color = classify_rgb(&cell.vision, cube.color.rgb())?;
+        let top = cube.world_from_cube * Point3::new(0.0, 0.0, half);
+        let x_world = cube.world_from_cube.rotation * crate::math::Vector3::x();
+        Some(PickTarget {
+            color,
+            top_world: top,
+            yaw_rad: fold_quarter_turn(x_world.y.atan2(x_world.x)),
+            frame: None,
+        })
+    }
+}
+
+/// Analytic UR IK: every branch, the one nearest the seed, then QP refinement.
+pub struct AnalyticIk {
+    ik: UrIk,
+    refiner: QpRefiner,
+    model: crate::model::RobotModel,
+    flange_from_tcp: Iso3,
+}
+
+impl AnalyticIk {
+    /// For the cell's robot and tool. `None` if the robot is not a UR-type DH table.
+    pub fn new(cell: &Cell) -> Option<Self> {
+        Some(Self {
+            ik: UrIk::new(&cell.robot).ok()?,
+            refiner: QpRefiner::new(RefineSettings {
+                tol_m: 1e-9,
+                tol_rad: 1e-9,
+                max_iter: 20,
+                ..RefineSettings::default()
+            })
+            .ok()?,
+            model: cell.robot.clone(),
+            flange_from_tcp: cell.tool.flange_from_tcp,
+        })
+    }
+}
+
+impl IkSolver for AnalyticIk {
+    fn solve(&mut self, world_from_tcp: &Iso3, seed: &Joints) -> Option<Joints> {
+        let base_from_tcp = self.model.world_from_base.inverse() * world_from_tcp;
+        let sols = self
+            .ik
+            .solve_tcp(&base_from_tcp, &self.flange_from_tcp, seed[5]);
+        let near = nearest_solution(&sols, &self.model.limits, seed, &[1.0; 6])?;
+        let base_from_flange = base_from_tcp * self.flange_from_tcp.inverse();
+        let r = self.refiner.refine(&self.model, &base_from_flange, &near.q);
+        if r.pos_err_m < 1e-6 && r.rot_err_rad < 1e-6 {
+            Some(r.q)
+        } else {
+            Some(near.q)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::default_cell;
+
+    #[test]
+    fn default_colours_classify_as_themselves() {
+        let cell = default_cell();
+        for c in PartColor::ALL {
+            assert_eq!(classify_rgb(&cell.vision, c.rgb()), Some(c), "{c:?}");
+        }
+        assert_eq!(rgb_to_hsv_cv([255, 0, 0]), (0, 255, 255));
+        assert_eq!(rgb_to_hsv_cv([0, 0, 255]), (120, 255, 255));
+    }
+
+    #[test]
+    fn folding_keeps_a_quarter_turn() {
+        let f = fold_quarter_turn(1.2);
+        assert!((f - (1.2 - std::f64::consts::FRAC_PI_2)).abs() < 1e-12);
+        assert!(fold_quarter_turn(0.3) == 0.3);
+        assert!(fold_quarter_turn(-0.9) > -0.79);
+    }
+
+    #[test]
+    fn analytic_ik_reaches_the_pick_and_drop_poses() {
+        let cell = default_cell();
+        let mut ik = AnalyticIk::new(&cell).expect("UR10 is a UR arm");
+        let mut seed = cell.targets.home;
+        let mut targets = vec![cell.pick_pose_world()];
+        targets.extend(cell.bins.iter().map(|b| cell.drop_pose_world(b)));
+        for t in targets {
+            let q = ik.solve(&t, &seed).expect("reachable");
+            let got =
+                crate::kinematics::world_from_tcp(&cell.robot, &q, &cell.tool.flange_from_tcp);
+            let (p, r) = crate::math::pose_error(&got, &t);
+            assert!(p < 1e-6 && r < 1e-6, "{p} {r}");
+            seed = q;
+        }
+    }
+}

@@ -1,0 +1,783 @@
+//! The seed's main loop, made robust, driving the world: wait for the stop sensor →
+//! perceive → IK → approach, descend, grasp, lift, verify → drop pose of the detected
+//! colour's bin → release → back over the pick point. Failed detections, grasps and IK
+//! are retried `sim.retries` times and then reported.
+
+use std::collections::VecDeque;
+use std::time::Instant;
+
+use crate::kinematics::world_from_tcp;
+use crate::math::{Iso3, Joints, Point3, Translation3, UnitQuaternion, Vector3};
+use crate::model::{Cell, GripperKind, PartColor};
+
+use super::perception::{AnalyticIk, CubeState, IkSolver, Perception, PickTarget};
+use super::producer::PartSequence;
+use super::report::*;
+use super::trajectory::QuinticMove;
+use super::world::World;
+
+/// Why a simulation cannot run.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    /// The robot's DH table is not a UR-type arm the analytic IK handles.
+    #[error("the analytic IK does not support this robot's DH table")]
+    UnsupportedRobot,
+    /// A fixed target of the cycle has no IK solution.
+    #[error("the {target} pose is unreachable: no IK solution within the joint limits")]
+    Unreachable {
+        /// Which target (`wait`, a bin id).
+        target: String,
+    },
+    /// A duration that is not a positive finite number.
+    #[error("the simulated duration must be positive and finite, got {duration_s} s")]
+    BadDuration {
+        /// The value given.
+        duration_s: f64,
+    },
+}
+
+/// Options of one run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimOptions {
+    /// Which gripper.
+    pub gripper: GripperKind,
+    /// Simulated duration (s).
+    pub duration_s: f64,
+    /// Producer seed.
+    pub seed: u64,
+    /// Error added to every detected yaw (rad): fault injection for the RG2.
+    pub yaw_error_rad: f64,
+    /// Keep the camera frame and a top view of the cell at each pick.
+    pub keep_frames: bool,
+}
+
+impl SimOptions {
+    /// The cell's gripper and duration, seed 0.
+    pub fn for_cell(cell: &Cell) -> Self {
+        Self {
+            gripper: cell.tool.gripper.kind,
+            duration_s: cell.sim.duration_s,
+            seed: 0,
+            yaw_error_rad: 0.0,
+            keep_frames: false,
+        }
+    }
+}
+
+/// Images kept at one pick (`--frames`).
+#[derive(Clone, Debug)]
+pub struct PickFrames {
+    /// Simulated time of the pick (s).
+    pub time_s: f64,
+    /// The camera frame perception processed, when it renders one.
+    pub camera: Option<image::RgbImage>,
+    /// A top view of the cell.
+    pub top_view: image::RgbImage,
+}
+
+/// A finished run.
+#[derive(Clone, Debug)]
+pub struct SimRun {
+    /// The measurements.
+    pub report: SimReport,
+    /// Images per pick, when asked for.
+    pub frames: Vec<PickFrames>,
+}
+
+#[derive(Clone, Debug)]
+enum Action {
+    Move(QuinticMove),
+    Dwell(f64),
+    Grip,
+    Release,
+    Verify,
+    Finish,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Mode {
+    /// Executing the action queue.
+    Busy,
+    /// At the wait pose, watching the stop sensor.
+    Idle,
+}
+
+struct Cycle {
+    ready_t_s: f64,
+    color: PartColor,
+    attempts: u32,
+}
+
+/// Sensors: boxes in the conveyor frame that see cube centres.
+struct Sensors {
+    conveyor_from_world: Iso3,
+    stop_x_m: (f64, f64),
+    producer_x_m: (f64, f64),
+    half_width_m: f64,
+    cube_size_m: f64,
+}
+
+impl Sensors {
+    fn new(cell: &Cell) -> Self {
+        let s = cell.producer.cube_size_m;
+        let c = &cell.conveyor;
+        Self {
+            conveyor_from_world: c.world_from_conveyor.inverse(),
+            // The belt stops when a cube centre reaches the stop point; friction brings
+            // the cube to rest within a few millimetres of it.
+            stop_x_m: (c.stop_x_m - 0.004, c.stop_x_m + s),
+            producer_x_m: (cell.producer.drop_x_m - s, cell.producer.drop_x_m + s),
+            half_width_m: 0.5 * c.width_m,
+            cube_size_m: s,
+        }
+    }
+
+    fn on_belt_at(&self, p_world: &Point3<f64>, range: (f64, f64)) -> bool {
+        let p = self.conveyor_from_world * p_world;
+        p.x >= range.0
+            && p.x <= range.1
+            && p.y.abs() <= self.half_width_m
+            && p.z > 0.0
+            && p.z < 1.5 * self.cube_size_m
+    }
+
+    fn on_belt(&self, p_world: &Point3<f64>, length_m: f64) -> bool {
+        self.on_belt_at(p_world, (-0.01, length_m + 0.01))
+    }
+}
+
+#[derive(Default)]
+struct TrackingAcc {
+    n: u64,
+    joint_sq: f64,
+    joint_max: f64,
+    tcp_sq: f64,
+    tcp_max: f64,
+    tcp_max_carrying: f64,
+    tcp_max_at_grasp: f64,
+}
+
+/// Runs the simulation with the analytic IK and the given perception.
+pub fn simulate_with(
+    cell: &Cell,
+    opts: &SimOptions,
+    perception: &mut dyn Perception,
+    progress: &mut dyn FnMut(f64),
+) -> Result<SimRun, SimError> {
+    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
+        return Err(SimError::BadDuration {
+            duration_s: opts.duration_s,
+        });
+    }
+    let mut ik = AnalyticIk::new(cell).ok_or(SimError::UnsupportedRobot)?;
+    Simulation::new(cell, opts, &mut ik)?.run(perception, &mut ik, progress)
+}
+
+/// Runs the simulation with the default perception (the camera pipeline) and IK.
+pub fn simulate(cell: &Cell, opts: &SimOptions) -> Result<SimRun, SimError> {
+    let mut p = super::default_perception(cell);
+    simulate_with(cell, opts, p.as_mut(), &mut |_| {})
+}
+
+struct Simulation<'c> {
+    cell: &'c Cell,
+    opts: SimOptions,
+    world: World,
+    sensors: Sensors,
+    seq: PartSequence,
+    q_wait: Joints,
+    q_ref: Joints,
+    qd_ref: Joints,
+    queue: VecDeque<Action>,
+    current: Option<(Action, f64)>,
+    mode: Mode,
+    cycle: Option<Cycle>,
+    next_drop_t_s: f64,
+    bin_of: Vec<Option<usize>>,
+    picked: Vec<bool>,
+    rg2_held: Option<usize>,
+    grasp_pose: Option<Iso3>,
+    failures: Failures,
+    cycle_times: Vec<f64>,
+    tracking: TrackingAcc,
+    frames: Vec<PickFrames>,
+    detect_backoff_until_s: f64,
+}
+
+impl<'c> Simulation<'c> {
+    fn new(cell: &'c Cell, opts: &SimOptions, ik: &mut dyn IkSolver) -> Result<Self, SimError> {
+        let home = cell.targets.home;
+        let wait_pose = Self::pose_at(
+            cell,
+            &(cell.pick_pose_world().translation.vector
+                + Vector3::z() * cell.targets.approach_height_m)
+                .into(),
+            0.0,
+        );
+        let q_wait = ik.solve(&wait_pose, &home).ok_or(SimError::Unreachable {
+            target: "wait".into(),
+        })?;
+        for b in &cell.bins {
+            ik.solve(&cell.drop_pose_world(b), &q_wait)
+                .ok_or_else(|| SimError::Unreachable {
+                    target: b.id.clone(),
+                })?;
+        }
+        let world = World::new(cell, opts.gripper, &q_wait);
+        Ok(Self {
+            cell,
+            opts: opts.clone(),
+            world,
+            sensors: Sensors::new(cell),
+            seq: PartSequence::new(&cell.producer, opts.seed),
+            q_wait,
+            q_ref: q_wait,
+            qd_ref: [0.0; 6],
+            queue: VecDeque::new(),
+            current: None,
+            mode: Mode::Idle,
+            cycle: None,
+            next_drop_t_s: 0.0,
+            bin_of: Vec::new(),
+            picked: Vec::new(),
+            rg2_held: None,
+            grasp_pose: None,
+            failures: Failures::default(),
+            cycle_times: Vec::new(),
+            tracking: TrackingAcc::default(),
+            frames: Vec::new(),
+            detect_backoff_until_s: 0.0,
+        })
+    }
+
+    /// `world_from_tcp` at a point, tool down, turned by `yaw_rad` about the world z.
+    fn pose_at(cell: &Cell, p: &Point3<f64>, yaw_rad: f64) -> Iso3 {
+        Iso3::from_parts(
+            Translation3::from(p.coords),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw_rad)
+                * cell.targets.world_from_tcp_down,
+        )
+    }
+
+    fn run(
+        mut self,
+        perception: &mut dyn Perception,
+        ik: &mut dyn IkSolver,
+        progress: &mut dyn FnMut(f64),
+    ) -> Result<SimRun, SimError> {
+        let wall = Instant::now();
+        let dt = self.cell.sim.dt_s;
+        let n_steps = (self.opts.duration_s / dt).round() as u64;
+        let report_every = ((1.0 / dt).round() as u64).max(1);
+        for step in 0..n_steps {
+            self.produce();
+            self.sense();
+            self.control(perception, ik);
+            self.world.command_joints(&self.q_ref, &self.qd_ref);
+            self.world.step();
+            self.track();
+            if step % report_every == 0 {
+                progress(step as f64 / n_steps as f64);
+            }
+        }
+        progress(1.0);
+        let wall_s = wall.elapsed().as_secs_f64();
+        Ok(self.finish(n_steps, wall_s))
+    }
+
+    fn t(&self) -> f64 {
+        self.world.time_s()
+    }
+
+    fn produce(&mut self) {
+        let t = self.t();
+        if t < self.next_drop_t_s {
+            return;
+        }
+        let blocked = (0..self.world.cubes().len()).any(|i| {
+            self.sensors
+                .on_belt_at(&self.world.cube_center_world(i), self.sensors.producer_x_m)
+        });
+        if blocked {
+            return;
+        }
+        let d = self.seq.next_drop();
+        let p = &self.cell.producer;
+        let conveyor_from_cube = Iso3::from_parts(
+            Translation3::new(
+                p.drop_x_m,
+                d.lateral_m,
+                0.5 * p.cube_size_m + p.drop_height_m,
+            ),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d.yaw_rad),
+        );
+        self.world.spawn_cube(
+            d.color,
+            &(self.cell.conveyor.world_from_conveyor * conveyor_from_cube),
+        );
+        self.bin_of.push(None);
+        self.picked.push(false);
+        self.next_drop_t_s = t + p.interval_s;
+    }
+
+    /// The stop sensor stops the belt; bin sensors register arrivals.
+    fn sense(&mut self) {
+        let mut stop = false;
+        for i in 0..self.world.cubes().len() {
+            if self.bin_of[i].is_some() {
+                continue;
+            }
+            let p = self.world.cube_center_world(i);
+            if self.sensors.on_belt_at(&p, self.sensors.stop_x_m) {
+                stop = true;
+                continue;
+            }
+            for (b, bin) in self.cell.bins.iter().enumerate() {
+                let q = bin.world_from_bin.inverse() * p;
+                if q.x.abs() <= 0.5 * bin.inner_size_m[0]
+                    && q.y.abs() <= 0.5 * bin.inner_size_m[1]
+                    && q.z >= 0.0
+                    && q.z <= bin.wall_height_m
+                {
+                    self.bin_of[i] = Some(b);
+                }
+            }
+        }
+        self.world.set_belt_running(!stop);
+    }
+
+    /// The cube at the stop point, at rest.
+    fn cube_ready(&self) -> bool {
+        (0..self.world.cubes().len()).any(|i| {
+            self.bin_of[i].is_none()
+                && self
+                    .sensors
+                    .on_belt_at(&self.world.cube_center_world(i), self.sensors.stop_x_m)
+                && self.world.cube_speed_m_s(i) < 0.01
+        })
+    }
+
+    fn cube_states(&self) -> Vec<CubeState> {
+        self.world
+            .cubes()
+            .iter()
+            .map(|c| CubeState {
+                id: c.id,
+                color: c.color,
+                world_from_cube: self.world.world_from_cube(c.id),
+            })
+            .collect()
+    }
+
+    fn control(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
+        let t = self.t();
+        if self.mode == Mode::Idle {
+            if t < self.detect_backoff_until_s || !self.cube_ready() {
+                return;
+            }
+            self.start_cycle(perception, ik);
+            return;
+        }
+        loop {
+            if self.current.is_none() {
+                match self.queue.pop_front() {
+                    Some(a) => {
+                        self.current = Some((a, t));
+                    }
+                    None => {
+                        self.mode = Mode::Idle;
+                        return;
+                    }
+                }
+            }
+            let Some((action, t0)) = self.current.clone() else {
+                return;
+            };
+            let done = match &action {
+                Action::Move(m) => {
+                    let s = m.sample(t - t0);
+                    self.q_ref = s.q;
+                    self.qd_ref = s.qd;
+                    t - t0 >= m.duration_s
+                }
+                Action::Dwell(d) => t - t0 >= *d,
+                Action::Grip => {
+                    self.grip();
+                    true
+                }
+                Action::Release => {
+                    self.release();
+                    true
+                }
+                Action::Verify => {
+                    self.verify();
+                    true
+                }
+                Action::Finish => {
+                    self.queue.clear();
+                    true
+                }
+            };
+            if !done {
+                return;
+            }
+            self.qd_ref = [0.0; 6];
+            self.current = None;
+        }
+    }
+
+    fn move_to(&mut self, from: &Joints, to: &Joints) -> QuinticMove {
+        let l = &self.cell.robot.limits;
+        QuinticMove::timed(*from, *to, &l.speed_rad_s, &l.accel_rad_s2, 0.05)
+    }
+
+    fn fail(&mut self, kind: &str) {
+        let retries = self.cell.sim.retries;
+        let Some(c) = self.cycle.as_mut() else {
+            return;
+        };
+        c.attempts += 1;
+        if c.attempts > retries {
+            let attempts = c.attempts;
+            self.failures.given_up.push(FailureEvent {
+                time_s: self.world.time_s(),
+                kind: kind.to_string(),
+                attempts,
+            });
+            self.cycle = None;
+        }
+        self.detect_backoff_until_s = self.world.time_s() + 0.5;
+    }
+
+    fn start_cycle(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
+        let t = self.t();
+        if self.cycle.is_none() {
+            self.cycle = Some(Cycle {
+                ready_t_s: t,
+                color: PartColor::Red,
+                attempts: 0,
+            });
+        }
+        let cubes = self.cube_states();
+        let Some(target) = perception.perceive(self.cell, &cubes) else {
+            self.failures.detection_attempts += 1;
+            self.fail("detection");
+            return;
+        };
+        let Some(bin) = self.cell.bin_for(target.color) else {
+            self.failures.detection_attempts += 1;
+            self.fail("detection");
+            return;
+        };
+        if let Some(c) = self.cycle.as_mut() {
+            c.color = target.color;
+        }
+        let plan = self.plan(&target, bin.id.clone(), ik);
+        let Some(plan) = plan else {
+            self.failures.ik_attempts += 1;
+            self.fail("ik");
+            return;
+        };
+        if self.opts.keep_frames {
+            self.frames.push(PickFrames {
+                time_s: t,
+                camera: target.frame.clone(),
+                top_view: super::topview::render_top_view(
+                    self.cell,
+                    &cubes,
+                    &self.world.world_from_tcp(),
+                ),
+            });
+        }
+        self.queue = plan;
+        self.mode = Mode::Busy;
+    }
+
+    fn plan(
+        &mut self,
+        target: &PickTarget,
+        bin_id: String,
+        ik: &mut dyn IkSolver,
+    ) -> Option<VecDeque<Action>> {
+        let cell = self.cell;
+        let g = &cell.tool.gripper;
+        let (yaw, grasp_depth_m) = match self.opts.gripper {
+            GripperKind::Vacuum => (0.0, 0.0),
+            GripperKind::Rg2 => (
+                target.yaw_rad + self.opts.yaw_error_rad,
+                // Fingertips 1 cm above the belt: the pads cover the cube's sides.
+                cell.producer.cube_size_m - 0.01,
+            ),
+        };
+        let grasp_p = target.top_world - Vector3::z() * grasp_depth_m;
+        let pre_p = target.top_world + Vector3::z() * cell.targets.approach_height_m;
+        let grasp = Self::pose_at(cell, &grasp_p, yaw);
+        let pre = Self::pose_at(cell, &pre_p, yaw);
+        let bin = cell.bins.iter().find(|b| b.id == bin_id)?;
+        let drop = cell.drop_pose_world(bin);
+        let q_pre = ik.solve(&pre, &self.q_ref)?;
+        let q_grasp = ik.solve(&grasp, &q_pre)?;
+        let q_drop = ik.solve(&drop, &q_pre)?;
+        let q_wait = ik.solve(
+            &Self::pose_at(
+                cell,
+                &(cell.pick_pose_world().translation.vector
+                    + Vector3::z() * cell.targets.approach_height_m)
+                    .into(),
+                0.0,
+            ),
+            &q_drop,
+        )?;
+        self.grasp_pose = Some(grasp);
+        let settle = cell.sim.settle_time_s;
+        let act = g.actuation_time_s;
+        let q0 = self.q_ref;
+        let mut a = VecDeque::new();
+        a.push_back(Action::Move(self.move_to(&q0, &q_pre)));
+        a.push_back(Action::Move(self.move_to(&q_pre, &q_grasp)));
+        a.push_back(Action::Dwell(settle));
+        a.push_back(Action::Grip);
+        a.push_back(Action::Dwell(act));
+        a.push_back(Action::Move(self.move_to(&q_grasp, &q_pre)));
+        a.push_back(Action::Verify);
+        a.push_back(Action::Move(self.move_to(&q_pre, &q_drop)));
+        a.push_back(Action::Dwell(settle));
+        a.push_back(Action::Release);
+        a.push_back(Action::Dwell(act));
+        a.push_back(Action::Move(self.move_to(&q_drop, &q_wait)));
+        a.push_back(Action::Finish);
+        self.q_wait = q_wait;
+        Some(a)
+    }
+
+    /// The cube whose centre is nearest the TCP.
+    fn nearest_cube(&self) -> Option<(usize, f64)> {
+        let tcp = self.world.world_from_tcp().translation.vector;
+        (0..self.world.cubes().len())
+            .filter(|i| self.bin_of[*i].is_none())
+            .map(|i| (i, (self.world.cube_center_world(i).coords - tcp).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+    }
+
+    fn grip(&mut self) {
+        let tcp = self.world.world_from_tcp();
+        if let Some(grasp) = self.grasp_pose {
+            let e = (tcp.translation.vector - grasp.translation.vector).norm();
+            self.tracking.tcp_max_at_grasp = self.tracking.tcp_max_at_grasp.max(e);
+        }
+        match self.opts.gripper {
+            GripperKind::Vacuum => {
+                let Some((i, _)) = self.nearest_cube() else {
+                    return;
+                };
+                // The cup seals when it sits on the cube's top face: the face must be
+                // up, and the cup centre within the tolerance of the face centre.
+                let cube = self.world.world_from_cube(i);
+                let up = cube.rotation * Vector3::z();
+                let half = 0.5 * self.cell.producer.cube_size_m;
+                let top = cube.translation.vector + up * half;
+                let tol = self.cell.tool.gripper.cup_tolerance_m;
+                let d = tcp.translation.vector - top;
+                let lateral = (d - up * d.dot(&up)).norm();
+                let normal = d.dot(&up).abs();
+                if up.z > 10f64.to_radians().cos() && lateral <= tol && normal <= tol {
+                    self.world.vacuum_attach(i);
+                }
+            }
+            GripperKind::Rg2 => self.world.command_fingers(0.0),
+        }
+    }
+
+    fn release(&mut self) {
+        let held = self.held_cube();
+        match self.opts.gripper {
+            GripperKind::Vacuum => self.world.vacuum_release(),
+            GripperKind::Rg2 => {
+                self.world
+                    .command_fingers(0.5 * self.cell.tool.gripper.stroke_m);
+                self.rg2_held = None;
+            }
+        }
+        if let (Some(_), Some(c)) = (held, self.cycle.take()) {
+            self.cycle_times.push(self.world.time_s() - c.ready_t_s);
+        }
+    }
+
+    fn held_cube(&self) -> Option<usize> {
+        match self.opts.gripper {
+            GripperKind::Vacuum => self.world.vacuum_held(),
+            GripperKind::Rg2 => self.rg2_between_fingers(),
+        }
+    }
+
+    /// RG2: the cube whose centre lies between the pads, above the belt.
+    fn rg2_between_fingers(&self) -> Option<usize> {
+        let tcp = self.world.world_from_tcp();
+        let s = self.cell.producer.cube_size_m;
+        let (i, _) = self.nearest_cube()?;
+        let p = tcp.inverse() * self.world.cube_center_world(i);
+        let lifted = !self.sensors.on_belt(
+            &self.world.cube_center_world(i),
+            self.cell.conveyor.length_m,
+        );
+        (lifted && p.x.abs() < 0.5 * s && p.y.abs() < 0.5 * s && p.z < 0.01 && p.z > -s)
+            .then_some(i)
+    }
+
+    fn verify(&mut self) {
+        let held = match self.opts.gripper {
+            GripperKind::Vacuum => self.world.vacuum_held(),
+            GripperKind::Rg2 => {
+                self.rg2_held = self.rg2_between_fingers();
+                self.rg2_held
+            }
+        };
+        if let Some(i) = held {
+            self.picked[i] = true;
+            return;
+        }
+        // Nothing held: open, go back over the pick point, try again.
+        self.failures.grasp_attempts += 1;
+        self.queue.clear();
+        let from = self.q_ref;
+        let back = self.move_to(&from, &self.q_wait.clone());
+        self.queue.push_back(Action::Release);
+        self.queue
+            .push_back(Action::Dwell(self.cell.tool.gripper.actuation_time_s));
+        self.queue.push_back(Action::Move(back));
+        self.queue.push_back(Action::Finish);
+        self.fail("grasp");
+    }
+
+    fn carrying(&self) -> bool {
+        match self.opts.gripper {
+            GripperKind::Vacuum => self.world.vacuum_held().is_some(),
+            GripperKind::Rg2 => self.rg2_held.is_some(),
+        }
+    }
+
+    fn track(&mut self) {
+        let q = self.world.joint_positions();
+        let e = (0..6)
+            .map(|i| (q[i] - self.q_ref[i]).abs())
+            .fold(0.0, f64::max);
+        let want = world_from_tcp(
+            &self.cell.robot,
+            &self.q_ref,
+            &self.cell.tool.flange_from_tcp,
+        );
+        let got = self.world.world_from_tcp();
+        let et = (want.translation.vector - got.translation.vector).norm();
+        let a = &mut self.tracking;
+        a.n += 1;
+        a.joint_sq += e * e;
+        a.joint_max = a.joint_max.max(e);
+        a.tcp_sq += et * et;
+        a.tcp_max = a.tcp_max.max(et);
+        if self.carrying() {
+            self.tracking.tcp_max_carrying = self.tracking.tcp_max_carrying.max(et);
+        }
+    }
+
+    fn finish(self, steps: u64, wall_s: f64) -> SimRun {
+        let n = self.world.cubes().len();
+        let held = self.held_cube();
+        let (mut correct, mut wrong, mut dropped, mut on_belt, mut in_gripper) = (0, 0, 0, 0, 0);
+        let mut bins: Vec<BinCount> = self
+            .cell
+            .bins
+            .iter()
+            .map(|b| BinCount {
+                bin: b.id.clone(),
+                color: b.color.name().into(),
+                correct: 0,
+                wrong: 0,
+            })
+            .collect();
+        for (i, c) in self.world.cubes().iter().enumerate() {
+            if let Some(b) = self.bin_of[i] {
+                if self.cell.bins[b].color == c.color {
+                    correct += 1;
+                    bins[b].correct += 1;
+                } else {
+                    wrong += 1;
+                    bins[b].wrong += 1;
+                }
+            } else if held == Some(i) {
+                in_gripper += 1;
+            } else if self.sensors.on_belt(
+                &self.world.cube_center_world(i),
+                self.cell.conveyor.length_m,
+            ) {
+                on_belt += 1;
+            } else {
+                dropped += 1;
+            }
+        }
+        let picked = self.picked.iter().filter(|p| **p).count();
+        let sim_time_s = self.world.time_s();
+        let a = &self.tracking;
+        let nn = a.n.max(1) as f64;
+        let report = SimReport {
+            cell: self.cell.name.clone(),
+            gripper: self.opts.gripper.name().into(),
+            seed: self.opts.seed,
+            sim_time_s,
+            steps,
+            produced: n,
+            picked,
+            sorted_correctly: correct,
+            missorted: wrong,
+            dropped,
+            on_belt,
+            in_gripper,
+            cubes_per_min: (correct + wrong) as f64 / (sim_time_s / 60.0),
+            mean_cycle_s: if self.cycle_times.is_empty() {
+                0.0
+            } else {
+                self.cycle_times.iter().sum::<f64>() / self.cycle_times.len() as f64
+            },
+            success_rate: if picked == 0 {
+                1.0
+            } else {
+                correct as f64 / picked as f64
+            },
+            bins,
+            failures: self.failures,
+            tracking: Tracking {
+                joint_rms_rad: (a.joint_sq / nn).sqrt(),
+                joint_max_rad: a.joint_max,
+                tcp_rms_m: (a.tcp_sq / nn).sqrt(),
+                tcp_max_m: a.tcp_max,
+                tcp_max_carrying_m: a.tcp_max_carrying,
+                tcp_max_at_grasp_m: a.tcp_max_at_grasp,
+            },
+            timing: Timing {
+                wall_s,
+                speedup: sim_time_s / wall_s.max(1e-9),
+            },
+        };
+        SimRun {
+            report,
+            frames: self.frames,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::default_cell;
+
+    #[test]
+    fn probe_run() {
+        let cell = default_cell();
+        for g in [GripperKind::Vacuum, GripperKind::Rg2] {
+            let mut o = SimOptions::for_cell(&cell);
+            o.duration_s = 60.0;
+            o.gripper = g;
+            let r = simulate(&cell, &o).unwrap().report;
+            eprintln!("{}", serde_json::to_string_pretty(&r).unwrap());
+        }
+    }
+}
