@@ -1,7 +1,7 @@
 //! The controller's plug-in steps: perception (camera → pick target) and IK.
 
 use crate::kinematics::{QpRefiner, RefineSettings, UrIk, nearest_solution};
-use crate::math::{Iso3, Joints, Point3};
+use crate::math::{Iso3, Joints, Point3, Vector3};
 use crate::model::{Cell, HsvRange, PartColor, VisionParams};
 
 /// A cube as the simulation knows it, handed to perception to render from.
@@ -51,6 +51,22 @@ pub fn fold_quarter_turn(yaw_rad: f64) -> f64 {
         y += q;
     }
     y
+}
+
+/// The cube's face that points up: its outward normal and an in-face axis, both in the
+/// world frame (the cube's local axis nearest world z, and the next local axis).
+pub fn top_face_axes(world_from_cube: &Iso3) -> (Vector3<f64>, Vector3<f64>) {
+    let r = world_from_cube.rotation.to_rotation_matrix();
+    let m = r.matrix();
+    let mut best = (0, 0.0f64);
+    for k in 0..3 {
+        if m[(2, k)].abs() > best.1.abs() {
+            best = (k, m[(2, k)]);
+        }
+    }
+    let up = m.column(best.0).into_owned() * best.1.signum();
+    let side = m.column((best.0 + 1) % 3).into_owned();
+    (up, side)
 }
 
 /// OpenCV-scaled HSV (H 0–180, S, V 0–255) of an sRGB colour.
@@ -110,8 +126,8 @@ impl Perception for TruthPerception {
             return None;
         }
         let color = classify_rgb(&cell.vision, cube.color.rgb())?;
-        let top = cube.world_from_cube * Point3::new(0.0, 0.0, half);
-        let x_world = cube.world_from_cube.rotation * crate::math::Vector3::x();
+        let (up, x_world) = top_face_axes(&cube.world_from_cube);
+        let top = Point3::from(cube.world_from_cube.translation.vector + up * half);
         Some(PickTarget {
             color,
             top_world: top,

@@ -10,7 +10,7 @@ use crate::kinematics::world_from_tcp;
 use crate::math::{Iso3, Joints, Point3, Translation3, UnitQuaternion, Vector3};
 use crate::model::{Cell, GripperKind, PartColor};
 
-use super::perception::{AnalyticIk, CubeState, IkSolver, Perception, PickTarget};
+use super::perception::{AnalyticIk, CubeState, IkSolver, Perception, PickTarget, top_face_axes};
 use super::producer::PartSequence;
 use super::report::*;
 use super::trajectory::QuinticMove;
@@ -102,6 +102,19 @@ enum Mode {
     Idle,
 }
 
+/// Release offsets around a bin's drop point, in units of the pattern spacing.
+const DROP_PATTERN: [[f64; 2]; 9] = [
+    [0.0, 0.0],
+    [1.0, 0.0],
+    [0.0, 1.0],
+    [-1.0, 0.0],
+    [0.0, -1.0],
+    [1.0, 1.0],
+    [-1.0, -1.0],
+    [1.0, -1.0],
+    [-1.0, 1.0],
+];
+
 struct Cycle {
     ready_t_s: f64,
     color: PartColor,
@@ -123,9 +136,12 @@ impl Sensors {
         let c = &cell.conveyor;
         Self {
             conveyor_from_world: c.world_from_conveyor.inverse(),
-            // The belt stops when a cube centre reaches the stop point; friction brings
-            // the cube to rest within a few millimetres of it.
-            stop_x_m: (c.stop_x_m - 0.004, c.stop_x_m + s),
+            // The belt stops when a cube centre is one braking distance before the stop
+            // point (friction μ·g decelerates it), so it comes to rest there.
+            stop_x_m: (
+                c.stop_x_m - c.speed_m_s.powi(2) / (2.0 * cell.sim.belt_friction.max(0.05) * 9.81),
+                c.stop_x_m + s,
+            ),
             producer_x_m: (cell.producer.drop_x_m - s, cell.producer.drop_x_m + s),
             half_width_m: 0.5 * c.width_m,
             cube_size_m: s,
@@ -202,6 +218,7 @@ struct Simulation<'c> {
     tracking: TrackingAcc,
     frames: Vec<PickFrames>,
     detect_backoff_until_s: f64,
+    drops_per_bin: std::collections::BTreeMap<String, usize>,
 }
 
 impl<'c> Simulation<'c> {
@@ -247,6 +264,7 @@ impl<'c> Simulation<'c> {
             tracking: TrackingAcc::default(),
             frames: Vec::new(),
             detect_backoff_until_s: 0.0,
+            drops_per_bin: Default::default(),
         })
     }
 
@@ -323,8 +341,9 @@ impl<'c> Simulation<'c> {
     /// The stop sensor stops the belt; bin sensors register arrivals.
     fn sense(&mut self) {
         let mut stop = false;
+        let held = self.carried();
         for i in 0..self.world.cubes().len() {
-            if self.bin_of[i].is_some() {
+            if self.bin_of[i].is_some() || held == Some(i) {
                 continue;
             }
             let p = self.world.cube_center_world(i);
@@ -337,7 +356,7 @@ impl<'c> Simulation<'c> {
                 if q.x.abs() <= 0.5 * bin.inner_size_m[0]
                     && q.y.abs() <= 0.5 * bin.inner_size_m[1]
                     && q.z >= 0.0
-                    && q.z <= bin.wall_height_m
+                    && q.z <= bin.wall_height_m + self.sensors.cube_size_m
                 {
                     self.bin_of[i] = Some(b);
                 }
@@ -514,7 +533,23 @@ impl<'c> Simulation<'c> {
         let grasp = Self::pose_at(cell, &grasp_p, yaw);
         let pre = Self::pose_at(cell, &pre_p, yaw);
         let bin = cell.bins.iter().find(|b| b.id == bin_id)?;
+        // Cubes are released over a 3×3 pattern around the bin's drop point so they do
+        // not stack into a tower under it.
+        let k = self.drops_per_bin.entry(bin.id.clone()).or_insert(0);
+        let [ox, oy] = DROP_PATTERN[*k % DROP_PATTERN.len()];
+        *k += 1;
+        let spacing = (0.5 * bin.inner_size_m[0].min(bin.inner_size_m[1])
+            - 0.5 * cell.producer.cube_size_m
+            - 0.01)
+            .clamp(0.0, 1.5 * cell.producer.cube_size_m);
         let drop = cell.drop_pose_world(bin);
+        let drop = Iso3::from_parts(
+            Translation3::from(
+                drop.translation.vector
+                    + bin.world_from_bin.rotation * Vector3::new(ox * spacing, oy * spacing, 0.0),
+            ),
+            drop.rotation,
+        );
         let q_pre = ik.solve(&pre, &self.q_ref)?;
         let q_grasp = ik.solve(&grasp, &q_pre)?;
         let q_drop = ik.solve(&drop, &q_pre)?;
@@ -573,7 +608,7 @@ impl<'c> Simulation<'c> {
                 // The cup seals when it sits on the cube's top face: the face must be
                 // up, and the cup centre within the tolerance of the face centre.
                 let cube = self.world.world_from_cube(i);
-                let up = cube.rotation * Vector3::z();
+                let (up, _) = top_face_axes(&cube);
                 let half = 0.5 * self.cell.producer.cube_size_m;
                 let top = cube.translation.vector + up * half;
                 let tol = self.cell.tool.gripper.cup_tolerance_m;
@@ -598,8 +633,10 @@ impl<'c> Simulation<'c> {
                 self.rg2_held = None;
             }
         }
-        if let (Some(_), Some(c)) = (held, self.cycle.take()) {
-            self.cycle_times.push(self.world.time_s() - c.ready_t_s);
+        if held.is_some() {
+            if let Some(c) = self.cycle.take() {
+                self.cycle_times.push(self.world.time_s() - c.ready_t_s);
+            }
         }
     }
 
@@ -649,11 +686,16 @@ impl<'c> Simulation<'c> {
         self.fail("grasp");
     }
 
-    fn carrying(&self) -> bool {
+    /// The cube the gripper carries, as the controller knows it.
+    fn carried(&self) -> Option<usize> {
         match self.opts.gripper {
-            GripperKind::Vacuum => self.world.vacuum_held().is_some(),
-            GripperKind::Rg2 => self.rg2_held.is_some(),
+            GripperKind::Vacuum => self.world.vacuum_held(),
+            GripperKind::Rg2 => self.rg2_held,
         }
+    }
+
+    fn carrying(&self) -> bool {
+        self.carried().is_some()
     }
 
     fn track(&mut self) {
@@ -774,7 +816,7 @@ mod tests {
         let cell = default_cell();
         for g in [GripperKind::Vacuum, GripperKind::Rg2] {
             let mut o = SimOptions::for_cell(&cell);
-            o.duration_s = 60.0;
+            o.duration_s = 300.0;
             o.gripper = g;
             let r = simulate(&cell, &o).unwrap().report;
             eprintln!("{}", serde_json::to_string_pretty(&r).unwrap());
