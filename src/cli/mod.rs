@@ -7,6 +7,7 @@
 mod check;
 mod common;
 mod fk;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -39,6 +40,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Forward kinematics: joint values → flange or TCP pose.
     Fk(fk::FkArgs),
+    /// Simulate the pick-and-place cell headless and report sorting metrics.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
@@ -54,6 +57,7 @@ pub fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Fk(a) => fk::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,

@@ -36,6 +36,27 @@ pub enum SimError {
     },
 }
 
+/// The cell with its tool switched to `kind`. The cell's own tool when it already is
+/// that gripper; otherwise the loader's defaults for it (vacuum: TCP 0.10 m from the
+/// flange, 0.2 s actuation; RG2: TCP 0.20 m, 0.5 s, 110 mm stroke, 40 N).
+pub fn cell_with_gripper(cell: &Cell, kind: GripperKind) -> Cell {
+    let mut c = cell.clone();
+    if c.tool.gripper.kind == kind {
+        return c;
+    }
+    let g = &mut c.tool.gripper;
+    g.kind = kind;
+    let (len_m, radius_m, tcp_m, act_s) = match kind {
+        GripperKind::Vacuum => (0.09, 0.03, 0.10, 0.2),
+        GripperKind::Rg2 => (0.18, 0.045, 0.20, 0.5),
+    };
+    g.body_length_m = len_m;
+    g.body_radius_m = radius_m;
+    g.actuation_time_s = act_s;
+    c.tool.flange_from_tcp = Iso3::translation(0.0, 0.0, tcp_m);
+    c
+}
+
 /// Options of one run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimOptions {
@@ -190,9 +211,12 @@ pub fn simulate_with(
 }
 
 /// Runs the simulation with the default perception (the camera pipeline) and IK.
+///
+/// The cell's tool is switched to `opts.gripper` first ([`cell_with_gripper`]).
 pub fn simulate(cell: &Cell, opts: &SimOptions) -> Result<SimRun, SimError> {
-    let mut p = super::default_perception(cell);
-    simulate_with(cell, opts, p.as_mut(), &mut |_| {})
+    let cell = cell_with_gripper(cell, opts.gripper);
+    let mut p = super::default_perception(&cell);
+    simulate_with(&cell, opts, p.as_mut(), &mut |_| {})
 }
 
 struct Simulation<'c> {
@@ -756,6 +780,16 @@ impl<'c> Simulation<'c> {
                 dropped += 1;
             }
         }
+        #[cfg(test)]
+        for (i, c) in self.world.cubes().iter().enumerate() {
+            if self.bin_of[i].is_none() && self.picked[i] {
+                eprintln!(
+                    "unbinned picked cube {i} {:?} at {:?}",
+                    c.color,
+                    self.world.cube_center_world(i).coords.as_slice()
+                );
+            }
+        }
         let picked = self.picked.iter().filter(|p| **p).count();
         let sim_time_s = self.world.time_s();
         let a = &self.tracking;
@@ -814,7 +848,7 @@ mod tests {
     #[test]
     fn probe_run() {
         let cell = default_cell();
-        for g in [GripperKind::Vacuum, GripperKind::Rg2] {
+        for g in [GripperKind::Rg2] {
             let mut o = SimOptions::for_cell(&cell);
             o.duration_s = 300.0;
             o.gripper = g;

@@ -1,0 +1,343 @@
+//! `celldesign simulate`: the headless pick-and-place simulation, one run or the seed's
+//! five-run tables per gripper.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::Context;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::Status;
+use super::common::{Format, fmt_f, load_cell, write_atomic};
+use crate::model::{Cell, GripperKind};
+use crate::sim::{self, SimOptions, SimReport, SimRun};
+
+/// Gripper choice on the command line.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum GripperArg {
+    /// Suction cup.
+    Vacuum,
+    /// OnRobot RG2 two-finger gripper.
+    Rg2,
+}
+
+impl From<GripperArg> for GripperKind {
+    fn from(g: GripperArg) -> Self {
+        match g {
+            GripperArg::Vacuum => GripperKind::Vacuum,
+            GripperArg::Rg2 => GripperKind::Rg2,
+        }
+    }
+}
+
+/// Arguments of `simulate`.
+#[derive(Debug, clap::Args)]
+pub struct SimulateArgs {
+    /// Cell file (default: the built-in cell).
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// Simulated duration (s); default: the cell's `sim.duration` (300 s).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Producer seed; with --runs, the first of N consecutive seeds.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Gripper; default: the cell's (one run) or both (with --runs).
+    #[arg(long, value_enum)]
+    pub gripper: Option<GripperArg>,
+    /// Repeat with seeds N..N+runs−1 and print the seed's table layout (Tables 2–4).
+    #[arg(long)]
+    pub runs: Option<u32>,
+    /// Output format (text or json).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Save the camera frame and a top view of the cell at every pick into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub frames: Option<PathBuf>,
+    /// Error added to every detected yaw (degrees): fault injection for the RG2.
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub yaw_error_deg: f64,
+    /// No progress bar.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// The seed's published results (DIGEST.md, Tables 2–4): cubes/min per run, success %
+/// per run.
+pub fn seed_results(kind: GripperKind) -> ([f64; 5], [f64; 5]) {
+    match kind {
+        GripperKind::Vacuum => ([3.0, 3.0, 3.2, 3.2, 3.2], [100.0; 5]),
+        GripperKind::Rg2 => ([0.8, 1.2, 1.4, 0.6, 1.2], [100.0, 100.0, 100.0, 75.0, 85.0]),
+    }
+}
+
+#[derive(Serialize)]
+struct GripperSummary {
+    gripper: String,
+    runs: usize,
+    mean_cubes_per_min: f64,
+    mean_success_rate: f64,
+    seed_mean_cubes_per_min: f64,
+    seed_mean_success_rate: f64,
+}
+
+#[derive(Serialize)]
+struct WallTiming {
+    wall_s: f64,
+}
+
+#[derive(Serialize)]
+struct RunsJson<'a> {
+    runs: Vec<&'a SimReport>,
+    summary: Vec<GripperSummary>,
+    timing: WallTiming,
+}
+
+/// Runs `simulate`.
+pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
+    let base = load_cell(args.cell.as_deref())?;
+    let duration_s = args.duration.unwrap_or(base.sim.duration_s);
+    if !(duration_s.is_finite() && duration_s > 0.0) {
+        anyhow::bail!("--duration must be a positive number of seconds, got {duration_s}");
+    }
+    if !args.yaw_error_deg.is_finite() {
+        anyhow::bail!("--yaw-error-deg must be finite");
+    }
+    let grippers: Vec<GripperKind> = match (args.gripper, args.runs) {
+        (Some(g), _) => vec![g.into()],
+        (None, Some(_)) => vec![GripperKind::Vacuum, GripperKind::Rg2],
+        (None, None) => vec![base.tool.gripper.kind],
+    };
+    let n_runs = args.runs.unwrap_or(1).max(1);
+    let jobs: Vec<(GripperKind, u64)> = grippers
+        .iter()
+        .flat_map(|g| (0..n_runs).map(move |k| (*g, args.seed + u64::from(k))))
+        .collect();
+    let show = !args.quiet && std::io::stderr().is_terminal();
+    let bar = if show {
+        let b = indicatif::ProgressBar::new(jobs.len() as u64 * 1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let wall = Instant::now();
+    let errors = Mutex::new(Vec::new());
+    let runs: Vec<(GripperKind, SimRun)> = jobs
+        .par_iter()
+        .filter_map(|(g, seed)| {
+            let cell = sim::cell_with_gripper(&base, *g);
+            let opts = SimOptions {
+                gripper: *g,
+                duration_s,
+                seed: *seed,
+                yaw_error_rad: args.yaw_error_deg.to_radians(),
+                keep_frames: args.frames.is_some(),
+            };
+            let mut perception = sim::default_perception(&cell);
+            let mut last = 0u64;
+            let mut progress = |f: f64| {
+                if let Some(b) = &bar {
+                    let now = (f * 1000.0) as u64;
+                    b.inc(now.saturating_sub(last));
+                    last = now;
+                }
+            };
+            match sim::simulate_with(&cell, &opts, perception.as_mut(), &mut progress) {
+                Ok(r) => Some((*g, r)),
+                Err(e) => {
+                    if let Ok(mut v) = errors.lock() {
+                        v.push(anyhow::Error::new(e).context(format!(
+                            "simulation of cell `{}` ({} gripper, seed {seed}) failed",
+                            cell.name,
+                            g.name()
+                        )));
+                    }
+                    None
+                }
+            }
+        })
+        .collect();
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    if let Some(e) = errors.into_inner().ok().and_then(|mut v| v.pop()) {
+        return Err(e);
+    }
+    let wall_s = wall.elapsed().as_secs_f64();
+    if let Some(dir) = &args.frames {
+        save_frames(dir, &runs)?;
+    }
+    let reports: Vec<&SimReport> = runs.iter().map(|(_, r)| &r.report).collect();
+    let summary: Vec<GripperSummary> = grippers
+        .iter()
+        .map(|g| {
+            let rs: Vec<&SimReport> = reports
+                .iter()
+                .copied()
+                .filter(|r| r.gripper == g.name())
+                .collect();
+            let n = rs.len().max(1) as f64;
+            let (sc, ss) = seed_results(*g);
+            GripperSummary {
+                gripper: g.name().into(),
+                runs: rs.len(),
+                mean_cubes_per_min: rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n,
+                mean_success_rate: rs.iter().map(|r| r.success_rate).sum::<f64>() / n,
+                seed_mean_cubes_per_min: sc.iter().sum::<f64>() / 5.0,
+                seed_mean_success_rate: ss.iter().sum::<f64>() / 500.0,
+            }
+        })
+        .collect();
+    match (args.format, args.runs.is_some()) {
+        (Format::Json, false) => println!("{}", serde_json::to_string_pretty(reports[0])?),
+        (Format::Json, true) => println!(
+            "{}",
+            serde_json::to_string_pretty(&RunsJson {
+                runs: reports.clone(),
+                summary,
+                timing: WallTiming { wall_s },
+            })?
+        ),
+        (_, false) => print!("{}", report_text(&base, reports[0])),
+        (_, true) => print!("{}", tables_text(&reports, &grippers, wall_s)),
+    }
+    let problems = reports
+        .iter()
+        .any(|r| !r.accounted() || !r.failures.given_up.is_empty());
+    Ok(if problems {
+        Status::Problems
+    } else {
+        Status::Ok
+    })
+}
+
+fn save_frames(dir: &Path, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create frames directory `{}`", dir.display()))?;
+    for (g, run) in runs {
+        for (k, f) in run.frames.iter().enumerate() {
+            let stem = format!("{}_seed{}_pick{:03}", g.name(), run.report.seed, k);
+            let png = |img: &image::RgbImage| -> anyhow::Result<Vec<u8>> {
+                let mut bytes = Vec::new();
+                img.write_to(
+                    &mut std::io::Cursor::new(&mut bytes),
+                    image::ImageFormat::Png,
+                )
+                .context("cannot encode PNG")?;
+                Ok(bytes)
+            };
+            if let Some(cam) = &f.camera {
+                write_atomic(&dir.join(format!("{stem}_camera.png")), &png(cam)?)?;
+            }
+            write_atomic(&dir.join(format!("{stem}_top.png")), &png(&f.top_view)?)?;
+        }
+    }
+    Ok(())
+}
+
+/// The one-run text report.
+pub fn report_text(cell: &Cell, r: &SimReport) -> String {
+    let mut s = String::new();
+    s += &format!(
+        "simulation of `{}`, {} gripper, seed {}\n",
+        cell.name, r.gripper, r.seed
+    );
+    s += &format!("  produced          {}\n", r.produced);
+    s += &format!("  picked            {}\n", r.picked);
+    s += &format!("  sorted correctly  {}\n", r.sorted_correctly);
+    s += &format!("  mis-sorted        {}\n", r.missorted);
+    s += &format!("  dropped           {}\n", r.dropped);
+    s += &format!("  still on belt     {}\n", r.on_belt);
+    s += &format!("  in the gripper    {}\n", r.in_gripper);
+    s += &format!(
+        "  accounted         {}\n",
+        if r.accounted() { "yes" } else { "NO" }
+    );
+    s += &format!("  cubes per minute  {}\n", fmt_f(r.cubes_per_min, 2));
+    s += &format!("  mean cycle        {} s\n", fmt_f(r.mean_cycle_s, 2));
+    s += &format!(
+        "  success rate      {} %\n",
+        fmt_f(100.0 * r.success_rate, 1)
+    );
+    for b in &r.bins {
+        s += &format!(
+            "  bin {:<13} {} correct, {} wrong colour\n",
+            b.bin, b.correct, b.wrong
+        );
+    }
+    let f = &r.failures;
+    s += &format!(
+        "  failed attempts   detection {}, grasp {}, ik {}; given up {}\n",
+        f.detection_attempts,
+        f.grasp_attempts,
+        f.ik_attempts,
+        f.given_up.len()
+    );
+    let t = &r.tracking;
+    s += &format!(
+        "  tracking error    joints rms {} mrad, max {} mrad; TCP rms {} mm, max {} mm, carrying {} mm, at grasp {} mm\n",
+        fmt_f(1e3 * t.joint_rms_rad, 2),
+        fmt_f(1e3 * t.joint_max_rad, 2),
+        fmt_f(1e3 * t.tcp_rms_m, 2),
+        fmt_f(1e3 * t.tcp_max_m, 2),
+        fmt_f(1e3 * t.tcp_max_carrying_m, 2),
+        fmt_f(1e3 * t.tcp_max_at_grasp_m, 2),
+    );
+    s += &format!(
+        "  simulated time    {} s\n  wall time         {} s ({}× real time)\n",
+        fmt_f(r.sim_time_s, 1),
+        fmt_f(r.timing.wall_s, 3),
+        fmt_f(r.timing.speedup, 0)
+    );
+    s
+}
+
+/// The seed's Tables 2–4 layout: per gripper, per run and mean, beside the seed's own.
+pub fn tables_text(reports: &[&SimReport], grippers: &[GripperKind], wall_s: f64) -> String {
+    let mut s = String::new();
+    for g in grippers {
+        let rs: Vec<&&SimReport> = reports.iter().filter(|r| r.gripper == g.name()).collect();
+        let (sc, ss) = seed_results(*g);
+        s += &format!("{} gripper\n", g.name());
+        s += "  run  seed  cubes/min  success %  | seed project: cubes/min  success %\n";
+        for (k, r) in rs.iter().enumerate() {
+            let (a, b) = if k < 5 {
+                (fmt_f(sc[k], 1), fmt_f(ss[k], 0))
+            } else {
+                ("-".into(), "-".into())
+            };
+            s += &format!(
+                "  {:>3}  {:>4}  {:>9}  {:>9}  | {:>23}  {:>9}\n",
+                k + 1,
+                r.seed,
+                fmt_f(r.cubes_per_min, 2),
+                fmt_f(100.0 * r.success_rate, 1),
+                a,
+                b
+            );
+        }
+        let n = rs.len().max(1) as f64;
+        s += &format!(
+            "  mean        {:>9}  {:>9}  | {:>23}  {:>9}\n",
+            fmt_f(rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n, 2),
+            fmt_f(
+                100.0 * rs.iter().map(|r| r.success_rate).sum::<f64>() / n,
+                1
+            ),
+            fmt_f(sc.iter().sum::<f64>() / 5.0, 2),
+            fmt_f(ss.iter().sum::<f64>() / 5.0, 0),
+        );
+    }
+    s += &format!("wall time {} s\n", fmt_f(wall_s, 2));
+    s
+}
