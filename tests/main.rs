@@ -3,4 +3,5 @@
 mod cli;
 mod collision;
 mod kinematics;
+mod sim;
 mod vision;

@@ -780,16 +780,6 @@ impl<'c> Simulation<'c> {
                 dropped += 1;
             }
         }
-        #[cfg(test)]
-        for (i, c) in self.world.cubes().iter().enumerate() {
-            if self.bin_of[i].is_none() && self.picked[i] {
-                eprintln!(
-                    "unbinned picked cube {i} {:?} at {:?}",
-                    c.color,
-                    self.world.cube_center_world(i).coords.as_slice()
-                );
-            }
-        }
         let picked = self.picked.iter().filter(|p| **p).count();
         let sim_time_s = self.world.time_s();
         let a = &self.tracking;
@@ -843,17 +833,47 @@ impl<'c> Simulation<'c> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::spec::default_cell;
+    use crate::spec::{default_cell, parse_cell};
 
     #[test]
-    fn probe_run() {
+    fn sim_section_is_validated() {
+        let text = format!(
+            "{}\n[sim]\ntime_step = 0.5\n",
+            crate::spec::DEFAULT_CELL_TOML
+        );
+        let e = parse_cell(&text, "t.toml", None).unwrap_err().to_string();
+        assert!(e.contains("sim.time_step"), "{e}");
+        let text = format!(
+            "{}\n[sim]\nkd = [1, 1, 1, 1, 1, -1]\n",
+            crate::spec::DEFAULT_CELL_TOML
+        );
+        let e = parse_cell(&text, "t.toml", None).unwrap_err().to_string();
+        assert!(e.contains("sim.kd"), "{e}");
+        let text = format!(
+            "{}\n[sim]\nretries = 5\nduration = 60\n",
+            crate::spec::DEFAULT_CELL_TOML
+        );
+        let c = parse_cell(&text, "t.toml", None).unwrap();
+        assert_eq!((c.sim.retries, c.sim.duration_s), (5, 60.0));
+    }
+
+    #[test]
+    fn switching_the_gripper_uses_its_tool() {
         let cell = default_cell();
-        for g in [GripperKind::Rg2] {
-            let mut o = SimOptions::for_cell(&cell);
-            o.duration_s = 300.0;
-            o.gripper = g;
-            let r = simulate(&cell, &o).unwrap().report;
-            eprintln!("{}", serde_json::to_string_pretty(&r).unwrap());
-        }
+        let rg2 = cell_with_gripper(&cell, GripperKind::Rg2);
+        assert_eq!(rg2.tool.gripper.kind, GripperKind::Rg2);
+        assert!((rg2.tool.flange_from_tcp.translation.vector.z - 0.20).abs() < 1e-12);
+        assert_eq!(cell_with_gripper(&cell, GripperKind::Vacuum), cell);
+    }
+
+    #[test]
+    fn a_bad_duration_is_an_error() {
+        let cell = default_cell();
+        let mut o = SimOptions::for_cell(&cell);
+        o.duration_s = f64::NAN;
+        assert!(matches!(
+            simulate(&cell, &o),
+            Err(SimError::BadDuration { .. })
+        ));
     }
 }
