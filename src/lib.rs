@@ -17,6 +17,7 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod report;
+pub mod sim;
 pub mod spec;
 pub mod vision;
 pub mod workspace;

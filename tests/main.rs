@@ -3,5 +3,6 @@
 mod cli;
 mod collision;
 mod kinematics;
+mod sim;
 mod vision;
 mod workspace;

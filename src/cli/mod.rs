@@ -10,6 +10,7 @@ mod common;
 mod fk;
 mod vision;
 mod workspace;
+mod simulate;
 
 use std::process::ExitCode;
 
@@ -50,6 +51,8 @@ pub enum Command {
     Camera(camera::CameraArgs),
     /// Detect coloured cubes in images (with a cell: world positions and the pick).
     Vision(vision::VisionArgs),
+    /// Simulate the pick-and-place cell headless and report sorting metrics.
+    Simulate(simulate::SimulateArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
@@ -68,6 +71,7 @@ pub fn main() -> ExitCode {
         Command::Workspace(a) => workspace::run(a),
         Command::Camera(a) => camera::run(a),
         Command::Vision(a) => vision::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
