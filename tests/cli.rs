@@ -100,7 +100,17 @@ fn unknown_key_is_rejected_with_the_nearest_valid_key() {
 
 #[test]
 fn wrong_type_names_the_key() {
-    let text = default_toml().replace("speed = 0.25", "speed = \"fast\"");
+    let text: String = default_toml()
+        .lines()
+        .map(|l| {
+            if l.starts_with("speed = ") {
+                "speed = \"fast\""
+            } else {
+                l
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
     assert_bad(&text, &["conveyor.speed", "invalid type"]);
 }
 
@@ -190,4 +200,105 @@ fn fk_rejects_a_wrong_number_of_joints() {
     let o = run(&["fk", "0", "1"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("expected 6 joint values"));
+}
+
+#[test]
+fn ik_batch_solves_every_reference_pose_to_1e_9() {
+    let reference = repo("tests/data/ur10_fk_rtb.csv");
+    let o = run(&["ik", "--batch", reference.to_str().unwrap()]);
+    // Exit 1 is allowed: some reference configurations put the arm through the floor,
+    // so a row can have no collision-free solution.
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
+    let out = stdout(&o);
+    let ref_rows: Vec<Vec<f64>> = std::fs::read_to_string(&reference)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    let mut found = vec![false; ref_rows.len()];
+    let mut solutions = 0;
+    for line in out.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let row: usize = f[0].parse().unwrap();
+        let q: Vec<f64> = f[2..8].iter().map(|x| x.parse().unwrap()).collect();
+        let pos_err: f64 = f[8].parse().unwrap();
+        let rot_err: f64 = f[9].parse().unwrap();
+        assert!(
+            pos_err < 1e-9 && rot_err < 1e-9,
+            "row {row}: {pos_err} {rot_err}"
+        );
+        solutions += 1;
+        // The generating configuration is among the solutions, modulo 2π.
+        let same = (0..6).all(|j| {
+            let d = (q[j] - ref_rows[row][j]).rem_euclid(std::f64::consts::TAU);
+            d < 1e-7 || std::f64::consts::TAU - d < 1e-7
+        });
+        found[row] |= same;
+    }
+    // Up to 8 per row; fewer where the arm is near a boundary (merged branches).
+    assert!(solutions >= 300, "{solutions} solutions");
+    let missing: Vec<usize> = (0..found.len()).filter(|&i| !found[i]).collect();
+    assert!(
+        missing.is_empty(),
+        "generating configuration not found for rows {missing:?}"
+    );
+}
+
+#[test]
+fn ik_single_pose_lists_branches_and_unreachable_is_exit_1() {
+    let o = run(&[
+        "ik", "--frame", "tcp", "--world", "--rpy", "--deg", "--pose", "0", "-0.8", "0.405", "180",
+        "0", "90",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    for b in [
+        "L-U-N", "L-U-F", "L-D-N", "L-D-F", "R-U-N", "R-U-F", "R-D-N", "R-D-F",
+    ] {
+        assert!(out.contains(b), "{b} missing in\n{out}");
+    }
+    assert!(out.contains(" ok"), "{out}");
+    let o = run(&["ik", "--pose", "3", "0", "0", "0", "0", "0"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        stdout(&o).contains("out of reach by 1.70"),
+        "{}",
+        stdout(&o)
+    );
+    let o = run(&["ik"]);
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn ik_json_solutions_reproduce_the_pose_through_fk() {
+    let o = run(&[
+        "ik", "--pose", "0.5", "-0.4", "0.3", "3.0", "0.2", "0.1", "--format", "json",
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let sols = v["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 8);
+    for s in sols {
+        let q: Vec<String> = s["q_rad"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap().to_string())
+            .collect();
+        let mut args = vec!["fk", "--format", "json", "--"];
+        args.extend(q.iter().map(String::as_str));
+        let f = run(&args);
+        let fv: serde_json::Value = serde_json::from_str(&stdout(&f)).unwrap();
+        let p: Vec<f64> = fv["position_m"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert!(
+            (p[0] - 0.5).abs() < 1e-9 && (p[1] + 0.4).abs() < 1e-9 && (p[2] - 0.3).abs() < 1e-9,
+            "{p:?}"
+        );
+    }
 }

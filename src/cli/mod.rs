@@ -8,9 +8,10 @@ mod camera;
 mod check;
 mod common;
 mod fk;
+mod ik;
+mod simulate;
 mod vision;
 mod workspace;
-mod simulate;
 
 use std::process::ExitCode;
 
@@ -45,6 +46,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Forward kinematics: joint values → flange or TCP pose.
     Fk(fk::FkArgs),
+    /// Inverse kinematics: every analytic solution for a pose, with branch and checks.
+    Ik(ik::IkArgs),
     /// Reachable workspace: joint sweep or reachability map → STL, CSV, plots.
     Workspace(workspace::WorkspaceArgs),
     /// Render the camera's view of the cell with cubes on the belt to a PNG.
@@ -68,6 +71,7 @@ pub fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Fk(a) => fk::run(a),
+        Command::Ik(a) => ik::run(a),
         Command::Workspace(a) => workspace::run(a),
         Command::Camera(a) => camera::run(a),
         Command::Vision(a) => vision::run(a),

@@ -626,6 +626,32 @@ pub fn push_limit_equivalents(
     out.len() - before
 }
 
+/// The 2π-equivalent of `q` inside `limits` nearest to `seed`, joint by joint (the
+/// distance separates per joint, so this is exact); `None` when some joint has no
+/// equivalent inside its limits.
+pub fn nearest_equivalent(q: &Joints, limits: &JointLimits, seed: &Joints) -> Option<Joints> {
+    let mut out = *q;
+    for j in 0..6 {
+        let (k_min, k_max) = k_range(q[j], limits.lower_rad[j], limits.upper_rad[j]);
+        if k_min > k_max {
+            return None;
+        }
+        let k = (((seed[j] - q[j]) / TAU).round() as i64).clamp(k_min, k_max);
+        out[j] = q[j] + TAU * k as f64;
+        // The rounded k can be one off the optimum only through rounding at a tie;
+        // check the feasible neighbours.
+        for kk in [k - 1, k + 1] {
+            if kk >= k_min && kk <= k_max {
+                let v = q[j] + TAU * kk as f64;
+                if (v - seed[j]).abs() < (out[j] - seed[j]).abs() {
+                    out[j] = v;
+                }
+            }
+        }
+    }
+    Some(out)
+}
+
 /// The limit-respecting solution nearest to a seed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NearestSolution {
@@ -653,30 +679,11 @@ pub fn nearest_solution(
     weights: &[f64; 6],
 ) -> Option<NearestSolution> {
     let mut best: Option<NearestSolution> = None;
-    'sol: for s in solutions {
-        let mut q = s.q;
-        let mut d2 = 0.0;
-        for j in 0..6 {
-            let (k_min, k_max) = k_range(s.q[j], limits.lower_rad[j], limits.upper_rad[j]);
-            if k_min > k_max {
-                continue 'sol;
-            }
-            let k = (((seed[j] - s.q[j]) / TAU).round() as i64).clamp(k_min, k_max);
-            q[j] = s.q[j] + TAU * k as f64;
-            // The rounded k can be one off the optimum only through rounding at a tie;
-            // check the neighbours that are feasible.
-            let mut best_j = (q[j] - seed[j]).abs();
-            for kk in [k - 1, k + 1] {
-                if kk >= k_min && kk <= k_max {
-                    let v = s.q[j] + TAU * kk as f64;
-                    if (v - seed[j]).abs() < best_j {
-                        best_j = (v - seed[j]).abs();
-                        q[j] = v;
-                    }
-                }
-            }
-            d2 += weights[j] * best_j * best_j;
-        }
+    for s in solutions {
+        let Some(q) = nearest_equivalent(&s.q, limits, seed) else {
+            continue;
+        };
+        let d2: f64 = (0..6).map(|j| weights[j] * (q[j] - seed[j]).powi(2)).sum();
         let distance_rad = d2.sqrt();
         if best.is_none_or(|b| distance_rad < b.distance_rad) {
             best = Some(NearestSolution {

@@ -1,0 +1,344 @@
+//! `celldesign ik`: every analytic IK solution for a pose, with its branch, residuals,
+//! manipulability and collision status; one pose or a batch.
+//!
+//! A pose is `X Y Z RX RY RZ`: position (m) and UR's rotation vector (axis · angle,
+//! rad), the notation of UR's `p[x, y, z, rx, ry, rz]`; `--rpy` reads the last three as
+//! roll-pitch-yaw instead. Batch rows are the 12 numbers `r11 r12 r13 px r21 … pz` of
+//! `fk --batch` (optionally preceded by `q1..q6`, as in the reference CSV).
+
+use std::io::{BufRead, Write};
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+
+use super::Status;
+use super::common::{Format, fmt_f, load_cell};
+use super::fk::parse_row;
+use crate::collision::{CollisionModel, Scratch};
+use crate::kinematics::{
+    IkSolution, UrIk, base_from_flange, jacobian_tcp, manipulability, nearest_equivalent,
+    pose_from_row12,
+};
+use crate::math::{Iso3, Joints, Translation3, UnitQuaternion, Vector3, rotation_angle_rad};
+use crate::model::Cell;
+
+/// Which frame the target pose is of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Target {
+    /// The flange (tool0).
+    Flange,
+    /// The cell's TCP.
+    Tcp,
+}
+
+/// Arguments of `ik`.
+#[derive(Debug, clap::Args)]
+pub struct IkArgs {
+    /// Cell file (default: the built-in cell): robot, base pose, tool, obstacles.
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// Target pose X Y Z RX RY RZ (m; rotation vector in rad, or degrees with --deg).
+    #[arg(long, num_args = 6, allow_negative_numbers = true, value_names = ["X", "Y", "Z", "RX", "RY", "RZ"])]
+    pub pose: Option<Vec<f64>>,
+    /// Read RX RY RZ as roll, pitch, yaw (`R = Rz·Ry·Rx`) instead of a rotation vector.
+    #[arg(long)]
+    pub rpy: bool,
+    /// Angles of --pose and the printed joints in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// The pose is of the flange (default) or of the TCP.
+    #[arg(long, value_enum, default_value_t = Target::Flange)]
+    pub frame: Target,
+    /// The pose is in the cell's world frame instead of the robot base frame.
+    #[arg(long)]
+    pub world: bool,
+    /// Rows of 12 pose numbers (r11 r12 r13 px … pz) from FILE or `-`; writes
+    /// `row,branch,q1..q6,pos_err_m,rot_err_rad,collision` per solution.
+    #[arg(long, value_name = "FILE")]
+    pub batch: Option<PathBuf>,
+    /// Output format (single pose).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+/// One solution with its checks.
+struct Checked {
+    sol: IkSolution,
+    q: Joints,
+    within_limits: bool,
+    pos_err_m: f64,
+    rot_err_rad: f64,
+    manipulability: f64,
+    collision: bool,
+}
+
+struct Solver<'a> {
+    cell: &'a Cell,
+    ik: UrIk,
+    collision: CollisionModel,
+    scratch: Scratch,
+    frame: Target,
+    world: bool,
+}
+
+impl Solver<'_> {
+    /// Target → base_from_flange.
+    fn flange_target(&self, pose: &Iso3) -> Iso3 {
+        let mut p = *pose;
+        if self.world {
+            p = self.cell.robot.world_from_base.inverse() * p;
+        }
+        if self.frame == Target::Tcp {
+            p *= self.cell.tool.flange_from_tcp.inverse();
+        }
+        p
+    }
+
+    fn solve(&mut self, pose: &Iso3) -> (Vec<Checked>, Option<crate::kinematics::Unreachable>) {
+        let target = self.flange_target(pose);
+        let sols = self.ik.solve(&target, 0.0);
+        let robot = &self.cell.robot;
+        let mut out = Vec::new();
+        for s in &sols {
+            let mapped = nearest_equivalent(&s.q, &robot.limits, &[0.0; 6]);
+            let q = mapped.unwrap_or(s.q);
+            let f = base_from_flange(robot, &q);
+            let pos_err_m = (f.translation.vector - target.translation.vector).norm();
+            let rel = (f.rotation.inverse() * target.rotation).to_rotation_matrix();
+            let rot_err_rad = rotation_angle_rad(rel.matrix());
+            out.push(Checked {
+                sol: *s,
+                q,
+                within_limits: mapped.is_some(),
+                pos_err_m,
+                rot_err_rad,
+                manipulability: manipulability(&jacobian_tcp(
+                    robot,
+                    &q,
+                    &self.cell.tool.flange_from_tcp,
+                )),
+                collision: self.collision.in_collision(&q, &mut self.scratch),
+            });
+        }
+        (out, sols.unreachable)
+    }
+}
+
+fn pose_from_args(v: &[f64], rpy: bool, deg: bool) -> anyhow::Result<Iso3> {
+    if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+        bail!("--pose value {bad} is not finite");
+    }
+    let s = if deg {
+        std::f64::consts::PI / 180.0
+    } else {
+        1.0
+    };
+    let (a, b, c) = (v[3] * s, v[4] * s, v[5] * s);
+    let rot = if rpy {
+        UnitQuaternion::from_euler_angles(a, b, c)
+    } else {
+        UnitQuaternion::from_scaled_axis(Vector3::new(a, b, c))
+    };
+    Ok(Iso3::from_parts(Translation3::new(v[0], v[1], v[2]), rot))
+}
+
+/// Runs `ik`.
+pub fn run(args: &IkArgs) -> anyhow::Result<Status> {
+    let cell = load_cell(args.cell.as_deref())?;
+    let ik = UrIk::new(&cell.robot).context("the cell's robot has no closed-form IK")?;
+    let mut solver = Solver {
+        cell: &cell,
+        ik,
+        collision: CollisionModel::new(&cell)?,
+        scratch: Scratch::default(),
+        frame: args.frame,
+        world: args.world,
+    };
+    match (&args.pose, &args.batch) {
+        (Some(_), Some(_)) => bail!("give either --pose or --batch, not both"),
+        (None, None) => bail!("give a target: --pose X Y Z RX RY RZ, or --batch FILE"),
+        (None, Some(path)) => run_batch(&mut solver, path),
+        (Some(v), None) => {
+            let pose = pose_from_args(v, args.rpy, args.deg)?;
+            let (sols, unreachable) = solver.solve(&pose);
+            let usable = sols
+                .iter()
+                .filter(|c| c.within_limits && !c.collision)
+                .count();
+            print_single(args, &sols, unreachable)?;
+            Ok(if usable > 0 {
+                Status::Ok
+            } else {
+                Status::Problems
+            })
+        }
+    }
+}
+
+fn print_single(
+    args: &IkArgs,
+    sols: &[Checked],
+    unreachable: Option<crate::kinematics::Unreachable>,
+) -> anyhow::Result<()> {
+    let u = if args.deg {
+        180.0 / std::f64::consts::PI
+    } else {
+        1.0
+    };
+    match args.format {
+        Format::Json => {
+            let v = serde_json::json!({
+                "solutions": sols.iter().map(|c| serde_json::json!({
+                    "branch": c.sol.branch.label(),
+                    "q_rad": c.q,
+                    "within_limits": c.within_limits,
+                    "pos_err_m": c.pos_err_m,
+                    "rot_err_rad": c.rot_err_rad,
+                    "manipulability": c.manipulability,
+                    "collision": c.collision,
+                    "singular": {"wrist": c.sol.degeneracy.wrist, "elbow": c.sol.degeneracy.elbow, "shoulder": c.sol.degeneracy.shoulder},
+                })).collect::<Vec<_>>(),
+                "unreachable": unreachable.map(|r| serde_json::json!({"by_m": r.by_m, "cause": format!("{:?}", r.cause)})),
+            });
+            println!("{}", serde_json::to_string_pretty(&v)?);
+        }
+        Format::Csv => {
+            println!(
+                "branch,q1,q2,q3,q4,q5,q6,within_limits,pos_err_m,rot_err_rad,manipulability,collision"
+            );
+            for c in sols {
+                let q: Vec<String> = c.q.iter().map(|x| format!("{}", x * u)).collect();
+                println!(
+                    "{},{},{},{},{},{},{}",
+                    c.sol.branch.label(),
+                    q.join(","),
+                    c.within_limits,
+                    c.pos_err_m,
+                    c.rot_err_rad,
+                    c.manipulability,
+                    c.collision
+                );
+            }
+        }
+        Format::Text => {
+            if sols.is_empty() {
+                match unreachable {
+                    Some(r) => println!(
+                        "no IK solution: out of reach by {} m ({:?})",
+                        fmt_f(r.by_m, 4),
+                        r.cause
+                    ),
+                    None => println!("no IK solution"),
+                }
+                return Ok(());
+            }
+            let unit = if args.deg { "deg" } else { "rad" };
+            println!(
+                "branch  q1..q6 ({unit}){:>46}  pos err (m)  rot err (rad)  manip.   status",
+                ""
+            );
+            for c in sols {
+                let q: Vec<String> =
+                    c.q.iter()
+                        .map(|x| format!("{:>8}", fmt_f(x * u, if args.deg { 2 } else { 4 })))
+                        .collect();
+                let mut status = Vec::new();
+                if !c.within_limits {
+                    status.push("outside limits");
+                }
+                if c.collision {
+                    status.push("collision");
+                }
+                if c.sol.degeneracy.wrist {
+                    status.push("wrist singular");
+                }
+                if c.sol.degeneracy.elbow {
+                    status.push("elbow singular");
+                }
+                if c.sol.degeneracy.shoulder {
+                    status.push("shoulder singular");
+                }
+                println!(
+                    "{}   {}  {:>11.1e}  {:>13.1e}  {:>6}   {}",
+                    c.sol.branch.label(),
+                    q.join(" "),
+                    c.pos_err_m,
+                    c.rot_err_rad,
+                    fmt_f(c.manipulability, 4),
+                    if status.is_empty() {
+                        "ok".to_string()
+                    } else {
+                        status.join(", ")
+                    }
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn run_batch(solver: &mut Solver<'_>, path: &PathBuf) -> anyhow::Result<Status> {
+    let name = path.display().to_string();
+    let reader: Box<dyn BufRead> = if name == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        let f = std::fs::File::open(path).with_context(|| format!("cannot open `{name}`"))?;
+        Box::new(std::io::BufReader::new(f))
+    };
+    let stdout = std::io::stdout();
+    let mut out = std::io::BufWriter::new(stdout.lock());
+    writeln!(
+        out,
+        "row,branch,q1,q2,q3,q4,q5,q6,pos_err_m,rot_err_rad,collision"
+    )?;
+    let mut row = 0usize;
+    let mut any_unsolved = false;
+    for (n, line) in reader.lines().enumerate() {
+        let line = line.with_context(|| format!("cannot read `{name}`"))?;
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') || t.starts_with(|c: char| c.is_alphabetic()) {
+            continue;
+        }
+        let fields: Vec<&str> = t
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|s| !s.is_empty())
+            .collect();
+        // 12 pose numbers, or q1..q6 followed by them (the reference CSV layout).
+        let pose_fields = match fields.len() {
+            12 => fields.join(","),
+            18 => fields[6..].join(","),
+            k => bail!(
+                "{name}:{}: expected 12 pose numbers (or 18 with q1..q6 first), found {k}",
+                n + 1
+            ),
+        };
+        let v: [f64; 12] = parse_row(&pose_fields, &format!("{name}:{}", n + 1))?;
+        let pose = pose_from_row12(&v);
+        let (sols, _) = solver.solve(&pose);
+        let mut usable = 0;
+        for c in &sols {
+            if !c.within_limits {
+                continue;
+            }
+            usable += usize::from(!c.collision);
+            let q: Vec<String> = c.q.iter().map(|x| format!("{x}")).collect();
+            writeln!(
+                out,
+                "{row},{},{},{},{},{}",
+                c.sol.branch.label(),
+                q.join(","),
+                c.pos_err_m,
+                c.rot_err_rad,
+                c.collision
+            )?;
+        }
+        any_unsolved |= usable == 0;
+        row += 1;
+    }
+    out.flush()?;
+    Ok(if any_unsolved {
+        Status::Problems
+    } else {
+        Status::Ok
+    })
+}
