@@ -314,6 +314,7 @@ fn cli_map_threads_give_identical_bytes_and_plots_exist() {
 #[test]
 fn cli_rejects_bad_workspace_options_with_exit_2() {
     let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("afile"), "a file, not a directory").unwrap();
     for (args, phrase) in [
         (
             vec!["workspace", "--resolution", "0"],

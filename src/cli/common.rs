@@ -27,13 +27,40 @@ pub fn load_cell(path: Option<&Path>) -> anyhow::Result<Cell> {
     }
 }
 
-/// Writes a file atomically: a temporary file in the same directory, then a rename, so
-/// an interrupted run never leaves a truncated output.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+/// The directory an output goes into, created when missing.
+pub fn output_dir(path: &Path) -> anyhow::Result<&Path> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
+    std::fs::create_dir_all(dir).with_context(|| {
+        format!(
+            "cannot write `{}`: cannot create directory `{}`",
+            path.display(),
+            dir.display()
+        )
+    })?;
+    Ok(dir)
+}
+
+/// Fails early, before a long computation, when `path` could not be written: its
+/// directory cannot be created or is not writable.
+pub fn check_writable(path: &Path) -> anyhow::Result<()> {
+    let dir = output_dir(path)?;
+    tempfile::NamedTempFile::new_in(dir).with_context(|| {
+        format!(
+            "cannot write `{}`: directory `{}` is not writable",
+            path.display(),
+            dir.display()
+        )
+    })?;
+    Ok(())
+}
+
+/// Writes a file atomically: a temporary file in the same directory, then a rename, so
+/// an interrupted run never leaves a truncated output. Missing directories are created.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let dir = output_dir(path)?;
     let mut tmp = tempfile::NamedTempFile::new_in(dir)
         .with_context(|| format!("cannot write to directory `{}`", dir.display()))?;
     tmp.write_all(bytes)

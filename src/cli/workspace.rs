@@ -10,7 +10,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Status;
-use super::common::{Format, fmt_f, load_cell, write_atomic};
+use super::common::{Format, check_writable, fmt_f, load_cell, output_dir, write_atomic};
 use crate::collision::{BodyKind, CellBody, CollisionModel, robot_links};
 use crate::kinematics::Branch;
 use crate::model::Cell;
@@ -189,22 +189,6 @@ fn plot_scene(cell: &Cell, collision: &CollisionModel, robot_only: bool) -> Plot
             .push((format!("drop {}", b.id), b.drop_point_world()));
     }
     scene
-}
-
-/// Checks an output path's directory exists and is writable before a long run.
-fn check_writable(path: &Path) -> anyhow::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    tempfile::NamedTempFile::new_in(&dir).with_context(|| {
-        format!(
-            "cannot write `{}`: directory `{}` is not writable or does not exist",
-            path.display(),
-            dir.display()
-        )
-    })?;
-    Ok(())
 }
 
 struct MeshSummary {
@@ -533,10 +517,7 @@ fn run_sweep_mode(
     let mut occ = vec![false; grid.len()];
     let mut csv = match &args.csv {
         Some(p) => {
-            let dir = p
-                .parent()
-                .filter(|d| !d.as_os_str().is_empty())
-                .unwrap_or(Path::new("."));
+            let dir = output_dir(p)?;
             let tmp = tempfile::NamedTempFile::new_in(dir)
                 .with_context(|| format!("cannot write `{}`", p.display()))?;
             let mut w = std::io::BufWriter::new(tmp);
