@@ -657,10 +657,10 @@ impl<'c> Simulation<'c> {
                 self.rg2_held = None;
             }
         }
-        if held.is_some() {
-            if let Some(c) = self.cycle.take() {
-                self.cycle_times.push(self.world.time_s() - c.ready_t_s);
-            }
+        if held.is_some()
+            && let Some(c) = self.cycle.take()
+        {
+            self.cycle_times.push(self.world.time_s() - c.ready_t_s);
         }
     }
 

@@ -121,7 +121,7 @@ impl QuinticMove {
 mod tests {
     use super::*;
 
-    const SPEED: Joints = [2.094, 2.094, 3.14, 3.14, 3.14, 3.14];
+    const SPEED: Joints = [2.094, 2.094, 3.2, 3.2, 3.2, 3.2];
     const ACCEL: Joints = [4.0; 6];
 
     #[test]

@@ -507,10 +507,10 @@ impl World {
     pub fn joint_positions(&self) -> Joints {
         let mut q = [0.0; 6];
         for (i, jh) in self.joints.iter().enumerate() {
-            if let Some((mb, link)) = self.pw.multibody_joints.get(*jh) {
-                if let Some(l) = mb.link(link) {
-                    q[i] = self.q_zero[i] + l.joint().coords()[3];
-                }
+            if let Some((mb, link)) = self.pw.multibody_joints.get(*jh)
+                && let Some(l) = mb.link(link)
+            {
+                q[i] = self.q_zero[i] + l.joint().coords()[3];
             }
         }
         q
@@ -524,16 +524,16 @@ impl World {
     /// Sets the servo references: position (rad) and velocity (rad/s) per joint.
     pub fn command_joints(&mut self, q_ref: &Joints, qd_ref: &Joints) {
         for (i, jh) in self.joints.iter().enumerate() {
-            if let Some((mb, link)) = self.pw.multibody_joints.get_mut(*jh) {
-                if let Some(l) = mb.link_mut(link) {
-                    l.joint.data.set_motor(
-                        JointAxis::AngX,
-                        q_ref[i] - self.q_zero[i],
-                        qd_ref[i],
-                        self.kp[i],
-                        self.kd[i],
-                    );
-                }
+            if let Some((mb, link)) = self.pw.multibody_joints.get_mut(*jh)
+                && let Some(l) = mb.link_mut(link)
+            {
+                l.joint.data.set_motor(
+                    JointAxis::AngX,
+                    q_ref[i] - self.q_zero[i],
+                    qd_ref[i],
+                    self.kp[i],
+                    self.kd[i],
+                );
             }
         }
     }
@@ -544,19 +544,19 @@ impl World {
     pub fn command_fingers(&mut self, half_opening_m: f64) {
         let Some(fingers) = self.fingers else { return };
         for jh in fingers {
-            if let Some((mb, link)) = self.pw.multibody_joints.get_mut(jh) {
-                if let Some(l) = mb.link_mut(link) {
-                    l.joint.data.set_motor(
-                        JointAxis::LinX,
-                        half_opening_m - self.finger_zero_m,
-                        0.0,
-                        4000.0,
-                        60.0,
-                    );
-                    l.joint
-                        .data
-                        .set_motor_max_force(JointAxis::LinX, self.finger_force_n);
-                }
+            if let Some((mb, link)) = self.pw.multibody_joints.get_mut(jh)
+                && let Some(l) = mb.link_mut(link)
+            {
+                l.joint.data.set_motor(
+                    JointAxis::LinX,
+                    half_opening_m - self.finger_zero_m,
+                    0.0,
+                    4000.0,
+                    60.0,
+                );
+                l.joint
+                    .data
+                    .set_motor_max_force(JointAxis::LinX, self.finger_force_n);
             }
         }
     }
@@ -586,10 +586,10 @@ impl World {
             let Some(l) = mb.link(link) else { continue };
             let body = l.rigid_body_handle();
             for &c in self.pw.bodies[body].colliders() {
-                if let Some(pair) = self.pw.narrow_phase.contact_pair(c, cube) {
-                    if pair.has_any_active_contact() {
-                        n += 1;
-                    }
+                if let Some(pair) = self.pw.narrow_phase.contact_pair(c, cube)
+                    && pair.has_any_active_contact()
+                {
+                    n += 1;
                 }
             }
         }
