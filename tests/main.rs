@@ -5,3 +5,4 @@ mod collision;
 mod kinematics;
 mod sim;
 mod vision;
+mod workspace;

@@ -143,7 +143,15 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
                 yaw_error_rad: args.yaw_error_deg.to_radians(),
                 keep_frames: args.frames.is_some(),
             };
-            let mut perception = sim::default_perception(&cell);
+            let mut perception = match sim::default_perception(&cell) {
+                Ok(p) => p,
+                Err(e) => {
+                    if let Ok(mut v) = errors.lock() {
+                        v.push(anyhow::Error::new(e).context("cannot set up the camera"));
+                    }
+                    return None;
+                }
+            };
             let mut last = 0u64;
             let mut progress = |f: f64| {
                 if let Some(b) = &bar {

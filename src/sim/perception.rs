@@ -3,6 +3,10 @@
 use crate::kinematics::{QpRefiner, RefineSettings, UrIk, nearest_solution};
 use crate::math::{Iso3, Joints, Point3, Vector3};
 use crate::model::{Cell, HsvRange, PartColor, VisionParams};
+use crate::vision::{
+    CubeLocator, CubePose, Detector, DetectorConfig, PinholeCamera, RenderOptions, Scene,
+    VisionError, render,
+};
 
 /// A cube as the simulation knows it, handed to perception to render from.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -133,6 +137,75 @@ impl Perception for TruthPerception {
             top_world: top,
             yaw_rad: fold_quarter_turn(x_world.y.atan2(x_world.x)),
             frame: None,
+        })
+    }
+}
+
+/// The camera pipeline: render the camera's frame of the cell with the cubes near the
+/// stop point, run the seed's detector, place the detections on the top-face plane and
+/// select the cube nearest the pick point ([`crate::vision`]).
+///
+/// The renderer places cubes upright with a yaw; a cube that tipped over is rendered
+/// upright where it lies.
+pub struct CameraPerception {
+    camera: PinholeCamera,
+    detector: Detector,
+    locator: CubeLocator,
+    options: RenderOptions,
+    frames: u64,
+}
+
+impl CameraPerception {
+    /// The pipeline for a cell's camera and vision parameters.
+    pub fn new(cell: &Cell) -> Result<Self, VisionError> {
+        let camera = PinholeCamera::from_camera(&cell.camera)?;
+        let locator = CubeLocator::from_cell(cell)?;
+        let detector = Detector::new(DetectorConfig::from_params(
+            &cell.vision,
+            locator.expected_top_area_px(),
+        ))?;
+        Ok(Self {
+            camera,
+            detector,
+            locator,
+            options: RenderOptions {
+                supersample: 2,
+                ..RenderOptions::default()
+            },
+            frames: 0,
+        })
+    }
+}
+
+impl Perception for CameraPerception {
+    fn perceive(&mut self, cell: &Cell, cubes: &[CubeState]) -> Option<PickTarget> {
+        let stop = cell.conveyor.stop_point_world();
+        let view_m = cell.conveyor.length_m.min(1.0);
+        let poses: Vec<CubePose> = cubes
+            .iter()
+            .filter(|c| (c.world_from_cube.translation.vector - stop.coords).norm() < view_m)
+            .map(|c| {
+                let (_, side) = top_face_axes(&c.world_from_cube);
+                CubePose {
+                    color: c.color,
+                    center_world: Point3::from(c.world_from_cube.translation.vector),
+                    yaw_rad: side.y.atan2(side.x),
+                }
+            })
+            .collect();
+        let scene = Scene::from_cell(cell, &poses);
+        self.options.seed = self.frames;
+        self.frames += 1;
+        let image = render(&scene, &self.camera, &self.options).ok()?;
+        let detections = self.detector.detect(&image, &PartColor::ALL).ok()?;
+        let located = self.locator.locate_all(&detections);
+        let chosen = self.locator.select(&located)?;
+        let half = 0.5 * cell.producer.cube_size_m;
+        Some(PickTarget {
+            color: chosen.detection.color,
+            top_world: chosen.center_world + Vector3::z() * half,
+            yaw_rad: fold_quarter_turn(chosen.yaw_world_rad),
+            frame: Some(image),
         })
     }
 }

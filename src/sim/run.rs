@@ -28,6 +28,9 @@ pub enum SimError {
         /// Which target (`wait`, a bin id).
         target: String,
     },
+    /// The camera pipeline cannot be set up for the cell.
+    #[error("the camera pipeline cannot be set up")]
+    Vision(#[from] crate::vision::VisionError),
     /// A duration that is not a positive finite number.
     #[error("the simulated duration must be positive and finite, got {duration_s} s")]
     BadDuration {
@@ -215,7 +218,7 @@ pub fn simulate_with(
 /// The cell's tool is switched to `opts.gripper` first ([`cell_with_gripper`]).
 pub fn simulate(cell: &Cell, opts: &SimOptions) -> Result<SimRun, SimError> {
     let cell = cell_with_gripper(cell, opts.gripper);
-    let mut p = super::default_perception(&cell);
+    let mut p = super::default_perception(&cell)?;
     simulate_with(&cell, opts, p.as_mut(), &mut |_| {})
 }
 
