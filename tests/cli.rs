@@ -100,7 +100,7 @@ fn unknown_key_is_rejected_with_the_nearest_valid_key() {
 
 #[test]
 fn wrong_type_names_the_key() {
-    let text = default_toml().replace("speed = 0.25", "speed = \"fast\"");
+    let text = default_toml().replace("speed = 0.5 ", "speed = \"fast\" ");
     assert_bad(&text, &["conveyor.speed", "invalid type"]);
 }
 
