@@ -166,7 +166,9 @@ impl Sensors {
                 c.stop_x_m - c.speed_m_s.powi(2) / (2.0 * cell.sim.belt_friction.max(0.05) * 9.81),
                 c.stop_x_m + s,
             ),
-            producer_x_m: (cell.producer.drop_x_m - s, cell.producer.drop_x_m + s),
+            // The producer's sensor looks three cube lengths down the belt, so cubes
+            // never land touching each other (the detector would merge their blobs).
+            producer_x_m: (cell.producer.drop_x_m - s, cell.producer.drop_x_m + 3.0 * s),
             half_width_m: 0.5 * c.width_m,
             cube_size_m: s,
         }
