@@ -23,7 +23,7 @@ pub use world::*;
 
 use crate::model::Cell;
 
-/// The perception the simulation uses by default.
-pub fn default_perception(_cell: &Cell) -> Box<dyn Perception> {
-    Box::new(TruthPerception)
+/// The perception the simulation uses by default: the camera pipeline.
+pub fn default_perception(cell: &Cell) -> Result<Box<dyn Perception>, SimError> {
+    Ok(Box::new(CameraPerception::new(cell)?))
 }

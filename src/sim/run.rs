@@ -28,6 +28,9 @@ pub enum SimError {
         /// Which target (`wait`, a bin id).
         target: String,
     },
+    /// The camera pipeline cannot be set up for the cell.
+    #[error("the camera pipeline cannot be set up")]
+    Vision(#[from] crate::vision::VisionError),
     /// A duration that is not a positive finite number.
     #[error("the simulated duration must be positive and finite, got {duration_s} s")]
     BadDuration {
@@ -163,7 +166,9 @@ impl Sensors {
                 c.stop_x_m - c.speed_m_s.powi(2) / (2.0 * cell.sim.belt_friction.max(0.05) * 9.81),
                 c.stop_x_m + s,
             ),
-            producer_x_m: (cell.producer.drop_x_m - s, cell.producer.drop_x_m + s),
+            // The producer's sensor looks three cube lengths down the belt, so cubes
+            // never land touching each other (the detector would merge their blobs).
+            producer_x_m: (cell.producer.drop_x_m - s, cell.producer.drop_x_m + 3.0 * s),
             half_width_m: 0.5 * c.width_m,
             cube_size_m: s,
         }
@@ -215,7 +220,7 @@ pub fn simulate_with(
 /// The cell's tool is switched to `opts.gripper` first ([`cell_with_gripper`]).
 pub fn simulate(cell: &Cell, opts: &SimOptions) -> Result<SimRun, SimError> {
     let cell = cell_with_gripper(cell, opts.gripper);
-    let mut p = super::default_perception(&cell);
+    let mut p = super::default_perception(&cell)?;
     simulate_with(&cell, opts, p.as_mut(), &mut |_| {})
 }
 
@@ -657,10 +662,10 @@ impl<'c> Simulation<'c> {
                 self.rg2_held = None;
             }
         }
-        if held.is_some() {
-            if let Some(c) = self.cycle.take() {
-                self.cycle_times.push(self.world.time_s() - c.ready_t_s);
-            }
+        if held.is_some()
+            && let Some(c) = self.cycle.take()
+        {
+            self.cycle_times.push(self.world.time_s() - c.ready_t_s);
         }
     }
 
