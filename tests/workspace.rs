@@ -325,8 +325,8 @@ fn cli_rejects_bad_workspace_options_with_exit_2() {
             "--resolution must be a positive",
         ),
         (
-            vec!["workspace", "--out", "no/such/dir/ws.stl"],
-            "not writable or does not exist",
+            vec!["workspace", "--out", "afile/ws.stl"],
+            "cannot create directory `afile`",
         ),
         (
             vec!["workspace", "--resolution", "0.002"],
