@@ -65,11 +65,22 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
         .with_context(|| format!("cannot write to directory `{}`", dir.display()))?;
     tmp.write_all(bytes)
         .with_context(|| format!("cannot write `{}`", path.display()))?;
-    tmp.as_file()
-        .sync_all()
-        .with_context(|| format!("cannot write `{}`", path.display()))?;
-    tmp.persist(path)
-        .with_context(|| format!("cannot write `{}`", path.display()))?;
+    persist(tmp, path)
+}
+
+/// Flushes a finished temporary file to disk, gives it ordinary permissions (rw-r--r--;
+/// temporary files start private) and renames it over `path`.
+pub fn persist(tmp: tempfile::NamedTempFile, path: &Path) -> anyhow::Result<()> {
+    let what = || format!("cannot write `{}`", path.display());
+    tmp.as_file().sync_all().with_context(what)?;
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        tmp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(0o644))
+            .with_context(what)?;
+    }
+    tmp.persist(path).with_context(what)?;
     Ok(())
 }
 

@@ -10,7 +10,7 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Status;
-use super::common::{Format, check_writable, fmt_f, load_cell, output_dir, write_atomic};
+use super::common::{Format, check_writable, fmt_f, load_cell, output_dir, persist, write_atomic};
 use crate::collision::{BodyKind, CellBody, CollisionModel, robot_links};
 use crate::kinematics::Branch;
 use crate::model::Cell;
@@ -554,8 +554,7 @@ fn run_sweep_mode(
             .into_inner()
             .map_err(|e| e.into_error())
             .context("cannot write the CSV")?;
-        tmp.persist(p)
-            .with_context(|| format!("cannot write `{}`", p.display()))?;
+        persist(tmp, p)?;
     }
     let meshes = if occ.iter().any(|&o| o) {
         vec![write_mesh(args.out_path(), &grid, &occ, args.smooth)?]
