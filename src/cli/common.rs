@@ -1,9 +1,9 @@
 //! Helpers shared by the subcommands: loading the cell, output formats, atomic writes.
 
-use std::io::Write;
+use std::io::{BufRead, Write};
 use std::path::Path;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 
 use crate::model::Cell;
 use crate::spec;
@@ -100,4 +100,52 @@ pub fn fmt_f(x: f64, decimals: usize) -> String {
     } else {
         s
     }
+}
+
+/// Reads numeric rows from a file or `-` (stdin) and calls `row(location, fields)` for
+/// every data line; blank lines, `#` comments and a header line (starting with a
+/// letter) are skipped. Fields are separated by commas or white space. `location` is
+/// `file:line` for messages.
+pub fn for_each_row(
+    path: &Path,
+    mut row: impl FnMut(&str, &[&str]) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let name = path.display().to_string();
+    let reader: Box<dyn BufRead> = if name == "-" {
+        Box::new(std::io::stdin().lock())
+    } else {
+        let f = std::fs::File::open(path).with_context(|| format!("cannot open `{name}`"))?;
+        Box::new(std::io::BufReader::new(f))
+    };
+    for (n, line) in reader.lines().enumerate() {
+        let line = line.with_context(|| format!("cannot read `{name}`"))?;
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') || t.starts_with(|c: char| c.is_alphabetic()) {
+            continue;
+        }
+        let fields: Vec<&str> = t
+            .split(|c: char| c == ',' || c.is_whitespace())
+            .filter(|s| !s.is_empty())
+            .collect();
+        row(&format!("{name}:{}", n + 1), &fields)?;
+    }
+    Ok(())
+}
+
+/// Parses exactly `N` finite numbers; `what` names the source for errors.
+pub fn parse_numbers<const N: usize>(fields: &[&str], what: &str) -> anyhow::Result<[f64; N]> {
+    if fields.len() != N {
+        bail!("{what}: expected {N} numbers, found {}", fields.len());
+    }
+    let mut out = [0.0; N];
+    for (i, v) in fields.iter().enumerate() {
+        let x: f64 = v
+            .parse()
+            .with_context(|| format!("{what}: value {} `{v}` is not a number", i + 1))?;
+        if !x.is_finite() {
+            bail!("{what}: value {} is not finite", i + 1);
+        }
+        out[i] = x;
+    }
+    Ok(out)
 }

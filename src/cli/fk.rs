@@ -1,12 +1,12 @@
 //! `celldesign fk`: joint values → flange or TCP pose, one configuration or a batch.
 
-use std::io::{BufRead, Write};
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 
 use super::Status;
-use super::common::{Format, fmt_f, load_cell};
+use super::common::{Format, fmt_f, for_each_row, load_cell, parse_numbers};
 use crate::kinematics::{base_from_flange, pose_row12};
 use crate::math::{Iso3, Joints};
 use crate::model::Cell;
@@ -56,28 +56,6 @@ fn pose_of(cell: &Cell, args: &FkArgs, q: &Joints) -> Iso3 {
         pose = cell.robot.world_from_base * pose;
     }
     pose
-}
-
-/// Parses one row of joint values; `what` names the source for errors.
-pub(crate) fn parse_row<const N: usize>(line: &str, what: &str) -> anyhow::Result<[f64; N]> {
-    let vals: Vec<&str> = line
-        .split(|c: char| c == ',' || c.is_whitespace())
-        .filter(|s| !s.is_empty())
-        .collect();
-    if vals.len() != N {
-        bail!("{what}: expected {N} numbers, found {}", vals.len());
-    }
-    let mut out = [0.0; N];
-    for (i, v) in vals.iter().enumerate() {
-        let x: f64 = v
-            .parse()
-            .with_context(|| format!("{what}: value {} `{v}` is not a number", i + 1))?;
-        if !x.is_finite() {
-            bail!("{what}: value {} is not finite", i + 1);
-        }
-        out[i] = x;
-    }
-    Ok(out)
 }
 
 /// Runs `fk`.
@@ -162,50 +140,29 @@ pub fn run(args: &FkArgs) -> anyhow::Result<Status> {
 }
 
 fn csv_row(q: &Joints, m: &[f64; 12]) -> String {
+    // `{}` prints the shortest representation that parses back to the same f64.
     q.iter()
         .chain(m.iter())
-        .map(|x| format!("{x:.17e}"))
-        .map(|s| trim_exp(&s))
+        .map(|x| format!("{x}"))
         .collect::<Vec<_>>()
         .join(",")
 }
 
-/// Shortest round-trip representation of a float (Rust's `{}` is exact and minimal).
-fn trim_exp(s: &str) -> String {
-    let x: f64 = s.parse().unwrap_or(f64::NAN);
-    format!("{x}")
-}
-
-fn run_batch(cell: &Cell, args: &FkArgs, path: &PathBuf, scale: f64) -> anyhow::Result<Status> {
-    let name = path.display().to_string();
-    let reader: Box<dyn BufRead> = if name == "-" {
-        Box::new(std::io::stdin().lock())
-    } else {
-        let f = std::fs::File::open(path).with_context(|| format!("cannot open `{name}`"))?;
-        Box::new(std::io::BufReader::new(f))
-    };
+fn run_batch(cell: &Cell, args: &FkArgs, path: &Path, scale: f64) -> anyhow::Result<Status> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     writeln!(
         out,
         "q1,q2,q3,q4,q5,q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz"
     )?;
-    for (n, line) in reader.lines().enumerate() {
-        let line = line.with_context(|| format!("cannot read `{name}`"))?;
-        let t = line.trim();
-        if t.is_empty()
-            || t.starts_with('#')
-            || (n == 0 && t.starts_with(|c: char| c.is_alphabetic()))
-        {
-            continue;
-        }
-        // Accept the reference layout too: take the first six numbers of longer rows.
-        let first6: String = t.split(',').take(6).collect::<Vec<_>>().join(",");
-        let row = if t.contains(',') { first6.as_str() } else { t };
-        let q: Joints = parse_row::<6>(row, &format!("{name}:{}", n + 1))?.map(|x| x * scale);
+    for_each_row(path, |at, fields| {
+        // Accept the reference layout too: the first six numbers of longer rows.
+        let n = if fields.len() > 6 { 6 } else { fields.len() };
+        let q: Joints = parse_numbers::<6>(&fields[..n], at)?.map(|x| x * scale);
         let m = pose_row12(&pose_of(cell, args, &q));
         writeln!(out, "{}", csv_row(&q, &m))?;
-    }
+        Ok(())
+    })?;
     out.flush()?;
     Ok(Status::Ok)
 }

@@ -6,14 +6,13 @@
 //! roll-pitch-yaw instead. Batch rows are the 12 numbers `r11 r12 r13 px r21 … pz` of
 //! `fk --batch` (optionally preceded by `q1..q6`, as in the reference CSV).
 
-use std::io::{BufRead, Write};
-use std::path::PathBuf;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::{Format, fmt_f, load_cell};
-use super::fk::parse_row;
+use super::common::{Format, fmt_f, for_each_row, load_cell, parse_numbers};
 use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::{
     IkSolution, UrIk, base_from_flange, jacobian_tcp, manipulability, nearest_equivalent,
@@ -277,14 +276,7 @@ fn print_single(
     Ok(())
 }
 
-fn run_batch(solver: &mut Solver<'_>, path: &PathBuf) -> anyhow::Result<Status> {
-    let name = path.display().to_string();
-    let reader: Box<dyn BufRead> = if name == "-" {
-        Box::new(std::io::stdin().lock())
-    } else {
-        let f = std::fs::File::open(path).with_context(|| format!("cannot open `{name}`"))?;
-        Box::new(std::io::BufReader::new(f))
-    };
+fn run_batch(solver: &mut Solver<'_>, path: &Path) -> anyhow::Result<Status> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
     writeln!(
@@ -293,33 +285,17 @@ fn run_batch(solver: &mut Solver<'_>, path: &PathBuf) -> anyhow::Result<Status> 
     )?;
     let mut row = 0usize;
     let mut any_unsolved = false;
-    for (n, line) in reader.lines().enumerate() {
-        let line = line.with_context(|| format!("cannot read `{name}`"))?;
-        let t = line.trim();
-        if t.is_empty() || t.starts_with('#') || t.starts_with(|c: char| c.is_alphabetic()) {
-            continue;
-        }
-        let fields: Vec<&str> = t
-            .split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|s| !s.is_empty())
-            .collect();
+    for_each_row(path, |at, fields| {
         // 12 pose numbers, or q1..q6 followed by them (the reference CSV layout).
         let pose_fields = match fields.len() {
-            12 => fields.join(","),
-            18 => fields[6..].join(","),
-            k => bail!(
-                "{name}:{}: expected 12 pose numbers (or 18 with q1..q6 first), found {k}",
-                n + 1
-            ),
+            12 => fields,
+            18 => &fields[6..],
+            k => bail!("{at}: expected 12 pose numbers (or 18 with q1..q6 first), found {k}"),
         };
-        let v: [f64; 12] = parse_row(&pose_fields, &format!("{name}:{}", n + 1))?;
-        let pose = pose_from_row12(&v);
-        let (sols, _) = solver.solve(&pose);
+        let v: [f64; 12] = parse_numbers(pose_fields, at)?;
+        let (sols, _) = solver.solve(&pose_from_row12(&v));
         let mut usable = 0;
-        for c in &sols {
-            if !c.within_limits {
-                continue;
-            }
+        for c in sols.iter().filter(|c| c.within_limits) {
             usable += usize::from(!c.collision);
             let q: Vec<String> = c.q.iter().map(|x| format!("{x}")).collect();
             writeln!(
@@ -334,7 +310,8 @@ fn run_batch(solver: &mut Solver<'_>, path: &PathBuf) -> anyhow::Result<Status> 
         }
         any_unsolved |= usable == 0;
         row += 1;
-    }
+        Ok(())
+    })?;
     out.flush()?;
     Ok(if any_unsolved {
         Status::Problems
