@@ -19,5 +19,6 @@ pub mod model;
 pub mod report;
 pub mod sim;
 pub mod spec;
+pub mod verify;
 pub mod vision;
 pub mod workspace;

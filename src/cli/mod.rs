@@ -11,6 +11,7 @@ mod fk;
 mod vision;
 mod workspace;
 mod simulate;
+mod verify;
 
 use std::process::ExitCode;
 
@@ -18,6 +19,7 @@ use clap::{Parser, Subcommand};
 
 pub use camera::CameraArgs;
 pub use common::{Format, load_cell, write_atomic};
+pub use verify::VerifyArgs;
 pub use vision::VisionArgs;
 
 /// What a command that ran to completion found.
@@ -53,6 +55,9 @@ pub enum Command {
     Vision(vision::VisionArgs),
     /// Simulate the pick-and-place cell headless and report sorting metrics.
     Simulate(simulate::SimulateArgs),
+    /// Certify cells: reach, margins, IK seeds, collision-free motions, cycle time,
+    /// simulation; exit 0 pass, 1 a check failed, 2 invalid input.
+    Verify(verify::VerifyArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
@@ -72,6 +77,7 @@ pub fn main() -> ExitCode {
         Command::Camera(a) => camera::run(a),
         Command::Vision(a) => vision::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Verify(a) => verify::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,

@@ -362,6 +362,21 @@ fn bin_bodies(bin: &crate::model::Bin, out: &mut Vec<CellBody>) -> Result<(), Co
     Ok(())
 }
 
+/// Clearance (m) between two cell bodies: positive = gap, ≤ 0 = overlap (negative values
+/// are penetration depths). For layout checks, fixture against fixture; an unsupported
+/// shape pair (none among the shapes built here) counts as touching.
+pub fn body_clearance_m(a: &CellBody, b: &CellBody) -> f64 {
+    use parry3d_f64::query;
+    let d = query::distance(&a.pose, &*a.shape, &b.pose, &*b.shape).map_or(0.0, |d| d.distance);
+    if d > 0.0 {
+        return d;
+    }
+    query::contact(&a.pose, &*a.shape, &b.pose, &*b.shape, 0.0)
+        .ok()
+        .flatten()
+        .map_or(0.0, |c| c.dist.min(0.0))
+}
+
 /// The collision body of an obstacle.
 pub fn obstacle_body(obstacle: &Obstacle) -> Result<CellBody, CollisionError> {
     let kind = BodyKind::Obstacle(obstacle.id.clone());

@@ -1,0 +1,164 @@
+//! `celldesign verify [CELL]...`: certify cells offline. One section per cell; exit 0
+//! when every check of every cell passes, 1 when any check fails, 2 when a cell file
+//! is invalid (the worst over the cells). See [`crate::verify`] for the checks and the
+//! JSON schema.
+
+use std::path::PathBuf;
+
+use anyhow::Context;
+
+use super::Status;
+use super::common::{Format, write_atomic};
+use crate::verify::{
+    SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell,
+};
+
+/// Arguments of `verify`.
+#[derive(Debug, clap::Args)]
+pub struct VerifyArgs {
+    /// Cell files (TOML). Without any, the built-in default cell.
+    pub cells: Vec<PathBuf>,
+    /// Output format (text or json).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+    /// Also write a JUnit XML report (one testcase per check), atomically.
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// A previous `--format json` report: also fail when a margin got worse than there.
+    #[arg(long, value_name = "REPORT.json")]
+    pub baseline: Option<PathBuf>,
+    /// Relative tolerance for `--baseline` (a margin may drop by this fraction, or by
+    /// 0.005 in its unit, whichever is larger).
+    #[arg(long, default_value_t = 0.10)]
+    pub baseline_tol: f64,
+    /// Skip certification by simulation (reported as `skipped`, not as a pass).
+    #[arg(long)]
+    pub no_sim: bool,
+    /// Simulated time for the certification run (s).
+    #[arg(long, default_value_t = 120.0)]
+    pub sim_duration: f64,
+    /// Do not search for fixture moves that fix failing checks.
+    #[arg(long)]
+    pub no_fix: bool,
+}
+
+/// Runs `verify`.
+pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
+    if !(args.baseline_tol.is_finite() && args.baseline_tol >= 0.0) {
+        anyhow::bail!(
+            "--baseline-tol must be a non-negative fraction, got {}",
+            args.baseline_tol
+        );
+    }
+    if !args.no_sim && !(args.sim_duration.is_finite() && args.sim_duration > 0.0) {
+        anyhow::bail!(
+            "--sim-duration must be positive and finite, got {} s",
+            args.sim_duration
+        );
+    }
+    let baseline: Option<serde_json::Value> = match &args.baseline {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read the baseline `{}`", p.display()))?;
+            let v: serde_json::Value = serde_json::from_str(&text).with_context(|| {
+                format!("the baseline `{}` is not a verify JSON report", p.display())
+            })?;
+            if v["schema"] != SCHEMA {
+                anyhow::bail!(
+                    "the baseline `{}` is not a verify JSON report (schema `{SCHEMA}` expected)",
+                    p.display()
+                );
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    let opts = VerifyOptions {
+        simulation: if args.no_sim {
+            SimSetting::Skip
+        } else {
+            SimSetting::Run {
+                duration_s: args.sim_duration,
+            }
+        },
+        suggest_fixes: !args.no_fix,
+    };
+    let inputs: Vec<Option<PathBuf>> = if args.cells.is_empty() {
+        vec![None]
+    } else {
+        args.cells.iter().cloned().map(Some).collect()
+    };
+    let mut sections = Vec::new();
+    let mut worst = 0u8;
+    for input in &inputs {
+        let source = input.as_ref().map_or_else(
+            || crate::spec::DEFAULT_CELL_NAME.to_string(),
+            |p| p.display().to_string(),
+        );
+        let cell = match input {
+            Some(p) => crate::spec::load_cell_file(p),
+            None => Ok(crate::spec::default_cell()),
+        };
+        let cell = match cell {
+            Ok(c) => c,
+            Err(e) => {
+                let err = anyhow::Error::new(e);
+                let mut text = format!("{err}");
+                for c in err.chain().skip(1) {
+                    text += &format!("\n  caused by: {c}");
+                }
+                if args.format != Format::Json {
+                    eprintln!("error: {text}");
+                }
+                worst = 2;
+                sections.push(Section::Error {
+                    source,
+                    outcome: "error".into(),
+                    error: text,
+                });
+                continue;
+            }
+        };
+        let mut report = verify_cell(&cell, &source, &opts)
+            .with_context(|| format!("cannot verify `{source}`"))?;
+        if let Some(b) = &baseline {
+            report.add_baseline(b, args.baseline_tol);
+        }
+        if !report.passed() {
+            worst = worst.max(1);
+        }
+        if args.format != Format::Json {
+            print!("{}", report.text());
+        }
+        sections.push(Section::Report(Box::new(report)));
+    }
+    let all = VerifyReport {
+        schema: SCHEMA.into(),
+        outcome: match worst {
+            0 => "pass",
+            1 => "fail",
+            _ => "error",
+        }
+        .into(),
+        cells: sections,
+    };
+    if args.format == Format::Json {
+        println!("{}", serde_json::to_string_pretty(&all)?);
+    }
+    if let Some(p) = &args.junit {
+        write_atomic(p, all.junit().as_bytes())?;
+    }
+    match worst {
+        0 => Ok(Status::Ok),
+        1 => Ok(Status::Problems),
+        _ => Err(anyhow::anyhow!(
+            "{} of {} cell file(s) invalid",
+            all.cells
+                .iter()
+                .filter(|s| matches!(s, Section::Error { .. }))
+                .count(),
+            all.cells.len()
+        )),
+    }
+}
+

@@ -1,0 +1,652 @@
+//! The geometric checks of one cell in order: layout, seeds, targets (reach and
+//! margins), branch, motions, cycle time. The same code runs for the cell as given and,
+//! with `stop_early`, for every candidate of the fix search.
+
+use serde::{Deserialize, Serialize};
+
+use crate::collision::{CollisionModel, Scratch};
+use crate::math::{Joints, Point3};
+use crate::model::Cell;
+use crate::workspace::max_reach_m;
+
+use super::layout::check_layout;
+use super::motion::{CycleTime, MoveCheck, check_move, lever_arms_m};
+use super::plan::{Config, CyclePlan, Solver, plan_cycle};
+use super::seeds::{SeedResult, check_seeds};
+use super::targets::{Target, TargetKind, cell_targets};
+use super::{CheckKind, Finding, Fixture, Margins, Outcome};
+
+/// Joints 2–5 may change by at most this between the pick and a drop before the change
+/// counts as a reconfiguration (rad): π/2.
+pub const RECONFIG_MAX_RAD: f64 = std::f64::consts::FRAC_PI_2;
+
+/// One target's row of the report.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TargetRow {
+    /// Stable id (`pick`, `bin:red/drop`).
+    pub id: String,
+    /// Human name.
+    pub label: String,
+    /// Worst of its reach and margins findings.
+    pub outcome: Outcome,
+    /// Every sample pose has a feasible solution.
+    pub reachable: bool,
+    /// Poses checked (the pick region has several).
+    pub samples: usize,
+    /// Poses without a feasible solution.
+    pub unreachable_samples: usize,
+    /// Branch of the nominal pose's solution.
+    pub branch: Option<String>,
+    /// That solution (rad).
+    pub q_rad: Option<Joints>,
+    /// The worst margins over the samples.
+    pub margins: Margins,
+}
+
+/// Everything the geometric checks computed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Evaluation {
+    /// Per target.
+    pub targets: Vec<TargetRow>,
+    /// Per move.
+    pub moves: Vec<MoveCheck>,
+    /// Per colour.
+    pub cycles: Vec<CycleTime>,
+    /// `60 / mean cycle` (cubes/min), when every colour's cycle could be planned.
+    pub throughput_bound_per_min: Option<f64>,
+    /// The seeds.
+    pub seeds: Vec<SeedResult>,
+    /// The cycle's branch.
+    pub branch: Option<String>,
+    /// Why that branch.
+    pub branch_reason: String,
+    /// Lever arms of the path-check bound (m).
+    pub lever_arms_m: [f64; 6],
+    /// Every finding, in check order.
+    pub findings: Vec<Finding>,
+}
+
+fn has_fail(f: &[Finding]) -> bool {
+    f.iter().any(|f| f.outcome == Outcome::Fail)
+}
+
+fn why_unreachable(
+    solver: &Solver,
+    cell: &Cell,
+    pose: &crate::math::Iso3,
+    reference: &Joints,
+    scratch: &mut Scratch,
+) -> (String, Margins, Option<usize>) {
+    let sols = solver.solve(pose, reference[5]);
+    if let Some(u) = sols.unreachable {
+        let shoulder = cell.robot.world_from_base * Point3::from(cell.robot.shoulder_base_m());
+        let d = (pose.translation.vector - shoulder.coords).norm();
+        let reach = max_reach_m(&cell.robot, &cell.tool.flange_from_tcp);
+        let cause = match u.cause {
+            crate::kinematics::UnreachableCause::BeyondArmReach => "beyond the arm's reach",
+            crate::kinematics::UnreachableCause::InsideArmReach => "too close to the shoulder",
+            crate::kinematics::UnreachableCause::InsideShoulderCylinder => {
+                "inside the shoulder cylinder"
+            }
+        };
+        return (
+            format!(
+                "unreachable: the TCP is {d:.2} m from the shoulder, reach is {reach:.2} m ({cause}, out by {:.3} m)",
+                u.by_m
+            ),
+            Margins::unreachable(u.by_m),
+            None,
+        );
+    }
+    let cands = solver.candidates(&sols, reference);
+    if cands.is_empty() {
+        return (
+            format!(
+                "no IK solution inside the joint limits ({} solutions outside)",
+                sols.len()
+            ),
+            Margins::default(),
+            None,
+        );
+    }
+    // Every candidate collides: describe the nearest one's first contact.
+    let rep = solver.col.report(&cands[0].q, scratch);
+    let (what, body) = match rep.cell_contacts.first() {
+        Some(c) => (solver.col.describe(c), Some(c.body)),
+        None => (
+            rep.self_contacts
+                .first()
+                .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b)),
+            None,
+        ),
+    };
+    let margins = Margins::at(cell, solver.col, &cands[0].q, scratch);
+    (
+        format!(
+            "every IK solution collides ({} solutions; nearest: {what})",
+            cands.len()
+        ),
+        margins,
+        body,
+    )
+}
+
+fn planned(plan: &CyclePlan, kind: TargetKind) -> Option<Config> {
+    match kind {
+        TargetKind::Home => None,
+        TargetKind::Pick => plan.pick,
+        TargetKind::PickApproach => plan.pick_approach,
+        TargetKind::Drop(i) => plan.bins[i].1,
+        TargetKind::DropApproach(i) => plan.bins[i].0,
+    }
+}
+
+fn eval_target(
+    solver: &Solver,
+    plan: &CyclePlan,
+    t: &Target,
+    scratch: &mut Scratch,
+) -> (TargetRow, Vec<Finding>) {
+    let cell = solver.cell;
+    let col = solver.col;
+    let fixture_of = |body: Option<usize>| {
+        body.and_then(|b| Fixture::of_body(cell, &col.bodies()[b].kind))
+            .or(t.fixture)
+    };
+    let mut row = TargetRow {
+        id: t.id.clone(),
+        label: t.label.clone(),
+        outcome: Outcome::Pass,
+        reachable: true,
+        samples: t.samples.len(),
+        unreachable_samples: 0,
+        branch: None,
+        q_rad: None,
+        margins: Margins::default(),
+    };
+    let mut first_failure: Option<(String, Option<usize>)> = None;
+    let mut margins: Option<Margins> = None;
+    if t.kind == TargetKind::Home {
+        let q = cell.targets.home;
+        let m = Margins::at(cell, col, &q, scratch);
+        row.q_rad = Some(q);
+        if !cell.robot.limits.contains(&q) {
+            let (s, j) = cell.robot.limits.slack_rad(&q);
+            first_failure = Some((
+                format!("joint {} is {:.1}° outside its limits", j + 1, -s.to_degrees()),
+                None,
+            ));
+        } else if !solver.free(&q, scratch) {
+            let rep = col.report(&q, scratch);
+            let c = rep.cell_contacts.first();
+            first_failure = Some((
+                format!(
+                    "the home configuration collides: {}",
+                    c.map_or_else(
+                        || rep
+                            .self_contacts
+                            .first()
+                            .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b)),
+                        |c| col.describe(c)
+                    )
+                ),
+                c.map(|c| c.body),
+            ));
+        }
+        margins = Some(m);
+        if first_failure.is_some() {
+            row.unreachable_samples = 1;
+        }
+    } else {
+        let nominal = planned(plan, t.kind);
+        let reference = nominal.map_or(cell.targets.home, |c| c.q);
+        let branch = nominal.and_then(|c| c.branch).or(plan.branch);
+        row.branch = nominal.and_then(|c| c.branch).map(|b| b.label().into());
+        row.q_rad = nominal.map(|c| c.q);
+        for (k, sample) in t.samples.iter().enumerate() {
+            let found = if k == 0 && nominal.is_some() {
+                nominal
+            } else {
+                sample
+                    .alternatives
+                    .iter()
+                    .find_map(|pose| solver.feasible(pose, &reference, branch, true, scratch))
+            };
+            match found {
+                Some(c) => {
+                    let m = Margins::at(cell, col, &c.q, scratch);
+                    match &mut margins {
+                        Some(w) => w.keep_worst(&m),
+                        None => margins = Some(m),
+                    }
+                }
+                None => {
+                    row.unreachable_samples += 1;
+                    let (why, m, body) =
+                        why_unreachable(solver, cell, &sample.alternatives[0], &reference, scratch);
+                    match &mut margins {
+                        Some(w) => w.keep_worst(&m),
+                        None => margins = Some(m),
+                    }
+                    if first_failure.is_none() {
+                        let at = if t.samples.len() > 1 {
+                            format!(" (at {})", sample.label)
+                        } else {
+                            String::new()
+                        };
+                        first_failure = Some((format!("{why}{at}"), body));
+                    }
+                }
+            }
+        }
+    }
+    row.margins = margins.unwrap_or_default();
+    let mut findings = Vec::new();
+    let what = match t.kind {
+        TargetKind::Home => "home configuration",
+        TargetKind::Pick => "pick pose",
+        TargetKind::PickApproach => "pick approach/retreat pose",
+        TargetKind::Drop(_) => "drop pose",
+        TargetKind::DropApproach(_) => "drop approach/retreat pose",
+    };
+    let owner = match t.kind {
+        TargetKind::Drop(i) | TargetKind::DropApproach(i) => format!("bin '{}': ", cell.bins[i].id),
+        _ => String::new(),
+    };
+    match &first_failure {
+        Some((why, body)) => {
+            row.reachable = false;
+            let count = if t.samples.len() > 1 {
+                format!(
+                    " ({} of {} poses of the pick region fail)",
+                    row.unreachable_samples,
+                    t.samples.len()
+                )
+            } else {
+                String::new()
+            };
+            findings.push(
+                Finding::new(
+                    CheckKind::Reach,
+                    &t.id,
+                    Outcome::Fail,
+                    format!("{owner}{what} {why}{count}"),
+                )
+                .binding(why.clone())
+                .fixture(fixture_of(*body)),
+            );
+        }
+        None => findings.push(Finding::new(
+            CheckKind::Reach,
+            &t.id,
+            Outcome::Pass,
+            format!(
+                "{owner}{what} reachable{}{}",
+                row.branch
+                    .as_ref()
+                    .map_or(String::new(), |b| format!(" on branch {b}")),
+                if t.samples.len() > 1 {
+                    format!(" at all {} poses of the pick region", t.samples.len())
+                } else {
+                    String::new()
+                }
+            ),
+        )),
+    }
+    if row.reachable {
+        let v = row.margins.violations(&cell.thresholds);
+        if v.is_empty() {
+            findings.push(Finding::new(
+                CheckKind::Margins,
+                &t.id,
+                Outcome::Pass,
+                format!("{owner}{what}: every margin meets its threshold"),
+            ));
+        } else {
+            let body = if v.iter().any(|s| s.starts_with("clearance")) {
+                row.margins.clearance_body
+            } else {
+                None
+            };
+            findings.push(
+                Finding::new(
+                    CheckKind::Margins,
+                    &t.id,
+                    Outcome::Fail,
+                    format!("{owner}{what}: {}", v.join("; ")),
+                )
+                .binding(v[0].clone())
+                .fixture(fixture_of(body)),
+            );
+        }
+    } else {
+        findings.push(Finding::new(
+            CheckKind::Margins,
+            &t.id,
+            Outcome::Skipped,
+            format!("{owner}{what}: margins not computed, the target is not reachable"),
+        ));
+    }
+    row.outcome = findings
+        .iter()
+        .fold(Outcome::Pass, |o, f| o.worst(f.outcome));
+    (row, findings)
+}
+
+fn branch_finding(cell: &Cell, plan: &CyclePlan, seeds: &[SeedResult]) -> Finding {
+    let mut seed_branches: Vec<(String, String)> = seeds
+        .iter()
+        .filter_map(|s| s.landed_branch.clone().map(|b| (s.name.clone(), b)))
+        .collect();
+    seed_branches.dedup();
+    if let Some((_, b0)) = seed_branches.first()
+        && seed_branches.iter().any(|(_, b)| b != b0)
+    {
+        let list: Vec<String> = seed_branches
+            .iter()
+            .map(|(n, b)| format!("{n} → {b}"))
+            .collect();
+        return Finding::new(
+            CheckKind::Branch,
+            "cycle",
+            Outcome::Fail,
+            format!(
+                "the IK seeds land on different branches ({}): the controller would reconfigure the arm between pick and drop",
+                list.join(", ")
+            ),
+        )
+        .binding("seeds on different branches");
+    }
+    let Some(b) = plan.branch else {
+        return Finding::new(
+            CheckKind::Branch,
+            "cycle",
+            Outcome::Fail,
+            "no single IK branch serves the pick and every drop free of collision",
+        )
+        .binding("no common branch");
+    };
+    let Some(pick) = plan.pick else {
+        return Finding::new(CheckKind::Branch, "cycle", Outcome::Fail, "no pick solution");
+    };
+    let mut worst = (0.0f64, String::new(), 0usize);
+    for (i, (_, d)) in plan.bins.iter().enumerate() {
+        if let Some(d) = d {
+            for j in 1..5 {
+                let change = (d.q[j] - pick.q[j]).abs();
+                if change > worst.0 {
+                    worst = (change, cell.bins[i].id.clone(), j + 1);
+                }
+            }
+        }
+    }
+    if worst.0 > RECONFIG_MAX_RAD {
+        Finding::new(
+            CheckKind::Branch,
+            "cycle",
+            Outcome::Fail,
+            format!(
+                "branch {b} serves every target, but joint {} changes by {:.0}° between the pick and bin '{}' (more than {:.0}°): a large reconfiguration",
+                worst.2,
+                worst.0.to_degrees(),
+                worst.1,
+                RECONFIG_MAX_RAD.to_degrees()
+            ),
+        )
+        .binding(format!("joint {} reconfiguration", worst.2))
+    } else {
+        Finding::new(
+            CheckKind::Branch,
+            "cycle",
+            Outcome::Pass,
+            format!(
+                "branch {b} ({}) serves the pick and all {} drops without a wrist flip; joints 2–5 change by at most {:.0}° between the pick and a drop",
+                plan.reason,
+                cell.bins.len(),
+                worst.0.to_degrees()
+            ),
+        )
+    }
+}
+
+/// Runs the geometric checks. With `stop_early`, returns at the first stage with a
+/// failure and leaves out the seed findings and the cycle-time check (the fix search
+/// only needs to know whether every geometric check passes).
+pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::VerifyError> {
+    let col = CollisionModel::new(cell)?;
+    let solver = Solver::new(cell, &col)?;
+    let mut scratch = Scratch::default();
+    let lever = lever_arms_m(&col);
+    let mut ev = Evaluation {
+        targets: Vec::new(),
+        moves: Vec::new(),
+        cycles: Vec::new(),
+        throughput_bound_per_min: None,
+        seeds: Vec::new(),
+        branch: None,
+        branch_reason: String::new(),
+        lever_arms_m: lever,
+        findings: check_layout(cell, &col),
+    };
+    if stop_early && has_fail(&ev.findings) {
+        return Ok(ev);
+    }
+    let (seeds, seed_findings, shared) = check_seeds(&solver);
+    if !stop_early {
+        ev.findings.extend(seed_findings);
+    }
+    let targets = cell_targets(cell);
+    let plan = plan_cycle(&solver, &targets, shared, &mut scratch);
+    ev.branch = plan.branch.map(|b| b.label().into());
+    ev.branch_reason.clone_from(&plan.reason);
+    for t in &targets {
+        let (row, f) = eval_target(&solver, &plan, t, &mut scratch);
+        ev.targets.push(row);
+        ev.findings.extend(f);
+        if stop_early && has_fail(&ev.findings) {
+            return Ok(ev);
+        }
+    }
+    ev.findings.push(branch_finding(cell, &plan, &seeds));
+    ev.seeds = seeds;
+    if stop_early && has_fail(&ev.findings) {
+        return Ok(ev);
+    }
+    // Motions.
+    let home = Config {
+        q: cell.targets.home,
+        branch: None,
+    };
+    let mut legs: Vec<((String, Config), (String, Config))> = Vec::new();
+    let pa = plan.pick_approach.map(|c| ("pick/approach".to_string(), c));
+    let p = plan.pick.map(|c| ("pick".to_string(), c));
+    if let Some(pa) = &pa {
+        legs.push((("home".into(), home), pa.clone()));
+        if let Some(p) = &p {
+            legs.push((pa.clone(), p.clone()));
+            legs.push((p.clone(), pa.clone()));
+        }
+    }
+    for (i, (a, d)) in plan.bins.iter().enumerate() {
+        let id = &cell.bins[i].id;
+        let a = a.map(|c| (format!("bin:{id}/approach"), c));
+        let d = d.map(|c| (format!("bin:{id}/drop"), c));
+        if let (Some(pa), Some(a)) = (&pa, &a) {
+            legs.push((pa.clone(), a.clone()));
+            if let Some(d) = &d {
+                legs.push((a.clone(), d.clone()));
+                legs.push((d.clone(), pa.clone()));
+            }
+        }
+    }
+    let t = &cell.thresholds;
+    for ((from, a), (to, b)) in &legs {
+        let m = check_move(cell, &col, &lever, (from, &a.q), (to, &b.q), &mut scratch);
+        let need_c = MoveCheck::required_m(t.clearance_m, m.step_bound_m);
+        let need_s = MoveCheck::required_m(t.self_clearance_m, m.step_bound_m);
+        let timing = format!(
+            "{:.2} s, slowest joint {} ({}-limited), {} checks ≤ {:.4} m apart",
+            m.duration_s, m.slowest_joint, m.limited_by, m.checks, m.step_bound_m
+        );
+        let f = if let Some(c) = &m.first_contact {
+            Finding::new(
+                CheckKind::Motion,
+                m.id(),
+                Outcome::Fail,
+                format!("move {}: collision along the path: {c}", m.id()),
+            )
+            .binding(c.clone())
+        } else if m.min_clearance_m.is_some_and(|c| c < need_c) {
+            let at = m.min_clearance_at.clone().unwrap_or_default();
+            Finding::new(
+                CheckKind::Motion,
+                m.id(),
+                Outcome::Fail,
+                format!(
+                    "move {}: clearance along the path {:.4} m < {need_c:.4} m required: {at}",
+                    m.id(),
+                    m.min_clearance_m.unwrap_or(0.0)
+                ),
+            )
+            .binding(at)
+        } else if m.min_self_clearance_m.is_some_and(|c| c < need_s) {
+            let at = m.min_self_clearance_at.clone().unwrap_or_default();
+            Finding::new(
+                CheckKind::Motion,
+                m.id(),
+                Outcome::Fail,
+                format!(
+                    "move {}: self-clearance along the path {:.4} m < {need_s:.4} m required: {at}",
+                    m.id(),
+                    m.min_self_clearance_m.unwrap_or(0.0)
+                ),
+            )
+            .binding(at)
+        } else {
+            Finding::new(
+                CheckKind::Motion,
+                m.id(),
+                Outcome::Pass,
+                format!(
+                    "move {}: collision-free, clearance ≥ {:.3} m; {timing}",
+                    m.id(),
+                    m.min_clearance_m.unwrap_or(f64::INFINITY)
+                ),
+            )
+        };
+        let f = if f.outcome == Outcome::Fail {
+            let body = m
+                .min_clearance_body
+                .and_then(|b| Fixture::of_body(cell, &col.bodies()[b].kind));
+            f.fixture(body)
+        } else {
+            f
+        };
+        ev.findings.push(f);
+        ev.moves.push(m);
+        if stop_early && has_fail(&ev.findings) {
+            return Ok(ev);
+        }
+    }
+    if stop_early {
+        return Ok(ev);
+    }
+    // Cycle time per colour: the steady-state cycle from the pick approach back to it:
+    // approach → pick → retreat → bin approach → drop → back to the pick approach, where
+    // the next cycle starts (home → pick approach happens once and is not counted).
+    let act_s = 2.0 * cell.tool.gripper.actuation_time_s;
+    let find = |from: &str, to: &str| {
+        ev.moves
+            .iter()
+            .find(|m| m.from == from && m.to == to)
+            .cloned()
+    };
+    let mut complete = true;
+    for color in &cell.producer.colors {
+        let Some(bin) = cell.bin_for(*color) else {
+            complete = false;
+            continue;
+        };
+        let ba = format!("bin:{}/approach", bin.id);
+        let bd = format!("bin:{}/drop", bin.id);
+        let seq = [
+            ("pick/approach", "pick"),
+            ("pick", "pick/approach"),
+            ("pick/approach", ba.as_str()),
+            (ba.as_str(), bd.as_str()),
+            (bd.as_str(), "pick/approach"),
+        ];
+        let moves: Option<Vec<MoveCheck>> = seq.iter().map(|(a, b)| find(a, b)).collect();
+        let Some(moves) = moves else {
+            complete = false;
+            continue;
+        };
+        let motion_s: f64 = moves.iter().map(|m| m.duration_s).sum();
+        let slowest = moves
+            .iter()
+            .max_by(|a, b| a.duration_s.total_cmp(&b.duration_s))
+            .map(|m| {
+                format!(
+                    "{} ({:.2} s, joint {} {}-limited)",
+                    m.id(),
+                    m.duration_s,
+                    m.slowest_joint,
+                    m.limited_by
+                )
+            })
+            .unwrap_or_default();
+        ev.cycles.push(CycleTime {
+            color: color.name().into(),
+            bin: bin.id.clone(),
+            moves: moves.iter().map(|m| m.id()).collect(),
+            motion_s,
+            actuation_s: act_s,
+            cycle_s: motion_s + act_s,
+            slowest,
+        });
+    }
+    if complete && !ev.cycles.is_empty() {
+        let mean_s = ev.cycles.iter().map(|c| c.cycle_s).sum::<f64>() / ev.cycles.len() as f64;
+        let bound = 60.0 / mean_s;
+        ev.throughput_bound_per_min = Some(bound);
+        let producer = 60.0 / cell.producer.interval_s;
+        let per: Vec<String> = ev
+            .cycles
+            .iter()
+            .map(|c| format!("{} {:.2} s", c.color, c.cycle_s))
+            .collect();
+        let msg = format!(
+            "cycle time {} (mean {mean_s:.2} s incl. 2 × {:.2} s gripper actuation): at most {bound:.1} cubes/min (the producer supplies {producer:.1}/min; required {:.1}/min)",
+            per.join(", "),
+            cell.tool.gripper.actuation_time_s,
+            t.throughput_min_per_min
+        );
+        let outcome = if bound < t.throughput_min_per_min {
+            Outcome::Fail
+        } else {
+            Outcome::Pass
+        };
+        let mut f = Finding::new(CheckKind::Cycle, "throughput", outcome, msg);
+        if outcome == Outcome::Fail {
+            let slowest = ev
+                .cycles
+                .iter()
+                .max_by(|a, b| a.cycle_s.total_cmp(&b.cycle_s))
+                .map(|c| c.slowest.clone())
+                .unwrap_or_default();
+            f = f.binding(format!("slowest move: {slowest}"));
+        }
+        ev.findings.push(f);
+    } else {
+        ev.findings.push(
+            Finding::new(
+                CheckKind::Cycle,
+                "throughput",
+                Outcome::Fail,
+                "the cycle cannot be timed: a colour has no bin or a move of its cycle could not be planned",
+            )
+            .binding("incomplete cycle"),
+        );
+    }
+    Ok(ev)
+}

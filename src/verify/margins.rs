@@ -1,0 +1,244 @@
+//! Margins of one configuration at a target, and the thresholds they are held to.
+//!
+//! | margin | how it is computed | threshold |
+//! |---|---|---|
+//! | `reach_slack_m` | the shoulder → wrist-1 distance `r = |o3 − o1|` (DH frame origins; the planar 2R part of the arm) against the annulus it must lie in: `min(|a2|+|a3| − r, r − ||a2|−|a3||)`; for an unreachable target, minus the analytic IK's `Unreachable::by_m` | `reach_slack_m` |
+//! | `joint_slack_rad` (+ `joint_slack_joint`, 1-based) | `JointLimits::slack_rad`: the smallest distance of a joint to its lower or upper limit | `joint_slack_rad` |
+//! | `clearance_m` (+ `clearance_pair`) | `CollisionModel::report`: smallest robot–cell clearance, described by `describe` | `clearance_m` |
+//! | `self_clearance_m` (+ `self_clearance_pair`) | smallest clearance between non-adjacent links | `self_clearance_m` |
+//! | `manipulability` | Yoshikawa `|det J|` of the TCP Jacobian | `manipulability_min` |
+//! | `singularity_wrist`, `singularity_elbow`, `singularity_shoulder_m` | `singularity_distances`: `|sin q5|`, `|sin q3|`, wrist-centre distance from the shoulder plane | — |
+//! | `singularity` (+ `singularity_binding`) | `min_normalised(|a2|+|a3|)`: the smallest of `|sin q5|`, `|sin q3|`, `shoulder_m / (|a2|+|a3|)` | `singularity_min` |
+
+use serde::{Deserialize, Serialize};
+
+use crate::collision::{CollisionModel, Scratch};
+use crate::kinematics::{jacobian_tcp, link_frames, manipulability, singularity_distances};
+use crate::math::Joints;
+use crate::model::{Cell, Thresholds};
+
+/// Every margin of a target (or of the worst sample of a region). `None` where it could
+/// not be computed (no IK solution).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Margins {
+    /// Distance to the reach boundary (m); negative: out of reach by that much.
+    pub reach_slack_m: Option<f64>,
+    /// Smallest distance of a joint to a position limit (rad).
+    pub joint_slack_rad: Option<f64>,
+    /// Which joint (1-based) has that slack.
+    pub joint_slack_joint: Option<usize>,
+    /// Smallest robot–cell clearance (m).
+    pub clearance_m: Option<f64>,
+    /// The pair with that clearance, in words.
+    pub clearance_pair: Option<String>,
+    /// The cell body of that pair (index into the collision model's bodies; internal).
+    #[serde(skip)]
+    pub clearance_body: Option<usize>,
+    /// Smallest clearance between two non-adjacent links (m).
+    pub self_clearance_m: Option<f64>,
+    /// The link pair with that clearance.
+    pub self_clearance_pair: Option<String>,
+    /// Yoshikawa manipulability of the TCP Jacobian.
+    pub manipulability: Option<f64>,
+    /// Wrist singularity measure `|sin q5|`.
+    pub singularity_wrist: Option<f64>,
+    /// Elbow singularity measure `|sin q3|`.
+    pub singularity_elbow: Option<f64>,
+    /// Shoulder singularity distance (m).
+    pub singularity_shoulder_m: Option<f64>,
+    /// The normalised distance to the nearest singularity.
+    pub singularity: Option<f64>,
+    /// Which singularity is nearest (`wrist`, `elbow`, `shoulder`).
+    pub singularity_binding: Option<String>,
+}
+
+/// The margin names, in table order, with their units: what `--baseline` compares.
+pub const MARGIN_KEYS: [(&str, &str); 7] = [
+    ("reach_slack_m", "m"),
+    ("joint_slack_rad", "rad"),
+    ("clearance_m", "m"),
+    ("self_clearance_m", "m"),
+    ("manipulability", ""),
+    ("singularity", ""),
+    ("singularity_shoulder_m", "m"),
+];
+
+fn min_opt(a: Option<f64>, b: Option<f64>) -> (Option<f64>, bool) {
+    match (a, b) {
+        (Some(x), Some(y)) => {
+            if y < x {
+                (Some(y), true)
+            } else {
+                (Some(x), false)
+            }
+        }
+        (None, y) => (y, y.is_some()),
+        (x, None) => (x, false),
+    }
+}
+
+impl Margins {
+    /// Margins of configuration `q` (rad).
+    pub fn at(cell: &Cell, col: &CollisionModel, q: &Joints, scratch: &mut Scratch) -> Self {
+        let robot = &cell.robot;
+        let frames = link_frames(robot, q);
+        let r_m = (frames[3].translation.vector - frames[1].translation.vector).norm();
+        let [_, a2, a3, ..] = robot.lengths_m();
+        let outer_m = a2.abs() + a3.abs();
+        let inner_m = (a2.abs() - a3.abs()).abs();
+        let (js, jj) = robot.limits.slack_rad(q);
+        let rep = col.report(q, scratch);
+        let sd = singularity_distances(robot, q);
+        let norm = sd.min_normalised(outer_m);
+        let binding = if norm == sd.wrist {
+            "wrist"
+        } else if norm == sd.elbow {
+            "elbow"
+        } else {
+            "shoulder"
+        };
+        Self {
+            reach_slack_m: Some((outer_m - r_m).min(r_m - inner_m)),
+            joint_slack_rad: Some(js),
+            joint_slack_joint: Some(jj + 1),
+            clearance_m: rep.min_clearance.map(|p| p.clearance_m),
+            clearance_pair: rep.min_clearance.map(|p| col.describe(&p)),
+            clearance_body: rep.min_clearance.map(|p| p.body),
+            self_clearance_m: rep.min_self_clearance.map(|p| p.clearance_m),
+            self_clearance_pair: rep
+                .min_self_clearance
+                .map(|p| format!("{} – {}, clearance {:.4} m", p.a, p.b, p.clearance_m)),
+            manipulability: Some(manipulability(&jacobian_tcp(
+                robot,
+                q,
+                &cell.tool.flange_from_tcp,
+            ))),
+            singularity_wrist: Some(sd.wrist),
+            singularity_elbow: Some(sd.elbow),
+            singularity_shoulder_m: Some(sd.shoulder_m),
+            singularity: Some(norm),
+            singularity_binding: Some(binding.into()),
+        }
+    }
+
+    /// Margins of an unreachable target: only the (negative) reach slack.
+    pub fn unreachable(by_m: f64) -> Self {
+        Self {
+            reach_slack_m: Some(-by_m),
+            ..Self::default()
+        }
+    }
+
+    /// Keeps, margin by margin, the smaller of `self` and `other` (with its pair).
+    pub fn keep_worst(&mut self, other: &Margins) {
+        self.reach_slack_m = min_opt(self.reach_slack_m, other.reach_slack_m).0;
+        let (v, took) = min_opt(self.joint_slack_rad, other.joint_slack_rad);
+        self.joint_slack_rad = v;
+        if took {
+            self.joint_slack_joint = other.joint_slack_joint;
+        }
+        let (v, took) = min_opt(self.clearance_m, other.clearance_m);
+        self.clearance_m = v;
+        if took {
+            self.clearance_pair.clone_from(&other.clearance_pair);
+            self.clearance_body = other.clearance_body;
+        }
+        let (v, took) = min_opt(self.self_clearance_m, other.self_clearance_m);
+        self.self_clearance_m = v;
+        if took {
+            self.self_clearance_pair.clone_from(&other.self_clearance_pair);
+        }
+        self.manipulability = min_opt(self.manipulability, other.manipulability).0;
+        self.singularity_wrist = min_opt(self.singularity_wrist, other.singularity_wrist).0;
+        self.singularity_elbow = min_opt(self.singularity_elbow, other.singularity_elbow).0;
+        self.singularity_shoulder_m =
+            min_opt(self.singularity_shoulder_m, other.singularity_shoulder_m).0;
+        let (v, took) = min_opt(self.singularity, other.singularity);
+        self.singularity = v;
+        if took {
+            self.singularity_binding.clone_from(&other.singularity_binding);
+        }
+    }
+
+    /// The value of a margin by its JSON name (see [`MARGIN_KEYS`]).
+    pub fn get(&self, key: &str) -> Option<f64> {
+        match key {
+            "reach_slack_m" => self.reach_slack_m,
+            "joint_slack_rad" => self.joint_slack_rad,
+            "clearance_m" => self.clearance_m,
+            "self_clearance_m" => self.self_clearance_m,
+            "manipulability" => self.manipulability,
+            "singularity" => self.singularity,
+            "singularity_shoulder_m" => self.singularity_shoulder_m,
+            _ => None,
+        }
+    }
+
+    /// Every margin below its threshold, in words: `clearance 0.004 m < 0.010 m (wrist 3
+    /// hits …)`.
+    pub fn violations(&self, t: &Thresholds) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut check = |v: Option<f64>, min: f64, what: &str, unit: &str, why: String| {
+            if let Some(v) = v
+                && v < min
+            {
+                let (v, min) = if unit == "°" {
+                    (v.to_degrees(), min.to_degrees())
+                } else {
+                    (v, min)
+                };
+                out.push(format!("{what} {v:.3}{unit} < {min:.3}{unit}{why}"));
+            }
+        };
+        check(
+            self.reach_slack_m,
+            t.reach_slack_m,
+            "reach slack",
+            " m",
+            String::new(),
+        );
+        check(
+            self.joint_slack_rad,
+            t.joint_slack_rad,
+            "joint-limit slack",
+            "°",
+            self.joint_slack_joint
+                .map_or(String::new(), |j| format!(" (joint {j})")),
+        );
+        check(
+            self.clearance_m,
+            t.clearance_m,
+            "clearance",
+            " m",
+            self.clearance_pair
+                .as_ref()
+                .map_or(String::new(), |p| format!(" ({p})")),
+        );
+        check(
+            self.self_clearance_m,
+            t.self_clearance_m,
+            "self-clearance",
+            " m",
+            self.self_clearance_pair
+                .as_ref()
+                .map_or(String::new(), |p| format!(" ({p})")),
+        );
+        check(
+            self.manipulability,
+            t.manipulability_min,
+            "manipulability",
+            "",
+            String::new(),
+        );
+        check(
+            self.singularity,
+            t.singularity_min,
+            "distance to the singularity",
+            "",
+            self.singularity_binding
+                .as_ref()
+                .map_or(String::new(), |b| format!(" ({b})")),
+        );
+        out
+    }
+}

@@ -1,0 +1,188 @@
+//! `verify`: checks → findings with margins, for certifying a cell offline.
+//!
+//! [`verify_cell`] runs, in order:
+//! 1. **layout** ([`layout`]): fixtures do not overlap each other or the robot base.
+//! 2. **seed** ([`seeds`]): each `targets.seeds` entry leads the seed project's BFGS IK
+//!    onto the branch of the analytic solution nearest to it, inside the limits.
+//! 3. **reach** and **margins** per target ([`targets`], [`margins`]): home, the pick
+//!    region (lateral spread × along-belt tolerance × the gripper's yaws), the pick
+//!    approach/retreat, each bin's approach and drop. Reach: an IK solution inside the
+//!    joint limits and free of collision at every pose. Margins: reach slack, joint
+//!    slack, clearance, self-clearance, manipulability, singularity distances, branch.
+//! 4. **branch**: one IK branch serves pick and every drop, no wrist flip, joints 2–5
+//!    change by at most [`RECONFIG_MAX_RAD`] between pick and drop.
+//! 5. **motion** ([`motion`]): every move of the cycle as a 3-4-5 quintic, timed to the
+//!    joint limits, collision-checked at a step bounded by `path_check_step_m` (the
+//!    bound is documented there); **cycle**: cycle time per colour and the throughput
+//!    bound `60 / mean cycle` against `throughput_min_per_min`.
+//! 6. **simulation** ([`simulation`]): the pick-and-place simulation for a set time;
+//!    throughput and accuracy against the thresholds (`skipped` with `--no-sim`).
+//!
+//! Every failing geometric finding carries its binding constraint and, where a fixture
+//! is to blame, a suggested fix ([`fix`]): the smallest floor-plane translation of it
+//! that makes every geometric check pass.
+//!
+//! ## JSON schema (`celldesign verify --format json`), `schema = "celldesign.verify/1"`
+//! ```text
+//! { "schema": "celldesign.verify/1",
+//!   "outcome": "pass" | "fail" | "error",          // worst over the cells
+//!   "cells": [                                     // one per cell argument, in order
+//!     { "source": str, "outcome": "error", "error": str }          // invalid input, or:
+//!     { "cell": str, "source": str, "outcome": "pass"|"warn"|"skipped"|"fail",
+//!       "gripper": "vacuum"|"rg2",
+//!       "thresholds": { reach_slack_m, joint_slack_rad, clearance_m, self_clearance_m,
+//!                       manipulability_min, singularity_min, path_check_step_m,
+//!                       throughput_min_per_min, accuracy_min },
+//!       "branch": str|null, "branch_reason": str,
+//!       "lever_arms_m": [6 × f64],
+//!       "targets": [ { "id": "home"|"pick"|"pick/approach"|"bin:<id>/approach"|"bin:<id>/drop",
+//!                      "label": str, "outcome": str, "reachable": bool,
+//!                      "samples": int, "unreachable_samples": int,
+//!                      "branch": str|null, "q_rad": [6 × f64]|null,
+//!                      "margins": { "reach_slack_m", "joint_slack_rad", "joint_slack_joint",
+//!                                   "clearance_m", "clearance_pair", "self_clearance_m",
+//!                                   "self_clearance_pair", "manipulability",
+//!                                   "singularity_wrist", "singularity_elbow",
+//!                                   "singularity_shoulder_m", "singularity",
+//!                                   "singularity_binding" } } ],   // every key present, null when not computed
+//!       "moves": [ { "from", "to", "duration_s", "slowest_joint", "limited_by",
+//!                    "max_delta_rad", "checks", "step_bound_m", "min_clearance_m",
+//!                    "min_clearance_at", "min_self_clearance_m", "min_self_clearance_at",
+//!                    "first_contact" } ],
+//!       "cycles": [ { "color", "bin", "moves", "motion_s", "actuation_s", "cycle_s", "slowest" } ],
+//!       "throughput_bound_per_min": f64|null, "producer_rate_per_min": f64,
+//!       "seeds": [ { "name", "seed_rad", "converged", "stop", "iterations", "pos_err_m",
+//!                    "rot_err_rad", "q_rad", "landed_branch", "nearest_branch",
+//!                    "nearest_q_rad", "within_limits" } ],
+//!       "simulation": { "sim_time_s", "cubes_per_min", "accuracy", "produced", "picked",
+//!                       "sorted_correctly" } | null,
+//!       "findings": [ { "check": "layout"|"reach"|"margins"|"seed"|"branch"|"motion"|
+//!                                "cycle"|"simulation"|"baseline",
+//!                       "subject": str, "outcome": str, "message": str,
+//!                       "binding": str|null, "fix": str|null } ] } ] }   // failures first
+//! ```
+//! Units are SI, as the key suffixes say; angles in radians.
+
+mod baseline;
+mod error;
+mod evaluate;
+mod finding;
+mod fix;
+mod fixture;
+mod layout;
+mod margins;
+mod motion;
+mod plan;
+mod report;
+mod seeds;
+mod simulation;
+mod targets;
+
+pub use baseline::{ABS_FLOOR, compare as compare_baseline};
+pub use error::VerifyError;
+pub use evaluate::{Evaluation, RECONFIG_MAX_RAD, TargetRow, evaluate};
+pub use finding::{CheckKind, Finding, Outcome};
+pub use fix::{MAX_OFFSET_M, suggest_fix};
+pub use fixture::{Fixture, describe_offset};
+pub use margins::{MARGIN_KEYS, Margins};
+pub use motion::{CycleTime, MoveCheck, cartesian_bound_m, check_move, lever_arms_m};
+pub use plan::{Config, CyclePlan, Solver, joint_dist_rad, plan_cycle};
+pub use report::{CellReport, SCHEMA, Section, ThresholdsUsed, VerifyReport};
+pub use seeds::{SeedResult, check_seeds};
+pub use simulation::{SimSetting, SimSummary, certify};
+pub use targets::{PICK_ALONG_TOL_M, PoseSample, Target, TargetKind, cell_targets, rg2_yaws_rad};
+
+use std::collections::BTreeSet;
+
+use crate::model::Cell;
+
+/// How to verify.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VerifyOptions {
+    /// Whether and how long to simulate.
+    pub simulation: SimSetting,
+    /// Search a fixture move for failing findings.
+    pub suggest_fixes: bool,
+}
+
+impl Default for VerifyOptions {
+    fn default() -> Self {
+        Self {
+            simulation: SimSetting::Run { duration_s: 120.0 },
+            suggest_fixes: true,
+        }
+    }
+}
+
+/// Verifies one cell: every check, the fixes, the simulation. `source` names the file.
+pub fn verify_cell(
+    cell: &Cell,
+    source: &str,
+    opts: &VerifyOptions,
+) -> Result<CellReport, VerifyError> {
+    let ev = evaluate(cell, false)?;
+    let mut findings = ev.findings;
+    if opts.suggest_fixes {
+        let fixtures: BTreeSet<Fixture> = findings
+            .iter()
+            .filter(|f| f.outcome == Outcome::Fail)
+            .filter_map(|f| f.fixture)
+            .collect();
+        for fx in fixtures {
+            let text = suggest_fix(cell, fx);
+            for f in findings.iter_mut().filter(|f| f.fixture == Some(fx)) {
+                f.fix = Some(text.clone());
+            }
+        }
+    }
+    let (sim_finding, sim) = certify(cell, opts.simulation);
+    findings.push(sim_finding);
+    findings.sort_by_key(|f| std::cmp::Reverse(f.outcome));
+    let t = &cell.thresholds;
+    Ok(CellReport {
+        cell: cell.name.clone(),
+        source: source.to_string(),
+        outcome: findings.iter().fold(Outcome::Pass, |o, f| o.worst(f.outcome)),
+        gripper: cell.tool.gripper.kind.name().into(),
+        thresholds: ThresholdsUsed {
+            reach_slack_m: t.reach_slack_m,
+            joint_slack_rad: t.joint_slack_rad,
+            clearance_m: t.clearance_m,
+            self_clearance_m: t.self_clearance_m,
+            manipulability_min: t.manipulability_min,
+            singularity_min: t.singularity_min,
+            path_check_step_m: t.path_check_step_m,
+            throughput_min_per_min: t.throughput_min_per_min,
+            accuracy_min: t.accuracy_min,
+        },
+        branch: ev.branch,
+        branch_reason: ev.branch_reason,
+        lever_arms_m: ev.lever_arms_m,
+        targets: ev.targets,
+        moves: ev.moves,
+        cycles: ev.cycles,
+        throughput_bound_per_min: ev.throughput_bound_per_min,
+        producer_rate_per_min: 60.0 / cell.producer.interval_s,
+        seeds: ev.seeds,
+        simulation: sim,
+        findings,
+    })
+}
+
+impl CellReport {
+    /// Adds the `--baseline` findings and updates the outcome.
+    pub fn add_baseline(&mut self, baseline: &serde_json::Value, tol_frac: f64) {
+        let f = compare_baseline(self, baseline, tol_frac);
+        self.findings.extend(f);
+        self.findings.sort_by_key(|f| std::cmp::Reverse(f.outcome));
+        self.outcome = self
+            .findings
+            .iter()
+            .fold(Outcome::Pass, |o, f| o.worst(f.outcome));
+    }
+
+    /// `true` when no finding failed.
+    pub fn passed(&self) -> bool {
+        self.findings.iter().all(|f| f.outcome != Outcome::Fail)
+    }
+}

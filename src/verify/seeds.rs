@@ -1,0 +1,185 @@
+//! The cell's IK seeds (`targets.seeds`): where the seed project's numeric IK (BFGS on
+//! the `ikunc` cost, [`ik_bfgs`]) goes from each.
+//!
+//! A seed passes when BFGS converges, inside the joint limits, onto the same branch as
+//! the analytic solution nearest to the seed (so the seed means what it looks like),
+//! and every seed lands on one branch (checked by the branch check). A seed fails when
+//! BFGS stops on a local minimum or without progress (the seed's q0 = 0 problem), winds
+//! a joint past its limits, or lands on another branch than the nearest analytic one.
+//! Seeds are certified input like any other: a cell that ships a seed its controller
+//! would follow into the wrong configuration does not pass.
+
+use serde::{Deserialize, Serialize};
+
+use crate::kinematics::{BfgsSettings, Branch, StopReason, ik_bfgs, nearest_solution};
+use crate::math::{Joints, wrap_pi};
+use crate::model::Cell;
+
+use super::plan::Solver;
+use super::{CheckKind, Finding, Outcome};
+
+/// Where one seed went.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SeedResult {
+    /// Target name (`pick` or a bin id).
+    pub name: String,
+    /// The seed (rad).
+    pub seed_rad: Joints,
+    /// Whether BFGS converged.
+    pub converged: bool,
+    /// Why it stopped (`converged`, `local minimum`, `no progress`, `max iterations`).
+    pub stop: String,
+    /// Iterations used.
+    pub iterations: usize,
+    /// Final position error (m).
+    pub pos_err_m: f64,
+    /// Final rotation error (rad).
+    pub rot_err_rad: f64,
+    /// Where it stopped (rad).
+    pub q_rad: Joints,
+    /// The branch it landed on, when it converged onto an analytic solution.
+    pub landed_branch: Option<String>,
+    /// The branch of the analytic solution nearest to the seed.
+    pub nearest_branch: Option<String>,
+    /// That solution (rad), the seed to use instead.
+    pub nearest_q_rad: Option<Joints>,
+    /// Whether the result is inside the joint limits.
+    pub within_limits: bool,
+}
+
+fn stop_name(r: StopReason) -> &'static str {
+    match r {
+        StopReason::Converged => "converged",
+        StopReason::LocalMinimum => "local minimum",
+        StopReason::NoProgress => "no progress",
+        StopReason::MaxIterations => "max iterations",
+    }
+}
+
+fn fmt_q(q: &Joints) -> String {
+    let v: Vec<String> = q.iter().map(|x| format!("{x:.3}")).collect();
+    format!("[{}]", v.join(", "))
+}
+
+/// Runs every seed. Returns the results, the findings, and the branch all converged
+/// seeds share (`None` when there are no seeds or they disagree).
+pub fn check_seeds(solver: &Solver) -> (Vec<SeedResult>, Vec<Finding>, Option<Branch>) {
+    let cell: &Cell = solver.cell;
+    let mut results = Vec::new();
+    let mut findings = Vec::new();
+    for (name, seed) in &cell.targets.seeds {
+        let pose = if name == "pick" {
+            cell.pick_pose_world()
+        } else if let Some(b) = cell.bins.iter().find(|b| &b.id == name) {
+            cell.drop_pose_world(b)
+        } else {
+            continue;
+        };
+        let subject = format!("seed '{name}'");
+        let target = solver.base_from_flange(&pose);
+        let res = ik_bfgs(&cell.robot, &target, seed, &BfgsSettings::default());
+        let sols = solver.solve(&pose, seed[5]);
+        let near = nearest_solution(&sols, &cell.robot.limits, seed, &[1.0; 6]);
+        let landed = if res.converged {
+            sols.iter()
+                .find(|s| (0..6).all(|i| wrap_pi(res.q[i] - s.q[i]).abs() < 1e-4))
+                .map(|s| s.branch)
+        } else {
+            None
+        };
+        let within = cell.robot.limits.contains(&res.q);
+        let r = SeedResult {
+            name: name.clone(),
+            seed_rad: *seed,
+            converged: res.converged,
+            stop: stop_name(res.reason).into(),
+            iterations: res.iterations,
+            pos_err_m: res.pos_err_m,
+            rot_err_rad: res.rot_err_rad,
+            q_rad: res.q,
+            landed_branch: landed.map(|b| b.label().into()),
+            nearest_branch: near.map(|n| n.branch.label().into()),
+            nearest_q_rad: near.map(|n| n.q),
+            within_limits: within,
+        };
+        let instead = near.map_or(String::new(), |n| {
+            format!(
+                "; seed with the nearest analytic solution {} (branch {}) instead",
+                fmt_q(&n.q),
+                n.branch
+            )
+        });
+        let f = if !res.converged {
+            Finding::new(
+                CheckKind::Seed,
+                &subject,
+                Outcome::Fail,
+                format!(
+                    "seed '{name}' lands on a local minimum of the numeric IK ({} after {} iterations, still {:.3} m and {:.1}° off){instead}",
+                    r.stop,
+                    r.iterations,
+                    r.pos_err_m,
+                    r.rot_err_rad.to_degrees()
+                ),
+            )
+            .binding(format!("BFGS stopped: {}", r.stop))
+        } else if !within {
+            let (s, j) = cell.robot.limits.slack_rad(&res.q);
+            Finding::new(
+                CheckKind::Seed,
+                &subject,
+                Outcome::Fail,
+                format!(
+                    "seed '{name}' converges outside the joint limits: joint {} at {:.1}°, {:.1}° past its limit{instead}",
+                    j + 1,
+                    res.q[j].to_degrees(),
+                    -s.to_degrees()
+                ),
+            )
+            .binding(format!("joint {} limit", j + 1))
+        } else if landed.is_some() && near.is_some() && landed != near.map(|n| n.branch) {
+            Finding::new(
+                CheckKind::Seed,
+                &subject,
+                Outcome::Fail,
+                format!(
+                    "seed '{name}' converges to the wrong branch: BFGS lands on {}, but the analytic solution nearest to the seed is on {}{instead}",
+                    r.landed_branch.as_deref().unwrap_or("?"),
+                    r.nearest_branch.as_deref().unwrap_or("?"),
+                ),
+            )
+            .binding(format!(
+                "branch {} instead of {}",
+                r.landed_branch.as_deref().unwrap_or("?"),
+                r.nearest_branch.as_deref().unwrap_or("?")
+            ))
+        } else {
+            Finding::new(
+                CheckKind::Seed,
+                &subject,
+                Outcome::Pass,
+                format!(
+                    "seed '{name}' converges in {} iterations onto branch {}, the branch of the nearest analytic solution",
+                    r.iterations,
+                    r.landed_branch.as_deref().unwrap_or("(unclassified)")
+                ),
+            )
+        };
+        findings.push(f);
+        results.push(r);
+    }
+    let ok: Vec<Option<String>> = results
+        .iter()
+        .filter(|r| r.converged && r.within_limits)
+        .map(|r| r.landed_branch.clone())
+        .collect();
+    let shared = if !ok.is_empty() && ok.len() == results.len() && ok.iter().all(|b| *b == ok[0])
+    {
+        ok[0]
+            .as_deref()
+            .and_then(|l| Branch::ALL.into_iter().find(|b| b.label() == l))
+    } else {
+        None
+    };
+    (results, findings, shared)
+}
