@@ -102,7 +102,7 @@ fn why_unreachable(
     if cands.is_empty() {
         return (
             format!(
-                "no IK solution inside the joint limits ({} solutions outside)",
+                "unreachable within the joint limits ({} IK solutions, all outside)",
                 sols.len()
             ),
             Margins::default(),
@@ -123,7 +123,7 @@ fn why_unreachable(
     let margins = Margins::at(cell, solver.col, &cands[0].q, scratch);
     (
         format!(
-            "every IK solution collides ({} solutions; nearest: {what})",
+            "blocked: every IK solution collides ({} solutions; nearest: {what})",
             cands.len()
         ),
         margins,
