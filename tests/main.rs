@@ -4,5 +4,6 @@ mod cli;
 mod collision;
 mod kinematics;
 mod sim;
+mod verify;
 mod vision;
 mod workspace;

@@ -93,6 +93,7 @@ pub fn test_cell() -> Cell {
             throughput_min_per_min: 2.0,
             accuracy_min: 0.9,
         },
+        sim: Default::default(),
     }
 }
 
