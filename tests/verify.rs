@@ -36,7 +36,8 @@ fn broken(file: &str) -> String {
 fn verify_bin_out_of_reach_says_how_far_and_how_to_fix_it() {
     let out = broken("bin_out_of_reach.toml");
     assert!(out.contains("bin 'red': drop pose unreachable"), "{out}");
-    assert!(out.contains("from the shoulder, reach is 1.53 m"), "{out}");
+    assert!(out.contains("the TCP is 1.78 m from the shoulder"), "{out}");
+    assert!(out.contains("out by 0.547 m"), "{out}");
     assert!(out.contains("moving bin 'red'"), "{out}");
     assert!(out.contains("toward the robot fixes it"), "{out}");
 }
@@ -316,18 +317,16 @@ fn verify_baseline_detects_a_margin_regression() {
     );
     assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
     assert!(stdout(&o).contains("no margin got worse than the baseline"));
-    // The red bin 0.2 m farther out: still passing on its own, but its reach slack
-    // drops by far more than 10 %.
+    // The red bin 0.03 m farther out: still passing on its own, but its reach slack
+    // drops by more than 10 % and 5 mm.
     let text = crate::cli::default_toml().replacen(
         "position = [0.9, 0.0, 0.0]",
-        "position = [1.1, 0.0, 0.0]",
+        "position = [0.93, 0.0, 0.0]",
         1,
     );
-    let text = text.replace(
-        "red = [0.18, -1.93, -0.96, -1.82, -4.71, 0.18]",
-        "red = [0.15, -2.2, -0.2, -2.3, -4.71, 0.15]",
-    );
     std::fs::write(dir.path().join("moved.toml"), text).unwrap();
+    let o = run_in(dir.path(), &["verify", "--no-sim", "moved.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
     let o = run_in(
         dir.path(),
         &["verify", "--no-sim", "--no-fix", "moved.toml", "--baseline", "base.json"],

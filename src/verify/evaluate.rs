@@ -82,6 +82,7 @@ fn why_unreachable(
         let shoulder = cell.robot.world_from_base * Point3::from(cell.robot.shoulder_base_m());
         let d = (pose.translation.vector - shoulder.coords).norm();
         let reach = max_reach_m(&cell.robot, &cell.tool.flange_from_tcp);
+        let arm_m = cell.robot.arm_reach_m();
         let cause = match u.cause {
             crate::kinematics::UnreachableCause::BeyondArmReach => "beyond the arm's reach",
             crate::kinematics::UnreachableCause::InsideArmReach => "too close to the shoulder",
@@ -91,7 +92,7 @@ fn why_unreachable(
         };
         return (
             format!(
-                "unreachable: the TCP is {d:.2} m from the shoulder, reach is {reach:.2} m ({cause}, out by {:.3} m)",
+                "unreachable: the TCP is {d:.2} m from the shoulder (the TCP's reach in any orientation is {reach:.2} m); in this orientation the wrist is {cause}: out by {:.3} m (arm |a2| + |a3| = {arm_m:.3} m)",
                 u.by_m
             ),
             Margins::unreachable(u.by_m),
