@@ -69,8 +69,14 @@ fn verify_camera_mount_in_the_arms_way_names_it_and_moves_it() {
 #[test]
 fn verify_matlab_seeds_converge_to_the_wrong_branch_and_a_local_minimum() {
     let out = broken("matlab_seeds.toml");
-    assert!(out.contains("seed 'blue' converges to the wrong branch"), "{out}");
-    assert!(out.contains("seed 'green' lands on a local minimum"), "{out}");
+    assert!(
+        out.contains("seed 'blue' converges to the wrong branch"),
+        "{out}"
+    );
+    assert!(
+        out.contains("seed 'green' lands on a local minimum"),
+        "{out}"
+    );
     assert!(out.contains("land on different branches"), "{out}");
 }
 
@@ -194,7 +200,9 @@ fn verify_json_has_every_margin_of_every_target() {
         "--no-fix",
         "--format",
         "json",
-        repo("tests/data/verify/bin_out_of_reach.toml").to_str().unwrap(),
+        repo("tests/data/verify/bin_out_of_reach.toml")
+            .to_str()
+            .unwrap(),
     ]);
     assert_eq!(v["outcome"], "fail");
     let drop = v["cells"][0]["targets"]
@@ -329,7 +337,14 @@ fn verify_baseline_detects_a_margin_regression() {
     assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
     let o = run_in(
         dir.path(),
-        &["verify", "--no-sim", "--no-fix", "moved.toml", "--baseline", "base.json"],
+        &[
+            "verify",
+            "--no-sim",
+            "--no-fix",
+            "moved.toml",
+            "--baseline",
+            "base.json",
+        ],
     );
     let out = stdout(&o);
     assert_eq!(o.status.code(), Some(1), "{out}");

@@ -8,10 +8,10 @@ mod camera;
 mod check;
 mod common;
 mod fk;
-mod vision;
-mod workspace;
 mod simulate;
 mod verify;
+mod vision;
+mod workspace;
 
 use std::process::ExitCode;
 

@@ -9,9 +9,7 @@ use anyhow::Context;
 
 use super::Status;
 use super::common::{Format, write_atomic};
-use crate::verify::{
-    SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell,
-};
+use crate::verify::{SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell};
 
 /// Arguments of `verify`.
 #[derive(Debug, clap::Args)]
@@ -50,7 +48,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             args.baseline_tol
         );
     }
-    if !args.no_sim && !(args.sim_duration.is_finite() && args.sim_duration > 0.0) {
+    if !(args.no_sim || args.sim_duration.is_finite() && args.sim_duration > 0.0) {
         anyhow::bail!(
             "--sim-duration must be positive and finite, got {} s",
             args.sim_duration
@@ -161,4 +159,3 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
         )),
     }
 }
-

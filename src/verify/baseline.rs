@@ -30,7 +30,10 @@ pub fn compare(report: &CellReport, baseline: &Value, tol_frac: f64) -> Vec<Find
             CheckKind::Baseline,
             "baseline",
             Outcome::Warn,
-            format!("the baseline has no cell named `{}`: nothing compared", report.cell),
+            format!(
+                "the baseline has no cell named `{}`: nothing compared",
+                report.cell
+            ),
         )];
     };
     let mut out = Vec::new();
@@ -58,12 +61,7 @@ pub fn compare(report: &CellReport, baseline: &Value, tol_frac: f64) -> Vec<Find
         let cur = report.targets.iter().find(|t| t.id == id);
         for (key, _) in MARGIN_KEYS {
             if let Some(b) = bt["margins"][key].as_f64() {
-                push(
-                    id.to_string(),
-                    key,
-                    b,
-                    cur.and_then(|t| t.margins.get(key)),
-                );
+                push(id.to_string(), key, b, cur.and_then(|t| t.margins.get(key)));
             }
         }
     }

@@ -174,7 +174,11 @@ fn eval_target(
         if !cell.robot.limits.contains(&q) {
             let (s, j) = cell.robot.limits.slack_rad(&q);
             first_failure = Some((
-                format!("joint {} is {:.1}° outside its limits", j + 1, -s.to_degrees()),
+                format!(
+                    "joint {} is {:.1}° outside its limits",
+                    j + 1,
+                    -s.to_degrees()
+                ),
                 None,
             ));
         } else if !solver.free(&q, scratch) {
@@ -368,7 +372,12 @@ fn branch_finding(cell: &Cell, plan: &CyclePlan, seeds: &[SeedResult]) -> Findin
         .binding("no common branch");
     };
     let Some(pick) = plan.pick else {
-        return Finding::new(CheckKind::Branch, "cycle", Outcome::Fail, "no pick solution");
+        return Finding::new(
+            CheckKind::Branch,
+            "cycle",
+            Outcome::Fail,
+            "no pick solution",
+        );
     };
     let mut worst = (0.0f64, String::new(), 0usize);
     for (i, (_, d)) in plan.bins.iter().enumerate() {

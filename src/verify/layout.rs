@@ -103,7 +103,12 @@ pub fn check_layout(cell: &Cell, col: &CollisionModel) -> Vec<Finding> {
             Some((c, w)) => format!("no fixtures overlap; smallest gap {c:.3} m, between {w}"),
             None => "no fixtures overlap".into(),
         };
-        out.push(Finding::new(CheckKind::Layout, "fixtures", Outcome::Pass, msg));
+        out.push(Finding::new(
+            CheckKind::Layout,
+            "fixtures",
+            Outcome::Pass,
+            msg,
+        ));
     }
     out
 }

@@ -146,7 +146,8 @@ impl Margins {
         let (v, took) = min_opt(self.self_clearance_m, other.self_clearance_m);
         self.self_clearance_m = v;
         if took {
-            self.self_clearance_pair.clone_from(&other.self_clearance_pair);
+            self.self_clearance_pair
+                .clone_from(&other.self_clearance_pair);
         }
         self.manipulability = min_opt(self.manipulability, other.manipulability).0;
         self.singularity_wrist = min_opt(self.singularity_wrist, other.singularity_wrist).0;
@@ -156,7 +157,8 @@ impl Margins {
         let (v, took) = min_opt(self.singularity, other.singularity);
         self.singularity = v;
         if took {
-            self.singularity_binding.clone_from(&other.singularity_binding);
+            self.singularity_binding
+                .clone_from(&other.singularity_binding);
         }
     }
 

@@ -142,7 +142,9 @@ pub fn verify_cell(
     Ok(CellReport {
         cell: cell.name.clone(),
         source: source.to_string(),
-        outcome: findings.iter().fold(Outcome::Pass, |o, f| o.worst(f.outcome)),
+        outcome: findings
+            .iter()
+            .fold(Outcome::Pass, |o, f| o.worst(f.outcome)),
         gripper: cell.tool.gripper.kind.name().into(),
         thresholds: ThresholdsUsed {
             reach_slack_m: t.reach_slack_m,

@@ -40,7 +40,8 @@ pub fn lever_arms_m(col: &CollisionModel) -> [f64; 6] {
             if f <= i {
                 continue;
             }
-            let reach_m: f64 = step[i..f].iter().sum::<f64>() + link.primitive.extent_from_origin_m();
+            let reach_m: f64 =
+                step[i..f].iter().sum::<f64>() + link.primitive.extent_from_origin_m();
             *r = (*r).max(reach_m);
         }
     }
@@ -138,7 +139,11 @@ pub fn check_move(
         {
             out.min_clearance_m = Some(p.clearance_m);
             out.min_clearance_body = Some(p.body);
-            out.min_clearance_at = Some(format!("{} at {:.0} % of the move", col.describe(&p), 100.0 * s));
+            out.min_clearance_at = Some(format!(
+                "{} at {:.0} % of the move",
+                col.describe(&p),
+                100.0 * s
+            ));
         }
         if let Some(p) = rep.min_self_clearance
             && out.min_self_clearance_m.is_none_or(|c| p.clearance_m < c)
@@ -199,4 +204,39 @@ pub struct CycleTime {
     pub cycle_s: f64,
     /// The slowest move of the cycle and its slowest joint, in words.
     pub slowest: String,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::link_frames;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn lever_arm_bound_covers_the_motion_of_every_frame_and_the_tcp() {
+        let cell = crate::spec::default_cell();
+        let col = CollisionModel::new(&cell).unwrap();
+        let lever = lever_arms_m(&col);
+        let tcp = cell.tool.flange_from_tcp.translation.vector;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut tightest: f64 = 0.0;
+        for _ in 0..2000 {
+            let q: Joints = std::array::from_fn(|_| rng.random_range(-3.2..3.2));
+            let dq: Joints = std::array::from_fn(|_| rng.random_range(-0.02..0.02));
+            let q2: Joints = std::array::from_fn(|i| q[i] + dq[i]);
+            let (f1, f2) = (link_frames(&cell.robot, &q), link_frames(&cell.robot, &q2));
+            let bound = cartesian_bound_m(&lever, &dq);
+            for k in 0..7 {
+                let d = (f1[k].translation.vector - f2[k].translation.vector).norm();
+                assert!(d <= bound + 1e-12, "frame {k}: {d} > {bound}");
+                tightest = tightest.max(d / bound);
+            }
+            let d = ((f1[6] * nalgebra::Point3::from(tcp)) - (f2[6] * nalgebra::Point3::from(tcp)))
+                .norm();
+            assert!(d <= bound + 1e-12, "tcp: {d} > {bound}");
+            tightest = tightest.max(d / bound);
+        }
+        // A bound, not a wild over-estimate.
+        assert!(tightest > 0.3, "{tightest}");
+    }
 }

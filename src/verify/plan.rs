@@ -182,14 +182,15 @@ fn plan_on(
         scratch,
     );
     let reference = pa.map_or(home, |c| c.q);
-    let p = solver.feasible(
-        &nominal(super::TargetKind::Pick),
-        &reference,
-        branch.or(pa.and_then(|c| c.branch)),
-        true,
-        scratch,
-    )
-    .filter(|c| any_branch || branch.is_none() || c.branch == branch);
+    let p = solver
+        .feasible(
+            &nominal(super::TargetKind::Pick),
+            &reference,
+            branch.or(pa.and_then(|c| c.branch)),
+            true,
+            scratch,
+        )
+        .filter(|c| any_branch || branch.is_none() || c.branch == branch);
     let mut bins = Vec::new();
     for i in 0..cell.bins.len() {
         let a = solver.feasible(

@@ -112,7 +112,15 @@ impl CellReport {
         let mut s = format!("cell `{}` ({})\n", self.cell, self.source);
         s += &format!(
             "  {:<4}  {:<22} {:<6} {:>9} {:>12} {:>9} {:>9} {:>7} {:>12}\n",
-            "", "target", "branch", "reach m", "joint ° (j)", "clear m", "self m", "manip", "sing (which)"
+            "",
+            "target",
+            "branch",
+            "reach m",
+            "joint ° (j)",
+            "clear m",
+            "self m",
+            "manip",
+            "sing (which)"
         );
         let mut rows: Vec<&TargetRow> = self.targets.iter().collect();
         rows.sort_by_key(|r| std::cmp::Reverse(r.outcome));
@@ -191,7 +199,9 @@ impl VerifyReport {
     /// failures as `<failure>`, skipped checks as `<skipped>`, invalid cells as one
     /// `<error>` case.
     pub fn junit(&self) -> String {
-        let mut s = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"celldesign verify\">\n");
+        let mut s = String::from(
+            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"celldesign verify\">\n",
+        );
         for sec in &self.cells {
             match sec {
                 Section::Report(r) => {

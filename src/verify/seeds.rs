@@ -173,8 +173,7 @@ pub fn check_seeds(solver: &Solver) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
         .filter(|r| r.converged && r.within_limits)
         .map(|r| r.landed_branch.clone())
         .collect();
-    let shared = if !ok.is_empty() && ok.len() == results.len() && ok.iter().all(|b| *b == ok[0])
-    {
+    let shared = if !ok.is_empty() && ok.len() == results.len() && ok.iter().all(|b| *b == ok[0]) {
         ok[0]
             .as_deref()
             .and_then(|l| Branch::ALL.into_iter().find(|b| b.label() == l))

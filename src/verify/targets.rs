@@ -89,9 +89,7 @@ fn region_samples(cell: &Cell, lift_m: f64) -> Vec<PoseSample> {
     for &u in &offsets {
         for &v in &offsets {
             let p = nominal + across * (u * s) + along * (v * PICK_ALONG_TOL_M);
-            let pose = |yaw: f64| {
-                Iso3::from_parts(Translation3::from(p), down_with_yaw(cell, yaw))
-            };
+            let pose = |yaw: f64| Iso3::from_parts(Translation3::from(p), down_with_yaw(cell, yaw));
             let where_ = format!(
                 "lateral {:+.3} m, along {:+.3} m",
                 u * s,
@@ -131,7 +129,12 @@ fn single(label: &str, pose: Iso3) -> Vec<PoseSample> {
 /// Every target of the cell, in cycle order: home, pick approach, pick, then per bin its
 /// approach and drop.
 pub fn cell_targets(cell: &Cell) -> Vec<Target> {
-    let up = |pose: Iso3, h: f64| Iso3::from_parts(Translation3::from(pose.translation.vector + Vector3::z() * h), pose.rotation);
+    let up = |pose: Iso3, h: f64| {
+        Iso3::from_parts(
+            Translation3::from(pose.translation.vector + Vector3::z() * h),
+            pose.rotation,
+        )
+    };
     let lift_m = cell.targets.approach_height_m;
     let home_pose = crate::kinematics::world_from_tcp(
         &cell.robot,
