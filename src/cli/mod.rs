@@ -10,6 +10,7 @@ mod common;
 mod fk;
 mod ik;
 mod simulate;
+mod verify;
 mod vision;
 mod workspace;
 
@@ -19,6 +20,7 @@ use clap::{Parser, Subcommand};
 
 pub use camera::CameraArgs;
 pub use common::{Format, load_cell, write_atomic};
+pub use verify::VerifyArgs;
 pub use vision::VisionArgs;
 
 /// What a command that ran to completion found.
@@ -56,6 +58,9 @@ pub enum Command {
     Vision(vision::VisionArgs),
     /// Simulate the pick-and-place cell headless and report sorting metrics.
     Simulate(simulate::SimulateArgs),
+    /// Certify cells: reach, margins, IK seeds, collision-free motions, cycle time,
+    /// simulation; exit 0 pass, 1 a check failed, 2 invalid input.
+    Verify(verify::VerifyArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
@@ -76,6 +81,7 @@ pub fn main() -> ExitCode {
         Command::Camera(a) => camera::run(a),
         Command::Vision(a) => vision::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Verify(a) => verify::run(a),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
