@@ -267,6 +267,7 @@ fn xml_elements(xml: &str) -> Vec<String> {
 #[test]
 fn verify_junit_is_valid_xml_with_one_testcase_per_check() {
     let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("afile"), "a file, not a directory").unwrap();
     let cell = repo("tests/data/verify/obstacle_in_path.toml");
     let o = run_in(
         dir.path(),
@@ -277,11 +278,11 @@ fn verify_junit_is_valid_xml_with_one_testcase_per_check() {
             "--format",
             "json",
             "--junit",
-            "out/report.xml",
+            "afile/report.xml",
             cell.to_str().unwrap(),
         ],
     );
-    // The directory does not exist: writing fails as an error, exit 2.
+    // The directory cannot be created (a file is in the way): an error, exit 2.
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     let o = run_in(
         dir.path(),
