@@ -176,9 +176,10 @@ fn verify_json_has_every_margin_of_every_target() {
         assert!(r > 0.02 && r < 0.6, "{} {r}", t["id"]);
     }
     assert_eq!(c["targets"][2]["samples"], 9);
-    // Moves: home → pick approach, 2 at the pick, 3 per bin.
+    // Moves: home → pick approach, 2 at the pick, 2 per bin (transfer to the drop and
+    // back to the pick approach).
     let moves = c["moves"].as_array().unwrap();
-    assert_eq!(moves.len(), 3 + 3 * 3);
+    assert_eq!(moves.len(), 3 + 2 * 3);
     for m in moves {
         assert!(m["step_bound_m"].as_f64().unwrap() <= 0.01 + 1e-12);
         assert!(m["min_clearance_m"].as_f64().unwrap() > 0.01);

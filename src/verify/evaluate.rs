@@ -477,16 +477,15 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
             legs.push((p.clone(), pa.clone()));
         }
     }
-    for (i, (a, d)) in plan.bins.iter().enumerate() {
+    for (i, (_, d)) in plan.bins.iter().enumerate() {
         let id = &cell.bins[i].id;
-        let a = a.map(|c| (format!("bin:{id}/approach"), c));
         let d = d.map(|c| (format!("bin:{id}/drop"), c));
-        if let (Some(pa), Some(a)) = (&pa, &a) {
-            legs.push((pa.clone(), a.clone()));
-            if let Some(d) = &d {
-                legs.push((a.clone(), d.clone()));
-                legs.push((d.clone(), pa.clone()));
-            }
+        // The transfer goes straight from the pick approach to the drop pose, as the
+        // simulation's controller does (its whole path is collision-checked, so no
+        // stop above the bin is needed); the bin approach is checked as a target only.
+        if let (Some(pa), Some(d)) = (&pa, &d) {
+            legs.push((pa.clone(), d.clone()));
+            legs.push((d.clone(), pa.clone()));
         }
     }
     let t = &cell.thresholds;
@@ -562,8 +561,9 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         return Ok(ev);
     }
     // Cycle time per colour: the steady-state cycle from the pick approach back to it:
-    // approach → pick → retreat → bin approach → drop → back to the pick approach, where
-    // the next cycle starts (home → pick approach happens once and is not counted).
+    // approach → pick → retreat → drop → back to the pick approach, where the next cycle
+    // starts (home → pick approach happens once and is not counted). This is the
+    // controller's cycle in `crate::sim`, so the bound holds for the simulation.
     let act_s = 2.0 * cell.tool.gripper.actuation_time_s;
     let find = |from: &str, to: &str| {
         ev.moves
@@ -577,13 +577,11 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
             complete = false;
             continue;
         };
-        let ba = format!("bin:{}/approach", bin.id);
         let bd = format!("bin:{}/drop", bin.id);
         let seq = [
             ("pick/approach", "pick"),
             ("pick", "pick/approach"),
-            ("pick/approach", ba.as_str()),
-            (ba.as_str(), bd.as_str()),
+            ("pick/approach", bd.as_str()),
             (bd.as_str(), "pick/approach"),
         ];
         let moves: Option<Vec<MoveCheck>> = seq.iter().map(|(a, b)| find(a, b)).collect();

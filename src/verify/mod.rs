@@ -11,8 +11,9 @@
 //!    slack, clearance, self-clearance, manipulability, singularity distances, branch.
 //! 4. **branch**: one IK branch serves pick and every drop, no wrist flip, joints 2–5
 //!    change by at most [`RECONFIG_MAX_RAD`] between pick and drop.
-//! 5. **motion** ([`motion`]): every move of the cycle as a 3-4-5 quintic, timed to the
-//!    joint limits, collision-checked at a step bounded by `path_check_step_m` (the
+//! 5. **motion** ([`motion`]): every move of the cycle (home → pick approach once; then
+//!    per colour pick approach → pick → retreat → drop → pick approach, the simulation
+//!    controller's cycle) as a 3-4-5 quintic, timed to the joint limits, collision-checked at a step bounded by `path_check_step_m` (the
 //!    bound is documented there); **cycle**: cycle time per colour and the throughput
 //!    bound `60 / mean cycle` against `throughput_min_per_min`.
 //! 6. **simulation** ([`simulation`]): the pick-and-place simulation for a set time;
