@@ -63,9 +63,19 @@ impl Default for RenderOptions {
     }
 }
 
+/// How an item's geometry is intersected.
+enum Geometry {
+    /// A cuboid centred on the item origin with these half extents, traced by
+    /// [`ray_cuboid`] (parry's slab test, operation for operation, so the hits are
+    /// bit-identical to parry's).
+    Cuboid { half_m: [f64; 3] },
+    /// Any other shape, through parry's generic ray cast.
+    Shape(SharedShape),
+}
+
 /// One scene item prepared for tracing.
 struct Prepared {
-    shape: SharedShape,
+    geometry: Geometry,
     /// The camera centre in the item frame (every ray starts there).
     origin_item: PVec,
     /// `item_from_world` rotation, to turn ray directions into the item frame.
@@ -75,7 +85,15 @@ struct Prepared {
     rgb: [f32; 3],
     /// Screen rectangle `[u_min, v_min, u_max, v_max]` (px), conservative.
     rect_px: [f64; 4],
+    /// A lower bound on any ray's time of impact with the item (m): the distance from
+    /// the camera centre to the item's world AABB, loosened by [`LOWER_BOUND_SLACK_M`].
+    min_toi_m: f64,
 }
+
+/// Slack subtracted from the camera-to-AABB distance, so that rounding in the ray casts
+/// (or parry's iterative tolerances for non-cuboid shapes) can never put a hit nearer
+/// than the bound (m).
+const LOWER_BOUND_SLACK_M: f64 = 1e-4;
 
 /// What a ray saw: the item index (`u32::MAX` for nothing) and the shaded colour.
 #[derive(Clone, Copy)]
@@ -87,43 +105,156 @@ struct Sample {
 struct Tracer<'a> {
     camera: &'a PinholeCamera,
     items: Vec<Prepared>,
+    /// Every item is a cuboid, so candidates may be tried nearest-bound first (the
+    /// cuboid test does not depend on the current best time of impact).
+    all_cuboids: bool,
     light_world: Vector3<f64>,
     ambient: f64,
     background: [f32; 3],
 }
 
+/// Where a ray enters a cuboid: exactly parry 0.31's `clip_aabb_line` followed by its
+/// `ray_aabb` with `solid = true` (same operations in the same order, so the time of
+/// impact is bit-identical), without the dynamic dispatch. Returns the time of impact
+/// and the hit side: `±(axis + 1)` as in parry, `0` when the ray starts inside (zero
+/// normal), or `DIAGONAL` when the ray enters through an edge or corner (the normal is
+/// then `−dir`).
+#[inline]
+fn ray_cuboid(half_m: &[f64; 3], origin: &PVec, dir: &PVec, max_toi: f64) -> Option<(f64, i8)> {
+    let o = [origin.x, origin.y, origin.z];
+    let d = [dir.x, dir.y, dir.z];
+    let mut tmax = f64::MAX;
+    let mut tmin = -tmax;
+    let mut near_side = 0i8;
+    let mut near_diag = false;
+    for i in 0..3 {
+        let (mins, maxs) = (-half_m[i], half_m[i]);
+        if d[i] == 0.0 {
+            if o[i] < mins || o[i] > maxs {
+                return None;
+            }
+        } else {
+            let denom = 1.0 / d[i];
+            let mut near = (mins - o[i]) * denom;
+            let mut far = (maxs - o[i]) * denom;
+            let flip = near > far;
+            if flip {
+                std::mem::swap(&mut near, &mut far);
+            }
+            if near > tmin {
+                tmin = near;
+                near_side = if flip { -(i as i8 + 1) } else { i as i8 + 1 };
+                near_diag = false;
+            } else if near == tmin {
+                near_diag = true;
+            }
+            if far < tmax {
+                tmax = far;
+            }
+            if tmax < 0.0 || tmin > tmax {
+                return None;
+            }
+        }
+    }
+    if !near_diag && near_side == 0 {
+        // Direction zero or NaN: a hit (at 0, no normal) only from inside.
+        let inside = (0..3).all(|i| o[i] >= -half_m[i] && o[i] <= half_m[i]);
+        return (inside && 0.0 <= max_toi).then_some((0.0, 0));
+    }
+    if tmin < 0.0 {
+        // Solid: a ray starting inside hits at 0 with a zero normal.
+        Some((0.0, 0))
+    } else if tmin <= max_toi {
+        Some((tmin, if near_diag { DIAGONAL } else { near_side }))
+    } else {
+        None
+    }
+}
+
+/// Side code of [`ray_cuboid`] for a hit through an edge or a corner.
+const DIAGONAL: i8 = i8::MAX;
+
+/// The item-frame normal parry reports for a [`ray_cuboid`] hit side.
+#[inline]
+fn cuboid_normal(side: i8, dir: &PVec) -> PVec {
+    match side {
+        0 => PVec::ZERO,
+        DIAGONAL => -dir.normalize(),
+        s => {
+            let mut n = PVec::ZERO;
+            if s < 0 {
+                n[(-s - 1) as usize] = 1.0;
+            } else {
+                n[(s - 1) as usize] = -1.0;
+            }
+            n
+        }
+    }
+}
+
 impl Tracer<'_> {
-    /// Indices of the items whose screen rectangle overlaps the rows `[v0, v1]`.
+    /// Indices of the items whose screen rectangle overlaps the rows `[v0, v1]`: in
+    /// index order, or nearest lower bound first when every item is a cuboid.
     fn candidates(&self, v0_px: f64, v1_px: f64) -> Vec<u32> {
-        (0..self.items.len() as u32)
+        let mut c: Vec<u32> = (0..self.items.len() as u32)
             .filter(|&k| {
                 let r = &self.items[k as usize].rect_px;
                 r[1] <= v1_px && r[3] >= v0_px
             })
-            .collect()
+            .collect();
+        if self.all_cuboids {
+            c.sort_by(|&a, &b| {
+                let (ia, ib) = (&self.items[a as usize], &self.items[b as usize]);
+                ia.min_toi_m.total_cmp(&ib.min_toi_m).then(a.cmp(&b))
+            });
+        }
+        c
     }
 
+    /// The nearest hit, ties going to the lowest item index: the same item, time of
+    /// impact and normal as casting against every item in index order and keeping
+    /// strictly nearer hits. Items whose lower bound is beyond the best hit so far are
+    /// skipped (when the candidates are sorted by bound, so is everything after them).
     fn trace(&self, candidates: &[u32], u_px: f64, v_px: f64) -> Sample {
         let wray = self.camera.ray(u_px, v_px);
         let mut best_toi = f64::MAX;
         let mut best: Option<(u32, Vector3<f64>)> = None;
         for &k in candidates {
             let item = &self.items[k as usize];
+            if item.min_toi_m > best_toi {
+                if self.all_cuboids {
+                    break;
+                }
+                continue;
+            }
             let r = &item.rect_px;
             if u_px < r[0] || u_px > r[2] || v_px < r[1] || v_px > r[3] {
                 continue;
             }
-            let ray = Ray::new(
-                item.origin_item,
-                vec_to_parry(&(item.item_from_world * wray.dir_world)),
-            );
-            if let Some(hit) = item
-                .shape
-                .cast_local_ray_and_get_normal(&ray, best_toi, true)
-                && hit.time_of_impact < best_toi
-            {
-                best_toi = hit.time_of_impact;
-                best = Some((k, item.world_from_item * vec_from_parry(hit.normal)));
+            let dir_item = vec_to_parry(&(item.item_from_world * wray.dir_world));
+            let beats = |toi: f64| {
+                toi < best_toi || (toi == best_toi && best.is_some_and(|(b, _)| k < b))
+            };
+            match &item.geometry {
+                Geometry::Cuboid { half_m } => {
+                    if let Some((toi, side)) =
+                        ray_cuboid(half_m, &item.origin_item, &dir_item, best_toi)
+                        && beats(toi)
+                    {
+                        best_toi = toi;
+                        let n_item = cuboid_normal(side, &dir_item);
+                        best = Some((k, item.world_from_item * vec_from_parry(n_item)));
+                    }
+                }
+                Geometry::Shape(shape) => {
+                    let ray = Ray::new(item.origin_item, dir_item);
+                    if let Some(hit) = shape.cast_local_ray_and_get_normal(&ray, best_toi, true)
+                        && beats(hit.time_of_impact)
+                    {
+                        best_toi = hit.time_of_impact;
+                        best = Some((k, item.world_from_item * vec_from_parry(hit.normal)));
+                    }
+                }
             }
         }
         match best {
@@ -236,18 +367,27 @@ pub fn render(
             allowed: "a non-zero finite vector",
         });
     }
-    let items = scene
+    let origin_camera_world = Point3::from(camera.world_from_camera.translation.vector);
+    let items: Vec<Prepared> = scene
         .items
         .iter()
         .filter_map(|item| {
             let pose = to_parry(&item.world_from_item);
             let aabb = item.shape.compute_aabb(&pose);
-            let rect_px =
-                screen_rect(camera, vec_from_parry(aabb.mins), vec_from_parry(aabb.maxs))?;
-            let origin_camera_world = Point3::from(camera.world_from_camera.translation.vector);
+            let (mins, maxs) = (vec_from_parry(aabb.mins), vec_from_parry(aabb.maxs));
+            let rect_px = screen_rect(camera, mins, maxs)?;
+            let gap = (mins - origin_camera_world.coords)
+                .sup(&(origin_camera_world.coords - maxs))
+                .sup(&Vector3::zeros());
             let world_from_item = *item.world_from_item.rotation.to_rotation_matrix().matrix();
+            let geometry = match item.shape.as_cuboid() {
+                Some(c) => Geometry::Cuboid {
+                    half_m: [c.half_extents.x, c.half_extents.y, c.half_extents.z],
+                },
+                None => Geometry::Shape(item.shape.clone()),
+            };
             Some(Prepared {
-                shape: item.shape.clone(),
+                geometry,
                 origin_item: point_to_parry(
                     &item
                         .world_from_item
@@ -257,11 +397,15 @@ pub fn render(
                 world_from_item,
                 rgb: item.rgb.map(f32::from),
                 rect_px,
+                min_toi_m: gap.norm() - LOWER_BOUND_SLACK_M,
             })
         })
         .collect();
     let tracer = Tracer {
         camera,
+        all_cuboids: items
+            .iter()
+            .all(|p| matches!(p.geometry, Geometry::Cuboid { .. })),
         items,
         light_world: o.light_dir_world / light_norm,
         ambient: o.ambient,
