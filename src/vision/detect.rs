@@ -157,7 +157,9 @@ pub fn fold_yaw_rad(yaw_rad: f64) -> f64 {
     }
 }
 
-/// The detector with its scratch buffers, reused between frames.
+/// The detector with its scratch buffers, reused between frames: after the first
+/// frame of a given size, detecting allocates nothing but the returned list (and
+/// nothing at all through [`Detector::detect_into`]).
 #[derive(Clone, Debug)]
 pub struct Detector {
     config: DetectorConfig,
@@ -167,19 +169,40 @@ pub struct Detector {
     v_lut: [u8; 256],
     sdiv: [i32; 256],
     hdiv: [i32; 256],
+    /// No colour accepts S below this, so pixels below it skip the HSV conversion.
+    s_floor: u16,
     width: usize,
     height: usize,
-    /// V of the blurred image.
+    /// `u64` words per mask row.
+    words: usize,
+    /// V of the blurred image, row-major.
     v: Vec<u8>,
-    /// Colour bits after `inRange` (low nibble).
-    bits: Vec<u8>,
-    /// Dilated bits (low nibble) and visited flags (high nibble).
-    dil: Vec<u8>,
-    tmp: Vec<u8>,
+    /// One blurred row (interleaved RGB) and its vertical `[1 2 1]` sums.
+    blurred: Vec<u8>,
     vsum: Vec<u16>,
-    stack: Vec<(u32, u32)>,
-    /// Pixels `(x, y)` of the current blob.
-    blob: Vec<(u32, u32)>,
+    /// Per pixel of the current row: 1 when its S may reach `s_floor`.
+    cand: Vec<u8>,
+    /// `inRange` bits, one bit per pixel: colour k, row y at `(k·h + y)·words`.
+    mask: Vec<u64>,
+    /// The masks dilated with the 3×3 rectangle, same layout.
+    dil: Vec<u64>,
+    /// One colour's horizontally dilated rows.
+    hor: Vec<u64>,
+    /// Runs of one colour's dilated mask, in raster order, and their union-find parents.
+    runs: Vec<Run>,
+    parent: Vec<u32>,
+    /// Blob number of each run's component, then the runs sorted by blob.
+    blob_of: Vec<u32>,
+    blob_start: Vec<u32>,
+    by_blob: Vec<u32>,
+}
+
+/// A horizontal run of set mask pixels: row `y`, columns `x0..x1`.
+#[derive(Clone, Copy, Debug)]
+struct Run {
+    y: u32,
+    x0: u32,
+    x1: u32,
 }
 
 impl Detector {
@@ -214,6 +237,12 @@ impl Detector {
             sdiv[i] = ((255 << HSV_SHIFT) as f64 / i as f64).round() as i32;
             hdiv[i] = ((180 << HSV_SHIFT) as f64 / (6.0 * i as f64)).round() as i32;
         }
+        let s_floor = config
+            .ranges
+            .iter()
+            .map(|(_, r)| r.s_min as u16)
+            .min()
+            .unwrap_or(0);
         Ok(Self {
             config,
             h_lut,
@@ -221,15 +250,22 @@ impl Detector {
             v_lut,
             sdiv,
             hdiv,
+            s_floor,
             width: 0,
             height: 0,
+            words: 0,
             v: Vec::new(),
-            bits: Vec::new(),
-            dil: Vec::new(),
-            tmp: Vec::new(),
+            blurred: Vec::new(),
             vsum: Vec::new(),
-            stack: Vec::new(),
-            blob: Vec::new(),
+            cand: Vec::new(),
+            mask: Vec::new(),
+            dil: Vec::new(),
+            hor: Vec::new(),
+            runs: Vec::new(),
+            parent: Vec::new(),
+            blob_of: Vec::new(),
+            blob_start: Vec::new(),
+            by_blob: Vec::new(),
         })
     }
 
@@ -267,10 +303,89 @@ fn hsv_opencv(sdiv: &[i32; 256], hdiv: &[i32; 256], r: i32, g: i32, b: i32) -> (
     (h as u8, s as u8, v as u8)
 }
 
+/// Index of the first set bit at or after `from` in a row of mask words, below `end`.
+#[inline]
+fn next_set(row: &[u64], from: usize, end: usize) -> Option<usize> {
+    let mut wi = from >> 6;
+    if wi >= row.len() {
+        return None;
+    }
+    let mut word = row[wi] & (!0u64 << (from & 63));
+    loop {
+        if word != 0 {
+            let x = (wi << 6) + word.trailing_zeros() as usize;
+            return (x < end).then_some(x);
+        }
+        wi += 1;
+        if wi >= row.len() {
+            return None;
+        }
+        word = row[wi];
+    }
+}
+
+/// Index of the first clear bit at or after `from` in a row of mask words, at most `end`.
+#[inline]
+fn next_clear(row: &[u64], from: usize, end: usize) -> usize {
+    let mut wi = from >> 6;
+    if wi >= row.len() {
+        return end;
+    }
+    let mut word = !row[wi] & (!0u64 << (from & 63));
+    loop {
+        if word != 0 {
+            return ((wi << 6) + word.trailing_zeros() as usize).min(end);
+        }
+        wi += 1;
+        if wi >= row.len() {
+            return end;
+        }
+        word = !row[wi];
+    }
+}
+
+#[inline]
+fn bit_at(row: &[u64], x: usize) -> bool {
+    (row[x >> 6] >> (x & 63)) & 1 != 0
+}
+
+/// Union-find root with path halving.
+#[inline]
+fn find(parent: &mut [u32], mut i: u32) -> u32 {
+    while parent[i as usize] != i {
+        let p = parent[parent[i as usize] as usize];
+        parent[i as usize] = p;
+        i = p;
+    }
+    i
+}
+
 impl Detector {
+    /// Sizes the scratch buffers for a `w × h` frame (only when the size changes).
+    fn resize(&mut self, w: usize, h: usize) {
+        if (w, h) == (self.width, self.height) {
+            return;
+        }
+        self.width = w;
+        self.height = h;
+        self.words = w.div_ceil(64);
+        let n_words = self.config.ranges.len() * h * self.words;
+        self.v = vec![0; w * h];
+        self.blurred = vec![0; w * 3];
+        self.vsum = vec![0; w * 3];
+        self.cand = vec![0; w];
+        self.mask = vec![0; n_words];
+        self.dil = vec![0; n_words];
+        self.hor = vec![0; h * self.words];
+    }
+
     /// Steps 1–5: bright mask, blur, HSV, per-colour ranges, dilation.
+    ///
+    /// Per row: the vertical and horizontal blur passes, then V and a saturation
+    /// pre-test for every pixel in one branch-free pass; only pixels that may reach the
+    /// lowest S any colour accepts get the bright test and the exact HSV conversion.
     fn masks(&mut self, image: &RgbImage) {
-        let (w, h) = (self.width, self.height);
+        let (w, h, words) = (self.width, self.height, self.words);
         let raw = image.as_raw();
         let reflect = |i: isize, n: usize| -> usize {
             if n == 1 {
@@ -284,16 +399,8 @@ impl Detector {
             }
         };
         let thr = self.config.bright_threshold as u32 * 1000;
-        // No colour accepts S below this, so most background pixels skip the hue.
-        let s_floor = self
-            .config
-            .ranges
-            .iter()
-            .map(|(_, r)| r.s_min as i32)
-            .min()
-            .unwrap_or(0);
-        let mut blurred = std::mem::take(&mut self.tmp);
-        blurred.resize(w * 3, 0);
+        let s_floor = self.s_floor;
+        self.mask.fill(0);
         for y in 0..h {
             let ym = reflect(y as isize - 1, h);
             let yp = reflect(y as isize + 1, h);
@@ -309,6 +416,7 @@ impl Detector {
             }
             // Horizontal [1 2 1]: interior in one vectorisable pass, then the two ends.
             let vs = &self.vsum;
+            let blurred = &mut self.blurred;
             if w >= 2 {
                 for ((o, (&a, &b)), &c) in blurred[3..3 * w - 3]
                     .iter_mut()
@@ -328,60 +436,76 @@ impl Detector {
                     blurred[c] = ((4 * vs[c] as u32 + 8) >> 4) as u8;
                 }
             }
-            let row_raw = &raw[y * w * 3..(y + 1) * w * 3];
+            // V and the saturation pre-test (S < s_floor for sure when
+            // 255·diff < (s_floor − 1)·V), branch-free.
             let v_row = &mut self.v[y * w..(y + 1) * w];
-            let bits_row = &mut self.bits[y * w..(y + 1) * w];
-            for (((p, b), v_out), bits_out) in row_raw
-                .chunks_exact(3)
+            for ((v_out, c_out), b) in v_row
+                .iter_mut()
+                .zip(self.cand.iter_mut())
                 .zip(blurred.chunks_exact(3))
-                .zip(v_row.iter_mut())
-                .zip(bits_row.iter_mut())
             {
-                let (r, g, bl) = (b[0] as i32, b[1] as i32, b[2] as i32);
-                let v = r.max(g).max(bl);
-                *v_out = v as u8;
-                let diff = v - r.min(g).min(bl);
-                let grey = 299 * p[0] as u32 + 587 * p[1] as u32 + 114 * p[2] as u32;
-                *bits_out = if grey > thr || diff * 255 < s_floor * v - v {
-                    0
-                } else {
-                    let (hh, ss, vv) = hsv_opencv(&self.sdiv, &self.hdiv, r, g, bl);
-                    self.h_lut[hh as usize] & self.s_lut[ss as usize] & self.v_lut[vv as usize]
-                };
+                let v = b[0].max(b[1]).max(b[2]);
+                let diff = (v - b[0].min(b[1]).min(b[2])) as u16;
+                *v_out = v;
+                *c_out = (diff * 255 + v as u16 >= s_floor * v as u16) as u8;
             }
-        }
-        // Dilation with a 3×3 rectangle: horizontal OR, then vertical OR; outside is 0.
-        blurred.resize(w * h, 0);
-        let hor = &mut blurred;
-        for (row, out) in self.bits.chunks_exact(w).zip(hor.chunks_exact_mut(w)) {
-            out[0] = row[0] | row.get(1).copied().unwrap_or(0);
-            if w >= 2 {
-                out[w - 1] = row[w - 2] | row[w - 1];
-                for ((o, &a), (&b, &c)) in out[1..w - 1]
-                    .iter_mut()
-                    .zip(row.iter())
-                    .zip(row[1..].iter().zip(&row[2..]))
-                {
-                    *o = a | b | c;
+            let row_raw = &raw[y * w * 3..(y + 1) * w * 3];
+            for (chunk_idx, chunk) in self.cand.chunks(8).enumerate() {
+                if chunk.iter().all(|&c| c == 0) {
+                    continue;
+                }
+                for (dx, _) in chunk.iter().enumerate().filter(|(_, c)| **c != 0) {
+                    let x = chunk_idx * 8 + dx;
+                    let p = &row_raw[3 * x..3 * x + 3];
+                    let grey = 299 * p[0] as u32 + 587 * p[1] as u32 + 114 * p[2] as u32;
+                    if grey > thr {
+                        continue;
+                    }
+                    let b = &blurred[3 * x..3 * x + 3];
+                    let (hh, ss, vv) =
+                        hsv_opencv(&self.sdiv, &self.hdiv, b[0] as i32, b[1] as i32, b[2] as i32);
+                    let mut bits =
+                        self.h_lut[hh as usize] & self.s_lut[ss as usize] & self.v_lut[vv as usize];
+                    while bits != 0 {
+                        let k = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        self.mask[(k * h + y) * words + (x >> 6)] |= 1u64 << (x & 63);
+                    }
                 }
             }
         }
-        for y in 0..h {
-            let mid = &hor[y * w..(y + 1) * w];
-            let out = &mut self.dil[y * w..(y + 1) * w];
-            out.copy_from_slice(mid);
-            if y > 0 {
-                for (o, &u) in out.iter_mut().zip(&hor[(y - 1) * w..y * w]) {
-                    *o |= u;
+        // Dilation with a 3×3 rectangle on the bit rows: horizontal OR of the
+        // neighbours (carrying across words), then vertical OR; outside is 0.
+        let last_mask = if w % 64 == 0 {
+            !0u64
+        } else {
+            (1u64 << (w % 64)) - 1
+        };
+        for k in 0..self.config.ranges.len() {
+            let mask = &self.mask[k * h * words..(k + 1) * h * words];
+            for (row, out) in mask.chunks_exact(words).zip(self.hor.chunks_exact_mut(words)) {
+                for i in 0..words {
+                    let m = row[i];
+                    let from_left = if i > 0 { row[i - 1] >> 63 } else { 0 };
+                    let from_right = if i + 1 < words { row[i + 1] << 63 } else { 0 };
+                    out[i] = m | (m << 1) | from_left | (m >> 1) | from_right;
                 }
+                out[words - 1] &= last_mask;
             }
-            if y + 1 < h {
-                for (o, &d) in out.iter_mut().zip(&hor[(y + 1) * w..(y + 2) * w]) {
-                    *o |= d;
+            let dil = &mut self.dil[k * h * words..(k + 1) * h * words];
+            for y in 0..h {
+                for i in 0..words {
+                    let mut d = self.hor[y * words + i];
+                    if y > 0 {
+                        d |= self.hor[(y - 1) * words + i];
+                    }
+                    if y + 1 < h {
+                        d |= self.hor[(y + 1) * words + i];
+                    }
+                    dil[y * words + i] = d;
                 }
             }
         }
-        self.tmp = blurred;
     }
 
     /// Finds the cubes of the requested colours (every configured colour when
@@ -392,6 +516,20 @@ impl Detector {
         image: &RgbImage,
         colors: &[PartColor],
     ) -> Result<Vec<Detection>, VisionError> {
+        let mut out = Vec::new();
+        self.detect_into(image, colors, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Detector::detect`] into a caller-owned list (cleared first), so that a
+    /// detection loop allocates nothing once the buffers have grown.
+    pub fn detect_into(
+        &mut self,
+        image: &RgbImage,
+        colors: &[PartColor],
+        out: &mut Vec<Detection>,
+    ) -> Result<(), VisionError> {
+        out.clear();
         let (wu, hu) = image.dimensions();
         if wu == 0 || hu == 0 {
             return Err(VisionError::BadImageSize {
@@ -399,93 +537,139 @@ impl Detector {
                 height_px: hu,
             });
         }
-        let (w, h) = (wu as usize, hu as usize);
-        if (w, h) != (self.width, self.height) {
-            self.width = w;
-            self.height = h;
-            self.v = vec![0; w * h];
-            self.bits = vec![0; w * h];
-            self.dil = vec![0; w * h];
-            self.tmp = vec![0; w * h];
-            self.vsum = vec![0; w * 3];
-        }
+        self.resize(wu as usize, hu as usize);
         self.masks(image);
-        let active: u8 = self
-            .config
-            .ranges
-            .iter()
-            .enumerate()
-            .filter(|(_, (c, _))| colors.is_empty() || colors.contains(c))
-            .fold(0, |acc, (k, _)| acc | (1 << k));
         let min_area_px = self.config.min_area_fraction * self.config.expected_area_px;
         let max_area_px = self.config.max_area_fraction * self.config.expected_area_px;
-        let mut found: Vec<(usize, usize, Detection)> = Vec::new();
-        for start in 0..w * h {
-            if start % 8 == 0
-                && start + 8 <= w * h
-                && u64::from_ne_bytes(self.dil[start..start + 8].try_into().unwrap_or([0; 8])) == 0
-            {
+        for k in 0..self.config.ranges.len() {
+            let color = self.config.ranges[k].0;
+            if !(colors.is_empty() || colors.contains(&color)) {
                 continue;
             }
-            let d = self.dil[start];
-            let todo = d & active & !(d >> 4);
-            if todo == 0 {
-                continue;
-            }
-            for k in 0..self.config.ranges.len() {
-                let bit = 1u8 << k;
-                if todo & bit == 0 {
+            self.label(k);
+            for blob in 0..self.blob_start.len().saturating_sub(1) {
+                let (b0, b1) = (
+                    self.blob_start[blob] as usize,
+                    self.blob_start[blob + 1] as usize,
+                );
+                let n_px: u64 = self.by_blob[b0..b1]
+                    .iter()
+                    .map(|&r| {
+                        let r = self.runs[r as usize];
+                        (r.x1 - r.x0) as u64
+                    })
+                    .sum();
+                if (n_px as f64) < min_area_px {
                     continue;
                 }
-                self.flood(start, bit);
-                if (self.blob.len() as f64) < min_area_px {
-                    continue;
-                }
-                if let Some(det) = self.measure(k, bit, min_area_px, max_area_px) {
-                    found.push((k, start, det));
+                if let Some(det) = self.measure(k, b0..b1, min_area_px, max_area_px) {
+                    out.push(det);
                 }
             }
         }
-        found.sort_by_key(|(k, start, _)| (*k, *start));
-        Ok(found.into_iter().map(|(_, _, d)| d).collect())
+        Ok(())
     }
 
-    /// Step 6: collects the 8-connected blob of colour `bit` containing `start` into
-    /// `self.blob`, marking it visited.
-    fn flood(&mut self, start: usize, bit: u8) {
-        let (w, h) = (self.width, self.height);
-        let seen = bit << 4;
-        self.blob.clear();
-        self.stack.clear();
-        self.stack.push(((start % w) as u32, (start / w) as u32));
-        self.dil[start] |= seen;
-        while let Some((x, y)) = self.stack.pop() {
-            self.blob.push((x, y));
-            let (x, y) = (x as usize, y as usize);
-            let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
-            let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
-            for ny in y0..=y1 {
-                let row = &mut self.dil[ny * w..(ny + 1) * w];
-                for (nx, d) in row.iter_mut().enumerate().take(x1 + 1).skip(x0) {
-                    if *d & bit != 0 && *d & seen == 0 {
-                        *d |= seen;
-                        self.stack.push((nx as u32, ny as u32));
-                    }
+    /// Step 6: the 8-connected blobs of colour `k`'s dilated mask, by run-length
+    /// labelling. Afterwards blob `b` is the runs `by_blob[blob_start[b]..blob_start[b
+    /// + 1]]` (indices into `runs`, in raster order), and blobs are numbered in the
+    /// raster order of their first pixel.
+    fn label(&mut self, k: usize) {
+        let (w, h, words) = (self.width, self.height, self.words);
+        self.runs.clear();
+        self.parent.clear();
+        let mut prev_start = 0usize;
+        for y in 0..h {
+            let row = &self.dil[(k * h + y) * words..(k * h + y + 1) * words];
+            let cur_start = self.runs.len();
+            let mut x = 0;
+            while let Some(x0) = next_set(row, x, w) {
+                let x1 = next_clear(row, x0, w);
+                self.parent.push(self.runs.len() as u32);
+                self.runs.push(Run {
+                    y: y as u32,
+                    x0: x0 as u32,
+                    x1: x1 as u32,
+                });
+                x = x1;
+            }
+            // Join runs of the previous row that touch (8-connected): a two-pointer
+            // sweep, advancing the run that ends first.
+            let (mut i, mut j) = (prev_start, cur_start);
+            while i < cur_start && j < self.runs.len() {
+                let (a, b) = (self.runs[i], self.runs[j]);
+                if a.x0 <= b.x1 && b.x0 <= a.x1 {
+                    let ra = find(&mut self.parent, i as u32);
+                    let rb = find(&mut self.parent, j as u32);
+                    // The root is the lowest index: the component's raster-first run.
+                    let (lo, hi) = (ra.min(rb), ra.max(rb));
+                    self.parent[hi as usize] = lo;
+                }
+                if a.x1 < b.x1 {
+                    i += 1;
+                } else {
+                    j += 1;
                 }
             }
+            prev_start = cur_start;
+        }
+        // Number the components by their root (raster order of the first pixel), then
+        // bucket the runs by component, keeping raster order inside each.
+        let n = self.runs.len();
+        self.blob_of.clear();
+        self.blob_start.clear();
+        let mut n_blobs = 0u32;
+        for r in 0..n as u32 {
+            let root = find(&mut self.parent, r);
+            let id = if root == r {
+                n_blobs += 1;
+                n_blobs - 1
+            } else {
+                self.blob_of[root as usize]
+            };
+            self.blob_of.push(id);
+        }
+        self.blob_start.resize(n_blobs as usize + 1, 0);
+        for &b in &self.blob_of {
+            self.blob_start[b as usize + 1] += 1;
+        }
+        for b in 0..n_blobs as usize {
+            self.blob_start[b + 1] += self.blob_start[b];
+        }
+        self.by_blob.clear();
+        self.by_blob.resize(n, 0);
+        let fill = &mut self.parent;
+        fill.clear();
+        fill.extend_from_slice(&self.blob_start[..n_blobs as usize]);
+        for (r, &b) in self.blob_of.iter().enumerate() {
+            self.by_blob[fill[b as usize] as usize] = r as u32;
+            fill[b as usize] += 1;
         }
     }
 
-    /// Steps 7–9 for the blob in `self.blob`.
-    fn measure(&self, k: usize, bit: u8, min_area_px: f64, max_area_px: f64) -> Option<Detection> {
-        let w = self.width;
+    /// Steps 7–9 for the blob made of the runs `by_blob[range]` of colour `k`.
+    fn measure(
+        &self,
+        k: usize,
+        range: std::ops::Range<usize>,
+        min_area_px: f64,
+        max_area_px: f64,
+    ) -> Option<Detection> {
+        let (w, h, words) = (self.width, self.height, self.words);
+        let runs = || self.by_blob[range.clone()].iter().map(|&r| self.runs[r as usize]);
+        let mask_row = |y: u32| {
+            let y = y as usize;
+            &self.mask[(k * h + y) * words..(k * h + y + 1) * words]
+        };
         let mut hist = [0u32; 256];
         let mut n_raw = 0u32;
-        for &(x, y) in &self.blob {
-            let i = y as usize * w + x as usize;
-            if self.bits[i] & bit != 0 {
-                hist[self.v[i] as usize] += 1;
-                n_raw += 1;
+        for r in runs() {
+            let (row, v_row) = (mask_row(r.y), &self.v[r.y as usize * w..]);
+            for x in r.x0 as usize..r.x1 as usize {
+                if bit_at(row, x) {
+                    hist[v_row[x] as usize] += 1;
+                    n_raw += 1;
+                }
             }
         }
         if n_raw == 0 {
@@ -504,12 +688,14 @@ impl Detector {
         }
         let v_min = (self.config.top_face_fraction * v_ref as f64).ceil() as u8;
         let (mut n, mut sx, mut sy) = (0u64, 0u64, 0u64);
-        for &(x, y) in &self.blob {
-            let i = y as usize * w + x as usize;
-            if self.bits[i] & bit != 0 && self.v[i] >= v_min {
-                n += 1;
-                sx += x as u64;
-                sy += y as u64;
+        for r in runs() {
+            let (row, v_row) = (mask_row(r.y), &self.v[r.y as usize * w..]);
+            for x in r.x0 as usize..r.x1 as usize {
+                if bit_at(row, x) && v_row[x] >= v_min {
+                    n += 1;
+                    sx += x as u64;
+                    sy += r.y as u64;
+                }
             }
         }
         let area_px = n as f64;
@@ -517,7 +703,7 @@ impl Detector {
             return None;
         }
         let centroid_px = [sx as f64 / n as f64 + 0.5, sy as f64 / n as f64 + 0.5];
-        let yaw_rad = fold_yaw_rad(self.edge_yaw_rad());
+        let yaw_rad = fold_yaw_rad(self.edge_yaw_rad(runs()));
         Some(Detection {
             color: self.config.ranges[k].0,
             centroid_px,
@@ -526,35 +712,44 @@ impl Detector {
         })
     }
 
-    /// Step 9: `arg(Σ g⁴/|g|²) / 4` over the blob, with Scharr gradients of V. (Using
-    /// only mask-edge pixels is faster but doubled the yaw error in tests.)
-    fn edge_yaw_rad(&self) -> f64 {
+    /// Step 9: `arg(Σ g⁴/|g|²) / 4` over the blob's (dilated) pixels, with Scharr
+    /// gradients of V. (Using only mask-edge pixels is faster but doubled the yaw error
+    /// in tests.)
+    fn edge_yaw_rad(&self, runs: impl Iterator<Item = Run>) -> f64 {
         let (w, h) = (self.width, self.height);
         let v = &self.v;
         let (mut re, mut im) = (0f64, 0f64);
-        for &(x, y) in &self.blob {
-            let (x, y) = (x as usize, y as usize);
-            let i = y * w + x;
-            if x == 0 || y == 0 || x + 1 >= w || y + 1 >= h {
+        for r in runs {
+            let y = r.y as usize;
+            if y == 0 || y + 1 >= h {
                 continue;
             }
-            let p = |dx: isize, dy: isize| -> f32 {
-                v[(i as isize + dy * w as isize + dx) as usize] as f32
-            };
-            let gx = 3.0 * (p(1, -1) - p(-1, -1))
-                + 10.0 * (p(1, 0) - p(-1, 0))
-                + 3.0 * (p(1, 1) - p(-1, 1));
-            let gy = 3.0 * (p(-1, 1) - p(-1, -1))
-                + 10.0 * (p(0, 1) - p(0, -1))
-                + 3.0 * (p(1, 1) - p(1, -1));
-            let m2 = gx * gx + gy * gy;
-            if m2 < 1.0 {
+            let (x0, x1) = ((r.x0 as usize).max(1), (r.x1 as usize).min(w - 1));
+            if x0 >= x1 {
                 continue;
             }
-            // g² = (gx² − gy²) + i·2gxgy; g⁴ = (g²)²; weight |g|² e^{4iθ} = g⁴ / |g|².
-            let (a, b) = (gx * gx - gy * gy, 2.0 * gx * gy);
-            re += ((a * a - b * b) / m2) as f64;
-            im += ((2.0 * a * b) / m2) as f64;
+            let (up, mid, down) = (
+                &v[(y - 1) * w..y * w],
+                &v[y * w..(y + 1) * w],
+                &v[(y + 1) * w..(y + 2) * w],
+            );
+            for x in x0..x1 {
+                let p = |row: &[u8], dx: usize| row[x + dx - 1] as f32;
+                let gx = 3.0 * (p(up, 2) - p(up, 0))
+                    + 10.0 * (p(mid, 2) - p(mid, 0))
+                    + 3.0 * (p(down, 2) - p(down, 0));
+                let gy = 3.0 * (p(down, 0) - p(up, 0))
+                    + 10.0 * (p(down, 1) - p(up, 1))
+                    + 3.0 * (p(down, 2) - p(up, 2));
+                let m2 = gx * gx + gy * gy;
+                if m2 < 1.0 {
+                    continue;
+                }
+                // g² = (gx² − gy²) + i·2gxgy; g⁴ = (g²)²; weight |g|² e^{4iθ} = g⁴ / |g|².
+                let (a, b) = (gx * gx - gy * gy, 2.0 * gx * gy);
+                re += ((a * a - b * b) / m2) as f64;
+                im += ((2.0 * a * b) / m2) as f64;
+            }
         }
         0.25 * im.atan2(re)
     }
