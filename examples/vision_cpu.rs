@@ -64,7 +64,8 @@ fn main() {
     let mut detector = Detector::new(config).unwrap();
     assert_eq!(detector.detect(&image, &[]).unwrap().len(), 3);
 
-    let n = 20_000;
+    let only = std::env::args().nth(1).unwrap_or_default();
+    let n = if only == "render" { 1 } else { 20_000 };
     let mut wall = Vec::with_capacity(n);
     let cpu0 = thread_cpu_ns();
     for _ in 0..n {
@@ -76,6 +77,9 @@ fn main() {
     let (min, med) = stats(wall);
     println!("detect: min {min:.1} µs, median {med:.1} µs, thread CPU {cpu_us:.1} µs/frame");
 
+    if only == "detect" {
+        return;
+    }
     for (label, threads) in [("render (all threads)", 0), ("render (1 thread)", 1)] {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)

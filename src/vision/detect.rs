@@ -175,13 +175,19 @@ pub struct Detector {
     height: usize,
     /// `u64` words per mask row.
     words: usize,
-    /// V of the blurred image, row-major.
-    v: Vec<u8>,
-    /// One blurred row (interleaved RGB) and its vertical `[1 2 1]` sums.
+    /// V of the blurred image at stride 3: pixel `(x, y)`'s V is at `3·(y·w + x)`
+    /// (the bytes between are maxima over neighbouring channels, unused).
+    v3: Vec<u8>,
+    /// One blurred row (interleaved RGB, two zero bytes of padding) and its vertical
+    /// `[1 2 1]` sums.
     blurred: Vec<u8>,
     vsum: Vec<u16>,
-    /// Per pixel of the current row: 1 when its S may reach `s_floor`.
+    /// Per byte of the current blurred row (meaningful at multiples of 3, zero-padded
+    /// to whole words): 1 when the pixel's S may reach `s_floor`.
     cand: Vec<u8>,
+    /// `V >> sat_shift` is at most the smallest channel spread a pixel that can reach
+    /// `s_floor` has (a conservative pre-test, exact one follows).
+    sat_shift: u32,
     /// `inRange` bits, one bit per pixel: colour k, row y at `(k·h + y)·words`.
     mask: Vec<u64>,
     /// The masks dilated with the 3×3 rectangle, same layout.
@@ -251,10 +257,13 @@ impl Detector {
             sdiv,
             hdiv,
             s_floor,
+            sat_shift: (0..8)
+                .find(|&k| 255 <= (s_floor as u32).saturating_sub(1) << k)
+                .unwrap_or(8),
             width: 0,
             height: 0,
             words: 0,
-            v: Vec::new(),
+            v3: Vec::new(),
             blurred: Vec::new(),
             vsum: Vec::new(),
             cand: Vec::new(),
@@ -349,6 +358,9 @@ fn bit_at(row: &[u64], x: usize) -> bool {
     (row[x >> 6] >> (x & 63)) & 1 != 0
 }
 
+/// Pixels per block of the yaw's gradient terms.
+const SCHARR_CHUNK: usize = 64;
+
 /// Union-find root with path halving.
 #[inline]
 fn find(parent: &mut [u32], mut i: u32) -> u32 {
@@ -370,10 +382,10 @@ impl Detector {
         self.height = h;
         self.words = w.div_ceil(64);
         let n_words = self.config.ranges.len() * h * self.words;
-        self.v = vec![0; w * h];
-        self.blurred = vec![0; w * 3];
-        self.vsum = vec![0; w * 3];
-        self.cand = vec![0; w];
+        self.v3 = vec![0; 3 * w * h];
+        self.blurred = vec![0; 3 * w + 2];
+        self.vsum = vec![0; 3 * w];
+        self.cand = vec![0; (3 * w).div_ceil(24) * 24];
         self.mask = vec![0; n_words];
         self.dil = vec![0; n_words];
         self.hor = vec![0; h * self.words];
@@ -436,32 +448,47 @@ impl Detector {
                     blurred[c] = ((4 * vs[c] as u32 + 8) >> 4) as u8;
                 }
             }
-            // V and the saturation pre-test (S < s_floor for sure when
-            // 255·diff < (s_floor − 1)·V), branch-free.
-            let v_row = &mut self.v[y * w..(y + 1) * w];
-            for ((v_out, c_out), b) in v_row
+            // V and a saturation pre-test at every byte (sliding max / min of three
+            // bytes: at a pixel's first byte, its V and min channel), branch-free.
+            let v3_row = &mut self.v3[3 * y * w..3 * (y + 1) * w];
+            let shift = self.sat_shift;
+            for ((((v_out, c_out), &a), &b), &c) in v3_row
                 .iter_mut()
                 .zip(self.cand.iter_mut())
-                .zip(blurred.chunks_exact(3))
+                .zip(blurred.iter())
+                .zip(&blurred[1..])
+                .zip(&blurred[2..])
             {
-                let v = b[0].max(b[1]).max(b[2]);
-                let diff = (v - b[0].min(b[1]).min(b[2])) as u16;
+                let v = a.max(b).max(c);
+                let diff = v - a.min(b).min(c);
                 *v_out = v;
-                *c_out = (diff * 255 + v as u16 >= s_floor * v as u16) as u8;
+                *c_out = (diff >= v >> shift) as u8;
             }
             let row_raw = &raw[y * w * 3..(y + 1) * w * 3];
-            for (chunk_idx, chunk) in self.cand.chunks(8).enumerate() {
-                if chunk.iter().all(|&c| c == 0) {
-                    continue;
-                }
-                for (dx, _) in chunk.iter().enumerate().filter(|(_, c)| **c != 0) {
-                    let x = chunk_idx * 8 + dx;
+            for (chunk_idx, chunk) in self.cand.chunks_exact(8).enumerate() {
+                // Bytes at multiples of 3: the word's offset 8·idx decides which.
+                const PIXEL_BYTES: [u64; 3] = [
+                    0x0001_0000_0100_0001,
+                    0x0100_0001_0000_0100,
+                    0x0000_0100_0001_0000,
+                ];
+                let mut word = u64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]))
+                    & PIXEL_BYTES[chunk_idx % 3];
+                while word != 0 {
+                    let i = chunk_idx * 8 + (word.trailing_zeros() / 8) as usize;
+                    word &= word - 1;
+                    let x = i / 3;
+                    let b = &blurred[i..i + 3];
+                    let (v, diff) = (v3_row[i] as u16, (v3_row[i] - b[0].min(b[1]).min(b[2])) as u16);
+                    // Exact: no colour accepts S < s_floor, i.e. 255·diff < (s_floor − 1)·V.
+                    if diff * 255 + v < s_floor * v {
+                        continue;
+                    }
                     let p = &row_raw[3 * x..3 * x + 3];
                     let grey = 299 * p[0] as u32 + 587 * p[1] as u32 + 114 * p[2] as u32;
                     if grey > thr {
                         continue;
                     }
-                    let b = &blurred[3 * x..3 * x + 3];
                     let (hh, ss, vv) =
                         hsv_opencv(&self.sdiv, &self.hdiv, b[0] as i32, b[1] as i32, b[2] as i32);
                     let mut bits =
@@ -664,10 +691,10 @@ impl Detector {
         let mut hist = [0u32; 256];
         let mut n_raw = 0u32;
         for r in runs() {
-            let (row, v_row) = (mask_row(r.y), &self.v[r.y as usize * w..]);
+            let (row, v_row) = (mask_row(r.y), &self.v3[3 * r.y as usize * w..]);
             for x in r.x0 as usize..r.x1 as usize {
                 if bit_at(row, x) {
-                    hist[v_row[x] as usize] += 1;
+                    hist[v_row[3 * x] as usize] += 1;
                     n_raw += 1;
                 }
             }
@@ -689,9 +716,9 @@ impl Detector {
         let v_min = (self.config.top_face_fraction * v_ref as f64).ceil() as u8;
         let (mut n, mut sx, mut sy) = (0u64, 0u64, 0u64);
         for r in runs() {
-            let (row, v_row) = (mask_row(r.y), &self.v[r.y as usize * w..]);
+            let (row, v_row) = (mask_row(r.y), &self.v3[3 * r.y as usize * w..]);
             for x in r.x0 as usize..r.x1 as usize {
-                if bit_at(row, x) && v_row[x] >= v_min {
+                if bit_at(row, x) && v_row[3 * x] >= v_min {
                     n += 1;
                     sx += x as u64;
                     sy += r.y as u64;
@@ -717,7 +744,7 @@ impl Detector {
     /// in tests.)
     fn edge_yaw_rad(&self, runs: impl Iterator<Item = Run>) -> f64 {
         let (w, h) = (self.width, self.height);
-        let v = &self.v;
+        let v = &self.v3;
         let (mut re, mut im) = (0f64, 0f64);
         for r in runs {
             let y = r.y as usize;
@@ -729,26 +756,49 @@ impl Detector {
                 continue;
             }
             let (up, mid, down) = (
-                &v[(y - 1) * w..y * w],
-                &v[y * w..(y + 1) * w],
-                &v[(y + 1) * w..(y + 2) * w],
+                &v[3 * (y - 1) * w..3 * y * w],
+                &v[3 * y * w..3 * (y + 1) * w],
+                &v[3 * (y + 1) * w..3 * (y + 2) * w],
             );
-            for x in x0..x1 {
-                let p = |row: &[u8], dx: usize| row[x + dx - 1] as f32;
-                let gx = 3.0 * (p(up, 2) - p(up, 0))
-                    + 10.0 * (p(mid, 2) - p(mid, 0))
-                    + 3.0 * (p(down, 2) - p(down, 0));
-                let gy = 3.0 * (p(down, 0) - p(up, 0))
-                    + 10.0 * (p(down, 1) - p(up, 1))
-                    + 3.0 * (p(down, 2) - p(up, 2));
-                let m2 = gx * gx + gy * gy;
-                if m2 < 1.0 {
-                    continue;
+            // Per-pixel terms for a whole run in branch-free, vectorisable passes (each
+            // term is computed exactly as the per-pixel formula), then summed in order.
+            let n = x1 - x0;
+            for chunk0 in (0..n).step_by(SCHARR_CHUNK) {
+                let len = SCHARR_CHUNK.min(n - chunk0);
+                let a0 = x0 + chunk0 - 1;
+                // This block's V rows, unstrided (the gradient loop then vectorises).
+                let mut rows = [[0u8; SCHARR_CHUNK + 2]; 3];
+                for (dst, src) in rows.iter_mut().zip([up, mid, down]) {
+                    for (o, &b) in dst[..len + 2]
+                        .iter_mut()
+                        .zip(src[3 * a0..].iter().step_by(3))
+                    {
+                        *o = b;
+                    }
                 }
-                // g² = (gx² − gy²) + i·2gxgy; g⁴ = (g²)²; weight |g|² e^{4iθ} = g⁴ / |g|².
-                let (a, b) = (gx * gx - gy * gy, 2.0 * gx * gy);
-                re += ((a * a - b * b) / m2) as f64;
-                im += ((2.0 * a * b) / m2) as f64;
+                let [u, m, d] = &rows;
+                let mut t_re = [0f32; SCHARR_CHUNK];
+                let mut t_im = [0f32; SCHARR_CHUNK];
+                for i in 0..len {
+                    let p = |row: &[u8; SCHARR_CHUNK + 2], dx: usize| row[i + dx] as f32;
+                    let gx = 3.0 * (p(u, 2) - p(u, 0))
+                        + 10.0 * (p(m, 2) - p(m, 0))
+                        + 3.0 * (p(d, 2) - p(d, 0));
+                    let gy = 3.0 * (p(d, 0) - p(u, 0))
+                        + 10.0 * (p(d, 1) - p(u, 1))
+                        + 3.0 * (p(d, 2) - p(u, 2));
+                    let m2 = gx * gx + gy * gy;
+                    // g² = (gx² − gy²) + i·2gxgy; g⁴ = (g²)²; weight |g|² e^{4iθ} = g⁴ / |g|².
+                    let (a, b) = (gx * gx - gy * gy, 2.0 * gx * gy);
+                    let keep = m2 >= 1.0;
+                    let m2 = if keep { m2 } else { 1.0 };
+                    t_re[i] = if keep { (a * a - b * b) / m2 } else { 0.0 };
+                    t_im[i] = if keep { (2.0 * a * b) / m2 } else { 0.0 };
+                }
+                for (&tr, &ti) in t_re[..len].iter().zip(&t_im[..len]) {
+                    re += tr as f64;
+                    im += ti as f64;
+                }
             }
         }
         0.25 * im.atan2(re)
