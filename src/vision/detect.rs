@@ -479,7 +479,10 @@ impl Detector {
                     word &= word - 1;
                     let x = i / 3;
                     let b = &blurred[i..i + 3];
-                    let (v, diff) = (v3_row[i] as u16, (v3_row[i] - b[0].min(b[1]).min(b[2])) as u16);
+                    let (v, diff) = (
+                        v3_row[i] as u16,
+                        (v3_row[i] - b[0].min(b[1]).min(b[2])) as u16,
+                    );
                     // Exact: no colour accepts S < s_floor, i.e. 255·diff < (s_floor − 1)·V.
                     if diff * 255 + v < s_floor * v {
                         continue;
@@ -489,8 +492,13 @@ impl Detector {
                     if grey > thr {
                         continue;
                     }
-                    let (hh, ss, vv) =
-                        hsv_opencv(&self.sdiv, &self.hdiv, b[0] as i32, b[1] as i32, b[2] as i32);
+                    let (hh, ss, vv) = hsv_opencv(
+                        &self.sdiv,
+                        &self.hdiv,
+                        b[0] as i32,
+                        b[1] as i32,
+                        b[2] as i32,
+                    );
                     let mut bits =
                         self.h_lut[hh as usize] & self.s_lut[ss as usize] & self.v_lut[vv as usize];
                     while bits != 0 {
@@ -510,7 +518,10 @@ impl Detector {
         };
         for k in 0..self.config.ranges.len() {
             let mask = &self.mask[k * h * words..(k + 1) * h * words];
-            for (row, out) in mask.chunks_exact(words).zip(self.hor.chunks_exact_mut(words)) {
+            for (row, out) in mask
+                .chunks_exact(words)
+                .zip(self.hor.chunks_exact_mut(words))
+            {
                 for i in 0..words {
                     let m = row[i];
                     let from_left = if i > 0 { row[i - 1] >> 63 } else { 0 };
@@ -683,7 +694,11 @@ impl Detector {
         max_area_px: f64,
     ) -> Option<Detection> {
         let (w, h, words) = (self.width, self.height, self.words);
-        let runs = || self.by_blob[range.clone()].iter().map(|&r| self.runs[r as usize]);
+        let runs = || {
+            self.by_blob[range.clone()]
+                .iter()
+                .map(|&r| self.runs[r as usize])
+        };
         let mask_row = |y: u32| {
             let y = y as usize;
             &self.mask[(k * h + y) * words..(k * h + y + 1) * words]

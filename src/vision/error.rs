@@ -38,6 +38,15 @@ pub enum VisionError {
         /// What is allowed.
         allowed: &'static str,
     },
+    /// A scene item has no shape to draw (e.g. a mesh obstacle parry cannot index),
+    /// so a frame rendered without it would be wrong.
+    #[error("scene item `{name}` cannot be rendered: {reason}")]
+    UnrenderableItem {
+        /// The item's name (the obstacle id for cell obstacles).
+        name: String,
+        /// Why its shape could not be built.
+        reason: String,
+    },
     /// The cube's top-face plane is not in front of the camera, so pixels cannot be
     /// mapped to the belt.
     #[error("the belt plane (cube top face at {top_z_m} m) is not in front of the camera")]

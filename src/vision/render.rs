@@ -232,9 +232,8 @@ impl Tracer<'_> {
                 continue;
             }
             let dir_item = vec_to_parry(&(item.item_from_world * wray.dir_world));
-            let beats = |toi: f64| {
-                toi < best_toi || (toi == best_toi && best.is_some_and(|(b, _)| k < b))
-            };
+            let beats =
+                |toi: f64| toi < best_toi || (toi == best_toi && best.is_some_and(|(b, _)| k < b));
             match &item.geometry {
                 Geometry::Cuboid { half_m } => {
                     if let Some((toi, side)) =
@@ -330,6 +329,12 @@ pub fn render(
     camera: &PinholeCamera,
     options: &RenderOptions,
 ) -> Result<RgbImage, VisionError> {
+    if let Some(u) = scene.unbuilt.first() {
+        return Err(VisionError::UnrenderableItem {
+            name: u.name.clone(),
+            reason: u.reason.clone(),
+        });
+    }
     let o = options;
     if o.supersample == 0 || o.supersample > 16 {
         return Err(VisionError::BadRenderOption {

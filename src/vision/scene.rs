@@ -73,6 +73,19 @@ impl std::fmt::Debug for SceneItem {
 pub struct Scene {
     /// The objects, in no particular order.
     pub items: Vec<SceneItem>,
+    /// Objects that were asked for but have no shape to draw (a mesh parry cannot
+    /// index). [`super::render`] refuses a scene with any, naming the first, rather
+    /// than drawing the frame without it.
+    pub unbuilt: Vec<UnbuiltItem>,
+}
+
+/// An object of a [`Scene`] whose shape could not be built.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnbuiltItem {
+    /// Its name (the obstacle id).
+    pub name: String,
+    /// Why the shape could not be built.
+    pub reason: String,
 }
 
 impl Scene {
@@ -193,9 +206,15 @@ impl Scene {
                     let vertices = vertices_m.iter().map(point_to_parry).collect();
                     match SharedShape::trimesh(vertices, triangles.clone()) {
                         Ok(shape) => (shape, Iso3::identity()),
-                        // A mesh parry cannot index is not drawn; the cell loader and
-                        // the collision model report it.
-                        Err(_) => continue,
+                        // Recorded, so that rendering fails naming it instead of
+                        // silently drawing the cell without it.
+                        Err(e) => {
+                            scene.unbuilt.push(UnbuiltItem {
+                                name: obstacle.id.clone(),
+                                reason: e.to_string(),
+                            });
+                            continue;
+                        }
                     }
                 }
             };
@@ -244,5 +263,63 @@ fn push_bin(scene: &mut Scene, bin: &crate::model::Bin) {
             Vector3::new(hx_m, hy_m, 0.5 * h_m),
             rgb,
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Obstacle;
+    use crate::vision::{PinholeCamera, RenderOptions, VisionError, render};
+
+    #[test]
+    fn a_mesh_parry_rejects_is_a_render_error_naming_it() {
+        let mut cell = crate::spec::default_cell();
+        let stop = cell.conveyor.stop_point_world();
+        cell.obstacles.push(Obstacle {
+            id: "broken-guard".into(),
+            world_from_obstacle: Iso3::translation(stop.x, stop.y, stop.z + 0.1),
+            shape: ObstacleShape::Mesh {
+                path: "guard.stl".into(),
+                vertices_m: vec![Point3::origin(), Point3::new(0.1, 0.0, 0.0)],
+                triangles: vec![],
+            },
+        });
+        let scene = Scene::from_cell(&cell, &[]);
+        assert_eq!(scene.unbuilt.len(), 1);
+        assert_eq!(scene.unbuilt[0].name, "broken-guard");
+        let camera = PinholeCamera::from_camera(&cell.camera).unwrap();
+        let err = render(&scene, &camera, &RenderOptions::default()).unwrap_err();
+        match &err {
+            VisionError::UnrenderableItem { name, reason } => {
+                assert_eq!(name, "broken-guard");
+                assert!(!reason.is_empty());
+            }
+            other => panic!("expected UnrenderableItem, got {other:?}"),
+        }
+        assert!(err.to_string().contains("`broken-guard`"), "{err}");
+        // A valid mesh in the same place is drawn: the frame differs from the empty cell.
+        let mut good = cell.clone();
+        good.obstacles.last_mut().unwrap().shape = ObstacleShape::Mesh {
+            path: "guard.stl".into(),
+            vertices_m: vec![
+                Point3::new(-0.05, -0.05, 0.0),
+                Point3::new(0.05, -0.05, 0.0),
+                Point3::new(0.0, 0.05, 0.0),
+            ],
+            triangles: vec![[0, 1, 2]],
+        };
+        let with = render(
+            &Scene::from_cell(&good, &[]),
+            &camera,
+            &RenderOptions::default(),
+        );
+        cell.obstacles.pop();
+        let without = render(
+            &Scene::from_cell(&cell, &[]),
+            &camera,
+            &RenderOptions::default(),
+        );
+        assert_ne!(with.unwrap().as_raw(), without.unwrap().as_raw());
     }
 }
