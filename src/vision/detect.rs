@@ -9,9 +9,15 @@
 //!    S and V in 0–255.
 //! 4. **`inRange` per colour** — each colour's [`HsvRange`] (red wraps around hue 0);
 //!    all colours in one pass, one bit per colour, through per-channel lookup tables.
-//! 5. **Dilate 3×3** (rectangle) — closes pinholes from noise; done on the bit mask.
+//!    Steps 1–4 are fused per row: after the blur, one branch-free pass computes V and
+//!    a conservative saturation pre-test for every pixel; only the pixels that pass
+//!    (the coloured ones) get the exact saturation floor test, the bright test and the
+//!    exact HSV conversion, so the result is the same as converting every pixel.
+//! 5. **Dilate 3×3** (rectangle) — closes pinholes from noise; done on bit rows (one
+//!    `u64` word per 64 pixels and colour).
 //! 6. **Contours** — 8-connected regions of the dilated mask (the region an outer
-//!    contour encloses), one per blob and colour.
+//!    contour encloses), one per blob and colour, found by run-length labelling
+//!    (runs of set bits joined to touching runs of the row above, union-find).
 //! 7. **Moments → centroid** — over the blob's *top-face* pixels: undilated mask pixels
 //!    whose V is at least `top_face_fraction` of the blob's 75th-percentile V. Side
 //!    faces are the same hue but less lit and would pull the centroid outward (the
@@ -609,9 +615,9 @@ impl Detector {
     }
 
     /// Step 6: the 8-connected blobs of colour `k`'s dilated mask, by run-length
-    /// labelling. Afterwards blob `b` is the runs `by_blob[blob_start[b]..blob_start[b
-    /// + 1]]` (indices into `runs`, in raster order), and blobs are numbered in the
-    /// raster order of their first pixel.
+    /// labelling. Afterwards blob `b` is the runs `by_blob[blob_start[b]..][..n]`
+    /// with `n = blob_start[b+1] − blob_start[b]` (indices into `runs`, in raster
+    /// order), and blobs are numbered in the raster order of their first pixel.
     fn label(&mut self, k: usize) {
         let (w, h, words) = (self.width, self.height, self.words);
         self.runs.clear();
