@@ -13,7 +13,9 @@ fn main() {
     let mut detector = Detector::new(config).unwrap();
     let mut seed = 1u64;
     let mut next = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (seed >> 11) as f64 / (1u64 << 53) as f64
     };
     for frame in 0..60 {
@@ -21,8 +23,7 @@ fn main() {
         let cubes: Vec<CubePose> = (0..n)
             .map(|k| CubePose {
                 color: PartColor::ALL[(frame + k) % 3],
-                center_world: stop
-                    + Vector3::new(0.4 * next() - 0.2, 0.5 * next() - 0.3, half_m),
+                center_world: stop + Vector3::new(0.4 * next() - 0.2, 0.5 * next() - 0.3, half_m),
                 yaw_rad: 3.0 * next(),
             })
             .collect();
@@ -33,7 +34,11 @@ fn main() {
             ..RenderOptions::default()
         };
         let image = render(&Scene::from_cell(&cell, &cubes), &camera, &options).unwrap();
-        let colors: &[PartColor] = if frame % 7 == 3 { &[PartColor::Green] } else { &[] };
+        let colors: &[PartColor] = if frame % 7 == 3 {
+            &[PartColor::Green]
+        } else {
+            &[]
+        };
         for d in detector.detect(&image, colors).unwrap() {
             println!(
                 "{frame} {:?} {:.12} {:.12} {} yaw {:.9}",

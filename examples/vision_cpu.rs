@@ -85,7 +85,10 @@ fn main() {
             .num_threads(threads)
             .build()
             .unwrap();
-        for (what, options) in [("aa4", RenderOptions::default()), ("aa4+noise", noisy.clone())] {
+        for (what, options) in [
+            ("aa4", RenderOptions::default()),
+            ("aa4+noise", noisy.clone()),
+        ] {
             let m = 200;
             let mut wall = Vec::with_capacity(m);
             let cpu0 = process_cpu_s();
