@@ -1,5 +1,7 @@
 //! CPU-time measurement of the vision bench workload, robust to other processes on
-//! the machine: `cargo run --release --example vision_cpu`.
+//! the machine: `cargo run --release --example vision_cpu [detect|render] [frames]`
+//! (e.g. `valgrind --tool=callgrind target/release/examples/vision_cpu detect 101`
+//! minus a run with 1 frame gives load-independent instructions per frame).
 //!
 //! - detect: one thread, `N` frames; reports the min and median wall time per frame
 //!   (the min is what an unloaded core does) and the thread's on-CPU time per frame from
@@ -65,7 +67,10 @@ fn main() {
     assert_eq!(detector.detect(&image, &[]).unwrap().len(), 3);
 
     let only = std::env::args().nth(1).unwrap_or_default();
-    let n = if only == "render" { 1 } else { 20_000 };
+    let n: usize = std::env::args()
+        .nth(2)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(if only == "render" { 1 } else { 20_000 });
     let mut wall = Vec::with_capacity(n);
     let cpu0 = thread_cpu_ns();
     for _ in 0..n {
