@@ -97,7 +97,8 @@ pub struct SimReport {
     pub cubes_per_min: f64,
     /// Mean time from "cube ready at the stop sensor" to its release over a bin (s).
     pub mean_cycle_s: f64,
-    /// Sorted correctly / picked (1 when nothing was picked).
+    /// Sorted correctly / (picked − still in the gripper at the end): the share of the
+    /// cubes whose transfer finished that reached their own bin (1 when none finished).
     pub success_rate: f64,
     /// Bin-sensor counts.
     pub bins: Vec<BinCount>,

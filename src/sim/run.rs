@@ -113,6 +113,8 @@ enum Action {
     Move(QuinticMove),
     Dwell(f64),
     Grip,
+    /// RG2: the fingers have closed; hold the part ([`World::hold_fingers`]).
+    HoldGrip,
     Release,
     Verify,
     Finish,
@@ -453,6 +455,10 @@ impl<'c> Simulation<'c> {
                     self.grip();
                     true
                 }
+                Action::HoldGrip => {
+                    self.world.hold_fingers();
+                    true
+                }
                 Action::Release => {
                     self.release();
                     true
@@ -602,6 +608,7 @@ impl<'c> Simulation<'c> {
         a.push_back(Action::Dwell(settle));
         a.push_back(Action::Grip);
         a.push_back(Action::Dwell(act));
+        a.push_back(Action::HoldGrip);
         a.push_back(Action::Move(self.move_to(&q_grasp, &q_pre)));
         a.push_back(Action::Verify);
         a.push_back(Action::Move(self.move_to(&q_pre, &q_drop)));
@@ -648,7 +655,7 @@ impl<'c> Simulation<'c> {
                     self.world.vacuum_attach(i);
                 }
             }
-            GripperKind::Rg2 => self.world.command_fingers(0.0),
+            GripperKind::Rg2 => self.world.grip_fingers(),
         }
     }
 
@@ -808,10 +815,11 @@ impl<'c> Simulation<'c> {
             } else {
                 self.cycle_times.iter().sum::<f64>() / self.cycle_times.len() as f64
             },
-            success_rate: if picked == 0 {
+            // A cube still in the gripper when the run ends has not succeeded or failed.
+            success_rate: if picked <= in_gripper {
                 1.0
             } else {
-                correct as f64 / picked as f64
+                correct as f64 / (picked - in_gripper) as f64
             },
             bins,
             failures: self.failures,

@@ -34,6 +34,16 @@ const FINGER_THICKNESS_M: f64 = 0.008;
 const FINGER_WIDTH_M: f64 = 0.02;
 /// Length of the pad along the tool axis (m); it ends at the TCP.
 const FINGER_LENGTH_M: f64 = 0.05;
+/// Stiffness of each finger's position servo (N/m); with the force cap it is also the
+/// centring stiffness of the coupled squeeze ([`World::grip_fingers`]).
+const FINGER_KP_N_M: f64 = 4000.0;
+/// Damping of each finger's position servo (N·s/m).
+const FINGER_KD_N_S_M: f64 = 60.0;
+/// Speed at which each finger's servo reference moves (m/s): half the RG2's top
+/// gripping speed of 127 mm/s (OnRobot RG2 data sheet), since both fingers move.
+/// Without it the servos snapped the fingers open at ~1000 m/s² and the pad leaving
+/// last pushed the cube out of the opening grip sideways.
+const FINGER_SPEED_M_S: f64 = 0.0635;
 
 /// Centres of mass of the UR10 links in their DH frames (m), UR's "Parameters for
 /// calculations of kinematics and dynamics". Other presets use the same fractions of
@@ -87,6 +97,17 @@ enum Hold {
     },
 }
 
+/// What the RG2's finger servos do.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum FingerMode {
+    /// Position servos to a half-opening ([`World::command_fingers`]).
+    Open,
+    /// Closing onto a part at the force cap ([`World::grip_fingers`]).
+    Squeeze,
+    /// Holding a part, the fingers coupled ([`World::hold_fingers`]).
+    Hold,
+}
+
 /// The belt's contact hook: gives every belt–cube contact the belt's surface velocity.
 struct BeltHooks {
     belt: ColliderHandle,
@@ -128,6 +149,13 @@ pub struct World {
     finger_zero_m: f64,
     joints: [MultibodyJointHandle; 6],
     fingers: Option<[MultibodyJointHandle; 2]>,
+    finger_mode: FingerMode,
+    /// Where each finger's servo reference is heading (half-opening, m).
+    finger_goal_m: [f64; 2],
+    /// Each finger's servo reference now (half-opening, m).
+    finger_ref_m: [f64; 2],
+    /// The finger servos' force cap (N).
+    finger_cap_n: f64,
     kp: [f64; 6],
     kd: [f64; 6],
     finger_force_n: f64,
@@ -149,6 +177,17 @@ impl World {
         pw.gravity = PVec::new(0.0, 0.0, -9.81);
         pw.integration_parameters.dt = sim.dt_s;
         pw.integration_parameters.num_solver_iterations = sim.solver_iterations;
+        // Contacts between two moving bodies (cube–cube, cube–finger pad): rapier's
+        // default (30 Hz, ζ = 10) is tuned for piles and, for a 0.1 kg cube squeezed
+        // with 40 N, let each RG2 pad sink ~13 mm into it: deeper than the 8 mm pad,
+        // so the contact normal flipped and the cube was squeezed out. 120 Hz, ζ = 1
+        // keeps the pads within 0.5 mm of the faces.
+        pw.integration_parameters.contact_softness = SpringCoefficients::new(120.0, 1.0);
+        // The squeeze impulses (40 N) are ~40× the cube's weight: with one PGS sweep per
+        // solver iteration the two opposing pad contacts and their friction did not
+        // converge and the held cube crept along and around the pads (slip of 3 cm and
+        // 30° per lift measured). Four sweeps converge them.
+        pw.integration_parameters.num_internal_pgs_iterations = 4;
 
         let static_groups = InteractionGroups::new(G_STATIC, G_CUBE, InteractionTestMode::And);
         let ground = pw.insert_body(RigidBodyBuilder::fixed());
@@ -385,7 +424,7 @@ impl World {
                         .motor_model(JointAxis::LinX, MotorModel::ForceBased)
                         .motor_max_force(JointAxis::LinX, cell.tool.gripper.force_n)
                         .build();
-                    joint.set_motor(JointAxis::LinX, 0.0, 0.0, 4000.0, 60.0);
+                    joint.set_motor(JointAxis::LinX, 0.0, 0.0, FINGER_KP_N_M, FINGER_KD_N_S_M);
                     let jh = pw
                         .insert_multibody_joint(links[5], h, joint)
                         .expect("a finger on the flange is a valid multibody branch");
@@ -408,6 +447,10 @@ impl World {
             finger_zero_m: 0.5 * cell.tool.gripper.stroke_m,
             joints,
             fingers,
+            finger_mode: FingerMode::Open,
+            finger_goal_m: [0.5 * cell.tool.gripper.stroke_m; 2],
+            finger_ref_m: [0.5 * cell.tool.gripper.stroke_m; 2],
+            finger_cap_n: cell.tool.gripper.force_n,
             kp: sim.kp_nm_rad,
             kd: sim.kd_nm_s_rad,
             finger_force_n: cell.tool.gripper.force_n,
@@ -434,6 +477,7 @@ impl World {
         } else {
             PVec::ZERO
         };
+        self.ramp_fingers();
         let hooks = BeltHooks {
             belt: self.belt,
             velocity,
@@ -539,24 +583,72 @@ impl World {
     }
 
     /// RG2: commands both fingers to an opening (distance of each pad's inner face from
-    /// the TCP axis, m). The motor force is capped at the gripper's force limit. No-op
-    /// for the vacuum cup.
+    /// the TCP axis, m), each by its own position servo whose reference moves at the
+    /// gripper's speed, force capped at the gripper's force limit. No-op for the vacuum
+    /// cup.
     pub fn command_fingers(&mut self, half_opening_m: f64) {
+        self.finger_mode = FingerMode::Open;
+        self.finger_goal_m = [half_opening_m; 2];
+        self.finger_cap_n = self.finger_force_n;
+    }
+
+    /// RG2: closes both fingers onto whatever lies between them at the gripper's
+    /// speed, each finger's servo capped at the gripper's force. Follow with
+    /// [`World::hold_fingers`] once they have stopped. No-op for the vacuum cup.
+    pub fn grip_fingers(&mut self) {
+        self.finger_mode = FingerMode::Squeeze;
+        self.finger_goal_m = [0.0; 2];
+        self.finger_cap_n = self.finger_force_n;
+    }
+
+    /// RG2: holds the grip like the real gripper's linkage, in which both fingers move
+    /// together: each finger's target becomes its current half-opening minus
+    /// `F / kp`, so each squeezes with the gripper's force `F` where it is, and its
+    /// force cap is raised to `2F`.
+    ///
+    /// Why: two independent servos both driven to a target inside the cube saturate at
+    /// their caps, and the net force on cube + fingers is then zero wherever they sit:
+    /// under the arm's accelerations the cube and both fingers slid sideways together
+    /// (±2 cm measured). With fixed targets a sideways shift `d` changes the two
+    /// fingers' forces by `±kp·d` (a restoring `2·kp·d`), and a cube that turns and
+    /// opens the fingers is squeezed harder.
+    pub fn hold_fingers(&mut self) {
+        if self.finger_mode != FingerMode::Squeeze {
+            return;
+        }
+        let Some(x) = self.finger_positions_m() else {
+            return;
+        };
+        self.finger_mode = FingerMode::Hold;
+        let target = x.map(|x| x - self.finger_force_n / FINGER_KP_N_M);
+        self.finger_goal_m = target;
+        self.finger_ref_m = target;
+        self.finger_cap_n = 2.0 * self.finger_force_n;
+    }
+
+    /// Moves the finger servo references toward their goals at the gripper's speed and
+    /// sets the servos (velocity feed-forward = the reference's speed).
+    fn ramp_fingers(&mut self) {
         let Some(fingers) = self.fingers else { return };
-        for jh in fingers {
+        let max_step_m = FINGER_SPEED_M_S * self.pw.integration_parameters.dt;
+        for (k, jh) in fingers.into_iter().enumerate() {
+            let step_m =
+                (self.finger_goal_m[k] - self.finger_ref_m[k]).clamp(-max_step_m, max_step_m);
+            self.finger_ref_m[k] += step_m;
+            let speed_m_s = step_m / self.pw.integration_parameters.dt;
             if let Some((mb, link)) = self.pw.multibody_joints.get_mut(jh)
                 && let Some(l) = mb.link_mut(link)
             {
                 l.joint.data.set_motor(
                     JointAxis::LinX,
-                    half_opening_m - self.finger_zero_m,
-                    0.0,
-                    4000.0,
-                    60.0,
+                    self.finger_ref_m[k] - self.finger_zero_m,
+                    speed_m_s,
+                    FINGER_KP_N_M,
+                    FINGER_KD_N_S_M,
                 );
                 l.joint
                     .data
-                    .set_motor_max_force(JointAxis::LinX, self.finger_force_n);
+                    .set_motor_max_force(JointAxis::LinX, self.finger_cap_n);
             }
         }
     }
