@@ -374,12 +374,19 @@ impl<'c> Simulation<'c> {
         let mut stop = false;
         let held = self.carried();
         for i in 0..self.world.cubes().len() {
-            if self.bin_of[i].is_some() || held == Some(i) {
+            if self.bin_of[i].is_some() {
                 continue;
             }
+            // The stop sensor sees a cube in the gripper too: the belt restarts only
+            // once the lifted cube has left the sensor's box. Restarting it at the grasp
+            // drove the next cube into the one being lifted, and tipped it onto an edge
+            // at the stop point (measured: 30–45° leaning cubes the cup cannot seal on).
             let p = self.world.cube_center_world(i);
             if self.sensors.on_belt_at(&p, self.sensors.stop_x_m) {
                 stop = true;
+                continue;
+            }
+            if held == Some(i) {
                 continue;
             }
             for (b, bin) in self.cell.bins.iter().enumerate() {
