@@ -4,7 +4,7 @@ use crate::kinematics::{QpRefiner, RefineSettings, UrIk, nearest_solution};
 use crate::math::{Iso3, Joints, Point3, Vector3};
 use crate::model::{Cell, HsvRange, PartColor, VisionParams};
 use crate::vision::{
-    CubeLocator, CubePose, Detector, DetectorConfig, PinholeCamera, RenderOptions, Scene,
+    CubeLocator, Detector, DetectorConfig, PartPose, PinholeCamera, RenderOptions, Scene,
     VisionError, render,
 };
 
@@ -145,8 +145,10 @@ impl Perception for TruthPerception {
 /// stop point, run the seed's detector, place the detections on the top-face plane and
 /// select the cube nearest the pick point ([`crate::vision`]).
 ///
-/// The renderer places cubes upright with a yaw; a cube that tipped over is rendered
-/// upright where it lies.
+/// Cubes are rendered in their true pose, so a cube that leans or tipped over looks
+/// as it lies; the locator still assumes a cube resting on a face (its top face in the
+/// plane one edge above the belt), so such a cube's target is off and the grasp may
+/// fail — the controller then rejects it ([`crate::sim::SimReport::rejected`]).
 pub struct CameraPerception {
     camera: PinholeCamera,
     detector: Detector,
@@ -181,19 +183,15 @@ impl Perception for CameraPerception {
     fn perceive(&mut self, cell: &Cell, cubes: &[CubeState]) -> Option<PickTarget> {
         let stop = cell.conveyor.stop_point_world();
         let view_m = cell.conveyor.length_m.min(1.0);
-        let poses: Vec<CubePose> = cubes
+        let poses: Vec<PartPose> = cubes
             .iter()
             .filter(|c| (c.world_from_cube.translation.vector - stop.coords).norm() < view_m)
-            .map(|c| {
-                let (_, side) = top_face_axes(&c.world_from_cube);
-                CubePose {
-                    color: c.color,
-                    center_world: Point3::from(c.world_from_cube.translation.vector),
-                    yaw_rad: side.y.atan2(side.x),
-                }
+            .map(|c| PartPose {
+                color: c.color,
+                world_from_part: c.world_from_cube,
             })
             .collect();
-        let scene = Scene::from_cell(cell, &poses);
+        let scene = Scene::from_cell_with_parts(cell, &poses);
         self.options.seed = self.frames;
         self.frames += 1;
         let image = render(&scene, &self.camera, &self.options).ok()?;

@@ -128,18 +128,43 @@ enum Mode {
     Idle,
 }
 
-/// Release offsets around a bin's drop point, in units of the pattern spacing.
-const DROP_PATTERN: [[f64; 2]; 9] = [
-    [0.0, 0.0],
-    [1.0, 0.0],
-    [0.0, 1.0],
-    [-1.0, 0.0],
-    [0.0, -1.0],
-    [1.0, 1.0],
-    [-1.0, -1.0],
-    [1.0, -1.0],
-    [-1.0, 1.0],
-];
+/// Where the `k`-th cube released over a bin goes, relative to the bin's drop point
+/// in the bin frame (m): the cells of an `n × n` grid that fills the bin's inner floor
+/// with cube-sized cells and ≥ 20 % gaps, visited with a stride coprime to `n²` so
+/// consecutive releases land apart. The grid refills from the start once every cell
+/// has a cube (the next layer).
+///
+/// A 3×3 pattern filled its nine cells after nine cubes and the tenth landed on a
+/// cube; a 0.3 m bin takes a 4×4 grid, more than a 300 s run brings to one bin.
+pub fn drop_offset_m(inner_size_m: [f64; 2], cube_size_m: f64, k: usize) -> Vector3<f64> {
+    let clear_m = 0.01;
+    let usable = |w: f64| (w - cube_size_m - 2.0 * clear_m).max(0.0);
+    let n_of = |w: f64| ((w / (1.2 * cube_size_m)).floor() as usize).max(1);
+    let (nx, ny) = (n_of(inner_size_m[0]), n_of(inner_size_m[1]));
+    let cells = nx * ny;
+    let stride = (1..=cells)
+        .rev()
+        .find(|s| *s <= cells / 2 + 1 && gcd(*s, cells) == 1)
+        .unwrap_or(1);
+    let c = (k * stride) % cells;
+    let (ix, iy) = (c % nx, c / nx);
+    let at = |i: usize, n: usize, w: f64| {
+        if n == 1 {
+            0.0
+        } else {
+            -0.5 * usable(w) + usable(w) * i as f64 / (n - 1) as f64
+        }
+    };
+    Vector3::new(
+        at(ix, nx, inner_size_m[0]),
+        at(iy, ny, inner_size_m[1]),
+        0.0,
+    )
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
 
 struct Cycle {
     ready_t_s: f64,
@@ -575,21 +600,12 @@ impl<'c> Simulation<'c> {
         let grasp = Self::pose_at(cell, &grasp_p, yaw);
         let pre = Self::pose_at(cell, &pre_p, yaw);
         let bin = cell.bins.iter().find(|b| b.id == bin_id)?;
-        // Cubes are released over a 3×3 pattern around the bin's drop point so they do
-        // not stack into a tower under it.
         let k = self.drops_per_bin.entry(bin.id.clone()).or_insert(0);
-        let [ox, oy] = DROP_PATTERN[*k % DROP_PATTERN.len()];
+        let offset = drop_offset_m(bin.inner_size_m, cell.producer.cube_size_m, *k);
         *k += 1;
-        let spacing = (0.5 * bin.inner_size_m[0].min(bin.inner_size_m[1])
-            - 0.5 * cell.producer.cube_size_m
-            - 0.01)
-            .clamp(0.0, 1.5 * cell.producer.cube_size_m);
         let drop = cell.drop_pose_world(bin);
         let drop = Iso3::from_parts(
-            Translation3::from(
-                drop.translation.vector
-                    + bin.world_from_bin.rotation * Vector3::new(ox * spacing, oy * spacing, 0.0),
-            ),
+            Translation3::from(drop.translation.vector + bin.world_from_bin.rotation * offset),
             drop.rotation,
         );
         let q_pre = ik.solve(&pre, &self.q_ref)?;
@@ -800,6 +816,9 @@ impl<'c> Simulation<'c> {
             }
         }
         let picked = self.picked.iter().filter(|p| **p).count();
+        let finished = (0..n)
+            .filter(|i| self.picked[*i] && held != Some(*i))
+            .count();
         let sim_time_s = self.world.time_s();
         let a = &self.tracking;
         let nn = a.n.max(1) as f64;
@@ -823,10 +842,10 @@ impl<'c> Simulation<'c> {
                 self.cycle_times.iter().sum::<f64>() / self.cycle_times.len() as f64
             },
             // A cube still in the gripper when the run ends has not succeeded or failed.
-            success_rate: if picked <= in_gripper {
+            success_rate: if finished == 0 {
                 1.0
             } else {
-                correct as f64 / (picked - in_gripper) as f64
+                correct as f64 / finished as f64
             },
             bins,
             failures: self.failures,
@@ -884,6 +903,25 @@ mod tests {
         assert_eq!(rg2.tool.gripper.kind, GripperKind::Rg2);
         assert!((rg2.tool.flange_from_tcp.translation.vector.z - 0.20).abs() < 1e-12);
         assert_eq!(cell_with_gripper(&cell, GripperKind::Vacuum), cell);
+    }
+
+    #[test]
+    fn releases_fill_a_bin_grid_before_reusing_a_cell() {
+        // 0.3 m bin, 60 mm cubes: a 4 × 4 grid, 73.3 mm pitch, cells inside the walls.
+        let offsets: Vec<Vector3<f64>> = (0..16)
+            .map(|k| drop_offset_m([0.3, 0.3], 0.06, k))
+            .collect();
+        for (a, p) in offsets.iter().enumerate() {
+            assert!(p.x.abs() + 0.03 <= 0.15 - 0.01 + 1e-12, "{p}");
+            assert!(p.y.abs() + 0.03 <= 0.15 - 0.01 + 1e-12, "{p}");
+            for q in &offsets[a + 1..] {
+                assert!((p - q).norm() > 0.072, "cells {p} and {q} overlap");
+            }
+        }
+        assert_eq!(drop_offset_m([0.3, 0.3], 0.06, 16), offsets[0]);
+        // Consecutive releases are not neighbours.
+        assert!((offsets[1] - offsets[0]).norm() > 0.1);
+        assert_eq!(drop_offset_m([0.05, 0.05], 0.06, 3), Vector3::zeros());
     }
 
     #[test]

@@ -19,5 +19,5 @@ pub use error::VisionError;
 pub use locate::{CubeLocator, LocatedCube};
 pub use render::{RenderOptions, render};
 pub use scene::{
-    BELT_RGB, CubePose, FLOOR_RGB, FRAME_RGB, OBSTACLE_RGB, RAIL_RGB, Scene, SceneItem,
+    BELT_RGB, CubePose, FLOOR_RGB, FRAME_RGB, OBSTACLE_RGB, PartPose, RAIL_RGB, Scene, SceneItem,
 };

@@ -44,6 +44,26 @@ impl CubePose {
     }
 }
 
+/// A cube with its full pose: what the simulation hands the renderer, so a cube that
+/// tipped over or leans is drawn as it lies. [`CubePose`] (upright, a yaw) converts
+/// into it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartPose {
+    /// Its colour.
+    pub color: PartColor,
+    /// The cube's centre frame in the world.
+    pub world_from_part: Iso3,
+}
+
+impl From<&CubePose> for PartPose {
+    fn from(c: &CubePose) -> Self {
+        Self {
+            color: c.color,
+            world_from_part: c.world_from_part(),
+        }
+    }
+}
+
 /// One renderable object.
 #[derive(Clone)]
 pub struct SceneItem {
@@ -109,15 +129,21 @@ impl Scene {
         self.push(name, shape, world_from_box, rgb);
     }
 
-    /// Adds a cube of edge `size_m` coloured by its [`PartColor::rgb`].
+    /// Adds an upright cube of edge `size_m` coloured by its [`PartColor::rgb`].
     pub fn push_cube(&mut self, cube: &CubePose, size_m: f64) {
-        let name = format!("cube-{}-{}", cube.color.name(), self.items.len());
+        self.push_part(&PartPose::from(cube), size_m);
+    }
+
+    /// Adds a cube of edge `size_m` in any orientation, coloured by its
+    /// [`PartColor::rgb`].
+    pub fn push_part(&mut self, part: &PartPose, size_m: f64) {
+        let name = format!("cube-{}-{}", part.color.name(), self.items.len());
         let h = 0.5 * size_m;
         self.push_box(
             name,
-            cube.world_from_part(),
+            part.world_from_part,
             Vector3::new(h, h, h),
-            cube.color.rgb(),
+            part.color.rgb(),
         );
     }
 
@@ -125,6 +151,12 @@ impl Scene {
     /// box/cylinder/mesh obstacles, and the given cubes (edge `producer.cube_size_m`).
     /// The camera mount is left out: the camera sits inside it.
     pub fn from_cell(cell: &Cell, cubes: &[CubePose]) -> Scene {
+        let parts: Vec<PartPose> = cubes.iter().map(PartPose::from).collect();
+        Self::from_cell_with_parts(cell, &parts)
+    }
+
+    /// [`Scene::from_cell`] with cubes in any orientation.
+    pub fn from_cell_with_parts(cell: &Cell, cubes: &[PartPose]) -> Scene {
         let mut scene = Scene::new();
         if let Some(floor_z_m) = cell.floor_z_m {
             scene.push_box(
@@ -207,7 +239,7 @@ impl Scene {
             );
         }
         for cube in cubes {
-            scene.push_cube(cube, cell.producer.cube_size_m);
+            scene.push_part(cube, cell.producer.cube_size_m);
         }
         scene
     }
