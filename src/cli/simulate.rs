@@ -267,6 +267,7 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
     s += &format!("  dropped           {}\n", r.dropped);
     s += &format!("  still on belt     {}\n", r.on_belt);
     s += &format!("  in the gripper    {}\n", r.in_gripper);
+    s += &format!("  rejected          {}\n", r.rejected);
     s += &format!(
         "  accounted         {}\n",
         if r.accounted() { "yes" } else { "NO" }

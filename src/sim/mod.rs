@@ -2,9 +2,11 @@
 //! sensors, bins, UR arm under joint servos, vacuum or RG2 gripper), the seed's main
 //! loop as a controller, and the sorting metrics.
 //!
-//! Entry points: [`simulate`] (default perception and IK) and [`simulate_with`]
-//! (plug in a [`Perception`]).
+//! Entry points: [`simulate`] (default perception and IK), [`simulate_with`] (plug in a
+//! [`Perception`]) and [`certify`] (one run of the cell's own gripper judged against its
+//! thresholds: `verify`'s certification step).
 
+mod certify;
 mod perception;
 mod producer;
 mod report;
@@ -13,6 +15,7 @@ mod topview;
 mod trajectory;
 mod world;
 
+pub use certify::{CertResult, certify};
 pub use perception::*;
 pub use producer::*;
 pub use report::*;

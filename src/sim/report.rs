@@ -93,6 +93,9 @@ pub struct SimReport {
     pub on_belt: usize,
     /// Cubes held by the gripper when the run ended.
     pub in_gripper: usize,
+    /// Cubes the controller gave up on at the stop point (every attempt failed) and
+    /// pushed off the belt into the reject chute, so the line goes on. Not sorted.
+    pub rejected: usize,
     /// Cubes delivered to a bin (correct or not) per minute of simulated time.
     pub cubes_per_min: f64,
     /// Mean time from "cube ready at the stop sensor" to its release over a bin (s).
@@ -113,7 +116,12 @@ pub struct SimReport {
 impl SimReport {
     /// `true` when the outcome categories add up to the cubes produced.
     pub fn accounted(&self) -> bool {
-        self.sorted_correctly + self.missorted + self.dropped + self.on_belt + self.in_gripper
+        self.sorted_correctly
+            + self.missorted
+            + self.dropped
+            + self.on_belt
+            + self.in_gripper
+            + self.rejected
             == self.produced
     }
 }

@@ -267,6 +267,7 @@ struct Simulation<'c> {
     next_drop_t_s: f64,
     bin_of: Vec<Option<usize>>,
     picked: Vec<bool>,
+    rejected: Vec<bool>,
     rg2_held: Option<usize>,
     grasp_pose: Option<Iso3>,
     failures: Failures,
@@ -313,6 +314,7 @@ impl<'c> Simulation<'c> {
             next_drop_t_s: 0.0,
             bin_of: Vec::new(),
             picked: Vec::new(),
+            rejected: Vec::new(),
             rg2_held: None,
             grasp_pose: None,
             failures: Failures::default(),
@@ -391,6 +393,7 @@ impl<'c> Simulation<'c> {
         );
         self.bin_of.push(None);
         self.picked.push(false);
+        self.rejected.push(false);
         self.next_drop_t_s = t + p.interval_s;
     }
 
@@ -399,7 +402,7 @@ impl<'c> Simulation<'c> {
         let mut stop = false;
         let held = self.carried();
         for i in 0..self.world.cubes().len() {
-            if self.bin_of[i].is_some() {
+            if self.bin_of[i].is_some() || self.rejected[i] {
                 continue;
             }
             // The stop sensor sees a cube in the gripper too: the belt restarts only
@@ -432,6 +435,7 @@ impl<'c> Simulation<'c> {
     fn cube_ready(&self) -> bool {
         (0..self.world.cubes().len()).any(|i| {
             self.bin_of[i].is_none()
+                && !self.rejected[i]
                 && self
                     .sensors
                     .on_belt_at(&self.world.cube_center_world(i), self.sensors.stop_x_m)
@@ -443,6 +447,7 @@ impl<'c> Simulation<'c> {
         self.world
             .cubes()
             .iter()
+            .filter(|c| !self.rejected[c.id])
             .map(|c| CubeState {
                 id: c.id,
                 color: c.color,
@@ -531,8 +536,36 @@ impl<'c> Simulation<'c> {
                 attempts,
             });
             self.cycle = None;
+            self.reject_at_stop();
         }
         self.detect_backoff_until_s = self.world.time_s() + 0.5;
+    }
+
+    /// After a give-up: the reject gate pushes the cube at the stop point off the belt
+    /// into the reject chute beside it, so the line does not stall behind a cube that
+    /// cannot be picked (one tipped onto an edge, one the camera cannot see…).
+    fn reject_at_stop(&mut self) {
+        let held = self.carried();
+        let Some(i) = (0..self.world.cubes().len()).find(|&i| {
+            self.bin_of[i].is_none()
+                && !self.rejected[i]
+                && held != Some(i)
+                && self
+                    .sensors
+                    .on_belt_at(&self.world.cube_center_world(i), self.sensors.stop_x_m)
+        }) else {
+            return;
+        };
+        // The chute: beside the belt at the stop point, below the belt top.
+        let conv = &self.cell.conveyor;
+        let world_from_chute = conv.world_from_conveyor
+            * Iso3::translation(
+                conv.stop_x_m,
+                -(0.5 * conv.width_m + 0.2),
+                -0.5 * conv.belt_height_m,
+            );
+        self.world.reject_cube(i, &world_from_chute);
+        self.rejected[i] = true;
     }
 
     fn start_cycle(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
@@ -648,7 +681,7 @@ impl<'c> Simulation<'c> {
     fn nearest_cube(&self) -> Option<(usize, f64)> {
         let tcp = self.world.world_from_tcp().translation.vector;
         (0..self.world.cubes().len())
-            .filter(|i| self.bin_of[*i].is_none())
+            .filter(|i| self.bin_of[*i].is_none() && !self.rejected[*i])
             .map(|i| (i, (self.world.cube_center_world(i).coords - tcp).norm()))
             .min_by(|a, b| a.1.total_cmp(&b.1))
     }
@@ -795,8 +828,11 @@ impl<'c> Simulation<'c> {
                 wrong: 0,
             })
             .collect();
+        let mut rejected = 0;
         for (i, c) in self.world.cubes().iter().enumerate() {
-            if let Some(b) = self.bin_of[i] {
+            if self.rejected[i] {
+                rejected += 1;
+            } else if let Some(b) = self.bin_of[i] {
                 if self.cell.bins[b].color == c.color {
                     correct += 1;
                     bins[b].correct += 1;
@@ -835,6 +871,7 @@ impl<'c> Simulation<'c> {
             dropped,
             on_belt,
             in_gripper,
+            rejected,
             cubes_per_min: (correct + wrong) as f64 / (sim_time_s / 60.0),
             mean_cycle_s: if self.cycle_times.is_empty() {
                 0.0

@@ -688,6 +688,21 @@ impl World {
         n
     }
 
+    /// The reject gate: takes cube `i` off the belt into the reject chute, out of the
+    /// physics (its body is disabled and parked at `world_from_chute`). The cell's
+    /// reject gate beside the stop point is not modelled as a body; the controller uses
+    /// it only for a cube it gave up on, and the report counts it.
+    pub fn reject_cube(&mut self, i: usize, world_from_chute: &Iso3) {
+        if self.vacuum_held() == Some(i) {
+            self.vacuum_release();
+        }
+        let body = &mut self.pw.bodies[self.cubes[i].body];
+        body.set_position(to_parry(world_from_chute), true);
+        body.set_linvel(PVec::ZERO, false);
+        body.set_angvel(PVec::ZERO, false);
+        body.set_enabled(false);
+    }
+
     /// Vacuum: attaches cube `i` rigidly to the flange where it is now.
     pub fn vacuum_attach(&mut self, i: usize) {
         self.vacuum_release();

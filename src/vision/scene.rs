@@ -278,3 +278,55 @@ fn push_bin(scene: &mut Scene, bin: &crate::model::Bin) {
         );
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::default_cell;
+    use crate::vision::{PinholeCamera, RenderOptions, render};
+
+    /// Pixels of the cube's own colour (red channel dominant).
+    fn red_pixels(scene: &Scene, camera: &PinholeCamera) -> usize {
+        let img = render(scene, camera, &RenderOptions::default()).unwrap();
+        img.pixels()
+            .filter(|p| p[0] > 60 && p[0] as u32 > 2 * p[1] as u32 + 20)
+            .count()
+    }
+
+    #[test]
+    fn a_tilted_part_is_drawn_tilted_and_an_upright_one_as_before() {
+        let cell = default_cell();
+        let camera = PinholeCamera::from_camera(&cell.camera).unwrap();
+        let s = cell.producer.cube_size_m;
+        let stop = cell.conveyor.stop_point_world();
+        let upright = CubePose {
+            color: PartColor::Red,
+            center_world: stop + Vector3::z() * (0.5 * s),
+            yaw_rad: 0.3,
+        };
+        // CubePose and its PartPose draw the same frame.
+        let a = Scene::from_cell(&cell, &[upright]);
+        let b = Scene::from_cell_with_parts(&cell, &[PartPose::from(&upright)]);
+        let opts = RenderOptions::default();
+        assert_eq!(
+            render(&a, &camera, &opts).unwrap(),
+            render(&b, &camera, &opts).unwrap()
+        );
+        // Leaning 45° about the world x axis on an edge: the camera sees two faces
+        // whose outline is √2 wider across the lean than the upright top face.
+        let leaning = PartPose {
+            color: PartColor::Red,
+            world_from_part: Iso3::from_parts(
+                Translation3::from(stop.coords + Vector3::z() * (0.5 * s * 2f64.sqrt())),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_4),
+            ),
+        };
+        let n_up = red_pixels(&a, &camera) as f64;
+        let n_lean = red_pixels(&Scene::from_cell_with_parts(&cell, &[leaning]), &camera) as f64;
+        assert!(n_up > 100.0, "{n_up}");
+        assert!(
+            n_lean > 1.2 * n_up,
+            "leaning cube {n_lean} px vs upright {n_up} px"
+        );
+    }
+}
