@@ -93,11 +93,15 @@ pub struct SimReport {
     pub on_belt: usize,
     /// Cubes held by the gripper when the run ended.
     pub in_gripper: usize,
+    /// Cubes the controller gave up on at the stop point (every attempt failed) and
+    /// pushed off the belt into the reject chute, so the line goes on. Not sorted.
+    pub rejected: usize,
     /// Cubes delivered to a bin (correct or not) per minute of simulated time.
     pub cubes_per_min: f64,
     /// Mean time from "cube ready at the stop sensor" to its release over a bin (s).
     pub mean_cycle_s: f64,
-    /// Sorted correctly / picked (1 when nothing was picked).
+    /// Sorted correctly / (picked − still in the gripper at the end): the share of the
+    /// cubes whose transfer finished that reached their own bin (1 when none finished).
     pub success_rate: f64,
     /// Bin-sensor counts.
     pub bins: Vec<BinCount>,
@@ -112,7 +116,12 @@ pub struct SimReport {
 impl SimReport {
     /// `true` when the outcome categories add up to the cubes produced.
     pub fn accounted(&self) -> bool {
-        self.sorted_correctly + self.missorted + self.dropped + self.on_belt + self.in_gripper
+        self.sorted_correctly
+            + self.missorted
+            + self.dropped
+            + self.on_belt
+            + self.in_gripper
+            + self.rejected
             == self.produced
     }
 }

@@ -113,6 +113,8 @@ enum Action {
     Move(QuinticMove),
     Dwell(f64),
     Grip,
+    /// RG2: the fingers have closed; hold the part ([`World::hold_fingers`]).
+    HoldGrip,
     Release,
     Verify,
     Finish,
@@ -126,18 +128,43 @@ enum Mode {
     Idle,
 }
 
-/// Release offsets around a bin's drop point, in units of the pattern spacing.
-const DROP_PATTERN: [[f64; 2]; 9] = [
-    [0.0, 0.0],
-    [1.0, 0.0],
-    [0.0, 1.0],
-    [-1.0, 0.0],
-    [0.0, -1.0],
-    [1.0, 1.0],
-    [-1.0, -1.0],
-    [1.0, -1.0],
-    [-1.0, 1.0],
-];
+/// Where the `k`-th cube released over a bin goes, relative to the bin's drop point
+/// in the bin frame (m): the cells of an `n × n` grid that fills the bin's inner floor
+/// with cube-sized cells and ≥ 20 % gaps, visited with a stride coprime to `n²` so
+/// consecutive releases land apart. The grid refills from the start once every cell
+/// has a cube (the next layer).
+///
+/// A 3×3 pattern filled its nine cells after nine cubes and the tenth landed on a
+/// cube; a 0.3 m bin takes a 4×4 grid, more than a 300 s run brings to one bin.
+pub fn drop_offset_m(inner_size_m: [f64; 2], cube_size_m: f64, k: usize) -> Vector3<f64> {
+    let clear_m = 0.01;
+    let usable = |w: f64| (w - cube_size_m - 2.0 * clear_m).max(0.0);
+    let n_of = |w: f64| ((w / (1.2 * cube_size_m)).floor() as usize).max(1);
+    let (nx, ny) = (n_of(inner_size_m[0]), n_of(inner_size_m[1]));
+    let cells = nx * ny;
+    let stride = (1..=cells)
+        .rev()
+        .find(|s| *s <= cells / 2 + 1 && gcd(*s, cells) == 1)
+        .unwrap_or(1);
+    let c = (k * stride) % cells;
+    let (ix, iy) = (c % nx, c / nx);
+    let at = |i: usize, n: usize, w: f64| {
+        if n == 1 {
+            0.0
+        } else {
+            -0.5 * usable(w) + usable(w) * i as f64 / (n - 1) as f64
+        }
+    };
+    Vector3::new(
+        at(ix, nx, inner_size_m[0]),
+        at(iy, ny, inner_size_m[1]),
+        0.0,
+    )
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
+}
 
 struct Cycle {
     ready_t_s: f64,
@@ -240,6 +267,7 @@ struct Simulation<'c> {
     next_drop_t_s: f64,
     bin_of: Vec<Option<usize>>,
     picked: Vec<bool>,
+    rejected: Vec<bool>,
     rg2_held: Option<usize>,
     grasp_pose: Option<Iso3>,
     failures: Failures,
@@ -286,6 +314,7 @@ impl<'c> Simulation<'c> {
             next_drop_t_s: 0.0,
             bin_of: Vec::new(),
             picked: Vec::new(),
+            rejected: Vec::new(),
             rg2_held: None,
             grasp_pose: None,
             failures: Failures::default(),
@@ -364,6 +393,7 @@ impl<'c> Simulation<'c> {
         );
         self.bin_of.push(None);
         self.picked.push(false);
+        self.rejected.push(false);
         self.next_drop_t_s = t + p.interval_s;
     }
 
@@ -372,12 +402,19 @@ impl<'c> Simulation<'c> {
         let mut stop = false;
         let held = self.carried();
         for i in 0..self.world.cubes().len() {
-            if self.bin_of[i].is_some() || held == Some(i) {
+            if self.bin_of[i].is_some() || self.rejected[i] {
                 continue;
             }
+            // The stop sensor sees a cube in the gripper too: the belt restarts only
+            // once the lifted cube has left the sensor's box. Restarting it at the grasp
+            // drove the next cube into the one being lifted, and tipped it onto an edge
+            // at the stop point (measured: 30–45° leaning cubes the cup cannot seal on).
             let p = self.world.cube_center_world(i);
             if self.sensors.on_belt_at(&p, self.sensors.stop_x_m) {
                 stop = true;
+                continue;
+            }
+            if held == Some(i) {
                 continue;
             }
             for (b, bin) in self.cell.bins.iter().enumerate() {
@@ -398,6 +435,7 @@ impl<'c> Simulation<'c> {
     fn cube_ready(&self) -> bool {
         (0..self.world.cubes().len()).any(|i| {
             self.bin_of[i].is_none()
+                && !self.rejected[i]
                 && self
                     .sensors
                     .on_belt_at(&self.world.cube_center_world(i), self.sensors.stop_x_m)
@@ -409,6 +447,7 @@ impl<'c> Simulation<'c> {
         self.world
             .cubes()
             .iter()
+            .filter(|c| !self.rejected[c.id])
             .map(|c| CubeState {
                 id: c.id,
                 color: c.color,
@@ -453,6 +492,10 @@ impl<'c> Simulation<'c> {
                     self.grip();
                     true
                 }
+                Action::HoldGrip => {
+                    self.world.hold_fingers();
+                    true
+                }
                 Action::Release => {
                     self.release();
                     true
@@ -493,8 +536,36 @@ impl<'c> Simulation<'c> {
                 attempts,
             });
             self.cycle = None;
+            self.reject_at_stop();
         }
         self.detect_backoff_until_s = self.world.time_s() + 0.5;
+    }
+
+    /// After a give-up: the reject gate pushes the cube at the stop point off the belt
+    /// into the reject chute beside it, so the line does not stall behind a cube that
+    /// cannot be picked (one tipped onto an edge, one the camera cannot see…).
+    fn reject_at_stop(&mut self) {
+        let held = self.carried();
+        let Some(i) = (0..self.world.cubes().len()).find(|&i| {
+            self.bin_of[i].is_none()
+                && !self.rejected[i]
+                && held != Some(i)
+                && self
+                    .sensors
+                    .on_belt_at(&self.world.cube_center_world(i), self.sensors.stop_x_m)
+        }) else {
+            return;
+        };
+        // The chute: beside the belt at the stop point, below the belt top.
+        let conv = &self.cell.conveyor;
+        let world_from_chute = conv.world_from_conveyor
+            * Iso3::translation(
+                conv.stop_x_m,
+                -(0.5 * conv.width_m + 0.2),
+                -0.5 * conv.belt_height_m,
+            );
+        self.world.reject_cube(i, &world_from_chute);
+        self.rejected[i] = true;
     }
 
     fn start_cycle(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
@@ -562,21 +633,12 @@ impl<'c> Simulation<'c> {
         let grasp = Self::pose_at(cell, &grasp_p, yaw);
         let pre = Self::pose_at(cell, &pre_p, yaw);
         let bin = cell.bins.iter().find(|b| b.id == bin_id)?;
-        // Cubes are released over a 3×3 pattern around the bin's drop point so they do
-        // not stack into a tower under it.
         let k = self.drops_per_bin.entry(bin.id.clone()).or_insert(0);
-        let [ox, oy] = DROP_PATTERN[*k % DROP_PATTERN.len()];
+        let offset = drop_offset_m(bin.inner_size_m, cell.producer.cube_size_m, *k);
         *k += 1;
-        let spacing = (0.5 * bin.inner_size_m[0].min(bin.inner_size_m[1])
-            - 0.5 * cell.producer.cube_size_m
-            - 0.01)
-            .clamp(0.0, 1.5 * cell.producer.cube_size_m);
         let drop = cell.drop_pose_world(bin);
         let drop = Iso3::from_parts(
-            Translation3::from(
-                drop.translation.vector
-                    + bin.world_from_bin.rotation * Vector3::new(ox * spacing, oy * spacing, 0.0),
-            ),
+            Translation3::from(drop.translation.vector + bin.world_from_bin.rotation * offset),
             drop.rotation,
         );
         let q_pre = ik.solve(&pre, &self.q_ref)?;
@@ -602,6 +664,7 @@ impl<'c> Simulation<'c> {
         a.push_back(Action::Dwell(settle));
         a.push_back(Action::Grip);
         a.push_back(Action::Dwell(act));
+        a.push_back(Action::HoldGrip);
         a.push_back(Action::Move(self.move_to(&q_grasp, &q_pre)));
         a.push_back(Action::Verify);
         a.push_back(Action::Move(self.move_to(&q_pre, &q_drop)));
@@ -618,7 +681,7 @@ impl<'c> Simulation<'c> {
     fn nearest_cube(&self) -> Option<(usize, f64)> {
         let tcp = self.world.world_from_tcp().translation.vector;
         (0..self.world.cubes().len())
-            .filter(|i| self.bin_of[*i].is_none())
+            .filter(|i| self.bin_of[*i].is_none() && !self.rejected[*i])
             .map(|i| (i, (self.world.cube_center_world(i).coords - tcp).norm()))
             .min_by(|a, b| a.1.total_cmp(&b.1))
     }
@@ -648,7 +711,7 @@ impl<'c> Simulation<'c> {
                     self.world.vacuum_attach(i);
                 }
             }
-            GripperKind::Rg2 => self.world.command_fingers(0.0),
+            GripperKind::Rg2 => self.world.grip_fingers(),
         }
     }
 
@@ -765,8 +828,11 @@ impl<'c> Simulation<'c> {
                 wrong: 0,
             })
             .collect();
+        let mut rejected = 0;
         for (i, c) in self.world.cubes().iter().enumerate() {
-            if let Some(b) = self.bin_of[i] {
+            if self.rejected[i] {
+                rejected += 1;
+            } else if let Some(b) = self.bin_of[i] {
                 if self.cell.bins[b].color == c.color {
                     correct += 1;
                     bins[b].correct += 1;
@@ -786,6 +852,9 @@ impl<'c> Simulation<'c> {
             }
         }
         let picked = self.picked.iter().filter(|p| **p).count();
+        let finished = (0..n)
+            .filter(|i| self.picked[*i] && held != Some(*i))
+            .count();
         let sim_time_s = self.world.time_s();
         let a = &self.tracking;
         let nn = a.n.max(1) as f64;
@@ -802,16 +871,18 @@ impl<'c> Simulation<'c> {
             dropped,
             on_belt,
             in_gripper,
+            rejected,
             cubes_per_min: (correct + wrong) as f64 / (sim_time_s / 60.0),
             mean_cycle_s: if self.cycle_times.is_empty() {
                 0.0
             } else {
                 self.cycle_times.iter().sum::<f64>() / self.cycle_times.len() as f64
             },
-            success_rate: if picked == 0 {
+            // A cube still in the gripper when the run ends has not succeeded or failed.
+            success_rate: if finished == 0 {
                 1.0
             } else {
-                correct as f64 / picked as f64
+                correct as f64 / finished as f64
             },
             bins,
             failures: self.failures,
@@ -869,6 +940,25 @@ mod tests {
         assert_eq!(rg2.tool.gripper.kind, GripperKind::Rg2);
         assert!((rg2.tool.flange_from_tcp.translation.vector.z - 0.20).abs() < 1e-12);
         assert_eq!(cell_with_gripper(&cell, GripperKind::Vacuum), cell);
+    }
+
+    #[test]
+    fn releases_fill_a_bin_grid_before_reusing_a_cell() {
+        // 0.3 m bin, 60 mm cubes: a 4 × 4 grid, 73.3 mm pitch, cells inside the walls.
+        let offsets: Vec<Vector3<f64>> = (0..16)
+            .map(|k| drop_offset_m([0.3, 0.3], 0.06, k))
+            .collect();
+        for (a, p) in offsets.iter().enumerate() {
+            assert!(p.x.abs() + 0.03 <= 0.15 - 0.01 + 1e-12, "{p}");
+            assert!(p.y.abs() + 0.03 <= 0.15 - 0.01 + 1e-12, "{p}");
+            for q in &offsets[a + 1..] {
+                assert!((p - q).norm() > 0.072, "cells {p} and {q} overlap");
+            }
+        }
+        assert_eq!(drop_offset_m([0.3, 0.3], 0.06, 16), offsets[0]);
+        // Consecutive releases are not neighbours.
+        assert!((offsets[1] - offsets[0]).norm() > 0.1);
+        assert_eq!(drop_offset_m([0.05, 0.05], 0.06, 3), Vector3::zeros());
     }
 
     #[test]

@@ -44,6 +44,26 @@ impl CubePose {
     }
 }
 
+/// A cube with its full pose: what the simulation hands the renderer, so a cube that
+/// tipped over or leans is drawn as it lies. [`CubePose`] (upright, a yaw) converts
+/// into it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PartPose {
+    /// Its colour.
+    pub color: PartColor,
+    /// The cube's centre frame in the world.
+    pub world_from_part: Iso3,
+}
+
+impl From<&CubePose> for PartPose {
+    fn from(c: &CubePose) -> Self {
+        Self {
+            color: c.color,
+            world_from_part: c.world_from_part(),
+        }
+    }
+}
+
 /// One renderable object.
 #[derive(Clone)]
 pub struct SceneItem {
@@ -122,15 +142,21 @@ impl Scene {
         self.push(name, shape, world_from_box, rgb);
     }
 
-    /// Adds a cube of edge `size_m` coloured by its [`PartColor::rgb`].
+    /// Adds an upright cube of edge `size_m` coloured by its [`PartColor::rgb`].
     pub fn push_cube(&mut self, cube: &CubePose, size_m: f64) {
-        let name = format!("cube-{}-{}", cube.color.name(), self.items.len());
+        self.push_part(&PartPose::from(cube), size_m);
+    }
+
+    /// Adds a cube of edge `size_m` in any orientation, coloured by its
+    /// [`PartColor::rgb`].
+    pub fn push_part(&mut self, part: &PartPose, size_m: f64) {
+        let name = format!("cube-{}-{}", part.color.name(), self.items.len());
         let h = 0.5 * size_m;
         self.push_box(
             name,
-            cube.world_from_part(),
+            part.world_from_part,
             Vector3::new(h, h, h),
-            cube.color.rgb(),
+            part.color.rgb(),
         );
     }
 
@@ -138,6 +164,12 @@ impl Scene {
     /// box/cylinder/mesh obstacles, and the given cubes (edge `producer.cube_size_m`).
     /// The camera mount is left out: the camera sits inside it.
     pub fn from_cell(cell: &Cell, cubes: &[CubePose]) -> Scene {
+        let parts: Vec<PartPose> = cubes.iter().map(PartPose::from).collect();
+        Self::from_cell_with_parts(cell, &parts)
+    }
+
+    /// [`Scene::from_cell`] with cubes in any orientation.
+    pub fn from_cell_with_parts(cell: &Cell, cubes: &[PartPose]) -> Scene {
         let mut scene = Scene::new();
         if let Some(floor_z_m) = cell.floor_z_m {
             scene.push_box(
@@ -226,7 +258,7 @@ impl Scene {
             );
         }
         for cube in cubes {
-            scene.push_cube(cube, cell.producer.cube_size_m);
+            scene.push_part(cube, cell.producer.cube_size_m);
         }
         scene
     }
@@ -270,6 +302,7 @@ fn push_bin(scene: &mut Scene, bin: &crate::model::Bin) {
 mod tests {
     use super::*;
     use crate::model::Obstacle;
+    use crate::spec::default_cell;
     use crate::vision::{PinholeCamera, RenderOptions, VisionError, render};
 
     #[test]
@@ -321,5 +354,50 @@ mod tests {
             &RenderOptions::default(),
         );
         assert_ne!(with.unwrap().as_raw(), without.unwrap().as_raw());
+    }
+
+    /// Pixels of the cube's own colour (red channel dominant).
+    fn red_pixels(scene: &Scene, camera: &PinholeCamera) -> usize {
+        let img = render(scene, camera, &RenderOptions::default()).unwrap();
+        img.pixels()
+            .filter(|p| p[0] > 60 && p[0] as u32 > 2 * p[1] as u32 + 20)
+            .count()
+    }
+
+    #[test]
+    fn a_tilted_part_is_drawn_tilted_and_an_upright_one_as_before() {
+        let cell = default_cell();
+        let camera = PinholeCamera::from_camera(&cell.camera).unwrap();
+        let s = cell.producer.cube_size_m;
+        let stop = cell.conveyor.stop_point_world();
+        let upright = CubePose {
+            color: PartColor::Red,
+            center_world: stop + Vector3::z() * (0.5 * s),
+            yaw_rad: 0.3,
+        };
+        // CubePose and its PartPose draw the same frame.
+        let a = Scene::from_cell(&cell, &[upright]);
+        let b = Scene::from_cell_with_parts(&cell, &[PartPose::from(&upright)]);
+        let opts = RenderOptions::default();
+        assert_eq!(
+            render(&a, &camera, &opts).unwrap(),
+            render(&b, &camera, &opts).unwrap()
+        );
+        // Leaning 45° about the world x axis on an edge: the camera sees two faces
+        // whose outline is √2 wider across the lean than the upright top face.
+        let leaning = PartPose {
+            color: PartColor::Red,
+            world_from_part: Iso3::from_parts(
+                Translation3::from(stop.coords + Vector3::z() * (0.5 * s * 2f64.sqrt())),
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_4),
+            ),
+        };
+        let n_up = red_pixels(&a, &camera) as f64;
+        let n_lean = red_pixels(&Scene::from_cell_with_parts(&cell, &[leaning]), &camera) as f64;
+        assert!(n_up > 100.0, "{n_up}");
+        assert!(
+            n_lean > 1.2 * n_up,
+            "leaning cube {n_lean} px vs upright {n_up} px"
+        );
     }
 }
