@@ -159,7 +159,15 @@ pub struct CameraPerception {
 
 impl CameraPerception {
     /// The pipeline for a cell's camera and vision parameters.
+    /// Fails when part of the cell cannot be rendered (a mesh obstacle parry rejects),
+    /// so frames are never silently drawn without it.
     pub fn new(cell: &Cell) -> Result<Self, VisionError> {
+        if let Some(u) = Scene::from_cell(cell, &[]).unbuilt.first() {
+            return Err(VisionError::UnrenderableItem {
+                name: u.name.clone(),
+                reason: u.reason.clone(),
+            });
+        }
         let camera = PinholeCamera::from_camera(&cell.camera)?;
         let locator = CubeLocator::from_cell(cell)?;
         let detector = Detector::new(DetectorConfig::from_params(
@@ -194,6 +202,9 @@ impl Perception for CameraPerception {
         let scene = Scene::from_cell_with_parts(cell, &poses);
         self.options.seed = self.frames;
         self.frames += 1;
+        // Cannot fail: the constructor checked that every cell item renders, and parts
+        // are cuboids. A failure would surface as "nothing detected", counted as a
+        // failed detection and retried, never as a silent pick.
         let image = render(&scene, &self.camera, &self.options).ok()?;
         let detections = self.detector.detect(&image, &PartColor::ALL).ok()?;
         let located = self.locator.locate_all(&detections);
