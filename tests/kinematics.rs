@@ -589,14 +589,16 @@ fn bfgs_from_zero_fails_where_it_really_does_and_analytic_seeds_fix_it() {
             failed.push((name, res.reason));
         }
     }
+    // Which poses fail is robust; the stop reason at a failure (local minimum, a line
+    // search that makes no progress, or the iteration cap) depends on the last bits of
+    // the FK rounding, so it is not pinned.
+    let names: Vec<&str> = failed.iter().map(|(n, _)| *n).collect();
     assert_eq!(
-        failed,
-        [
-            ("pick far +x", StopReason::LocalMinimum),
-            ("pick far -x", StopReason::MaxIterations),
-            ("pick far -x2", StopReason::MaxIterations),
-        ]
+        names,
+        ["pick far +x", "pick far -x", "pick far -x2"],
+        "{failed:?}"
     );
+    assert!(failed.iter().all(|(_, r)| *r != StopReason::Converged));
     // Unconstrained, it also "succeeds" by winding joints past ±360° on two drops:
     // the seed's "out of its region" symptom.
     assert_eq!(outside_limits, ["red drop", "blue drop"]);

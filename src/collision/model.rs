@@ -291,12 +291,7 @@ impl CollisionModel {
         s.rot[0] = rot;
         s.pos[0] = pos;
         for i in 0..6 {
-            let row = &self.robot.dh[i];
-            let (st, ct) = (q[i] + row.theta_offset_rad).sin_cos();
-            let (sa, ca) = row.alpha_rad.sin_cos();
-            let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
-            pos += rot * Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
-            rot *= local;
+            crate::kinematics::dh_step(&mut rot, &mut pos, &self.robot.dh[i], q[i]);
             s.rot[i + 1] = rot;
             s.pos[i + 1] = pos;
         }

@@ -32,6 +32,27 @@ pub fn dh_transform(row: &DhRow, q_rad: f64) -> Iso3 {
     Iso3::from_parts(Translation3::new(row.a_m * ct, row.a_m * st, row.d_m), rot)
 }
 
+/// One DH step in place: `(rot, pos) ← (rot, pos) · Rz(θ)·Tz(d)·Tx(a)·Rx(α)`.
+///
+/// Written on the columns of `rot` rather than as a 3×3 product: with
+/// `t = −sin θ·r₀ + cos θ·r₁` the new columns are `cos θ·r₀ + sin θ·r₁`,
+/// `cos α·t + sin α·r₂` and `−sin α·t + cos α·r₂`, and the position moves by
+/// `a·(new r₀) + d·r₂` — 24 multiplications instead of 36.
+#[inline(always)]
+pub fn dh_step(rot: &mut Matrix3<f64>, pos: &mut Vector3<f64>, row: &DhRow, q_rad: f64) {
+    let (st, ct) = (q_rad + row.theta_offset_rad).sin_cos();
+    let (sa, ca) = alpha_sin_cos(row.alpha_rad);
+    let r0 = rot.column(0).into_owned();
+    let r1 = rot.column(1).into_owned();
+    let r2 = rot.column(2).into_owned();
+    let c0 = r0 * ct + r1 * st;
+    let t = r1 * ct - r0 * st;
+    *pos += c0 * row.a_m + r2 * row.d_m;
+    rot.set_column(0, &c0);
+    rot.set_column(1, &(t * ca + r2 * sa));
+    rot.set_column(2, &(r2 * ca - t * sa));
+}
+
 /// All link frames in the **base** frame: `frames[0]` is the base itself (identity),
 /// `frames[i]` is DH frame i (after joint i), `frames[6]` the flange.
 ///
@@ -41,14 +62,7 @@ pub fn link_frames(model: &RobotModel, q: &Joints) -> [Iso3; 7] {
     let mut pos = Vector3::zeros();
     let mut out = [Iso3::identity(); 7];
     for i in 0..6 {
-        let row = &model.dh[i];
-        let theta = q[i] + row.theta_offset_rad;
-        let (st, ct) = theta.sin_cos();
-        let (sa, ca) = alpha_sin_cos(row.alpha_rad);
-        let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
-        let t_local = Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
-        pos += rot * t_local;
-        rot *= local;
+        dh_step(&mut rot, &mut pos, &model.dh[i], q[i]);
         out[i + 1] = iso_from_rt(&rot, &pos);
     }
     out
@@ -66,13 +80,7 @@ pub fn flange_rt(model: &RobotModel, q: &Joints) -> (Matrix3<f64>, Vector3<f64>)
     let mut rot = Matrix3::identity();
     let mut pos = Vector3::zeros();
     for i in 0..6 {
-        let row = &model.dh[i];
-        let theta = q[i] + row.theta_offset_rad;
-        let (st, ct) = theta.sin_cos();
-        let (sa, ca) = alpha_sin_cos(row.alpha_rad);
-        let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
-        pos += rot * Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
-        rot *= local;
+        dh_step(&mut rot, &mut pos, &model.dh[i], q[i]);
     }
     (rot, pos)
 }

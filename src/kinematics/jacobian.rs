@@ -23,13 +23,7 @@ fn axes(model: &RobotModel, q: &Joints) -> Axes {
     for i in 0..6 {
         z[i] = rot.column(2).into_owned();
         o[i] = pos;
-        let row = &model.dh[i];
-        let theta = q[i] + row.theta_offset_rad;
-        let (st, ct) = theta.sin_cos();
-        let (sa, ca) = super::fk::alpha_sin_cos(row.alpha_rad);
-        let local = Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
-        pos += rot * Vector3::new(row.a_m * ct, row.a_m * st, row.d_m);
-        rot *= local;
+        super::fk::dh_step(&mut rot, &mut pos, &model.dh[i], q[i]);
     }
     Axes {
         z,
