@@ -307,8 +307,9 @@ pub struct Targets {
     pub seeds: Vec<(String, Joints)>,
 }
 
-/// Thresholds for `verify`'s margins and certification.
-#[derive(Clone, Debug, PartialEq)]
+/// Thresholds for `verify`'s margins and certification (serialised as they are in
+/// `verify`'s JSON report).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Thresholds {
     /// Minimum reach slack (m).
     pub reach_slack_m: f64,

@@ -88,7 +88,7 @@ pub use fixture::{Fixture, describe_offset};
 pub use margins::{MARGIN_KEYS, Margins};
 pub use motion::{CycleTime, MoveCheck, cartesian_bound_m, check_move, lever_arms_m};
 pub use plan::{Config, CyclePlan, Solver, joint_dist_rad, plan_cycle};
-pub use report::{CellReport, SCHEMA, Section, ThresholdsUsed, VerifyReport};
+pub use report::{CellReport, SCHEMA, Section, VerifyReport};
 pub use seeds::{SeedResult, check_seeds};
 pub use simulation::{SimSetting, SimSummary, certify};
 pub use targets::{PICK_ALONG_TOL_M, PoseSample, Target, TargetKind, cell_targets, rg2_yaws_rad};
@@ -147,17 +147,7 @@ pub fn verify_cell(
             .iter()
             .fold(Outcome::Pass, |o, f| o.worst(f.outcome)),
         gripper: cell.tool.gripper.kind.name().into(),
-        thresholds: ThresholdsUsed {
-            reach_slack_m: t.reach_slack_m,
-            joint_slack_rad: t.joint_slack_rad,
-            clearance_m: t.clearance_m,
-            self_clearance_m: t.self_clearance_m,
-            manipulability_min: t.manipulability_min,
-            singularity_min: t.singularity_min,
-            path_check_step_m: t.path_check_step_m,
-            throughput_min_per_min: t.throughput_min_per_min,
-            accuracy_min: t.accuracy_min,
-        },
+        thresholds: t.clone(),
         branch: ev.branch,
         branch_reason: ev.branch_reason,
         lever_arms_m: ev.lever_arms_m,

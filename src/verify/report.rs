@@ -10,29 +10,6 @@ use super::seeds::SeedResult;
 use super::simulation::SimSummary;
 use super::{Finding, Outcome};
 
-/// The thresholds the margins were held to (SI).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ThresholdsUsed {
-    /// Reach slack (m).
-    pub reach_slack_m: f64,
-    /// Joint-limit slack (rad).
-    pub joint_slack_rad: f64,
-    /// Robot–cell clearance (m).
-    pub clearance_m: f64,
-    /// Self-clearance (m).
-    pub self_clearance_m: f64,
-    /// Manipulability.
-    pub manipulability_min: f64,
-    /// Normalised singularity distance.
-    pub singularity_min: f64,
-    /// Path-check step (m).
-    pub path_check_step_m: f64,
-    /// Throughput (cubes/min).
-    pub throughput_min_per_min: f64,
-    /// Accuracy (0–1).
-    pub accuracy_min: f64,
-}
-
 /// The report of one cell.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CellReport {
@@ -44,8 +21,8 @@ pub struct CellReport {
     pub outcome: Outcome,
     /// The gripper.
     pub gripper: String,
-    /// Thresholds.
-    pub thresholds: ThresholdsUsed,
+    /// The thresholds the margins were held to (SI), as the cell gives them.
+    pub thresholds: crate::model::Thresholds,
     /// The cycle's IK branch, when one serves every target.
     pub branch: Option<String>,
     /// Why that branch.
