@@ -302,3 +302,27 @@ fn ik_json_solutions_reproduce_the_pose_through_fk() {
         );
     }
 }
+
+#[test]
+fn a_closed_stdout_pipe_is_not_an_error() {
+    // The reading end closed at once, as `celldesign … | head -1` does: exit 0, no
+    // panic message. `fk --batch` writes more than a pipe buffer through a writer;
+    // `ik` and `check` print with `println!` (which panics on a closed pipe).
+    let reference = repo("tests/data/ur10_fk_rtb.csv");
+    for args in [
+        vec!["fk", "--batch", reference.to_str().unwrap()],
+        vec!["ik", "--pose", "0.5", "-0.4", "0.3", "3.0", "0.2", "0.1"],
+        vec!["check"],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_celldesign"))
+            .args(&args)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+    }
+}

@@ -73,7 +73,15 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    let result = match &cli.command {
+    // `println!` panics when stdout is a closed pipe (`celldesign … | head`). That is
+    // the reader's choice, not a failure: keep the panic quiet and exit 0.
+    let default_hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !panic_is_broken_pipe(info.payload()) {
+            default_hook(info);
+        }
+    }));
+    let result = std::panic::catch_unwind(|| match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Fk(a) => fk::run(a),
         Command::Ik(a) => ik::run(a),
@@ -82,6 +90,11 @@ pub fn main() -> ExitCode {
         Command::Vision(a) => vision::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Verify(a) => verify::run(a),
+    });
+    let result = match result {
+        Ok(r) => r,
+        Err(payload) if panic_is_broken_pipe(payload.as_ref()) => return ExitCode::SUCCESS,
+        Err(payload) => std::panic::resume_unwind(payload),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
@@ -97,4 +110,15 @@ pub fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
+}
+
+/// Whether a panic payload is the standard library's "failed printing to stdout:
+/// Broken pipe".
+fn panic_is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
+    let msg = payload
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| payload.downcast_ref::<&str>().copied())
+        .unwrap_or("");
+    msg.contains("failed printing to stdout") && msg.contains("Broken pipe")
 }
