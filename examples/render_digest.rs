@@ -8,20 +8,15 @@ use std::hash::{Hash, Hasher};
 fn main() {
     let cell = celldesign::spec::default_cell();
     let stop = cell.conveyor.stop_point_world();
-    let half_m = 0.5 * cell.producer.cube_size_m;
-    let cubes: Vec<CubePose> = [
-        (PartColor::Red, 0.0, 0.0, 12.0),
-        (PartColor::Green, -0.04, -0.12, -25.0),
-        (PartColor::Blue, 0.05, -0.22, 40.0),
-        (PartColor::Red, 0.1, 0.1, 0.0),
-    ]
-    .into_iter()
-    .map(|(color, dx_m, dy_m, yaw_deg)| CubePose {
-        color,
-        center_world: stop + Vector3::new(dx_m, dy_m, half_m),
-        yaw_rad: f64::to_radians(yaw_deg),
-    })
-    .collect();
+    let cubes = CubePose::near_stop(
+        &cell,
+        &[
+            (PartColor::Red, 0.0, 0.0, 12.0),
+            (PartColor::Green, -0.04, -0.12, -25.0),
+            (PartColor::Blue, 0.05, -0.22, 40.0),
+            (PartColor::Red, 0.1, 0.1, 0.0),
+        ],
+    );
     let mut scene = Scene::from_cell(&cell, &cubes);
     let camera = PinholeCamera::from_camera(&cell.camera).unwrap();
     let base = scene.clone();

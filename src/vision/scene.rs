@@ -35,6 +35,22 @@ pub struct CubePose {
 }
 
 impl CubePose {
+    /// Cubes of the cell's size resting upright on the belt near the stop point: each
+    /// `(colour, dx_m, dy_m, yaw_deg)` is a world x/y offset from the stop point and a
+    /// yaw about world z. Used by benchmarks and developer tools for a fixed scene.
+    pub fn near_stop(cell: &crate::model::Cell, cubes: &[(PartColor, f64, f64, f64)]) -> Vec<Self> {
+        let stop = cell.conveyor.stop_point_world();
+        let half_m = 0.5 * cell.producer.cube_size_m;
+        cubes
+            .iter()
+            .map(|&(color, dx_m, dy_m, yaw_deg)| Self {
+                color,
+                center_world: stop + nalgebra::Vector3::new(dx_m, dy_m, half_m),
+                yaw_rad: yaw_deg.to_radians(),
+            })
+            .collect()
+    }
+
     /// The cube's pose, `world_from_part`.
     pub fn world_from_part(&self) -> Iso3 {
         Iso3::from_parts(
