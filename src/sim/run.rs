@@ -813,6 +813,19 @@ impl<'c> Simulation<'c> {
         }
     }
 
+    /// The bin whose inner footprint contains cube `i`'s centre, between the bin floor
+    /// and its drop height: a released cube still falling into it.
+    fn falling_into_bin(&self, i: usize) -> Option<usize> {
+        let p_world = self.world.cube_center_world(i);
+        self.cell.bins.iter().position(|b| {
+            let p = b.world_from_bin.inverse() * p_world;
+            p.x.abs() <= 0.5 * b.inner_size_m[0]
+                && p.y.abs() <= 0.5 * b.inner_size_m[1]
+                && p.z >= 0.0
+                && p.z <= b.drop_height_m + self.cell.producer.cube_size_m
+        })
+    }
+
     fn finish(self, steps: u64, wall_s: f64) -> SimRun {
         let n = self.world.cubes().len();
         let held = self.held_cube();
@@ -830,9 +843,17 @@ impl<'c> Simulation<'c> {
             .collect();
         let mut rejected = 0;
         for (i, c) in self.world.cubes().iter().enumerate() {
+            // A cube released in the last instants is still falling inside a bin's walls
+            // when the run ends: it lands in that bin, so count it there rather than as
+            // dropped (the bin's sensor registers cubes only once they land).
+            let bin = self.bin_of[i].or_else(|| {
+                (held != Some(i) && !self.rejected[i])
+                    .then(|| self.falling_into_bin(i))
+                    .flatten()
+            });
             if self.rejected[i] {
                 rejected += 1;
-            } else if let Some(b) = self.bin_of[i] {
+            } else if let Some(b) = bin {
                 if self.cell.bins[b].color == c.color {
                     correct += 1;
                     bins[b].correct += 1;

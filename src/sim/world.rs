@@ -166,7 +166,8 @@ pub struct World {
     flange_from_tcp: Iso3,
     cubes: Vec<CubeBody>,
     hold: Hold,
-    time_s: f64,
+    /// Steps taken; time is `steps · dt` (no accumulated sum, so 300 s reads 300 s).
+    steps: u64,
 }
 
 impl World {
@@ -461,13 +462,13 @@ impl World {
             flange_from_tcp: cell.tool.flange_from_tcp,
             cubes: Vec::new(),
             hold: Hold::None,
-            time_s: 0.0,
+            steps: 0,
         }
     }
 
     /// Simulated time since the start (s).
     pub fn time_s(&self) -> f64 {
-        self.time_s
+        self.steps as f64 * self.pw.integration_parameters.dt
     }
 
     /// Advances the physics by one time step.
@@ -483,7 +484,7 @@ impl World {
             velocity,
         };
         self.pw.step_with_events(&hooks, &());
-        self.time_s += self.pw.integration_parameters.dt;
+        self.steps += 1;
     }
 
     /// Starts or stops the belt. Restarting wakes the cubes resting on it.
