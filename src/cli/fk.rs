@@ -11,7 +11,7 @@ use crate::kinematics::{base_from_flange, pose_row12};
 use crate::math::{Iso3, Joints};
 use crate::model::Cell;
 
-/// Which frame `fk` reports.
+/// Which frame a pose is of: `fk` reports it, `ik` takes a target for it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Frame {
     /// The robot flange (tool0).

@@ -13,6 +13,7 @@ use anyhow::{Context, bail};
 
 use super::Status;
 use super::common::{Format, fmt_f, for_each_row, load_cell, parse_numbers};
+use super::fk::Frame;
 use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::{
     IkSolution, UrIk, base_from_flange, jacobian_tcp, manipulability, nearest_equivalent,
@@ -20,15 +21,6 @@ use crate::kinematics::{
 };
 use crate::math::{Iso3, Joints, Translation3, UnitQuaternion, Vector3, rotation_angle_rad};
 use crate::model::Cell;
-
-/// Which frame the target pose is of.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
-pub enum Target {
-    /// The flange (tool0).
-    Flange,
-    /// The cell's TCP.
-    Tcp,
-}
 
 /// Arguments of `ik`.
 #[derive(Debug, clap::Args)]
@@ -46,8 +38,8 @@ pub struct IkArgs {
     #[arg(long)]
     pub deg: bool,
     /// The pose is of the flange (default) or of the TCP.
-    #[arg(long, value_enum, default_value_t = Target::Flange)]
-    pub frame: Target,
+    #[arg(long, value_enum, default_value_t = Frame::Flange)]
+    pub frame: Frame,
     /// The pose is in the cell's world frame instead of the robot base frame.
     #[arg(long)]
     pub world: bool,
@@ -76,7 +68,7 @@ struct Solver<'a> {
     ik: UrIk,
     collision: CollisionModel,
     scratch: Scratch,
-    frame: Target,
+    frame: Frame,
     world: bool,
 }
 
@@ -87,7 +79,7 @@ impl Solver<'_> {
         if self.world {
             p = self.cell.robot.world_from_base.inverse() * p;
         }
-        if self.frame == Target::Tcp {
+        if self.frame == Frame::Tcp {
             p *= self.cell.tool.flange_from_tcp.inverse();
         }
         p

@@ -25,6 +25,7 @@ use crate::math::{
 use crate::model::{Cell, Obstacle, ObstacleShape};
 
 use super::CollisionError;
+use super::error::positive;
 use super::robot_links::frame_from_z_cylinder;
 
 /// Depth of the belt-plus-frame box under the belt surface (m).
@@ -214,18 +215,6 @@ impl CellBody {
             Point3::from(vec_from_parry(self.aabb.mins)),
             Point3::from(vec_from_parry(self.aabb.maxs)),
         )
-    }
-}
-
-fn positive(body: &str, what: &'static str, value_m: f64) -> Result<f64, CollisionError> {
-    if value_m.is_finite() && value_m > 0.0 {
-        Ok(value_m)
-    } else {
-        Err(CollisionError::BadLength {
-            body: body.to_string(),
-            what,
-            value_m,
-        })
     }
 }
 

@@ -30,3 +30,21 @@ pub enum CollisionError {
         reason: String,
     },
 }
+
+/// `value_m` when it is positive and finite, else [`CollisionError::BadLength`] naming
+/// the body and the dimension.
+pub(crate) fn positive(
+    body: &str,
+    what: &'static str,
+    value_m: f64,
+) -> Result<f64, CollisionError> {
+    if value_m.is_finite() && value_m > 0.0 {
+        Ok(value_m)
+    } else {
+        Err(CollisionError::BadLength {
+            body: body.to_string(),
+            what,
+            value_m,
+        })
+    }
+}

@@ -212,12 +212,7 @@ impl CollisionModel {
                 body: index,
                 clearance_m: c,
             };
-            if c <= 0.0 {
-                self.base_contacts.push(pair);
-            }
-            if self.base_clearance.is_none_or(|b| c < b.clearance_m) {
-                self.base_clearance = Some(pair);
-            }
+            record(pair, &mut self.base_contacts, &mut self.base_clearance);
         }
         self.bodies.push(body);
         self.bounds.push(bounds);
@@ -409,12 +404,7 @@ impl CollisionModel {
                 b: LinkId::ALL[j as usize],
                 clearance_m: c,
             };
-            if c <= 0.0 {
-                out.self_contacts.push(pair);
-            }
-            if out.min_self_clearance.is_none_or(|p| c < p.clearance_m) {
-                out.min_self_clearance = Some(pair);
-            }
+            record(pair, &mut out.self_contacts, &mut out.min_self_clearance);
         }
         // Every body against every moving link: the reach-based candidate lists are only
         // valid for the boolean test, not for the minimum.
@@ -434,16 +424,39 @@ impl CollisionModel {
                     body: b,
                     clearance_m: c,
                 };
-                if c <= 0.0 {
-                    out.cell_contacts.push(pair);
-                }
-                if out.min_clearance.is_none_or(|p| c < p.clearance_m) {
-                    out.min_clearance = Some(pair);
-                }
+                record(pair, &mut out.cell_contacts, &mut out.min_clearance);
             }
         }
         out.cell_contacts.sort_by_key(|c| (c.link, c.body));
         out.in_collision = !out.cell_contacts.is_empty() || !out.self_contacts.is_empty();
         out
+    }
+}
+
+/// A pair with its clearance: a contact when ≤ 0, and a candidate for the minimum.
+trait Clearance: Copy {
+    fn clearance_m(&self) -> f64;
+}
+
+impl Clearance for CellPair {
+    fn clearance_m(&self) -> f64 {
+        self.clearance_m
+    }
+}
+
+impl Clearance for LinkPair {
+    fn clearance_m(&self) -> f64 {
+        self.clearance_m
+    }
+}
+
+/// Files a measured pair: into `contacts` when touching, into `min` when closest so far.
+fn record<P: Clearance>(pair: P, contacts: &mut Vec<P>, min: &mut Option<P>) {
+    let c = pair.clearance_m();
+    if c <= 0.0 {
+        contacts.push(pair);
+    }
+    if min.is_none_or(|m| c < m.clearance_m()) {
+        *min = Some(pair);
     }
 }

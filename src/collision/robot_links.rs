@@ -49,6 +49,7 @@ use crate::math::{Iso3, Point3, Translation3, UnitQuaternion, Vector3, point_to_
 use crate::model::{RobotModel, Tool};
 
 use super::CollisionError;
+use super::error::positive;
 
 /// Radius of the TCP tip capsule (m): a small sphere-swept segment that stands for the
 /// cup lip or the finger tips beyond the gripper body.
@@ -243,18 +244,6 @@ impl std::fmt::Debug for RobotLink {
             .field("id", &self.id)
             .field("primitive", &self.primitive)
             .finish()
-    }
-}
-
-fn positive(body: &str, what: &'static str, value_m: f64) -> Result<f64, CollisionError> {
-    if value_m.is_finite() && value_m > 0.0 {
-        Ok(value_m)
-    } else {
-        Err(CollisionError::BadLength {
-            body: body.to_string(),
-            what,
-            value_m,
-        })
     }
 }
 

@@ -58,6 +58,30 @@ pub struct NumericIkResult {
     pub reason: StopReason,
 }
 
+impl NumericIkResult {
+    /// The result at `q`, whose flange pose is `(rot, pos)`, for the target
+    /// `(rot_t, pos_t)`: the residuals are measured, never estimated.
+    fn at(
+        q: Joints,
+        (rot, pos): (&Matrix3<f64>, &Vector3<f64>),
+        (rot_t, pos_t): (&Matrix3<f64>, &Vector3<f64>),
+        iterations: usize,
+        cost: f64,
+        reason: StopReason,
+    ) -> Self {
+        let (pos_err_m, rot_err_rad) = pose_error_rt(rot, pos, rot_t, pos_t);
+        Self {
+            q,
+            converged: reason == StopReason::Converged,
+            iterations,
+            pos_err_m,
+            rot_err_rad,
+            cost,
+            reason,
+        }
+    }
+}
+
 /// Settings for [`ik_bfgs`]. Defaults mirror fminunc's budget (400 iterations).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BfgsSettings {
@@ -214,16 +238,7 @@ pub fn ik_bfgs(
         r = rn;
         p = pn;
     };
-    let (pos_err_m, rot_err_rad) = pose_error_rt(&r, &p, &rt, &pt);
-    NumericIkResult {
-        q,
-        converged: reason == StopReason::Converged,
-        iterations,
-        pos_err_m,
-        rot_err_rad,
-        cost: f,
-        reason,
-    }
+    NumericIkResult::at(q, (&r, &p), (&rt, &pt), iterations, f, reason)
 }
 
 /// Settings for [`ik_dls`].
@@ -332,16 +347,7 @@ pub fn ik_dls(
             lambda *= 10.0;
         }
     };
-    let (pos_err_m, rot_err_rad) = pose_error_rt(&r, &p, &rt, &pt);
-    NumericIkResult {
-        q,
-        converged: reason == StopReason::Converged,
-        iterations,
-        pos_err_m,
-        rot_err_rad,
-        cost,
-        reason,
-    }
+    NumericIkResult::at(q, (&r, &p), (&rt, &pt), iterations, cost, reason)
 }
 
 #[cfg(test)]
