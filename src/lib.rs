@@ -16,6 +16,7 @@ pub mod collision;
 pub mod kinematics;
 pub mod math;
 pub mod model;
+pub mod motion;
 pub mod report;
 pub mod sim;
 pub mod spec;

@@ -1,0 +1,1 @@
+//! (work in progress: see the module list in `crate::motion`)
