@@ -20,6 +20,7 @@ pub mod motion;
 pub mod report;
 pub mod sim;
 pub mod spec;
+pub mod tolerance;
 pub mod verify;
 pub mod vision;
 pub mod workspace;

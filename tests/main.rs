@@ -4,6 +4,7 @@ mod cli;
 mod collision;
 mod kinematics;
 mod sim;
+mod tolerance;
 mod verify;
 mod vision;
 mod workspace;

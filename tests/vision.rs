@@ -92,8 +92,10 @@ pub fn test_cell() -> Cell {
             path_check_step_m: 0.01,
             throughput_min_per_min: 2.0,
             accuracy_min: 0.9,
+            pass_probability_min: 0.99,
         },
         sim: Default::default(),
+        tolerance: Default::default(),
     }
 }
 

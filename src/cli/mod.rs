@@ -9,7 +9,9 @@ mod check;
 mod common;
 mod fk;
 mod ik;
+mod merge;
 mod simulate;
+mod tolerance;
 mod verify;
 mod vision;
 mod workspace;
@@ -61,6 +63,8 @@ pub enum Command {
     /// Certify cells: reach, margins, IK seeds, collision-free motions, cycle time,
     /// simulation; exit 0 pass, 1 a check failed, 2 invalid input.
     Verify(verify::VerifyArgs),
+    /// Combine `verify --tolerance --shard` outputs into the report of the whole run.
+    Merge(merge::MergeArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
@@ -90,6 +94,7 @@ pub fn main() -> ExitCode {
         Command::Vision(a) => vision::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::Merge(a) => merge::run(a),
     });
     let result = match result {
         Ok(r) => r,

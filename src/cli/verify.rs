@@ -38,10 +38,28 @@ pub struct VerifyArgs {
     /// Do not search for fixture moves that fix failing checks.
     #[arg(long)]
     pub no_fix: bool,
+    /// Monte-Carlo over installation errors instead of one verification: σ of every
+    /// fixture's planar offset per axis (m) and of its yaw (°), e.g. `0.005,1` (see
+    /// `[tolerance]` for per-fixture values).
+    #[arg(long, value_name = "POS_M,ANGLE_DEG")]
+    pub tolerance: Option<String>,
+    /// `--tolerance`: number of samples.
+    #[arg(long, default_value_t = 1000, requires = "tolerance")]
+    pub samples: u64,
+    /// `--tolerance`: the seed; a sample is a pure function of (cell, seed, index).
+    #[arg(long, default_value_t = 1, requires = "tolerance")]
+    pub seed: u64,
+    /// `--tolerance`: evaluate only the samples i ≡ I (mod N), I in 0..N, and write them
+    /// as JSON lines for `celldesign merge`.
+    #[arg(long, value_name = "I/N", requires = "tolerance")]
+    pub shard: Option<String>,
 }
 
 /// Runs `verify`.
 pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
+    if let Some(spec) = &args.tolerance {
+        return super::tolerance::run(args, spec);
+    }
     if !(args.baseline_tol.is_finite() && args.baseline_tol >= 0.0) {
         anyhow::bail!(
             "--baseline-tol must be a non-negative fraction, got {}",

@@ -329,6 +329,46 @@ pub struct Thresholds {
     pub throughput_min_per_min: f64,
     /// Certification: minimum sort accuracy (0–1).
     pub accuracy_min: f64,
+    /// `verify --tolerance`: the smallest acceptable probability (0–1) that every static
+    /// check passes under installation errors.
+    #[serde(default = "default_pass_probability_min")]
+    pub pass_probability_min: f64,
+}
+
+/// The default of [`Thresholds::pass_probability_min`].
+pub const DEFAULT_PASS_PROBABILITY_MIN: f64 = 0.99;
+
+fn default_pass_probability_min() -> f64 {
+    DEFAULT_PASS_PROBABILITY_MIN
+}
+
+/// One fixture's installation tolerance from the cell's `[tolerance]` table; `None`
+/// takes the value `verify --tolerance POS_M,ANGLE_DEG` gives every fixture.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FixtureTolerance {
+    /// Standard deviation of the planar offset per axis (m); for the TCP, of the offset
+    /// per flange axis.
+    pub position_m: Option<f64>,
+    /// Standard deviation of the yaw about the fixture's vertical axis (rad).
+    pub yaw_rad: Option<f64>,
+}
+
+/// The cell's `[tolerance]` table: per-fixture installation tolerances for
+/// `verify --tolerance`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ToleranceSpec {
+    /// The robot base.
+    pub robot: FixtureTolerance,
+    /// The TCP offset (position only).
+    pub tcp: FixtureTolerance,
+    /// The conveyor (and with it the pick point).
+    pub conveyor: FixtureTolerance,
+    /// The camera and its mount.
+    pub camera: FixtureTolerance,
+    /// Per bin, in [`Cell::bins`] order.
+    pub bins: Vec<FixtureTolerance>,
+    /// Per obstacle, in [`Cell::obstacles`] order.
+    pub obstacles: Vec<FixtureTolerance>,
 }
 
 /// Parameters of the physics simulation, the cell file's `[sim]` section.
@@ -410,6 +450,8 @@ pub struct Cell {
     pub thresholds: Thresholds,
     /// Physics simulation parameters (`[sim]`).
     pub sim: SimParams,
+    /// Installation tolerances (`[tolerance]`).
+    pub tolerance: ToleranceSpec,
 }
 
 impl Cell {

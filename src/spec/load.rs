@@ -346,6 +346,7 @@ impl Validator<'_> {
         let vision = self.vision(raw.vision)?;
         let thresholds = self.thresholds(raw.thresholds)?;
         let sim = self.sim(raw.sim)?;
+        let tolerance = self.tolerance(raw.tolerance, &bins, &obstacles)?;
         Ok(Cell {
             name: raw.name.unwrap_or_else(|| "unnamed cell".to_string()),
             source: None,
@@ -361,6 +362,7 @@ impl Validator<'_> {
             vision,
             thresholds,
             sim,
+            tolerance,
         })
     }
 
@@ -1121,6 +1123,80 @@ impl Validator<'_> {
                 t.throughput_min.unwrap_or(10.0),
             )?,
             accuracy_min: frac("thresholds.accuracy_min", t.accuracy_min, 1.0)?,
+            pass_probability_min: frac(
+                "thresholds.pass_probability_min",
+                t.pass_probability_min,
+                DEFAULT_PASS_PROBABILITY_MIN,
+            )?,
+        })
+    }
+
+    /// `[tolerance]`: per-fixture σ; bins and obstacles by id.
+    fn tolerance(&self, t: RawTolerance, bins: &[Bin], obstacles: &[Obstacle]) -> R<ToleranceSpec> {
+        let sigma = |key: &str, s: Option<RawSigma>, angle_ok: bool| -> R<FixtureTolerance> {
+            let Some(s) = s else {
+                return Ok(FixtureTolerance::default());
+            };
+            let position_m = match s.position {
+                Some(p) => Some(self.non_negative(&format!("{key}.position"), p)?),
+                None => None,
+            };
+            let yaw_rad = match (s.angle, s.angle_deg) {
+                (None, None) => None,
+                (a, d) => {
+                    if !angle_ok {
+                        return self.err(
+                            &format!("{key}.angle"),
+                            "the TCP offset has no yaw tolerance",
+                            "`position` only",
+                        );
+                    }
+                    let a = self.angle(&format!("{key}."), "angle", a, d, 0.0)?;
+                    Some(self.non_negative(&format!("{key}.angle"), a)?)
+                }
+            };
+            Ok(FixtureTolerance {
+                position_m,
+                yaw_rad,
+            })
+        };
+        let mut bin_tol = vec![FixtureTolerance::default(); bins.len()];
+        for (id, s) in t.bins.into_iter().flatten() {
+            let key = format!("tolerance.bins.{id}");
+            let Some(i) = bins.iter().position(|b| b.id == id) else {
+                let ids: Vec<&str> = bins.iter().map(|b| b.id.as_str()).collect();
+                return self.err(
+                    &key,
+                    format!("no bin `{id}`"),
+                    format!("bin ids: {}", ids.join(", ")),
+                );
+            };
+            bin_tol[i] = sigma(&key, Some(s), true)?;
+        }
+        let mut obstacle_tol = vec![FixtureTolerance::default(); obstacles.len()];
+        for (id, s) in t.obstacles.into_iter().flatten() {
+            let key = format!("tolerance.obstacles.{id}");
+            let Some(i) = obstacles.iter().position(|o| o.id == id) else {
+                let ids: Vec<&str> = obstacles.iter().map(|o| o.id.as_str()).collect();
+                return self.err(
+                    &key,
+                    format!("no obstacle `{id}`"),
+                    if ids.is_empty() {
+                        "the cell has no obstacles".to_string()
+                    } else {
+                        format!("obstacle ids: {}", ids.join(", "))
+                    },
+                );
+            };
+            obstacle_tol[i] = sigma(&key, Some(s), true)?;
+        }
+        Ok(ToleranceSpec {
+            robot: sigma("tolerance.robot", t.robot, true)?,
+            tcp: sigma("tolerance.tcp", t.tcp, false)?,
+            conveyor: sigma("tolerance.conveyor", t.conveyor, true)?,
+            camera: sigma("tolerance.camera", t.camera, true)?,
+            bins: bin_tol,
+            obstacles: obstacle_tol,
         })
     }
 }

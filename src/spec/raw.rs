@@ -39,6 +39,8 @@ pub struct RawCell {
     pub thresholds: RawThresholds,
     #[serde(default)]
     pub sim: RawSim,
+    #[serde(default)]
+    pub tolerance: RawTolerance,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -211,6 +213,7 @@ pub struct RawThresholds {
     pub path_check_step: Option<f64>,
     pub throughput_min: Option<f64>,
     pub accuracy_min: Option<f64>,
+    pub pass_probability_min: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -226,4 +229,23 @@ pub struct RawSim {
     pub settle_time: Option<f64>,
     pub belt_friction: Option<f64>,
     pub finger_friction: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTolerance {
+    pub robot: Option<RawSigma>,
+    pub tcp: Option<RawSigma>,
+    pub conveyor: Option<RawSigma>,
+    pub camera: Option<RawSigma>,
+    pub bins: Option<BTreeMap<String, RawSigma>>,
+    pub obstacles: Option<BTreeMap<String, RawSigma>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSigma {
+    pub position: Option<f64>,
+    pub angle: Option<f64>,
+    pub angle_deg: Option<f64>,
 }

@@ -1,0 +1,117 @@
+//! `celldesign verify --tolerance POS_M,ANGLE_DEG`: the Monte-Carlo tolerance run, one
+//! report per cell, or with `--shard I/N` the JSON lines of one shard. See
+//! [`crate::tolerance`].
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+
+use super::Status;
+use super::common::{Format, write_atomic};
+use super::verify::VerifyArgs;
+use crate::tolerance::{Shard, ToleranceOptions, ToleranceReport, ToleranceRun};
+
+/// Parses `POS_M,ANGLE_DEG` into σ (m, rad).
+pub fn parse_tolerance(spec: &str) -> anyhow::Result<(f64, f64)> {
+    let parts: Vec<&str> = spec.split(',').map(str::trim).collect();
+    let [pos, ang] = parts.as_slice() else {
+        bail!("--tolerance `{spec}`: expected POS_M,ANGLE_DEG (two numbers, e.g. 0.005,1)");
+    };
+    let num = |s: &str, what: &str| -> anyhow::Result<f64> {
+        let v: f64 = s
+            .parse()
+            .with_context(|| format!("--tolerance `{spec}`: {what} `{s}` is not a number"))?;
+        if !(v.is_finite() && v >= 0.0) {
+            bail!("--tolerance `{spec}`: {what} must be a finite, non-negative number, got {v}");
+        }
+        Ok(v)
+    };
+    Ok((
+        num(pos, "the position σ (m)")?,
+        num(ang, "the angle σ (°)")?.to_radians(),
+    ))
+}
+
+/// Parses `I/N`.
+pub fn parse_shard(spec: &str) -> anyhow::Result<Shard> {
+    let bad = || format!("--shard `{spec}`: expected I/N with 0 ≤ I < N (e.g. 0/4 … 3/4)");
+    let (i, n) = spec.split_once('/').with_context(bad)?;
+    let i: u64 = i.trim().parse().with_context(bad)?;
+    let n: u64 = n.trim().parse().with_context(bad)?;
+    Shard::new(i, n).with_context(bad)
+}
+
+/// Prints a finished run and writes its JUnit file; the status from the requirement.
+pub fn emit(
+    reports: Vec<ToleranceReport>,
+    format: Format,
+    junit: Option<&PathBuf>,
+) -> anyhow::Result<Status> {
+    let run = ToleranceRun::new(reports);
+    match format {
+        Format::Json => println!("{}", serde_json::to_string_pretty(&run)?),
+        _ => {
+            for r in &run.cells {
+                print!("{}", r.text());
+            }
+        }
+    }
+    if let Some(p) = junit {
+        write_atomic(p, run.junit().as_bytes())?;
+    }
+    Ok(if run.outcome == crate::verify::Outcome::Fail {
+        Status::Problems
+    } else {
+        Status::Ok
+    })
+}
+
+/// Runs `verify --tolerance`.
+pub fn run(args: &VerifyArgs, spec: &str) -> anyhow::Result<Status> {
+    let (position_m, angle_rad) = parse_tolerance(spec)?;
+    if args.samples == 0 {
+        bail!("--samples must be at least 1, got 0");
+    }
+    if args.format == Format::Csv {
+        bail!("--tolerance writes text or json, not csv");
+    }
+    let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+    if shard.is_some() && args.cells.len() > 1 {
+        bail!("--shard takes one cell file, got {}", args.cells.len());
+    }
+    let opts = ToleranceOptions {
+        position_m,
+        angle_rad,
+        samples: args.samples,
+        seed: args.seed,
+    };
+    let inputs: Vec<Option<PathBuf>> = if args.cells.is_empty() {
+        vec![None]
+    } else {
+        args.cells.iter().cloned().map(Some).collect()
+    };
+    let mut reports = Vec::new();
+    for input in &inputs {
+        let source = input.as_ref().map_or_else(
+            || crate::spec::DEFAULT_CELL_NAME.to_string(),
+            |p| p.display().to_string(),
+        );
+        let cell = super::load_cell(input.as_deref())?;
+        let header = crate::tolerance::header(&cell, &source, &opts, shard)
+            .with_context(|| format!("cannot run the tolerance analysis of `{source}`"))?;
+        if let Some(s) = shard {
+            let records = crate::tolerance::run_samples(&cell, &header, Some(s));
+            let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+            writeln!(out, "{}", serde_json::to_string(&header)?)?;
+            for r in &records {
+                writeln!(out, "{}", serde_json::to_string(r)?)?;
+            }
+            out.flush()?;
+            return Ok(Status::Ok);
+        }
+        let records = crate::tolerance::run_samples(&cell, &header, None);
+        reports.push(crate::tolerance::summarize(&header, records)?);
+    }
+    emit(reports, args.format, args.junit.as_ref())
+}
