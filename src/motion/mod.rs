@@ -12,3 +12,13 @@
 pub mod path;
 pub mod planner;
 pub mod profile;
+
+pub use path::{
+    ContactPair, Located, PathAt, SegmentCheck, cartesian_bound_m, certify_polyline,
+    certify_polyline_within, certify_segment, certify_timed, joint_length_rad, lever_arms_m,
+    segment_free, segment_intervals, segment_sample,
+};
+pub use planner::{
+    CHECKS_PER_MS, EXTEND_M, NoPathReason, PlanBudget, PlanOutcome, PlanRequest, PlanStats,
+    SHORTCUT_ATTEMPTS, plan, plan_with_stats,
+};

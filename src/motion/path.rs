@@ -1,1 +1,592 @@
-//! (work in progress: see the module list in `crate::motion`)
+//! Continuous collision certification of joint-space paths: straight segments,
+//! polylines (with an allowance for a blended path that leaves the polyline) and timed
+//! trajectories, all on the lever-arm step bound.
+//!
+//! ## The step bound
+//! A joint-space segment `q(s) = a + (b − a)·s`, `s ∈ [0, 1]`, is checked at
+//! `s_k = k/N`, `k = 0…N`. Between two checks joint `i` turns by `|Δᵢ|/N`. A point at
+//! distance `ρ` from joint `i`'s axis moves by at most `ρ·|δqᵢ|` under that rotation
+//! (arc ≥ chord), and the displacements of the joints add, so no point of any link
+//! moves by more than `Σᵢ rᵢ·|Δᵢ|/N`, where the **lever arm** `rᵢ` bounds the distance
+//! from joint `i`'s axis to any point of a link it moves:
+//! `rᵢ = max over links in DH frames f ≥ i of (Σ_{k=i}^{f} (|a_k| + |d_k|) + extent)`,
+//! the DH offsets bounding the distance from the joint's origin to the link's frame
+//! origin and `extent` (`LinkPrimitive::extent_from_origin_m`) the link's surface beyond
+//! it, tool included ([`lever_arms_m`], [`cartesian_bound_m`]).
+//! `N = ⌈Σᵢ rᵢ·|Δᵢ| / step_m⌉`, so every point moves by at most `h ≤ step_m` between two
+//! checks.
+//!
+//! The same bound holds for the relative motion of two links (only the joints between
+//! them move one relative to the other). Every point of the path lies within `h/2` of
+//! motion from the nearer of its two checks (the bound is proportional to `|s − s_k|`),
+//! so a pair whose clearance is at least `max(threshold, h/2)` at every check cannot
+//! touch anywhere along the path: a certificate for the continuous path, not only for
+//! the samples ([`certify_segment`], [`certify_polyline`]).
+//!
+//! ## A path that leaves the polyline (blends)
+//! A blended multi-waypoint trajectory cuts the corners of its polyline. If for every
+//! time `t` there is a point `p` of the polyline with `|qᵢ(t) − pᵢ| ≤ δᵢ` for every joint
+//! (the same `p` for all joints), then moving from `p` to `q(t)` one joint after the
+//! other moves no robot point by more than `D = Σᵢ rᵢ·δᵢ` (the bound above, applied to
+//! the joint change `q(t) − p`). So the trajectory is certified by certifying the
+//! polyline with every required clearance raised by `D`:
+//! `max(threshold, h/2) + D` at every check ([`certify_polyline_within`]). For a
+//! parabolic blend of half-width `τ` at a corner whose adjacent segments have joint
+//! velocities `v⁻` and `v⁺`, the deviation from the corner's polyline is at most
+//! `τ·|v⁺ᵢ − v⁻ᵢ|/4` per joint; the profile gives the δ, this module does not assume one.
+//!
+//! ## A timed trajectory
+//! For any trajectory `q(t)`, `t ∈ [0, T]`, whose joint speeds stay below `vᵢ`, two
+//! samples `Δt` apart move no point by more than `Σᵢ rᵢ·vᵢ·Δt`. Sampling at
+//! `N = ⌈T·Σᵢ rᵢ·vᵢ / step_m⌉ + 1` equal steps gives the same certificate as above for the
+//! trajectory itself, blends and all, with no assumption on its shape
+//! ([`certify_timed`]). It costs more checks than the polyline (the speed bound is the
+//! peak, not the speed at each instant).
+//!
+//! ## What the results hold
+//! [`SegmentCheck`] holds numbers and typed pairs ([`CellPair`], [`LinkPair`]) with
+//! where along the path they occur ([`PathAt`]); [`SegmentCheck::describe`] words them.
+//! [`segment_free`] is the boolean for planners: [`CollisionModel::in_collision_within`]
+//! at every check with early exit, in bisection order (the endpoints, then the middle,
+//! then the quarters…) so that a blocked segment is usually refused after a few checks;
+//! it allocates nothing.
+//!
+//! The static base column's contacts with the cell are part of every check's contacts
+//! (as in [`CollisionModel::report`]), but not of the minimum clearance, which the
+//! layout check reports once ([`CollisionModel::base_clearance`]).
+
+use crate::collision::{CellPair, CollisionModel, LinkPair, Scratch};
+use crate::math::Joints;
+
+/// Lever arms `rᵢ` (m) of the six joints, see the module docs.
+pub fn lever_arms_m(col: &CollisionModel) -> [f64; 6] {
+    let robot = col.robot();
+    let step: Vec<f64> = robot.dh.iter().map(|r| r.a_m.abs() + r.d_m.abs()).collect();
+    let mut out = [0.0f64; 6];
+    for (i, r) in out.iter_mut().enumerate() {
+        for link in col.links() {
+            let f = link.id.frame();
+            if f <= i {
+                continue;
+            }
+            let reach_m: f64 =
+                step[i..f].iter().sum::<f64>() + link.primitive.extent_from_origin_m();
+            *r = (*r).max(reach_m);
+        }
+    }
+    out
+}
+
+/// Bound (m) on how far any point of the robot moves for the joint change `delta`.
+pub fn cartesian_bound_m(lever_m: &[f64; 6], delta_rad: &Joints) -> f64 {
+    (0..6).map(|i| lever_m[i] * delta_rad[i].abs()).sum()
+}
+
+/// Number of intervals `N ≥ 1` the segment `a → b` is cut into so that no robot point
+/// moves more than `step_m` between two checks (there are `N + 1` checks).
+pub fn segment_intervals(lever_m: &[f64; 6], a: &Joints, b: &Joints, step_m: f64) -> usize {
+    let d: Joints = std::array::from_fn(|i| b[i] - a[i]);
+    let total_m = cartesian_bound_m(lever_m, &d);
+    ((total_m / step_m).ceil() as usize).max(1)
+}
+
+/// The point `a + (b − a)·s` of a joint-space segment.
+#[inline]
+pub fn lerp(a: &Joints, b: &Joints, s: f64) -> Joints {
+    std::array::from_fn(|i| a[i] + (b[i] - a[i]) * s)
+}
+
+/// Check `k` of `n` on the segment `a → b`: exactly `a` for `k = 0` and exactly `b` for
+/// `k = n` (no rounding), so a waypoint is the same configuration in both segments it
+/// ends, and every certifier and planner samples the same configurations.
+#[inline]
+pub fn segment_sample(a: &Joints, b: &Joints, k: usize, n: usize) -> Joints {
+    if k == 0 {
+        *a
+    } else if k >= n {
+        *b
+    } else {
+        lerp(a, b, k as f64 / n as f64)
+    }
+}
+
+/// What a bounded boolean segment test found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Verdict {
+    /// Every check is clear of the margin.
+    Free,
+    /// Some check is within the margin.
+    Blocked,
+    /// The check budget ran out before the answer was known.
+    OutOfChecks,
+}
+
+/// The bisection-order boolean test behind [`segment_free`], with a check counter:
+/// `used` is incremented per configuration tested and the test gives up when it reaches
+/// `limit`. With `skip_start` the configuration `a` is taken as known to be free.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn segment_verdict(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    a: &Joints,
+    b: &Joints,
+    margin_m: f64,
+    step_m: f64,
+    skip_start: bool,
+    used: &mut usize,
+    limit: usize,
+    scratch: &mut Scratch,
+) -> Verdict {
+    let n = segment_intervals(lever_m, a, b, step_m);
+    let mut test = |k: usize, used: &mut usize| -> Option<Verdict> {
+        if *used >= limit {
+            return Some(Verdict::OutOfChecks);
+        }
+        *used += 1;
+        let q = segment_sample(a, b, k, n);
+        col.in_collision_within(&q, margin_m, scratch)
+            .then_some(Verdict::Blocked)
+    };
+    // The goal end first (the start is usually a tree node already known free), then
+    // level by level: odd multiples of `stride`, halving `stride` down to 1. Every
+    // k in 1..n has exactly one level (its largest power-of-two divisor).
+    if let Some(v) = test(n, used) {
+        return v;
+    }
+    if !skip_start && let Some(v) = test(0, used) {
+        return v;
+    }
+    let mut stride = n.next_power_of_two();
+    while stride > 1 {
+        stride /= 2;
+        let mut k = stride;
+        while k < n {
+            if let Some(v) = test(k, used) {
+                return v;
+            }
+            k += 2 * stride;
+        }
+    }
+    Verdict::Free
+}
+
+/// `true` when every check of the segment `a → b` (rad), cut so that no robot point
+/// moves more than `step_m` between checks, has every pair's clearance above `margin_m`
+/// (cell and self pairs alike, [`CollisionModel::in_collision_within`]). With
+/// `margin_m ≥ max(threshold, step_m/2)` a free segment passes [`certify_segment`] with
+/// that threshold. Allocation-free; exits at the first blocked check.
+pub fn segment_free(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    a: &Joints,
+    b: &Joints,
+    margin_m: f64,
+    step_m: f64,
+    scratch: &mut Scratch,
+) -> bool {
+    let mut used = 0;
+    segment_verdict(
+        col,
+        lever_m,
+        a,
+        b,
+        margin_m,
+        step_m,
+        false,
+        &mut used,
+        usize::MAX,
+        scratch,
+    ) == Verdict::Free
+}
+
+/// Where along a certified path something occurs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PathAt {
+    /// On segment `index` (0-based) of a polyline, at fraction `s ∈ [0, 1]` of it.
+    Segment {
+        /// The segment (0 for a single segment).
+        index: usize,
+        /// Fraction along it.
+        s: f64,
+    },
+    /// At time `t_s` of a timed trajectory.
+    Time {
+        /// Time from the trajectory's start (s).
+        t_s: f64,
+    },
+}
+
+impl std::fmt::Display for PathAt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Segment { index: 0, s } => write!(f, "at {:.0} % of the move", 100.0 * s),
+            Self::Segment { index, s } => {
+                write!(f, "at {:.0} % of segment {}", 100.0 * s, index + 1)
+            }
+            Self::Time { t_s } => write!(f, "at t = {t_s:.3} s"),
+        }
+    }
+}
+
+/// A pair that touches.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactPair {
+    /// A robot link and a cell body.
+    Cell(CellPair),
+    /// Two non-adjacent links.
+    Links(LinkPair),
+}
+
+/// A measured pair and where along the path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Located<P> {
+    /// The pair with its clearance.
+    pub pair: P,
+    /// Where.
+    pub at: PathAt,
+}
+
+/// The certificate of a segment, polyline or timed trajectory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SegmentCheck {
+    /// Configurations checked.
+    pub checks: usize,
+    /// Bound on the motion of any robot point between two checks (m), the largest over
+    /// the segments.
+    pub step_bound_m: f64,
+    /// Allowance for leaving the checked path, `D = Σ rᵢ·δᵢ` (m); 0 for the path itself.
+    pub deviation_m: f64,
+    /// Robot–cell clearance every check needs: `max(threshold, h/2) + D` (m).
+    pub required_clearance_m: f64,
+    /// Self-clearance every check needs: `max(self threshold, h/2) + D` (m).
+    pub required_self_clearance_m: f64,
+    /// Smallest robot–cell clearance over the checks, `None` for a cell with no bodies.
+    pub min_clearance: Option<Located<CellPair>>,
+    /// Smallest self-clearance over the checks.
+    pub min_self_clearance: Option<Located<LinkPair>>,
+    /// The first contact along the path.
+    pub first_contact: Option<Located<ContactPair>>,
+    /// Cell bodies (indices into [`CollisionModel::bodies`], sorted, unique) that touch
+    /// the robot or are the nearest body under the required clearance at some check.
+    pub blocking: Vec<usize>,
+    /// Some check has two links touching or under the required self-clearance.
+    pub self_blocked: bool,
+}
+
+impl SegmentCheck {
+    fn new(step_bound_m: f64, deviation_m: f64, clearance_m: f64, self_clearance_m: f64) -> Self {
+        let half = 0.5 * step_bound_m;
+        Self {
+            checks: 0,
+            step_bound_m,
+            deviation_m,
+            required_clearance_m: clearance_m.max(half) + deviation_m,
+            required_self_clearance_m: self_clearance_m.max(half) + deviation_m,
+            min_clearance: None,
+            min_self_clearance: None,
+            first_contact: None,
+            blocking: Vec::new(),
+            self_blocked: false,
+        }
+    }
+
+    /// `true` when no check touches and every clearance meets its requirement: the
+    /// continuous path (or, with an allowance, anything within it) is collision-free.
+    pub fn passes(&self) -> bool {
+        self.first_contact.is_none()
+            && self
+                .min_clearance
+                .is_none_or(|c| c.pair.clearance_m >= self.required_clearance_m)
+            && self
+                .min_self_clearance
+                .is_none_or(|c| c.pair.clearance_m >= self.required_self_clearance_m)
+    }
+
+    /// Checks one configuration and files what it finds.
+    fn check(&mut self, col: &CollisionModel, q: &Joints, at: PathAt, scratch: &mut Scratch) {
+        self.checks += 1;
+        let rep = col.report(q, scratch);
+        if let Some(p) = rep.min_clearance {
+            if self
+                .min_clearance
+                .is_none_or(|c| p.clearance_m < c.pair.clearance_m)
+            {
+                self.min_clearance = Some(Located { pair: p, at });
+            }
+            if p.clearance_m < self.required_clearance_m {
+                self.blocking.push(p.body);
+            }
+        }
+        if let Some(p) = rep.min_self_clearance {
+            if self
+                .min_self_clearance
+                .is_none_or(|c| p.clearance_m < c.pair.clearance_m)
+            {
+                self.min_self_clearance = Some(Located { pair: p, at });
+            }
+            if p.clearance_m < self.required_self_clearance_m {
+                self.self_blocked = true;
+            }
+        }
+        self.blocking.extend(rep.cell_contacts.iter().map(|c| c.body));
+        if self.first_contact.is_none() {
+            let pair = rep
+                .cell_contacts
+                .first()
+                .map(|c| ContactPair::Cell(*c))
+                .or_else(|| rep.self_contacts.first().map(|p| ContactPair::Links(*p)));
+            self.first_contact = pair.map(|pair| Located { pair, at });
+        }
+        // Keep the list short as it grows (most checks add the same few bodies).
+        if self.blocking.len() > 64 {
+            self.tidy();
+        }
+    }
+
+    fn tidy(&mut self) {
+        self.blocking.sort_unstable();
+        self.blocking.dedup();
+    }
+
+    /// One line for a report: the first contact, else the binding clearance shortfall,
+    /// else "collision-free" with the margins and the check density.
+    pub fn describe(&self, col: &CollisionModel) -> String {
+        let cell = |p: &CellPair| col.describe(p);
+        let links = |p: &LinkPair| format!("{} – {}, clearance {:.4} m", p.a, p.b, p.clearance_m);
+        if let Some(c) = &self.first_contact {
+            let what = match &c.pair {
+                ContactPair::Cell(p) => cell(p),
+                ContactPair::Links(p) => format!("{} hits {}", p.a, p.b),
+            };
+            return format!("collision: {what} {}", c.at);
+        }
+        if let Some(c) = &self.min_clearance
+            && c.pair.clearance_m < self.required_clearance_m
+        {
+            return format!(
+                "clearance {:.4} m < {:.4} m required: {} {}",
+                c.pair.clearance_m,
+                self.required_clearance_m,
+                cell(&c.pair),
+                c.at
+            );
+        }
+        if let Some(c) = &self.min_self_clearance
+            && c.pair.clearance_m < self.required_self_clearance_m
+        {
+            return format!(
+                "self-clearance {:.4} m < {:.4} m required: {} {}",
+                c.pair.clearance_m,
+                self.required_self_clearance_m,
+                links(&c.pair),
+                c.at
+            );
+        }
+        let min = self
+            .min_clearance
+            .map_or(f64::INFINITY, |c| c.pair.clearance_m);
+        format!(
+            "collision-free, clearance ≥ {min:.3} m; {} checks ≤ {:.4} m apart",
+            self.checks, self.step_bound_m
+        )
+    }
+}
+
+/// Certifies the straight joint-space segment `a → b` (rad): checks cut by `step_m`
+/// (module docs), every pair measured ([`CollisionModel::report`]); passes when every
+/// check has robot–cell clearance ≥ `max(clearance_m, h/2)` and self-clearance
+/// ≥ `max(self_clearance_m, h/2)`.
+#[allow(clippy::too_many_arguments)]
+pub fn certify_segment(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    a: &Joints,
+    b: &Joints,
+    clearance_m: f64,
+    self_clearance_m: f64,
+    step_m: f64,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
+    certify_polyline(
+        col,
+        lever_m,
+        &[*a, *b],
+        clearance_m,
+        self_clearance_m,
+        step_m,
+        scratch,
+    )
+}
+
+/// [`certify_segment`] over the segments of a polyline (`waypoints`, at least one): each
+/// segment cut by `step_m`, the shared waypoints checked once.
+pub fn certify_polyline(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    waypoints: &[Joints],
+    clearance_m: f64,
+    self_clearance_m: f64,
+    step_m: f64,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
+    certify_polyline_within(
+        col,
+        lever_m,
+        waypoints,
+        &[0.0; 6],
+        clearance_m,
+        self_clearance_m,
+        step_m,
+        scratch,
+    )
+}
+
+/// [`certify_polyline`] for a path that stays within `deviation_rad` (per joint) of the
+/// polyline: every requirement is raised by `D = Σ rᵢ·δᵢ` (module docs, "blends").
+#[allow(clippy::too_many_arguments)]
+pub fn certify_polyline_within(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    waypoints: &[Joints],
+    deviation_rad: &Joints,
+    clearance_m: f64,
+    self_clearance_m: f64,
+    step_m: f64,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
+    let intervals: Vec<(usize, f64)> = waypoints
+        .windows(2)
+        .map(|w| {
+            let n = segment_intervals(lever_m, &w[0], &w[1], step_m);
+            let d: Joints = std::array::from_fn(|i| w[1][i] - w[0][i]);
+            (n, cartesian_bound_m(lever_m, &d) / n as f64)
+        })
+        .collect();
+    let h = intervals.iter().map(|x| x.1).fold(0.0, f64::max);
+    let dev: Joints = std::array::from_fn(|i| deviation_rad[i].abs());
+    let mut out = SegmentCheck::new(
+        h,
+        cartesian_bound_m(lever_m, &dev),
+        clearance_m,
+        self_clearance_m,
+    );
+    if let Some(q0) = waypoints.first() {
+        out.check(col, q0, PathAt::Segment { index: 0, s: 0.0 }, scratch);
+    }
+    for (index, (w, &(n, _))) in waypoints.windows(2).zip(&intervals).enumerate() {
+        for k in 1..=n {
+            let s = k as f64 / n as f64;
+            out.check(
+                col,
+                &segment_sample(&w[0], &w[1], k, n),
+                PathAt::Segment { index, s },
+                scratch,
+            );
+        }
+    }
+    out.tidy();
+    out
+}
+
+/// Certifies a timed trajectory `q_at(t)`, `t ∈ [0, duration_s]`, whose joint speeds
+/// never exceed `speed_bound_rad_s` (module docs, "a timed trajectory"): equal time steps
+/// with `Σ rᵢ·vᵢ·Δt ≤ step_m`, the same requirements as [`certify_segment`].
+#[allow(clippy::too_many_arguments)]
+pub fn certify_timed(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    mut q_at: impl FnMut(f64) -> Joints,
+    duration_s: f64,
+    speed_bound_rad_s: &Joints,
+    clearance_m: f64,
+    self_clearance_m: f64,
+    step_m: f64,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
+    let speed_m_s = cartesian_bound_m(lever_m, speed_bound_rad_s);
+    let duration_s = duration_s.max(0.0);
+    let n = ((duration_s * speed_m_s / step_m).ceil() as usize).max(1);
+    let dt_s = duration_s / n as f64;
+    let mut out = SegmentCheck::new(speed_m_s * dt_s, 0.0, clearance_m, self_clearance_m);
+    for k in 0..=n {
+        let t_s = if k == n { duration_s } else { k as f64 * dt_s };
+        out.check(col, &q_at(t_s), PathAt::Time { t_s }, scratch);
+    }
+    out.tidy();
+    out
+}
+
+/// Joint-space length of a polyline: the sum of the Euclidean norms of its steps (rad).
+pub fn joint_length_rad(waypoints: &[Joints]) -> f64 {
+    waypoints
+        .windows(2)
+        .map(|w| (0..6).map(|i| (w[1][i] - w[0][i]).powi(2)).sum::<f64>().sqrt())
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::link_frames;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn lever_arm_bound_covers_the_motion_of_every_frame_and_the_tcp() {
+        let cell = crate::spec::default_cell();
+        let col = CollisionModel::new(&cell).unwrap();
+        let lever = lever_arms_m(&col);
+        let tcp = cell.tool.flange_from_tcp.translation.vector;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut tightest: f64 = 0.0;
+        for _ in 0..2000 {
+            let q: Joints = std::array::from_fn(|_| rng.random_range(-3.2..3.2));
+            let dq: Joints = std::array::from_fn(|_| rng.random_range(-0.02..0.02));
+            let q2: Joints = std::array::from_fn(|i| q[i] + dq[i]);
+            let (f1, f2) = (link_frames(&cell.robot, &q), link_frames(&cell.robot, &q2));
+            let bound = cartesian_bound_m(&lever, &dq);
+            for k in 0..7 {
+                let d = (f1[k].translation.vector - f2[k].translation.vector).norm();
+                assert!(d <= bound + 1e-12, "frame {k}: {d} > {bound}");
+                tightest = tightest.max(d / bound);
+            }
+            let d = ((f1[6] * nalgebra::Point3::from(tcp)) - (f2[6] * nalgebra::Point3::from(tcp)))
+                .norm();
+            assert!(d <= bound + 1e-12, "tcp: {d} > {bound}");
+            tightest = tightest.max(d / bound);
+        }
+        // A bound, not a wild over-estimate.
+        assert!(tightest > 0.3, "{tightest}");
+    }
+
+    #[test]
+    fn bisection_order_visits_every_check_exactly_once() {
+        // Count the checks of a free segment in an empty-ish cell: N + 1 (or N when the
+        // start is skipped), for many N.
+        let cell = crate::spec::default_cell();
+        let col = CollisionModel::new(&cell).unwrap();
+        let lever = lever_arms_m(&col);
+        let mut scratch = Scratch::default();
+        let a = cell.targets.home;
+        for k in 1..40 {
+            let b: Joints = std::array::from_fn(|i| a[i] + if i == 0 { 0.01 * k as f64 } else { 0.0 });
+            let n = segment_intervals(&lever, &a, &b, 0.01);
+            let mut used = 0;
+            let v = segment_verdict(
+                &col, &lever, &a, &b, 0.0, 0.01, false, &mut used, usize::MAX, &mut scratch,
+            );
+            assert_eq!(v, Verdict::Free);
+            assert_eq!(used, n + 1, "k {k}");
+            let mut used = 0;
+            segment_verdict(
+                &col, &lever, &a, &b, 0.0, 0.01, true, &mut used, usize::MAX, &mut scratch,
+            );
+            assert_eq!(used, n);
+            // A budget stops it exactly.
+            let mut used = 0;
+            let v = segment_verdict(
+                &col, &lever, &a, &b, 0.0, 0.01, false, &mut used, 1, &mut scratch,
+            );
+            assert_eq!((v, used), (Verdict::OutOfChecks, 1));
+        }
+    }
+}

@@ -20,7 +20,8 @@
 //! checks, a pair whose clearance is above `h/2` at both ends of a step cannot touch in
 //! between; so a move passes when every check has clearance (to the cell and between
 //! links) of at least `max(threshold, h/2)`: a certificate for the continuous path, not
-//! only for the samples.
+//! only for the samples. The lever arms and the general certification (polylines,
+//! blends, timed trajectories) live in [`crate::motion::path`].
 
 use serde::{Deserialize, Serialize};
 
@@ -29,29 +30,7 @@ use crate::math::Joints;
 use crate::model::Cell;
 use crate::sim::{PEAK_ACC_FACTOR, PEAK_VEL_FACTOR, QuinticMove};
 
-/// Lever arms `rᵢ` (m) of the six joints, see the module docs.
-pub fn lever_arms_m(col: &CollisionModel) -> [f64; 6] {
-    let robot = col.robot();
-    let step: Vec<f64> = robot.dh.iter().map(|r| r.a_m.abs() + r.d_m.abs()).collect();
-    let mut out = [0.0f64; 6];
-    for (i, r) in out.iter_mut().enumerate() {
-        for link in col.links() {
-            let f = link.id.frame();
-            if f <= i {
-                continue;
-            }
-            let reach_m: f64 =
-                step[i..f].iter().sum::<f64>() + link.primitive.extent_from_origin_m();
-            *r = (*r).max(reach_m);
-        }
-    }
-    out
-}
-
-/// Bound (m) on how far any point of the robot moves for the joint change `delta`.
-pub fn cartesian_bound_m(lever_m: &[f64; 6], delta_rad: &Joints) -> f64 {
-    (0..6).map(|i| lever_m[i] * delta_rad[i].abs()).sum()
-}
+pub use crate::motion::path::{cartesian_bound_m, lever_arms_m};
 
 /// One checked move.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -204,39 +183,4 @@ pub struct CycleTime {
     pub cycle_s: f64,
     /// The slowest move of the cycle and its slowest joint, in words.
     pub slowest: String,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::kinematics::link_frames;
-    use rand::{Rng, SeedableRng};
-
-    #[test]
-    fn lever_arm_bound_covers_the_motion_of_every_frame_and_the_tcp() {
-        let cell = crate::spec::default_cell();
-        let col = CollisionModel::new(&cell).unwrap();
-        let lever = lever_arms_m(&col);
-        let tcp = cell.tool.flange_from_tcp.translation.vector;
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-        let mut tightest: f64 = 0.0;
-        for _ in 0..2000 {
-            let q: Joints = std::array::from_fn(|_| rng.random_range(-3.2..3.2));
-            let dq: Joints = std::array::from_fn(|_| rng.random_range(-0.02..0.02));
-            let q2: Joints = std::array::from_fn(|i| q[i] + dq[i]);
-            let (f1, f2) = (link_frames(&cell.robot, &q), link_frames(&cell.robot, &q2));
-            let bound = cartesian_bound_m(&lever, &dq);
-            for k in 0..7 {
-                let d = (f1[k].translation.vector - f2[k].translation.vector).norm();
-                assert!(d <= bound + 1e-12, "frame {k}: {d} > {bound}");
-                tightest = tightest.max(d / bound);
-            }
-            let d = ((f1[6] * nalgebra::Point3::from(tcp)) - (f2[6] * nalgebra::Point3::from(tcp)))
-                .norm();
-            assert!(d <= bound + 1e-12, "tcp: {d} > {bound}");
-            tightest = tightest.max(d / bound);
-        }
-        // A bound, not a wild over-estimate.
-        assert!(tightest > 0.3, "{tightest}");
-    }
 }
