@@ -6,7 +6,8 @@ use celldesign::kinematics::{UrIk, limit_equivalents};
 use celldesign::math::{Iso3, Joints, Vector3};
 use celldesign::model::{Cell, Obstacle, ObstacleShape};
 use celldesign::motion::{
-    PlanBudget, PlanOutcome, PlanRequest, certify_segment, lever_arms_m, plan, segment_free,
+    NoPathReason, PlanBudget, PlanOutcome, PlanRequest, certify_segment, lever_arms_m, plan,
+    segment_free,
 };
 use celldesign::spec::default_cell;
 
@@ -72,7 +73,10 @@ fn boxed(id: &str, center: [f64; 3], yaw_rad: f64, size_m: [f64; 3]) -> Obstacle
 /// the arm can go over it.
 fn guard_wall() -> Obstacle {
     let r_m = 0.8;
-    let (c, s) = (std::f64::consts::FRAC_1_SQRT_2, -std::f64::consts::FRAC_1_SQRT_2);
+    let (c, s) = (
+        std::f64::consts::FRAC_1_SQRT_2,
+        -std::f64::consts::FRAC_1_SQRT_2,
+    );
     boxed(
         "guard_wall",
         [r_m * c, r_m * s, 0.325],
@@ -168,11 +172,23 @@ fn recheck(f: &Fixture, waypoints: &[Joints]) -> f64 {
             t.path_check_step_m / 10.0,
             &mut scratch,
         );
-        assert!(dense.first_contact.is_none(), "edge {k}: {}", dense.describe(&f.col));
-        assert!(dense.checks - 1 >= 10 * (coarse.checks - 2), "{} {}", dense.checks, coarse.checks);
+        assert!(
+            dense.first_contact.is_none(),
+            "edge {k}: {}",
+            dense.describe(&f.col)
+        );
+        assert!(
+            dense.checks > 10 * (coarse.checks - 2),
+            "{} {}",
+            dense.checks,
+            coarse.checks
+        );
         // The planner kept every check of its edges above max(clearance, self-clearance,
         // step/2); between checks no point moved more than half a step from one of them.
-        let margin_m = t.clearance_m.max(t.self_clearance_m).max(0.5 * t.path_check_step_m);
+        let margin_m = t
+            .clearance_m
+            .max(t.self_clearance_m)
+            .max(0.5 * t.path_check_step_m);
         let floor_m = margin_m - 0.5 * coarse.step_bound_m;
         let c = dense.min_clearance.unwrap().pair.clearance_m;
         let s = dense.min_self_clearance.unwrap().pair.clearance_m;
@@ -194,7 +210,10 @@ fn planner_goes_over_a_low_guard_wall_and_every_edge_rechecks_densely() {
     let mut scratch = Scratch::default();
     // Without the wall the transfer is direct.
     let free = fixture(&[]);
-    assert_eq!(plan(&free.request(a, b, 200.0, 1), &mut scratch), PlanOutcome::Direct);
+    assert_eq!(
+        plan(&free.request(a, b, 200.0, 1), &mut scratch),
+        PlanOutcome::Direct
+    );
     let out = plan(&f.request(a, b, 200.0, 1), &mut scratch);
     let PlanOutcome::Planned {
         waypoints,
@@ -209,20 +228,321 @@ fn planner_goes_over_a_low_guard_wall_and_every_edge_rechecks_densely() {
         panic!("{out:?}");
     };
     // The direct segment hits the wall, and only the wall is named.
-    assert!(direct.first_contact.is_some(), "{}", direct.describe(&f.col));
+    assert!(
+        direct.first_contact.is_some(),
+        "{}",
+        direct.describe(&f.col)
+    );
     let names: Vec<&str> = avoided.iter().map(|&b| f.body_id(b)).collect();
-    assert!(names.iter().all(|n| n.contains("guard_wall")) && !names.is_empty(), "{names:?}");
+    assert!(
+        names.iter().all(|n| n.contains("guard_wall")) && !names.is_empty(),
+        "{names:?}"
+    );
     assert_eq!(waypoints.first(), Some(&a));
     assert_eq!(waypoints.last(), Some(&b));
     assert!(waypoints.len() >= 3, "{}", waypoints.len());
     assert!(within_limits(&f, &waypoints));
     let min_m = recheck(&f, &waypoints);
     // A detour, not a tour of the cell: longer than direct, but not by much.
-    assert!(length_rad > direct_length_rad, "{length_rad} vs {direct_length_rad}");
-    assert!(length_rad < 2.5 * direct_length_rad, "{length_rad} vs {direct_length_rad}");
+    assert!(
+        length_rad > direct_length_rad,
+        "{length_rad} vs {direct_length_rad}"
+    );
+    assert!(
+        length_rad < 2.5 * direct_length_rad,
+        "{length_rad} vs {direct_length_rad}"
+    );
     assert!(checks <= PlanBudget { budget_ms: 200.0 }.checks() * 5 / 4);
     println!(
         "wall: {} waypoints, {iterations} iterations, {checks} checks, length {length_rad:.3} rad vs direct {direct_length_rad:.3}, dense min clearance {min_m:.4} m",
         waypoints.len()
     );
+}
+
+#[test]
+fn planner_goes_around_a_short_pole_beside_the_blue_transfer() {
+    let f = fixture(&[pole()]);
+    let (a, b) = (f.configs.pick_approach, f.configs.drops[1]);
+    let mut scratch = Scratch::default();
+    let out = plan(&f.request(a, b, 200.0, 7), &mut scratch);
+    let PlanOutcome::Planned {
+        waypoints,
+        avoided,
+        length_rad,
+        direct_length_rad,
+        ..
+    } = out
+    else {
+        panic!("{out:?}");
+    };
+    let names: Vec<&str> = avoided.iter().map(|&b| f.body_id(b)).collect();
+    assert_eq!(names, ["obstacle:pole"]);
+    assert_eq!((waypoints[0], *waypoints.last().unwrap()), (a, b));
+    assert!(within_limits(&f, &waypoints));
+    recheck(&f, &waypoints);
+    assert!(
+        length_rad < 2.5 * direct_length_rad,
+        "{length_rad} vs {direct_length_rad}"
+    );
+}
+
+/// The red drop walled off: two full-height partitions through the base axis (azimuth
+/// −45° and 135°, from 0.45 m out to 2.1 m, 3 m tall) and joint limits that leave the
+/// arm only joint 1 (in [−1.45, 0.25] rad, the sector from the pick side to the red bin)
+/// plus ±0.05 rad on the others. The start is the drop configuration turned to the pick
+/// side (q1 = the pick approach's). A rigid arm turning about the base axis sweeps its
+/// wrist (0.77 m out) through azimuth −45°, and the limits forbid the way round: no
+/// path exists, for any budget.
+#[test]
+fn planner_reports_no_path_naming_the_enclosing_partition_after_the_whole_budget() {
+    let part = |id: &str, az: f64| {
+        let r_m = 0.45 + 0.5 * 1.65;
+        boxed(
+            id,
+            [r_m * az.cos(), r_m * az.sin(), 1.5],
+            az,
+            [1.65, 0.04, 3.0],
+        )
+    };
+    let pi = std::f64::consts::PI;
+    let mut f = fixture(&[
+        part("partition_front", -pi / 4.0),
+        part("partition_back", 3.0 * pi / 4.0),
+    ]);
+    let b = f.configs.drops[0];
+    let mut a = b;
+    a[0] = f.configs.pick_approach[0];
+    let l = &mut f.cell.robot.limits;
+    l.lower_rad[0] = -1.45;
+    l.upper_rad[0] = 0.25;
+    for (i, q) in b.iter().enumerate().skip(1) {
+        l.lower_rad[i] = q - 0.05;
+        l.upper_rad[i] = q + 0.05;
+    }
+    let mut scratch = Scratch::default();
+    // Both ends are free: only the way between them is closed.
+    assert!(!f.col.in_collision_within(&a, 0.01, &mut scratch));
+    assert!(!f.col.in_collision_within(&b, 0.01, &mut scratch));
+    let budget = PlanBudget { budget_ms: 20.0 };
+    let out = plan(&f.request(a, b, budget.budget_ms, 3), &mut scratch);
+    let PlanOutcome::NoPath {
+        blocking,
+        budget_ms,
+        iterations,
+        checks,
+        reason,
+        direct,
+    } = out
+    else {
+        panic!("{out:?}");
+    };
+    assert_eq!(reason, NoPathReason::BudgetSpent);
+    assert_eq!(budget_ms, 20.0);
+    assert_eq!(checks, budget.checks());
+    assert_eq!(checks, 10_000);
+    assert!(iterations > 10, "{iterations}");
+    let names: Vec<&str> = blocking.iter().map(|&b| f.body_id(b)).collect();
+    assert_eq!(
+        names,
+        ["obstacle:partition_front"],
+        "{}",
+        direct.describe(&f.col)
+    );
+    assert!(!direct.passes());
+    // Without the partitions the same request is a direct move.
+    let open = Fixture {
+        col: CollisionModel::new(&f.cell).unwrap(),
+        ..fixture(&[])
+    };
+    let mut req = open.request(a, b, 20.0, 3);
+    req.limits = &f.cell.robot.limits;
+    assert_eq!(plan(&req, &mut scratch), PlanOutcome::Direct);
+}
+
+#[test]
+fn planner_refuses_a_goal_inside_an_obstacle_without_searching() {
+    let f = fixture(&[]);
+    let (a, b) = (f.configs.pick_approach, f.configs.drops[0]);
+    // A block around the red drop's gripper.
+    let tcp = f.cell.drop_pose_world(&f.cell.bins[0]).translation.vector;
+    let g = fixture(&[boxed(
+        "block",
+        [tcp.x, tcp.y, tcp.z + 0.05],
+        0.0,
+        [0.1, 0.1, 0.1],
+    )]);
+    let mut scratch = Scratch::default();
+    let out = plan(&g.request(a, b, 200.0, 1), &mut scratch);
+    let PlanOutcome::NoPath {
+        reason,
+        checks,
+        blocking,
+        ..
+    } = out
+    else {
+        panic!("{out:?}");
+    };
+    assert_eq!((reason, checks), (NoPathReason::GoalBlocked, 0));
+    let names: Vec<&str> = blocking.iter().map(|&b| g.body_id(b)).collect();
+    assert_eq!(names, ["obstacle:block"]);
+    let _ = f;
+}
+
+#[test]
+fn planner_is_deterministic_for_a_seed_and_any_thread_count() {
+    let f = fixture(&[guard_wall(), pole()]);
+    let c = &f.configs;
+    let jobs: Vec<(Joints, Joints, u64)> = (0..6)
+        .map(|k| (c.pick_approach, c.drops[k % 2], k as u64))
+        .collect();
+    let run = |threads: usize| -> Vec<PlanOutcome> {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                use rayon::prelude::*;
+                jobs.par_iter()
+                    .map_init(Scratch::default, |s, &(a, b, seed)| {
+                        plan(&f.request(a, b, 200.0, seed), s)
+                    })
+                    .collect()
+            })
+    };
+    let one = run(1);
+    assert_eq!(one, run(3));
+    assert_eq!(one, run(1));
+    let paths: Vec<&Vec<Joints>> = one
+        .iter()
+        .map(|o| match o {
+            PlanOutcome::Planned { waypoints, .. } => waypoints,
+            other => panic!("{other:?}"),
+        })
+        .collect();
+    // The seed matters: not every seed gives the same path.
+    assert!(paths.windows(2).any(|w| w[0] != w[1]));
+}
+
+/// Random start/goal pairs in the free space of the default cell, each with a random box
+/// near the middle of its direct move: every planned path, densely re-checked, is
+/// collision-free; `Direct` exactly when the straight segment certifies.
+#[test]
+fn planner_property_every_planned_path_rechecks_collision_free() {
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+
+    let base = fixture(&[]);
+    let t = &base.cell.thresholds;
+    let margin_m = t
+        .clearance_m
+        .max(t.self_clearance_m)
+        .max(0.5 * t.path_check_step_m);
+    let joints = || {
+        (
+            -3.0..3.0f64,
+            -2.4..-0.7f64,
+            -2.3..2.3f64,
+            -3.0..3.0f64,
+            -3.0..3.0f64,
+            -3.0..3.0f64,
+        )
+            .prop_map(|(a, b, c, d, e, f)| [a, b, c, d, e, f])
+    };
+    let free_q = move || {
+        joints().prop_filter("free of the cell", move |q| {
+            let mut s = Scratch::default();
+            !base_free_model().in_collision_within(q, margin_m, &mut s)
+        })
+    };
+    let strategy = (
+        free_q(),
+        free_q(),
+        (-0.15..0.15f64, -0.15..0.15f64, -0.15..0.15f64),
+        (0.05..0.35f64, 0.05..0.35f64, 0.05..0.5f64),
+        0u64..1000,
+    );
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: 24,
+            failure_persistence: None,
+            ..Config::default()
+        },
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[9; 32]),
+    );
+    let counts = std::cell::RefCell::new([0usize; 3]);
+    runner
+        .run(&strategy, |(a, b, off, size, seed)| {
+            // The box sits near the TCP midway along the direct move.
+            let mid = celldesign::motion::segment_sample(&a, &b, 1, 2);
+            let p = celldesign::kinematics::world_from_tcp(
+                &base.cell.robot,
+                &mid,
+                &base.cell.tool.flange_from_tcp,
+            )
+            .translation
+            .vector;
+            let obstacle = boxed(
+                "random_box",
+                [p.x + off.0, p.y + off.1, (p.z + off.2).max(0.5 * size.2)],
+                0.3,
+                [size.0, size.1, size.2],
+            );
+            let f = fixture(&[obstacle]);
+            let mut s = Scratch::default();
+            prop_assume!(!f.col.in_collision_within(&a, margin_m, &mut s));
+            prop_assume!(!f.col.in_collision_within(&b, margin_m, &mut s));
+            let direct = certify_segment(
+                &f.col,
+                &f.lever,
+                &a,
+                &b,
+                margin_m,
+                margin_m,
+                t.path_check_step_m,
+                &mut s,
+            );
+            let out = plan(&f.request(a, b, 100.0, seed), &mut s);
+            match &out {
+                PlanOutcome::Direct => {
+                    prop_assert!(direct.passes(), "{}", direct.describe(&f.col));
+                    prop_assert!(segment_free(
+                        &f.col,
+                        &f.lever,
+                        &a,
+                        &b,
+                        margin_m,
+                        t.path_check_step_m,
+                        &mut s
+                    ));
+                    counts.borrow_mut()[0] += 1;
+                }
+                PlanOutcome::Planned { waypoints, .. } => {
+                    prop_assert!(!direct.passes());
+                    prop_assert_eq!((waypoints[0], *waypoints.last().unwrap()), (a, b));
+                    prop_assert!(within_limits(&f, waypoints));
+                    recheck(&f, waypoints);
+                    counts.borrow_mut()[1] += 1;
+                }
+                PlanOutcome::NoPath { reason, checks, .. } => {
+                    prop_assert!(!direct.passes());
+                    prop_assert_eq!(*reason, NoPathReason::BudgetSpent);
+                    prop_assert_eq!(*checks, PlanBudget { budget_ms: 100.0 }.checks());
+                    counts.borrow_mut()[2] += 1;
+                }
+            }
+            Ok(())
+        })
+        .unwrap();
+    let [direct, planned, none] = *counts.borrow();
+    println!("property: {direct} direct, {planned} planned, {none} no path");
+    // The obstacles do get in the way: the property is exercised on real plans.
+    assert!(
+        planned >= 6,
+        "{direct} direct, {planned} planned, {none} no path"
+    );
+}
+
+fn base_free_model() -> &'static CollisionModel {
+    static M: std::sync::OnceLock<CollisionModel> = std::sync::OnceLock::new();
+    M.get_or_init(|| CollisionModel::new(&default_cell()).unwrap())
 }

@@ -328,7 +328,8 @@ impl SegmentCheck {
                 self.self_blocked = true;
             }
         }
-        self.blocking.extend(rep.cell_contacts.iter().map(|c| c.body));
+        self.blocking
+            .extend(rep.cell_contacts.iter().map(|c| c.body));
         if self.first_contact.is_none() {
             let pair = rep
                 .cell_contacts
@@ -520,7 +521,12 @@ pub fn certify_timed(
 pub fn joint_length_rad(waypoints: &[Joints]) -> f64 {
     waypoints
         .windows(2)
-        .map(|w| (0..6).map(|i| (w[1][i] - w[0][i]).powi(2)).sum::<f64>().sqrt())
+        .map(|w| {
+            (0..6)
+                .map(|i| (w[1][i] - w[0][i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
         .sum()
 }
 
@@ -568,23 +574,51 @@ mod tests {
         let mut scratch = Scratch::default();
         let a = cell.targets.home;
         for k in 1..40 {
-            let b: Joints = std::array::from_fn(|i| a[i] + if i == 0 { 0.01 * k as f64 } else { 0.0 });
+            let b: Joints =
+                std::array::from_fn(|i| a[i] + if i == 0 { 0.01 * k as f64 } else { 0.0 });
             let n = segment_intervals(&lever, &a, &b, 0.01);
             let mut used = 0;
             let v = segment_verdict(
-                &col, &lever, &a, &b, 0.0, 0.01, false, &mut used, usize::MAX, &mut scratch,
+                &col,
+                &lever,
+                &a,
+                &b,
+                0.0,
+                0.01,
+                false,
+                &mut used,
+                usize::MAX,
+                &mut scratch,
             );
             assert_eq!(v, Verdict::Free);
             assert_eq!(used, n + 1, "k {k}");
             let mut used = 0;
             segment_verdict(
-                &col, &lever, &a, &b, 0.0, 0.01, true, &mut used, usize::MAX, &mut scratch,
+                &col,
+                &lever,
+                &a,
+                &b,
+                0.0,
+                0.01,
+                true,
+                &mut used,
+                usize::MAX,
+                &mut scratch,
             );
             assert_eq!(used, n);
             // A budget stops it exactly.
             let mut used = 0;
             let v = segment_verdict(
-                &col, &lever, &a, &b, 0.0, 0.01, false, &mut used, 1, &mut scratch,
+                &col,
+                &lever,
+                &a,
+                &b,
+                0.0,
+                0.01,
+                false,
+                &mut used,
+                1,
+                &mut scratch,
             );
             assert_eq!((v, used), (Verdict::OutOfChecks, 1));
         }

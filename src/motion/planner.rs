@@ -218,12 +218,25 @@ pub fn plan_with_stats(req: &PlanRequest, scratch: &mut Scratch) -> (PlanOutcome
         budget_checks,
     };
     if segment_free(
-        req.col, req.lever_m, &req.start, &req.goal, margin_m, req.step_m, scratch,
+        req.col,
+        req.lever_m,
+        &req.start,
+        &req.goal,
+        margin_m,
+        req.step_m,
+        scratch,
     ) {
         return (PlanOutcome::Direct, stats(0));
     }
     let direct = certify_segment(
-        req.col, req.lever_m, &req.start, &req.goal, margin_m, margin_m, req.step_m, scratch,
+        req.col,
+        req.lever_m,
+        &req.start,
+        &req.goal,
+        margin_m,
+        margin_m,
+        req.step_m,
+        scratch,
     );
     let no_path = |reason, iterations, checks, direct: SegmentCheck| PlanOutcome::NoPath {
         blocking: direct.blocking.clone(),
@@ -244,7 +257,10 @@ pub fn plan_with_stats(req: &PlanRequest, scratch: &mut Scratch) -> (PlanOutcome
     let mut s = Search::new(req, margin_m, budget_checks, scratch);
     let Some(path) = s.connect_trees() else {
         let (it, used) = (s.iterations, s.used);
-        return (no_path(NoPathReason::BudgetSpent, it, used, direct), stats(used));
+        return (
+            no_path(NoPathReason::BudgetSpent, it, used, direct),
+            stats(used),
+        );
     };
     s.limit = s.used.saturating_add(budget_checks / 4);
     let path = s.shortcut(path);
@@ -337,10 +353,12 @@ impl<'r, 's> Search<'r, 's> {
         let l = req.limits;
         let pi = std::f64::consts::PI;
         let lo = std::array::from_fn(|i| {
-            (req.start[i].min(req.goal[i]) - pi).max(l.lower_rad[i].min(req.start[i]).min(req.goal[i]))
+            (req.start[i].min(req.goal[i]) - pi)
+                .max(l.lower_rad[i].min(req.start[i]).min(req.goal[i]))
         });
         let hi = std::array::from_fn(|i| {
-            (req.start[i].max(req.goal[i]) + pi).min(l.upper_rad[i].max(req.start[i]).max(req.goal[i]))
+            (req.start[i].max(req.goal[i]) + pi)
+                .min(l.upper_rad[i].max(req.start[i]).max(req.goal[i]))
         });
         Self {
             req,
