@@ -94,6 +94,7 @@ pub fn test_cell() -> Cell {
             accuracy_min: 0.9,
         },
         sim: Default::default(),
+        motion: Default::default(),
     }
 }
 

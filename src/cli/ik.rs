@@ -14,13 +14,12 @@ use anyhow::{Context, bail};
 use super::Status;
 use super::common::{Format, fmt_f, for_each_row, load_cell, parse_numbers};
 use super::fk::Frame;
-use crate::collision::{CollisionModel, Scratch};
+use crate::collision::Scratch;
 use crate::kinematics::{
-    IkSolution, UrIk, base_from_flange, jacobian_tcp, manipulability, nearest_equivalent,
-    pose_from_row12,
+    IkSolution, base_from_flange, jacobian_tcp, manipulability, nearest_equivalent, pose_from_row12,
 };
 use crate::math::{Iso3, Joints, Translation3, UnitQuaternion, Vector3, rotation_angle_rad};
-use crate::model::Cell;
+use crate::motion::CellIk;
 
 /// Arguments of `ik`.
 #[derive(Debug, clap::Args)]
@@ -63,10 +62,9 @@ struct Checked {
     collision: bool,
 }
 
+/// The cell's IK ([`CellIk`]) with the frames the arguments name.
 struct Solver<'a> {
-    cell: &'a Cell,
-    ik: UrIk,
-    collision: CollisionModel,
+    ik: CellIk<'a>,
     scratch: Scratch,
     frame: Frame,
     world: bool,
@@ -75,20 +73,22 @@ struct Solver<'a> {
 impl Solver<'_> {
     /// Target → base_from_flange.
     fn flange_target(&self, pose: &Iso3) -> Iso3 {
+        let cell = self.ik.cell();
         let mut p = *pose;
         if self.world {
-            p = self.cell.robot.world_from_base.inverse() * p;
+            p = cell.robot.world_from_base.inverse() * p;
         }
         if self.frame == Frame::Tcp {
-            p *= self.cell.tool.flange_from_tcp.inverse();
+            p *= cell.tool.flange_from_tcp.inverse();
         }
         p
     }
 
     fn solve(&mut self, pose: &Iso3) -> (Vec<Checked>, Option<crate::kinematics::Unreachable>) {
         let target = self.flange_target(pose);
-        let sols = self.ik.solve(&target, 0.0);
-        let robot = &self.cell.robot;
+        let sols = self.ik.solve_base_flange(&target, 0.0);
+        let cell = self.ik.cell();
+        let robot = &cell.robot;
         let mut out = Vec::new();
         for s in &sols {
             let mapped = nearest_equivalent(&s.q, &robot.limits, &[0.0; 6]);
@@ -106,9 +106,9 @@ impl Solver<'_> {
                 manipulability: manipulability(&jacobian_tcp(
                     robot,
                     &q,
-                    &self.cell.tool.flange_from_tcp,
+                    &cell.tool.flange_from_tcp,
                 )),
-                collision: self.collision.in_collision(&q, &mut self.scratch),
+                collision: !self.ik.free(&q, &mut self.scratch),
             });
         }
         (out, sols.unreachable)
@@ -136,11 +136,9 @@ fn pose_from_args(v: &[f64], rpy: bool, deg: bool) -> anyhow::Result<Iso3> {
 /// Runs `ik`.
 pub fn run(args: &IkArgs) -> anyhow::Result<Status> {
     let cell = load_cell(args.cell.as_deref())?;
-    let ik = UrIk::new(&cell.robot).context("the cell's robot has no closed-form IK")?;
+    let ik = CellIk::new(&cell).context("cannot set up the cell's IK")?;
     let mut solver = Solver {
-        cell: &cell,
         ik,
-        collision: CollisionModel::new(&cell)?,
         scratch: Scratch::default(),
         frame: args.frame,
         world: args.world,

@@ -410,6 +410,61 @@ pub struct Cell {
     pub thresholds: Thresholds,
     /// Physics simulation parameters (`[sim]`).
     pub sim: SimParams,
+    /// How the arm's moves are chosen and timed (`[motion]`, `[robot] max_jerk`).
+    pub motion: MotionParams,
+}
+
+/// The time parametrisation of the arm's moves (`[motion] profile`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MotionProfile {
+    /// Synchronised time-optimal profiles under the joint speed, acceleration (and
+    /// jerk, when given) limits: UR's own controller uses trapezoidal profiles.
+    #[default]
+    TimeOptimal,
+    /// 3-4-5 quintics, the original project's moves (for comparison).
+    Quintic,
+}
+
+impl MotionProfile {
+    /// Every profile, in the order the cell-file reference lists them.
+    pub const ALL: [MotionProfile; 2] = [MotionProfile::TimeOptimal, MotionProfile::Quintic];
+
+    /// The cell-file name: `time-optimal`, `quintic`.
+    pub fn name(self) -> &'static str {
+        match self {
+            MotionProfile::TimeOptimal => "time-optimal",
+            MotionProfile::Quintic => "quintic",
+        }
+    }
+
+    /// The profile of a cell-file name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == s)
+    }
+}
+
+/// Default planning budget per move (ms).
+pub const DEFAULT_PLAN_BUDGET_MS: u64 = 200;
+
+/// `[motion]` and `[robot] max_jerk`: how moves are chosen and timed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionParams {
+    /// The time parametrisation.
+    pub profile: MotionProfile,
+    /// Time the planner may spend on one blocked move before it gives up (ms).
+    pub plan_budget_ms: u64,
+    /// Per-joint jerk limits (rad/s³); `None`: acceleration-limited profiles.
+    pub jerk_rad_s3: Option<[f64; 6]>,
+}
+
+impl Default for MotionParams {
+    fn default() -> Self {
+        Self {
+            profile: MotionProfile::default(),
+            plan_budget_ms: DEFAULT_PLAN_BUDGET_MS,
+            jerk_rad_s3: None,
+        }
+    }
 }
 
 impl Cell {

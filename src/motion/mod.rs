@@ -1,14 +1,24 @@
 //! The motion layer: the one place `verify` and `sim` get their moves from.
 //!
+//! - [`ik`]: the cell-aware IK ([`CellIk`]): every analytic solution of a world pose,
+//!   every in-limit 2π-equivalent, the collision filter, the nearest solution on a
+//!   branch.
+//! - [`config`]: the configuration of every cycle target, chosen jointly for the whole
+//!   cycle.
 //! - [`profile`]: time parametrisation (time-optimal synchronised profiles, blended
 //!   multi-waypoint paths, and the 3-4-5 quintic kept for comparison).
 //! - [`path`]: continuous collision certification of joint-space segments and paths
 //!   (the lever-arm step bound).
 //! - [`planner`]: collision-free path planning in joint space when the direct move
 //!   collides.
-//!
-//! The cell-aware IK, configuration choice and the cycle plan live beside them.
 
+pub mod config;
+mod error;
+pub mod ik;
 pub mod path;
 pub mod planner;
 pub mod profile;
+
+pub use config::{CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs};
+pub use error::MotionError;
+pub use ik::{CellIk, Config, joint_dist_rad};

@@ -314,6 +314,7 @@ impl Validator<'_> {
     }
 
     fn cell(&self, raw: RawCell) -> R<Cell> {
+        let jerk = self.jerk(&raw.robot)?;
         let robot = self.robot(raw.robot)?;
         let tool = self.tool(raw.tool)?;
         let floor_z_m = match (raw.floor.enabled.unwrap_or(true), raw.floor.z) {
@@ -346,6 +347,7 @@ impl Validator<'_> {
         let vision = self.vision(raw.vision)?;
         let thresholds = self.thresholds(raw.thresholds)?;
         let sim = self.sim(raw.sim)?;
+        let motion = self.motion(raw.motion, jerk)?;
         Ok(Cell {
             name: raw.name.unwrap_or_else(|| "unnamed cell".to_string()),
             source: None,
@@ -361,7 +363,57 @@ impl Validator<'_> {
             vision,
             thresholds,
             sim,
+            motion,
         })
+    }
+
+    fn motion(&self, m: RawMotion, jerk_rad_s3: Option<[f64; 6]>) -> R<MotionParams> {
+        let profile = match m.profile.as_deref() {
+            None => MotionProfile::default(),
+            Some(name) => match MotionProfile::from_name(name) {
+                Some(p) => p,
+                None => {
+                    return self.err(
+                        "motion.profile",
+                        format!("unknown profile `{name}`"),
+                        MotionProfile::ALL.map(MotionProfile::name).join(", "),
+                    );
+                }
+            },
+        };
+        let budget = m.plan_budget_ms.unwrap_or(DEFAULT_PLAN_BUDGET_MS as i64);
+        if !(1..=60_000).contains(&budget) {
+            return self.err(
+                "motion.plan_budget_ms",
+                format!("{budget} ms is out of range"),
+                "1 … 60000 ms",
+            );
+        }
+        Ok(MotionParams {
+            profile,
+            plan_budget_ms: budget as u64,
+            jerk_rad_s3,
+        })
+    }
+
+    fn jerk(&self, r: &RawRobot) -> R<Option<[f64; 6]>> {
+        if r.max_jerk.is_none() && r.max_jerk_deg_s3.is_none() {
+            return Ok(None);
+        }
+        let j = self.angles(
+            "robot.",
+            "max_jerk",
+            "_deg_s3",
+            r.max_jerk,
+            r.max_jerk_deg_s3,
+            [0.0; 6],
+        )?;
+        let key = if r.max_jerk_deg_s3.is_some() {
+            "robot.max_jerk_deg_s3"
+        } else {
+            "robot.max_jerk"
+        };
+        Ok(Some(self.positive_n(key, j)?))
     }
 
     fn robot(&self, r: RawRobot) -> R<RobotModel> {

@@ -39,6 +39,16 @@ pub struct RawCell {
     pub thresholds: RawThresholds,
     #[serde(default)]
     pub sim: RawSim,
+    #[serde(default)]
+    pub motion: RawMotion,
+}
+
+/// `[motion]`: how the arm's moves are chosen and timed.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMotion {
+    pub profile: Option<String>,
+    pub plan_budget_ms: Option<i64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -56,6 +66,8 @@ pub struct RawRobot {
     pub max_speed_deg_s: Option<[f64; 6]>,
     pub max_accel: Option<[f64; 6]>,
     pub max_accel_deg_s2: Option<[f64; 6]>,
+    pub max_jerk: Option<[f64; 6]>,
+    pub max_jerk_deg_s3: Option<[f64; 6]>,
     #[serde(default)]
     pub links: RawLinks,
 }

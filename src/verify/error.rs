@@ -13,3 +13,12 @@ pub enum VerifyError {
     #[error("the robot cannot be verified: {0}")]
     Kinematics(#[from] KinematicsError),
 }
+
+impl From<crate::motion::MotionError> for VerifyError {
+    fn from(e: crate::motion::MotionError) -> Self {
+        match e {
+            crate::motion::MotionError::Collision(c) => Self::Collision(c),
+            crate::motion::MotionError::Kinematics(k) => Self::Kinematics(k),
+        }
+    }
+}

@@ -4,17 +4,18 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::collision::{CollisionModel, Scratch};
+use crate::collision::Scratch;
 use crate::math::{Joints, Point3};
 use crate::model::Cell;
+use crate::sim::min_duration_s;
 use crate::workspace::max_reach_m;
 
 use super::layout::check_layout;
 use super::motion::{CycleTime, MoveCheck, check_move, lever_arms_m};
-use super::plan::{Config, CyclePlan, Solver, plan_cycle};
 use super::seeds::{SeedResult, check_seeds};
 use super::targets::{Target, TargetKind, cell_targets};
 use super::{CheckKind, Finding, Fixture, Margins, Outcome};
+use crate::motion::{CellIk, Config, CycleConfigs, CycleTargets, choose_configs};
 
 /// Joints 2–5 may change by at most this between the pick and a drop before the change
 /// counts as a reconfiguration (rad): π/2.
@@ -52,7 +53,13 @@ pub struct Evaluation {
     pub moves: Vec<MoveCheck>,
     /// Per colour.
     pub cycles: Vec<CycleTime>,
-    /// `60 / mean cycle` (cubes/min), when every colour's cycle could be planned.
+    /// The arm's bound, `60 / mean cycle` (cubes/min), when every colour's cycle could
+    /// be planned.
+    pub arm_bound_per_min: Option<f64>,
+    /// What the producer supplies, `60 / producer.interval` (cubes/min).
+    pub producer_rate_per_min: f64,
+    /// The lower of the arm's bound and the producer's rate (cubes/min), when the arm's
+    /// cycle could be planned.
     pub throughput_bound_per_min: Option<f64>,
     /// The seeds.
     pub seeds: Vec<SeedResult>,
@@ -71,7 +78,7 @@ fn has_fail(f: &[Finding]) -> bool {
 }
 
 fn why_unreachable(
-    solver: &Solver,
+    solver: &CellIk,
     cell: &Cell,
     pose: &crate::math::Iso3,
     reference: &Joints,
@@ -99,7 +106,7 @@ fn why_unreachable(
             None,
         );
     }
-    let cands = solver.candidates(&sols, reference);
+    let cands = solver.nearest_per_branch(&sols, reference);
     if cands.is_empty() {
         return (
             format!(
@@ -111,9 +118,9 @@ fn why_unreachable(
         );
     }
     // Every candidate collides: describe the nearest one's first contact.
-    let rep = solver.col.report(&cands[0].q, scratch);
+    let rep = solver.col().report(&cands[0].q, scratch);
     let (what, body) = match rep.cell_contacts.first() {
-        Some(c) => (solver.col.describe(c), Some(c.body)),
+        Some(c) => (solver.col().describe(c), Some(c.body)),
         None => (
             rep.self_contacts
                 .first()
@@ -121,7 +128,7 @@ fn why_unreachable(
             None,
         ),
     };
-    let margins = Margins::at(cell, solver.col, &cands[0].q, scratch);
+    let margins = Margins::at(cell, solver.col(), &cands[0].q, scratch);
     (
         format!(
             "blocked: every IK solution collides ({} solutions; nearest: {what})",
@@ -132,7 +139,7 @@ fn why_unreachable(
     )
 }
 
-fn planned(plan: &CyclePlan, kind: TargetKind) -> Option<Config> {
+fn planned(plan: &CycleConfigs, kind: TargetKind) -> Option<Config> {
     match kind {
         TargetKind::Home => None,
         TargetKind::Pick => plan.pick,
@@ -143,13 +150,13 @@ fn planned(plan: &CyclePlan, kind: TargetKind) -> Option<Config> {
 }
 
 fn eval_target(
-    solver: &Solver,
-    plan: &CyclePlan,
+    solver: &CellIk,
+    plan: &CycleConfigs,
     t: &Target,
     scratch: &mut Scratch,
 ) -> (TargetRow, Vec<Finding>) {
-    let cell = solver.cell;
-    let col = solver.col;
+    let cell = solver.cell();
+    let col = solver.col();
     let fixture_of = |body: Option<usize>| {
         body.and_then(|b| Fixture::of_body(cell, &col.bodies()[b].kind))
             .or(t.fixture)
@@ -215,7 +222,7 @@ fn eval_target(
                 sample
                     .alternatives
                     .iter()
-                    .find_map(|pose| solver.feasible(pose, &reference, branch, true, scratch))
+                    .find_map(|pose| solver.feasible_near(pose, &reference, branch, true, scratch))
             };
             match found {
                 Some(c) => {
@@ -338,7 +345,7 @@ fn eval_target(
     (row, findings)
 }
 
-fn branch_finding(cell: &Cell, plan: &CyclePlan, seeds: &[SeedResult]) -> Finding {
+fn branch_finding(cell: &Cell, plan: &CycleConfigs, seeds: &[SeedResult]) -> Finding {
     let mut seed_branches: Vec<(String, String)> = seeds
         .iter()
         .filter_map(|s| s.landed_branch.clone().map(|b| (s.name.clone(), b)))
@@ -423,20 +430,22 @@ fn branch_finding(cell: &Cell, plan: &CyclePlan, seeds: &[SeedResult]) -> Findin
 /// failure and leaves out the seed findings and the cycle-time check (the fix search
 /// only needs to know whether every geometric check passes).
 pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::VerifyError> {
-    let col = CollisionModel::new(cell)?;
-    let solver = Solver::new(cell, &col)?;
+    let solver = CellIk::new(cell)?;
+    let col = solver.col();
     let mut scratch = Scratch::default();
-    let lever = lever_arms_m(&col);
+    let lever = lever_arms_m(col);
     let mut ev = Evaluation {
         targets: Vec::new(),
         moves: Vec::new(),
         cycles: Vec::new(),
+        arm_bound_per_min: None,
+        producer_rate_per_min: 60.0 / cell.producer.interval_s,
         throughput_bound_per_min: None,
         seeds: Vec::new(),
         branch: None,
         branch_reason: String::new(),
         lever_arms_m: lever,
-        findings: check_layout(cell, &col),
+        findings: check_layout(cell, col),
     };
     if stop_early && has_fail(&ev.findings) {
         return Ok(ev);
@@ -446,7 +455,24 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         ev.findings.extend(seed_findings);
     }
     let targets = cell_targets(cell);
-    let plan = plan_cycle(&solver, &targets, shared, &mut scratch);
+    let l = &cell.robot.limits;
+    let duration = |a: &Joints, b: &Joints| {
+        let d: Joints = std::array::from_fn(|i| b[i] - a[i]);
+        min_duration_s(&d, &l.speed_rad_s, &l.accel_rad_s2, 0.0)
+    };
+    let mut path_scratch = Scratch::default();
+    let mut clear = |a: &Joints, b: &Joints| {
+        let m = check_move(cell, col, &lever, ("", a), ("", b), &mut path_scratch);
+        m.passes(&cell.thresholds)
+    };
+    let plan = choose_configs(
+        &solver,
+        &CycleTargets::of_cell(cell),
+        shared,
+        &duration,
+        &mut clear,
+        &mut scratch,
+    );
     ev.branch = plan.branch.map(|b| b.label().into());
     ev.branch_reason.clone_from(&plan.reason);
     for t in &targets {
@@ -462,35 +488,14 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
     if stop_early && has_fail(&ev.findings) {
         return Ok(ev);
     }
-    // Motions.
-    let home = Config {
-        q: cell.targets.home,
-        branch: None,
-    };
-    let mut legs: Vec<((String, Config), (String, Config))> = Vec::new();
-    let pa = plan.pick_approach.map(|c| ("pick/approach".to_string(), c));
-    let p = plan.pick.map(|c| ("pick".to_string(), c));
-    if let Some(pa) = &pa {
-        legs.push((("home".into(), home), pa.clone()));
-        if let Some(p) = &p {
-            legs.push((pa.clone(), p.clone()));
-            legs.push((p.clone(), pa.clone()));
-        }
-    }
-    for (i, (_, d)) in plan.bins.iter().enumerate() {
-        let id = &cell.bins[i].id;
-        let d = d.map(|c| (format!("bin:{id}/drop"), c));
-        // The transfer goes straight from the pick approach to the drop pose, as the
-        // simulation's controller does (its whole path is collision-checked, so no
-        // stop above the bin is needed); the bin approach is checked as a target only.
-        if let (Some(pa), Some(d)) = (&pa, &d) {
-            legs.push((pa.clone(), d.clone()));
-            legs.push((d.clone(), pa.clone()));
-        }
-    }
+    // Motions: home → pick approach once, then pick approach ⇄ pick and pick approach
+    // ⇄ each drop. The transfer goes straight from the pick approach to the drop pose,
+    // as the simulation's controller does (its whole path is certified, so no stop
+    // above the bin is needed); the bin approach is checked as a target only.
+    let legs = plan.moves(cell);
     let t = &cell.thresholds;
-    for ((from, a), (to, b)) in &legs {
-        let m = check_move(cell, &col, &lever, (from, &a.q), (to, &b.q), &mut scratch);
+    for (from, to, a, b) in &legs {
+        let m = check_move(cell, col, &lever, (from, a), (to, b), &mut scratch);
         let need_c = MoveCheck::required_m(t.clearance_m, m.step_bound_m);
         let need_s = MoveCheck::required_m(t.self_clearance_m, m.step_bound_m);
         let timing = format!(
@@ -615,16 +620,23 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
     }
     if complete && !ev.cycles.is_empty() {
         let mean_s = ev.cycles.iter().map(|c| c.cycle_s).sum::<f64>() / ev.cycles.len() as f64;
-        let bound = 60.0 / mean_s;
+        let arm = 60.0 / mean_s;
+        let producer = ev.producer_rate_per_min;
+        let bound = arm.min(producer);
+        ev.arm_bound_per_min = Some(arm);
         ev.throughput_bound_per_min = Some(bound);
-        let producer = 60.0 / cell.producer.interval_s;
         let per: Vec<String> = ev
             .cycles
             .iter()
             .map(|c| format!("{} {:.2} s", c.color, c.cycle_s))
             .collect();
+        let limiter = if producer < arm {
+            "the producer"
+        } else {
+            "the arm"
+        };
         let msg = format!(
-            "cycle time {} (mean {mean_s:.2} s incl. 2 × {:.2} s gripper actuation): at most {bound:.1} cubes/min (the producer supplies {producer:.1}/min; required {:.1}/min)",
+            "cycle time {} (mean {mean_s:.2} s incl. 2 × {:.2} s gripper actuation): the arm moves at most {arm:.1} cubes/min, the producer supplies {producer:.1}/min; throughput bound {bound:.1}/min (set by {limiter}; required {:.1}/min)",
             per.join(", "),
             cell.tool.gripper.actuation_time_s,
             t.throughput_min_per_min
@@ -636,13 +648,20 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         };
         let mut f = Finding::new(CheckKind::Cycle, "throughput", outcome, msg);
         if outcome == Outcome::Fail {
-            let slowest = ev
-                .cycles
-                .iter()
-                .max_by(|a, b| a.cycle_s.total_cmp(&b.cycle_s))
-                .map(|c| c.slowest.clone())
-                .unwrap_or_default();
-            f = f.binding(format!("slowest move: {slowest}"));
+            if producer < arm {
+                f = f.binding(format!(
+                    "the producer supplies {producer:.1}/min (one cube every {:.2} s)",
+                    cell.producer.interval_s
+                ));
+            } else {
+                let slowest = ev
+                    .cycles
+                    .iter()
+                    .max_by(|a, b| a.cycle_s.total_cmp(&b.cycle_s))
+                    .map(|c| c.slowest.clone())
+                    .unwrap_or_default();
+                f = f.binding(format!("slowest move: {slowest}"));
+            }
         }
         ev.findings.push(f);
     } else {

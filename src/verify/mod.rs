@@ -51,7 +51,9 @@
 //!                    "min_clearance_at", "min_self_clearance_m", "min_self_clearance_at",
 //!                    "first_contact" } ],
 //!       "cycles": [ { "color", "bin", "moves", "motion_s", "actuation_s", "cycle_s", "slowest" } ],
-//!       "throughput_bound_per_min": f64|null, "producer_rate_per_min": f64,
+//!       "arm_bound_per_min": f64|null,             // 60 / mean cycle
+//!       "producer_rate_per_min": f64,              // 60 / producer.interval
+//!       "throughput_bound_per_min": f64|null,      // the lower of the two
 //!       "seeds": [ { "name", "seed_rad", "converged", "stop", "iterations", "pos_err_m",
 //!                    "rot_err_rad", "q_rad", "landed_branch", "nearest_branch",
 //!                    "nearest_q_rad", "within_limits" } ],
@@ -73,7 +75,6 @@ mod fixture;
 mod layout;
 mod margins;
 mod motion;
-mod plan;
 mod report;
 mod seeds;
 mod simulation;
@@ -87,7 +88,6 @@ pub use fix::{MAX_OFFSET_M, suggest_fix};
 pub use fixture::{Fixture, describe_offset};
 pub use margins::{MARGIN_KEYS, Margins};
 pub use motion::{CycleTime, MoveCheck, cartesian_bound_m, check_move, lever_arms_m};
-pub use plan::{Config, CyclePlan, Solver, joint_dist_rad, plan_cycle};
 pub use report::{CellReport, SCHEMA, Section, VerifyReport};
 pub use seeds::{SeedResult, check_seeds};
 pub use simulation::{SimSetting, SimSummary, certify};
@@ -154,8 +154,9 @@ pub fn verify_cell(
         targets: ev.targets,
         moves: ev.moves,
         cycles: ev.cycles,
+        arm_bound_per_min: ev.arm_bound_per_min,
         throughput_bound_per_min: ev.throughput_bound_per_min,
-        producer_rate_per_min: 60.0 / cell.producer.interval_s,
+        producer_rate_per_min: ev.producer_rate_per_min,
         seeds: ev.seeds,
         simulation: sim,
         findings,

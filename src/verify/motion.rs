@@ -180,6 +180,16 @@ impl MoveCheck {
         format!("{} -> {}", self.from, self.to)
     }
 
+    /// Whether the path is certified: no contact, and the clearance to the cell and
+    /// between links meets what [`MoveCheck::required_m`] asks at every check.
+    pub fn passes(&self, t: &crate::model::Thresholds) -> bool {
+        let need_c = Self::required_m(t.clearance_m, self.step_bound_m);
+        let need_s = Self::required_m(t.self_clearance_m, self.step_bound_m);
+        self.first_contact.is_none()
+            && self.min_clearance_m.is_none_or(|c| c >= need_c)
+            && self.min_self_clearance_m.is_none_or(|c| c >= need_s)
+    }
+
     /// Clearance the path needs at every check: the threshold, or half the step bound if
     /// that is larger (see the module docs).
     pub fn required_m(threshold_m: f64, step_bound_m: f64) -> f64 {

@@ -35,7 +35,9 @@ pub struct CellReport {
     pub moves: Vec<MoveCheck>,
     /// Per colour.
     pub cycles: Vec<CycleTime>,
-    /// `60 / mean cycle` (cubes/min).
+    /// The arm's bound `60 / mean cycle` (cubes/min).
+    pub arm_bound_per_min: Option<f64>,
+    /// The lower of the arm's bound and the producer's rate (cubes/min).
     pub throughput_bound_per_min: Option<f64>,
     /// The producer's rate (cubes/min).
     pub producer_rate_per_min: f64,
@@ -138,14 +140,15 @@ impl CellReport {
                 }
             }
         }
-        if let Some(b) = self.throughput_bound_per_min {
+        if let (Some(b), Some(arm)) = (self.throughput_bound_per_min, self.arm_bound_per_min) {
             s += &format!(
-                "  cycle   {}; throughput bound {b:.1} cubes/min\n",
+                "  cycle   {}; arm {arm:.1}/min, producer {:.1}/min: throughput bound {b:.1} cubes/min\n",
                 self.cycles
                     .iter()
                     .map(|c| format!("{} {:.2} s", c.color, c.cycle_s))
                     .collect::<Vec<_>>()
-                    .join(", ")
+                    .join(", "),
+                self.producer_rate_per_min
             );
         }
         let fails = self

@@ -15,8 +15,8 @@ use crate::kinematics::{BfgsSettings, Branch, StopReason, ik_bfgs, nearest_solut
 use crate::math::{Joints, wrap_pi};
 use crate::model::Cell;
 
-use super::plan::Solver;
 use super::{CheckKind, Finding, Outcome};
+use crate::motion::CellIk;
 
 /// Where one seed went.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -63,8 +63,8 @@ fn fmt_q(q: &Joints) -> String {
 
 /// Runs every seed. Returns the results, the findings, and the branch all converged
 /// seeds share (`None` when there are no seeds or they disagree).
-pub fn check_seeds(solver: &Solver) -> (Vec<SeedResult>, Vec<Finding>, Option<Branch>) {
-    let cell: &Cell = solver.cell;
+pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Branch>) {
+    let cell: &Cell = solver.cell();
     let mut results = Vec::new();
     let mut findings = Vec::new();
     for (name, seed) in &cell.targets.seeds {
