@@ -1,6 +1,7 @@
 //! Vision benchmarks on the built-in cell's camera (256×128): render a frame with three
-//! cubes near the stop point, and detect all three colours in it.
-//! Targets: render ≤ 5 ms, detect ≤ 100 µs.
+//! cubes near the stop point (alone, and with the robot's tool 15 cm over the stop
+//! point, filling much of the frame), and detect all three colours in it.
+//! Targets: render ≤ 5 ms (with or without the robot), detect ≤ 100 µs.
 
 use std::hint::black_box;
 
@@ -30,6 +31,34 @@ fn bench_vision(c: &mut Criterion) {
     });
     c.bench_function("render_256x128_aa4_noise", |b| {
         b.iter(|| render(black_box(&scene), &camera, &noisy).unwrap())
+    });
+    // The robot with its tool 15 cm over the stop point, tool down.
+    let robot = celldesign::collision::CollisionModel::new(&cell).unwrap();
+    let stop = cell.conveyor.stop_point_world();
+    let world_from_tcp = nalgebra::Isometry3::from_parts(
+        nalgebra::Translation3::from(stop.coords + nalgebra::Vector3::z() * 0.2),
+        cell.targets.world_from_tcp_down,
+    );
+    let base_from_tcp = cell.robot.world_from_base.inverse() * world_from_tcp;
+    let sols = celldesign::kinematics::ik_analytic_tcp(
+        &cell.robot,
+        &base_from_tcp,
+        &cell.tool.flange_from_tcp,
+        0.0,
+    )
+    .unwrap();
+    let q = celldesign::kinematics::nearest_solution(
+        &sols,
+        &cell.robot.limits,
+        &cell.targets.home,
+        &[1.0; 6],
+    )
+    .unwrap()
+    .q;
+    let mut with_robot = scene.clone();
+    with_robot.push_robot(&robot, &q);
+    c.bench_function("render_256x128_aa4_robot", |b| {
+        b.iter(|| render(black_box(&with_robot), &camera, &RenderOptions::default()).unwrap())
     });
     let image = render(&scene, &camera, &noisy).unwrap();
     let locator = CubeLocator::from_cell(&cell).unwrap();

@@ -1,7 +1,8 @@
 //! Synthetic camera and the colour-cube detector.
 //!
 //! - `camera`: pinhole intrinsics, projection and pixel rays ([`PinholeCamera`]).
-//! - `scene`: coloured shapes to render, built from a cell ([`Scene::from_cell`]).
+//! - `scene`: coloured shapes to render, built from a cell ([`Scene::from_cell`]), and
+//!   the robot at given joints from its collision links ([`Scene::push_robot`]).
 //! - `render`: ray-cast rendering with shading, noise and anti-aliasing.
 //! - `detect`: the seed project's per-colour pipeline, fixed ([`Detector`]).
 //! - `locate`: detections → cube positions on the belt, and pick selection.
@@ -19,6 +20,7 @@ pub use error::VisionError;
 pub use locate::{CubeLocator, LocatedCube};
 pub use render::{RenderOptions, render};
 pub use scene::{
-    BELT_RGB, CubePose, FLOOR_RGB, FRAME_RGB, OBSTACLE_RGB, PartPose, RAIL_RGB, Scene, SceneItem,
-    UnbuiltItem,
+    BELT_RGB, CubePose, FLOOR_RGB, FRAME_RGB, GRIPPER_RGB, OBSTACLE_RGB, PartPose, RAIL_RGB,
+    ROBOT_GREY_RGB, ROBOT_ITEM_PREFIX, ROBOT_JOINT_RGB, Scene, SceneItem, TIP_RGB, UnbuiltItem,
+    robot_link_rgb,
 };

@@ -6,7 +6,9 @@
 //!
 //! Anti-aliasing is adaptive: rays are cast through every pixel *corner*; a pixel
 //! whose four corners see the same face has exactly that face's colour (flat
-//! shading), every other pixel is supersampled with `n × n` rays on a regular grid.
+//! shading), a pixel whose four corners see the same curved solid (capsule, cylinder:
+//! the robot) gets the mean of the corners, every other pixel is supersampled with
+//! `n × n` rays on a regular grid.
 //! Detail thinner than a pixel that no corner sees can be missed.
 //!
 //! Culling: each item's world AABB is projected to a screen rectangle once per frame;
@@ -69,6 +71,12 @@ enum Geometry {
     /// [`ray_cuboid`] (parry's slab test, operation for operation, so the hits are
     /// bit-identical to parry's).
     Cuboid { half_m: [f64; 3] },
+    /// A capsule (segment `a`–`b` in the item frame, radius), traced analytically by
+    /// [`ray_capsule`]: the robot's links.
+    Capsule { a: PVec, b: PVec, radius_m: f64 },
+    /// A cylinder along the item's y axis (parry's convention), traced analytically by
+    /// [`ray_cylinder_y`]: the robot's base column and gripper, cylinder obstacles.
+    Cylinder { half_height_m: f64, radius_m: f64 },
     /// Any other shape, through parry's generic ray cast.
     Shape(SharedShape),
 }
@@ -105,9 +113,10 @@ struct Sample {
 struct Tracer<'a> {
     camera: &'a PinholeCamera,
     items: Vec<Prepared>,
-    /// Every item is a cuboid, so candidates may be tried nearest-bound first (the
-    /// cuboid test does not depend on the current best time of impact).
-    all_cuboids: bool,
+    /// Every item is traced analytically (cuboid, capsule, cylinder), so candidates may
+    /// be tried nearest-bound first (those tests do not depend on the current best time
+    /// of impact).
+    all_analytic: bool,
     light_world: Vector3<f64>,
     ambient: f64,
     background: [f32; 3],
@@ -192,9 +201,130 @@ fn cuboid_normal(side: i8, dir: &PVec) -> PVec {
     }
 }
 
+/// Smallest root `t ≥ 0` of `A·t² + 2·B·t + C = 0` (`A > 0`), if any.
+#[inline]
+fn first_root(a: f64, b: f64, c: f64) -> Option<f64> {
+    let h = b * b - a * c;
+    if h < 0.0 || a <= 0.0 {
+        return None;
+    }
+    let t = (-b - h.sqrt()) / a;
+    (t >= 0.0).then_some(t)
+}
+
+/// Where a ray `origin + t·dir` (item frame; `dir` need not be unit length, `t` is in
+/// units of it, as in parry) enters the capsule around segment `a`–`b`: the time of
+/// impact and the outward normal (unit; zero when the ray starts inside: solid, hit at
+/// 0, as parry reports it). The side is the infinite cylinder around the segment
+/// clipped to the segment's span; outside that span the ray meets an end sphere.
+#[inline]
+fn ray_capsule(
+    a: &PVec,
+    b: &PVec,
+    radius_m: f64,
+    origin: &PVec,
+    dir: &PVec,
+) -> Option<(f64, PVec)> {
+    let ba = *b - *a;
+    let oa = *origin - *a;
+    let baba = ba.dot(ba);
+    let r2 = radius_m * radius_m;
+    // Closest point of the segment to the origin: inside the capsule → hit at 0.
+    let s0 = if baba > 0.0 {
+        (oa.dot(ba) / baba).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    if (oa - ba * s0).length_squared() <= r2 {
+        return Some((0.0, PVec::ZERO));
+    }
+    let dd = dir.dot(*dir);
+    let bard = ba.dot(*dir);
+    let baoa = ba.dot(oa);
+    let rdoa = dir.dot(oa);
+    let oaoa = oa.dot(oa);
+    if baba > 0.0 {
+        let qa = baba * dd - bard * bard;
+        let qb = baba * rdoa - baoa * bard;
+        let qc = baba * oaoa - baoa * baoa - r2 * baba;
+        if let Some(t) = first_root(qa, qb, qc) {
+            let y = baoa + t * bard;
+            if y > 0.0 && y < baba {
+                let p = oa + *dir * t;
+                let n = p - ba * (y / baba);
+                return Some((t, n / radius_m));
+            }
+        }
+    }
+    // The end spheres: the nearer hit of the two (a ray can only enter the capsule
+    // through the sphere on the side where it missed the cylinder, but testing both
+    // costs little and needs no case analysis).
+    let mut best: Option<(f64, PVec)> = None;
+    for c in [*a, *b] {
+        let oc = *origin - c;
+        if let Some(t) = first_root(dd, dir.dot(oc), oc.dot(oc) - r2)
+            && best.is_none_or(|(bt, _)| t < bt)
+        {
+            best = Some((t, (oc + *dir * t) / radius_m));
+        }
+    }
+    best
+}
+
+/// Where a ray (item frame, as in [`ray_capsule`]) enters a solid cylinder of half
+/// height `half_height_m` along the y axis and radius `radius_m`: time of impact and
+/// outward normal (zero when the ray starts inside).
+#[inline]
+fn ray_cylinder_y(
+    half_height_m: f64,
+    radius_m: f64,
+    origin: &PVec,
+    dir: &PVec,
+) -> Option<(f64, PVec)> {
+    let (h, r2) = (half_height_m, radius_m * radius_m);
+    let rho2 = origin.x * origin.x + origin.z * origin.z;
+    if origin.y.abs() <= h && rho2 <= r2 {
+        return Some((0.0, PVec::ZERO));
+    }
+    let mut best: Option<(f64, PVec)> = None;
+    // Side: |(o + t·d)_xz|² = r².
+    let qa = dir.x * dir.x + dir.z * dir.z;
+    let qb = origin.x * dir.x + origin.z * dir.z;
+    if let Some(t) = first_root(qa, qb, rho2 - r2) {
+        let y = origin.y + t * dir.y;
+        if y.abs() <= h {
+            let (x, z) = (origin.x + t * dir.x, origin.z + t * dir.z);
+            best = Some((t, PVec::new(x / radius_m, 0.0, z / radius_m)));
+        }
+    }
+    // Caps: the plane of the cap facing the origin.
+    if dir.y != 0.0 && origin.y.abs() > h {
+        let cap_y = h.copysign(origin.y);
+        let t = (cap_y - origin.y) / dir.y;
+        if t >= 0.0 {
+            let (x, z) = (origin.x + t * dir.x, origin.z + t * dir.z);
+            if x * x + z * z <= r2 && best.is_none_or(|(bt, _)| t < bt) {
+                best = Some((t, PVec::new(0.0, 1f64.copysign(origin.y), 0.0)));
+            }
+        }
+    }
+    best
+}
+
 impl Tracer<'_> {
+    /// Whether item `k` is a curved solid (capsule or cylinder), whose shading varies
+    /// across a pixel even without an edge in it.
+    fn curved(&self, k: u32) -> bool {
+        self.items.get(k as usize).is_some_and(|p| {
+            matches!(
+                p.geometry,
+                Geometry::Capsule { .. } | Geometry::Cylinder { .. }
+            )
+        })
+    }
+
     /// Indices of the items whose screen rectangle overlaps the rows `[v0, v1]`: in
-    /// index order, or nearest lower bound first when every item is a cuboid.
+    /// index order, or nearest lower bound first when every item is traced analytically.
     fn candidates(&self, v0_px: f64, v1_px: f64) -> Vec<u32> {
         let mut c: Vec<u32> = (0..self.items.len() as u32)
             .filter(|&k| {
@@ -202,7 +332,7 @@ impl Tracer<'_> {
                 r[1] <= v1_px && r[3] >= v0_px
             })
             .collect();
-        if self.all_cuboids {
+        if self.all_analytic {
             c.sort_by(|&a, &b| {
                 let (ia, ib) = (&self.items[a as usize], &self.items[b as usize]);
                 ia.min_toi_m.total_cmp(&ib.min_toi_m).then(a.cmp(&b))
@@ -222,7 +352,7 @@ impl Tracer<'_> {
         for &k in candidates {
             let item = &self.items[k as usize];
             if item.min_toi_m > best_toi {
-                if self.all_cuboids {
+                if self.all_analytic {
                     break;
                 }
                 continue;
@@ -242,6 +372,27 @@ impl Tracer<'_> {
                     {
                         best_toi = toi;
                         let n_item = cuboid_normal(side, &dir_item);
+                        best = Some((k, item.world_from_item * vec_from_parry(n_item)));
+                    }
+                }
+                Geometry::Capsule { a, b, radius_m } => {
+                    if let Some((toi, n_item)) =
+                        ray_capsule(a, b, *radius_m, &item.origin_item, &dir_item)
+                        && beats(toi)
+                    {
+                        best_toi = toi;
+                        best = Some((k, item.world_from_item * vec_from_parry(n_item)));
+                    }
+                }
+                Geometry::Cylinder {
+                    half_height_m,
+                    radius_m,
+                } => {
+                    if let Some((toi, n_item)) =
+                        ray_cylinder_y(*half_height_m, *radius_m, &item.origin_item, &dir_item)
+                        && beats(toi)
+                    {
+                        best_toi = toi;
                         best = Some((k, item.world_from_item * vec_from_parry(n_item)));
                     }
                 }
@@ -385,11 +536,23 @@ pub fn render(
                 .sup(&(origin_camera_world.coords - maxs))
                 .sup(&Vector3::zeros());
             let world_from_item = *item.world_from_item.rotation.to_rotation_matrix().matrix();
-            let geometry = match item.shape.as_cuboid() {
-                Some(c) => Geometry::Cuboid {
+            let geometry = if let Some(c) = item.shape.as_cuboid() {
+                Geometry::Cuboid {
                     half_m: [c.half_extents.x, c.half_extents.y, c.half_extents.z],
-                },
-                None => Geometry::Shape(item.shape.clone()),
+                }
+            } else if let Some(c) = item.shape.as_capsule() {
+                Geometry::Capsule {
+                    a: c.segment.a,
+                    b: c.segment.b,
+                    radius_m: c.radius,
+                }
+            } else if let Some(c) = item.shape.as_cylinder() {
+                Geometry::Cylinder {
+                    half_height_m: c.half_height,
+                    radius_m: c.radius,
+                }
+            } else {
+                Geometry::Shape(item.shape.clone())
             };
             Some(Prepared {
                 geometry,
@@ -408,9 +571,9 @@ pub fn render(
         .collect();
     let tracer = Tracer {
         camera,
-        all_cuboids: items
+        all_analytic: items
             .iter()
-            .all(|p| matches!(p.geometry, Geometry::Cuboid { .. })),
+            .all(|p| !matches!(p.geometry, Geometry::Shape(_))),
         items,
         light_world: o.light_dir_world / light_norm,
         ambient: o.ambient,
@@ -443,9 +606,17 @@ pub fn render(
             let (top, bottom) = (&corners[j], &corners[j + 1]);
             for (i, px) in row.iter_mut().enumerate() {
                 let c = [top[i], top[i + 1], bottom[i], bottom[i + 1]];
-                let uniform = c.iter().all(|s| s.item == c[0].item && s.rgb == c[0].rgb);
-                if uniform {
+                let same_item = c.iter().all(|s| s.item == c[0].item);
+                if same_item && c.iter().all(|s| s.rgb == c[0].rgb) {
                     *px = c[0].rgb;
+                    continue;
+                }
+                if same_item && tracer.curved(c[0].item) {
+                    // One curved surface under all four corners: its shading varies
+                    // smoothly, so the corners' mean stands for the pixel.
+                    *px = std::array::from_fn(|ch| {
+                        0.25 * (c[0].rgb[ch] + c[1].rgb[ch] + c[2].rgb[ch] + c[3].rgb[ch])
+                    });
                     continue;
                 }
                 let mut acc = [0f32; 3];
@@ -492,4 +663,113 @@ pub fn render(
             }
         });
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parry3d_f64::query::PointQuery;
+    use parry3d_f64::shape::{Capsule, Cylinder, Shape};
+    use rand::Rng;
+
+    /// Compares an analytic ray cast with parry's on seeded random rays from outside
+    /// the shape, aimed near it: same hit or miss, time of impact to `toi_tol` (parry's
+    /// cylinder cast is iterative, to about 1e-8), our hit point on the surface to
+    /// 1e-12 m, the normal to 1e-6 (away from the rim, where the two may pick
+    /// different faces).
+    fn agree_with_parry(
+        shape: &dyn Shape,
+        cast: impl Fn(&PVec, &PVec) -> Option<(f64, PVec)>,
+        inside: impl Fn(&PVec) -> bool,
+        toi_tol: f64,
+    ) -> (usize, usize) {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut hits, mut misses) = (0, 0);
+        for _ in 0..20_000 {
+            let origin = PVec::new(
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(-1.5..1.5),
+            );
+            if inside(&origin) {
+                assert_eq!(cast(&origin, &PVec::X).map(|h| h.0), Some(0.0));
+                continue;
+            }
+            let aim = PVec::new(
+                rng.random_range(-0.4..0.4),
+                rng.random_range(-0.4..0.4),
+                rng.random_range(-0.4..0.4),
+            );
+            let scale = rng.random_range(0.3..3.0);
+            let dir = (aim - origin) * scale;
+            let ours = cast(&origin, &dir);
+            let theirs = shape.cast_local_ray_and_get_normal(&Ray::new(origin, dir), 1e9, true);
+            match (ours, theirs) {
+                (Some((t, n)), Some(h)) => {
+                    hits += 1;
+                    assert!(
+                        (t - h.time_of_impact).abs() < toi_tol * (1.0 + t),
+                        "toi {t} vs parry {}",
+                        h.time_of_impact
+                    );
+                    let off_m = shape.distance_to_local_point(origin + dir * t, false);
+                    assert!(off_m < 1e-12, "hit {off_m} m off the surface");
+                    assert!((n.length() - 1.0).abs() < 1e-9, "normal {n:?}");
+                    let p = origin + dir * t;
+                    let near_rim = (n - h.normal).length() > 1e-6;
+                    if near_rim {
+                        // Two faces meet here: both normals must face the ray.
+                        assert!(n.dot(dir) < 0.0 && h.normal.dot(dir) <= 0.0, "{p:?}");
+                    }
+                }
+                (None, None) => misses += 1,
+                (ours, theirs) => {
+                    // Grazing rays may differ by rounding: the hit is on the surface.
+                    let t = ours
+                        .map(|h| h.0)
+                        .or(theirs.map(|h| h.time_of_impact))
+                        .unwrap();
+                    let p = origin + dir * t;
+                    let d = shape.distance_to_local_point(p, true);
+                    assert!(d < 1e-7, "one-sided hit at {p:?}, {d} m off the surface");
+                }
+            }
+        }
+        (hits, misses)
+    }
+
+    #[test]
+    fn capsule_ray_cast_matches_parry() {
+        let (a, b, r) = (PVec::new(-0.3, 0.1, 0.0), PVec::new(0.25, -0.1, 0.2), 0.12);
+        let capsule = Capsule::new(a, b, r);
+        let (hits, misses) = agree_with_parry(
+            &capsule,
+            |o, d| ray_capsule(&a, &b, r, o, d),
+            |o| capsule.distance_to_local_point(*o, true) <= 0.0,
+            1e-9,
+        );
+        assert!(hits > 2000 && misses > 2000, "{hits} hits, {misses} misses");
+        // A degenerate capsule is a sphere.
+        let sphere = Capsule::new(a, a, r);
+        let (hits, _) = agree_with_parry(
+            &sphere,
+            |o, d| ray_capsule(&a, &a, r, o, d),
+            |o| (*o - a).length() <= r,
+            1e-9,
+        );
+        assert!(hits > 500, "{hits}");
+    }
+
+    #[test]
+    fn cylinder_ray_cast_matches_parry() {
+        let (h, r) = (0.3, 0.15);
+        let cylinder = Cylinder::new(h, r);
+        let (hits, misses) = agree_with_parry(
+            &cylinder,
+            |o, d| ray_cylinder_y(h, r, o, d),
+            |o| o.y.abs() <= h && o.x * o.x + o.z * o.z <= r * r,
+            1e-7,
+        );
+        assert!(hits > 2000 && misses > 2000, "{hits} hits, {misses} misses");
+    }
 }

@@ -2,7 +2,8 @@
 
 use parry3d_f64::shape::SharedShape;
 
-use crate::math::{Iso3, Point3, Translation3, UnitQuaternion, Vector3, point_to_parry};
+use crate::collision::{CollisionModel, LinkId};
+use crate::math::{Iso3, Joints, Point3, Translation3, UnitQuaternion, Vector3, point_to_parry};
 use crate::model::{Cell, ObstacleShape, PartColor};
 
 /// Belt surface colour (sRGB).
@@ -15,6 +16,33 @@ pub const FRAME_RGB: [u8; 3] = [90, 92, 96];
 pub const FLOOR_RGB: [u8; 3] = [105, 100, 92];
 /// Obstacle colour (sRGB).
 pub const OBSTACLE_RGB: [u8; 3] = [120, 120, 120];
+
+/// Robot link tubes and base: UR light grey (sRGB).
+pub const ROBOT_GREY_RGB: [u8; 3] = [200, 202, 204];
+/// Robot joint housings: UR light blue (sRGB). Its HSV saturation (≈ 93 of 255) stays
+/// below the default blue cube range's `s_min` = 100, so the arm in the camera frame
+/// occludes cubes without being detected as a blue cube itself.
+pub const ROBOT_JOINT_RGB: [u8; 3] = [140, 175, 220];
+/// Gripper body (sRGB).
+pub const GRIPPER_RGB: [u8; 3] = [62, 62, 66];
+/// Gripper tip, cup lip or fingers (sRGB).
+pub const TIP_RGB: [u8; 3] = [35, 35, 38];
+
+/// Prefix of the names of the robot's scene items (`robot/upper arm`, …).
+pub const ROBOT_ITEM_PREFIX: &str = "robot/";
+
+/// The colour a robot link is drawn in: joint housings (shoulder, elbow, wrists) UR
+/// light blue, the base column and the two arm tubes UR light grey, the gripper dark.
+pub fn robot_link_rgb(id: LinkId) -> [u8; 3] {
+    match id {
+        LinkId::Base | LinkId::UpperArm | LinkId::Forearm => ROBOT_GREY_RGB,
+        LinkId::Shoulder | LinkId::Elbow | LinkId::Wrist1 | LinkId::Wrist2 | LinkId::Wrist3 => {
+            ROBOT_JOINT_RGB
+        }
+        LinkId::Gripper => GRIPPER_RGB,
+        LinkId::Tip => TIP_RGB,
+    }
+}
 
 /// Thickness of the rendered belt slab below its top surface (m).
 const BELT_THICKNESS_M: f64 = 0.03;
@@ -156,6 +184,35 @@ impl Scene {
     ) {
         let shape = SharedShape::cuboid(half_extents_m.x, half_extents_m.y, half_extents_m.z);
         self.push(name, shape, world_from_box, rgb);
+    }
+
+    /// Adds the robot at joints `q` (rad): one item per collision link of `robot`
+    /// (capsules and cylinders, the tool included), each at its world pose
+    /// [`CollisionModel::robot_shapes`], named `robot/<link>` and coloured by
+    /// [`robot_link_rgb`]. The drawing is the collision geometry, so what the camera
+    /// sees occluded is what the collision checks treat as solid.
+    pub fn push_robot(&mut self, robot: &CollisionModel, q: &Joints) {
+        for (id, shape, world_from_shape) in robot.robot_shapes(q) {
+            self.push(
+                format!("{ROBOT_ITEM_PREFIX}{}", id.name()),
+                shape.clone(),
+                world_from_shape,
+                robot_link_rgb(id),
+            );
+        }
+    }
+
+    /// Moves the robot to joints `q` (rad): removes every `robot/…` item and adds the
+    /// robot again with [`Scene::push_robot`]. For a scene rendered frame after frame.
+    pub fn set_robot(&mut self, robot: &CollisionModel, q: &Joints) {
+        self.remove_robot();
+        self.push_robot(robot, q);
+    }
+
+    /// Removes the robot's items (those named `robot/…`).
+    pub fn remove_robot(&mut self) {
+        self.items
+            .retain(|item| !item.name.starts_with(ROBOT_ITEM_PREFIX));
     }
 
     /// Adds an upright cube of edge `size_m` coloured by its [`PartColor::rgb`].
@@ -415,5 +472,96 @@ mod tests {
             n_lean > 1.2 * n_up,
             "leaning cube {n_lean} px vs upright {n_up} px"
         );
+    }
+
+    /// Joints that put the TCP `height_m` above the top of a cube at the stop point,
+    /// tool down, nearest home.
+    fn over_stop(cell: &Cell, height_m: f64) -> Joints {
+        use crate::kinematics::{ik_analytic_tcp, nearest_solution};
+        let stop = cell.conveyor.stop_point_world();
+        let top_world = stop + Vector3::z() * (cell.producer.cube_size_m + height_m);
+        let world_from_tcp = Iso3::from_parts(
+            Translation3::from(top_world.coords),
+            cell.targets.world_from_tcp_down,
+        );
+        let base_from_tcp = cell.robot.world_from_base.inverse() * world_from_tcp;
+        let sols =
+            ik_analytic_tcp(&cell.robot, &base_from_tcp, &cell.tool.flange_from_tcp, 0.0).unwrap();
+        nearest_solution(&sols, &cell.robot.limits, &cell.targets.home, &[1.0; 6])
+            .expect("the stop point is reachable in the default cell")
+            .q
+    }
+
+    #[test]
+    fn the_arm_over_the_pick_hides_the_cube_and_at_home_it_does_not() {
+        let cell = default_cell();
+        let camera = PinholeCamera::from_camera(&cell.camera).unwrap();
+        let robot = CollisionModel::new(&cell).unwrap();
+        let cube = CubePose {
+            color: PartColor::Red,
+            center_world: cell.conveyor.stop_point_world()
+                + Vector3::z() * (0.5 * cell.producer.cube_size_m),
+            yaw_rad: 0.0,
+        };
+        let mut scene = Scene::from_cell(&cell, &[cube]);
+        let alone = red_pixels(&scene, &camera);
+        assert!(alone > 100, "the cube alone covers {alone} px");
+
+        // At home the arm stands over its base, out of the camera's view: the cube is
+        // seen whole, and the frame is the frame without the robot.
+        scene.push_robot(&robot, &cell.targets.home);
+        assert_eq!(
+            scene.items.len(),
+            Scene::from_cell(&cell, &[cube]).items.len() + 10
+        );
+        assert_eq!(red_pixels(&scene, &camera), alone);
+
+        // The tool 2 cm over the cube, between it and the camera: the gripper and the
+        // wrist cover the cube.
+        let q = over_stop(&cell, 0.02);
+        scene.set_robot(&robot, &q);
+        assert_eq!(
+            scene.items.len(),
+            Scene::from_cell(&cell, &[cube]).items.len() + 10
+        );
+        let hidden = red_pixels(&scene, &camera);
+        assert!(
+            hidden * 50 <= alone,
+            "with the arm over it the cube still shows {hidden} px of {alone}"
+        );
+        // Removing the robot restores the cube.
+        scene.remove_robot();
+        assert_eq!(red_pixels(&scene, &camera), alone);
+    }
+
+    #[test]
+    fn the_arm_in_view_is_drawn_in_its_colours_and_not_seen_as_a_cube() {
+        use crate::vision::{CubeLocator, Detector, DetectorConfig};
+        let cell = default_cell();
+        let camera = PinholeCamera::from_camera(&cell.camera).unwrap();
+        let robot = CollisionModel::new(&cell).unwrap();
+        let mut scene = Scene::from_cell(&cell, &[]);
+        scene.push_robot(&robot, &over_stop(&cell, 0.15));
+        let img = render(&scene, &camera, &RenderOptions::default()).unwrap();
+        let near = |p: &image::Rgb<u8>, c: [u8; 3]| {
+            // Shading scales the colour: compare chromaticity, not brightness.
+            let (s, t) = (
+                p.0.iter().map(|&x| x as f64).sum::<f64>(),
+                c.iter().map(|&x| x as f64).sum::<f64>(),
+            );
+            s > 30.0 && (0..3).all(|k| (p[k] as f64 / s - c[k] as f64 / t).abs() < 0.01)
+        };
+        let joint_px = img.pixels().filter(|p| near(p, ROBOT_JOINT_RGB)).count();
+        let grip_px = img.pixels().filter(|p| near(p, GRIPPER_RGB)).count();
+        assert!(joint_px > 50, "joint-blue pixels: {joint_px}");
+        assert!(grip_px > 50, "gripper pixels: {grip_px}");
+        let locator = CubeLocator::from_cell(&cell).unwrap();
+        let mut detector = Detector::new(DetectorConfig::from_params(
+            &cell.vision,
+            locator.expected_top_area_px(),
+        ))
+        .unwrap();
+        let found = detector.detect(&img, &PartColor::ALL).unwrap();
+        assert!(found.is_empty(), "the arm was detected as {found:?}");
     }
 }
