@@ -3,6 +3,7 @@
 mod cli;
 mod collision;
 mod kinematics;
+mod motion_profile;
 mod sim;
 mod verify;
 mod vision;

@@ -12,3 +12,8 @@
 pub mod path;
 pub mod planner;
 pub mod profile;
+
+pub use profile::{
+    JointSample, LimitKind, MotionLimits, PathTrajectory, ProfileError, ProfileKind, PtpMove,
+    QuinticMove, Synchronisation, Trajectory, point_to_point,
+};

@@ -1,1 +1,1354 @@
-//! (work in progress: see the module list in `crate::motion`)
+//! Time parametrisation of joint-space moves: time-optimal synchronised point-to-point
+//! profiles, blended multi-waypoint paths, and the 3-4-5 quintic kept for comparison.
+//!
+//! # Point-to-point: [`PtpMove`]
+//! A rest-to-rest move from `start` to `goal` under per-joint limits on speed `V`,
+//! acceleration `A` and (optionally) jerk `J` ([`MotionLimits`]).
+//!
+//! **One joint, acceleration-limited** (the classic bang-coast-bang, Biagiotti &
+//! Melchiorri, *Trajectory Planning for Automatic Machines and Robots*, 2008, §3.2):
+//! for a distance `d`, if `d ≥ V²/A` the profile is a trapezoid
+//! (`T = d/V + V/A`, the speed limit binds), otherwise a triangle with peak speed
+//! `√(dA)` (`T = 2√(d/A)`, the acceleration limit binds).
+//!
+//! **One joint, jerk-limited** (the 7-segment "double S", same book §3.4): jerk `±J`
+//! phases of `tj`, an acceleration plateau of `ta`, a cruise of `tv`, mirrored for the
+//! deceleration. With peak speed `v` the acceleration phase lasts
+//! `t_acc(v) = v/A + A/J` when `v ≥ A²/J` (the plateau `A` is reached), otherwise
+//! `t_acc(v) = 2√(v/J)` (peak acceleration `√(vJ)` < `A`); it covers `v·t_acc/2`, so the
+//! move lasts `T(v) = t_acc(v) + d/v` as long as `v·t_acc(v) ≤ d`. The peak speed
+//! that needs no cruise solves `v·t_acc(v) = d`: `v = A/2·(√(A²/J² + 4d/A) − A/J)` when
+//! `d ≥ 2A³/J²`, else `v = (d²J/4)^⅓`. The minimum time uses `min(V, that)`.
+//!
+//! **Synchronisation.** Every joint starts and stops together, at the duration
+//! `T = maxᵢ Tᵢ` of the slowest joint (for rest-to-rest moves every longer duration is
+//! feasible for every joint, so this is the time-optimal synchronised duration, the one
+//! Ruckig computes: Berscheid & Kröger, "Jerk-limited Real-time Trajectory Generation
+//! with Arbitrary Target States", RSS 2021). Each other joint is re-timed to exactly
+//! `T` ([`Synchronisation`]):
+//! - **phase** (the default): when the slowest joint's profile, scaled by `dᵢ/d_k`, is
+//!   within joint `i`'s limits for every joint, all joints share one normalised profile
+//!   and the move is a **straight line in joint space** (Ruckig's
+//!   `Synchronization::Phase`); otherwise the move falls back to
+//! - **time**: each joint keeps its acceleration (and jerk) limit and lowers its cruise
+//!   speed until it lasts `T`. `T(v)` above is decreasing in `v`, so the speed is unique:
+//!   `v = 2d / (T + √(T² − 4d/A))` without jerk; with jerk and a plateau
+//!   `v = 2d / (B + √(B² − 4d/A))`, `B = T − A/J`; with jerk and no plateau
+//!   `tj = √(v/J)` is the root in `(0, T/4]` of `tj²(T − 2tj) = d/J`, found by
+//!   bisection. The joints then leave the straight line (each is still monotone);
+//!   [`PtpMove::max_deviation_rad`] bounds by how much.
+//! - **straight**: always a straight line: the normalised progress `s ∈ [0, 1]` gets the
+//!   fastest profile under `minᵢ Vᵢ/dᵢ`, `minᵢ Aᵢ/dᵢ`, `minᵢ Jᵢ/dᵢ`. Its duration equals
+//!   the optimum when phase synchronisation succeeds, and is longer otherwise.
+//!
+//! [`PtpMove::limiting`] names the slowest joint and the limit that sets its time: the
+//! speed limit if it cruises at `V`, else the acceleration limit if it reaches the
+//! plateau `A`, else the jerk limit.
+//!
+//! # Multi-waypoint paths: [`PathTrajectory`]
+//! Linear segments with parabolic blends (LSPB; Craig, *Introduction to Robotics*,
+//! 3rd ed., §7.3; Kunz & Stilman, "Turning Paths Into Trajectories Using Parabolic
+//! Blends", 2011). Each segment `k` of the polyline `w₀ … wₙ` is crossed in a straight
+//! line at constant joint velocity `v_k = (w_{k+1} − w_k)/D_k`; at each waypoint a blend
+//! of duration `tb_k` with constant acceleration `(v_k − v_{k−1})/tb_k` (with
+//! `v_{−1} = vₙ = 0`: the first and last blends start and stop the arm on the
+//! segment) cuts the corner. All joints share the blend times (one joint accelerates
+//! at its limit), so outside the interior blends the arm is exactly on the polyline,
+//! and within the blend at waypoint `k` joint `i` is at most `|Δv_{k,i}|·tb_k/8` from
+//! the point of the polyline at the same time (the parabola's deviation from its two
+//! tangents, largest at the blend's middle). [`PathTrajectory::max_deviation_rad`]
+//! returns that bound per joint. The segment durations start at the speed limit and
+//! are lengthened until neighbouring blends no longer overlap (per segment, then a
+//! global scaling that always succeeds); this is feasible but not time-optimal (a
+//! TOPP along the path would be faster on long gentle curves).
+//! [`PathTrajectory::new`] keeps the blended timing only when it is faster than
+//! stopping at every waypoint ([`PathTrajectory::with_stops`]); a 2-waypoint path is
+//! exactly the [`PtpMove`].
+//!
+//! # Not supported
+//! - Moves that do not start and end at rest (no target velocities).
+//! - Jerk limits on blended paths: with jerk limits, [`PathTrajectory::new`] stops at
+//!   every waypoint with jerk-limited [`PtpMove`]s.
+//! - Position limits: the profiles are monotone per joint between rest points (the
+//!   point-to-point move never leaves the box between `start` and `goal`), and a blend
+//!   stays within [`PathTrajectory::max_deviation_rad`] of the polyline; the caller
+//!   checks the polyline against the joint range.
+//! - Asymmetric limits (`v_min ≠ −v_max`).
+//!
+//! # The 3-4-5 quintic: [`QuinticMove`]
+//! `s(τ) = 6τ⁵ − 15τ⁴ + 10τ³`, `τ = t / T ∈ [0, 1]`, `q(t) = q₀ + Δ·s(τ)`: zero velocity
+//! and acceleration at both ends. Peak speed is `15/8 · Δ / T` (at τ = ½), peak
+//! acceleration `10/√3 · Δ / T²` (at τ = ½ ∓ √3/6), peak jerk `60 · Δ / T³` (at the
+//! ends). [`QuinticMove::timed`] picks the shortest `T` for which the slowest joint
+//! respects both its speed and its acceleration limit; every joint shares that `T`, so
+//! they start and stop together.
+
+use serde::{Deserialize, Serialize};
+
+use crate::math::Joints;
+use crate::model::JointLimits;
+
+// ---------------------------------------------------------------------------------------
+// The 3-4-5 quintic.
+// ---------------------------------------------------------------------------------------
+
+/// Peak of `ds/dτ` for the 3-4-5 polynomial.
+pub const PEAK_VEL_FACTOR: f64 = 15.0 / 8.0;
+/// Peak of `d²s/dτ²` for the 3-4-5 polynomial: `10/√3`.
+pub const PEAK_ACC_FACTOR: f64 = 5.773_502_691_896_258;
+/// Peak of `|d³s/dτ³|` for the 3-4-5 polynomial (at τ = 0 and τ = 1).
+pub const PEAK_JERK_FACTOR: f64 = 60.0;
+
+/// `s(τ)`, `ds/dτ`, `d²s/dτ²` of the 3-4-5 polynomial, τ clamped to [0, 1].
+#[inline]
+pub fn quintic_345(tau: f64) -> (f64, f64, f64) {
+    let t = tau.clamp(0.0, 1.0);
+    let t2 = t * t;
+    let t3 = t2 * t;
+    let s = t3 * (10.0 + t * (-15.0 + 6.0 * t));
+    let ds = 30.0 * t2 * (1.0 - t) * (1.0 - t);
+    let dds = 60.0 * t * (1.0 + t * (-3.0 + 2.0 * t));
+    (s, ds, dds)
+}
+
+/// Shortest duration (s) for a joint-space move of `delta_rad` under the per-joint speed
+/// and acceleration limits, never less than `min_duration_s`.
+pub fn min_duration_s(
+    delta_rad: &Joints,
+    speed_rad_s: &Joints,
+    accel_rad_s2: &Joints,
+    min_duration_s: f64,
+) -> f64 {
+    let mut t = min_duration_s;
+    for i in 0..6 {
+        let d = delta_rad[i].abs();
+        let t_vel = PEAK_VEL_FACTOR * d / speed_rad_s[i];
+        let t_acc = (PEAK_ACC_FACTOR * d / accel_rad_s2[i]).sqrt();
+        t = t.max(t_vel).max(t_acc);
+    }
+    t
+}
+
+/// One quintic move from `start` to `goal` in `duration_s`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QuinticMove {
+    /// Start configuration (rad).
+    pub start: Joints,
+    /// Goal configuration (rad).
+    pub goal: Joints,
+    /// Duration (s), > 0.
+    pub duration_s: f64,
+}
+
+/// A sample of a move: position, velocity and acceleration per joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointSample {
+    /// Position (rad).
+    pub q: Joints,
+    /// Velocity (rad/s).
+    pub qd: Joints,
+    /// Acceleration (rad/s²).
+    pub qdd: Joints,
+}
+
+impl JointSample {
+    /// At rest at `q`.
+    pub fn at_rest(q: Joints) -> Self {
+        Self {
+            q,
+            qd: [0.0; 6],
+            qdd: [0.0; 6],
+        }
+    }
+}
+
+impl QuinticMove {
+    /// The fastest move within the limits (and at least `floor_s` long).
+    pub fn timed(
+        start: Joints,
+        goal: Joints,
+        speed_rad_s: &Joints,
+        accel_rad_s2: &Joints,
+        floor_s: f64,
+    ) -> Self {
+        let delta: Joints = std::array::from_fn(|i| goal[i] - start[i]);
+        let duration_s =
+            min_duration_s(&delta, speed_rad_s, accel_rad_s2, floor_s).max(f64::MIN_POSITIVE);
+        Self {
+            start,
+            goal,
+            duration_s,
+        }
+    }
+
+    /// The fastest move within `limits`, the jerk limit included when there is one
+    /// (`T ≥ (60·|Δ|/J)^⅓`).
+    pub fn within(start: Joints, goal: Joints, limits: &MotionLimits) -> Self {
+        let mut m = Self::timed(start, goal, &limits.speed_rad_s, &limits.accel_rad_s2, 0.0);
+        if let Some(j) = &limits.jerk_rad_s3 {
+            for i in 0..6 {
+                let d = (goal[i] - start[i]).abs();
+                m.duration_s = m.duration_s.max((PEAK_JERK_FACTOR * d / j[i]).cbrt());
+            }
+        }
+        m
+    }
+
+    /// The state at time `t_s` after the start (clamped to the move).
+    pub fn sample(&self, t_s: f64) -> JointSample {
+        let (s, ds, dds) = quintic_345(t_s / self.duration_s);
+        let inv_t = 1.0 / self.duration_s;
+        let mut out = JointSample::at_rest([0.0; 6]);
+        for i in 0..6 {
+            let d = self.goal[i] - self.start[i];
+            out.q[i] = self.start[i] + d * s;
+            out.qd[i] = d * ds * inv_t;
+            out.qdd[i] = d * dds * inv_t * inv_t;
+        }
+        out
+    }
+
+    /// Largest `|velocity| / limit` and `|acceleration| / limit` over the joints, from
+    /// the closed-form peaks: both are ≤ 1 for a move built by [`QuinticMove::timed`].
+    pub fn peak_ratios(&self, speed_rad_s: &Joints, accel_rad_s2: &Joints) -> (f64, f64) {
+        let t = self.duration_s;
+        let mut v: f64 = 0.0;
+        let mut a: f64 = 0.0;
+        for i in 0..6 {
+            let d = (self.goal[i] - self.start[i]).abs();
+            v = v.max(PEAK_VEL_FACTOR * d / t / speed_rad_s[i]);
+            a = a.max(PEAK_ACC_FACTOR * d / (t * t) / accel_rad_s2[i]);
+        }
+        (v, a)
+    }
+
+    /// The joint and the limit that set the duration (the largest of the per-joint
+    /// lower bounds `15/8·d/V`, `√(10/√3·d/A)`, `(60·d/J)^⅓`).
+    pub fn limiting(&self, limits: &MotionLimits) -> (usize, LimitKind) {
+        let mut best = (0.0, 0, LimitKind::Speed);
+        for i in 0..6 {
+            let d = (self.goal[i] - self.start[i]).abs();
+            let mut cands = [
+                (
+                    PEAK_VEL_FACTOR * d / limits.speed_rad_s[i],
+                    LimitKind::Speed,
+                ),
+                (
+                    (PEAK_ACC_FACTOR * d / limits.accel_rad_s2[i]).sqrt(),
+                    LimitKind::Acceleration,
+                ),
+                (0.0, LimitKind::Jerk),
+            ];
+            if let Some(j) = &limits.jerk_rad_s3 {
+                cands[2].0 = (PEAK_JERK_FACTOR * d / j[i]).cbrt();
+            }
+            for (t, kind) in cands {
+                if t > best.0 {
+                    best = (t, i, kind);
+                }
+            }
+        }
+        (best.1, best.2)
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Limits, errors, kinds.
+// ---------------------------------------------------------------------------------------
+
+/// Per-joint kinematic limits for timing a move (symmetric: `|qd| ≤ V`, `|qdd| ≤ A`,
+/// `|qddd| ≤ J`). Every value must be positive and finite ([`MotionLimits::validate`]);
+/// `jerk_rad_s3 = None` means acceleration-limited profiles (infinite jerk).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionLimits {
+    /// Speed limit per joint (rad/s).
+    pub speed_rad_s: Joints,
+    /// Acceleration limit per joint (rad/s²).
+    pub accel_rad_s2: Joints,
+    /// Jerk limit per joint (rad/s³), or none.
+    pub jerk_rad_s3: Option<Joints>,
+}
+
+impl MotionLimits {
+    /// The speed and acceleration limits of a (validated) robot model, plus an optional
+    /// jerk limit.
+    pub fn from_joint_limits(limits: &JointLimits, jerk_rad_s3: Option<Joints>) -> Self {
+        Self {
+            speed_rad_s: limits.speed_rad_s,
+            accel_rad_s2: limits.accel_rad_s2,
+            jerk_rad_s3,
+        }
+    }
+
+    /// Checks that every limit is positive and finite.
+    pub fn validate(&self) -> Result<(), ProfileError> {
+        let check = |quantity: &'static str, v: &Joints| {
+            for (joint, &value) in v.iter().enumerate() {
+                if !(value.is_finite() && value > 0.0) {
+                    return Err(ProfileError::BadLimit {
+                        joint,
+                        quantity,
+                        value,
+                    });
+                }
+            }
+            Ok(())
+        };
+        check("speed", &self.speed_rad_s)?;
+        check("acceleration", &self.accel_rad_s2)?;
+        if let Some(j) = &self.jerk_rad_s3 {
+            check("jerk", j)?;
+        }
+        Ok(())
+    }
+}
+
+/// Why a profile cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ProfileError {
+    /// A limit is zero, negative, infinite or NaN.
+    #[error("joint {joint}: {quantity} limit {value} is not a positive finite number")]
+    BadLimit {
+        /// Joint index (0-based).
+        joint: usize,
+        /// "speed", "acceleration" or "jerk".
+        quantity: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A path needs a start and a goal.
+    #[error("a path needs at least 2 waypoints, got {0}")]
+    TooFewWaypoints(usize),
+    /// A waypoint has a NaN or infinite joint value.
+    #[error("waypoint {waypoint}, joint {joint}: {value} is not a finite angle")]
+    BadWaypoint {
+        /// Waypoint index.
+        waypoint: usize,
+        /// Joint index (0-based).
+        joint: usize,
+        /// The value given.
+        value: f64,
+    },
+}
+
+/// Which limit of the slowest joint sets a move's duration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LimitKind {
+    /// The joint cruises at its speed limit.
+    Speed,
+    /// The joint reaches its acceleration limit (and never its speed limit).
+    Acceleration,
+    /// The joint reaches neither: its jerk limit sets the time.
+    Jerk,
+}
+
+impl LimitKind {
+    /// "speed", "acceleration" or "jerk".
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Speed => "speed",
+            Self::Acceleration => "acceleration",
+            Self::Jerk => "jerk",
+        }
+    }
+}
+
+/// How the joints of a [`PtpMove`] are brought to the common duration.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Synchronisation {
+    /// One shared normalised profile (a straight line in joint space) when that stays
+    /// within every joint's limits at the optimal duration, else [`Self::Time`].
+    #[default]
+    Phase,
+    /// Each joint's own profile, its cruise speed lowered to last the optimal duration.
+    Time,
+    /// Always a straight line in joint space, at the fastest duration that allows it
+    /// (≥ the optimum).
+    Straight,
+}
+
+/// Which time parametrisation point-to-point moves use (`[motion] profile`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ProfileKind {
+    /// Synchronised time-optimal profiles ([`PtpMove`]).
+    #[default]
+    TimeOptimal,
+    /// The 3-4-5 quintic ([`QuinticMove`]), the original project's moves.
+    Quintic,
+}
+
+impl ProfileKind {
+    /// "time-optimal" or "quintic", as in the cell file.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::TimeOptimal => "time-optimal",
+            Self::Quintic => "quintic",
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// One joint's rest-to-rest profile.
+// ---------------------------------------------------------------------------------------
+
+/// One joint's symmetric rest-to-rest profile over a distance `dist ≥ 0`: jerk `+J` for
+/// `tj`, acceleration `A` for `ta`, jerk `−J` for `tj`, cruise at `vel` for `tv`, then
+/// the mirror image. `tj = 0` is the acceleration-limited trapezoid (`vel = A·ta`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct Axis {
+    dist: f64,
+    jerk: f64,
+    accel: f64,
+    vel: f64,
+    tj: f64,
+    ta: f64,
+    tv: f64,
+}
+
+impl Axis {
+    fn duration(&self) -> f64 {
+        2.0 * (2.0 * self.tj + self.ta) + self.tv
+    }
+
+    /// A profile given its peak speed `v` and limits, with cruise `tv`.
+    fn from_peak(dist: f64, v: f64, a_max: f64, j_max: Option<f64>, tv: f64) -> Self {
+        match j_max {
+            None => Self {
+                dist,
+                jerk: 0.0,
+                accel: a_max,
+                vel: v,
+                tj: 0.0,
+                ta: v / a_max,
+                tv,
+            },
+            Some(j) if v * j >= a_max * a_max => Self {
+                dist,
+                jerk: j,
+                accel: a_max,
+                vel: v,
+                tj: a_max / j,
+                ta: v / a_max - a_max / j,
+                tv,
+            },
+            Some(j) => {
+                let tj = (v / j).sqrt();
+                Self {
+                    dist,
+                    jerk: j,
+                    accel: j * tj,
+                    vel: v,
+                    tj,
+                    ta: 0.0,
+                    tv,
+                }
+            }
+        }
+    }
+
+    /// The minimum-time profile and which limit sets it.
+    fn min_time(dist: f64, v_max: f64, a_max: f64, j_max: Option<f64>) -> (Self, LimitKind) {
+        if dist <= 0.0 {
+            return (Self::default(), LimitKind::Speed);
+        }
+        // Peak speed reachable without cruising.
+        let v_reach = match j_max {
+            None => (dist * a_max).sqrt(),
+            Some(j) => {
+                if dist * j * j >= 2.0 * a_max * a_max * a_max {
+                    let r = a_max / j;
+                    0.5 * a_max * ((r * r + 4.0 * dist / a_max).sqrt() - r)
+                } else {
+                    (dist * dist * j / 4.0).cbrt()
+                }
+            }
+        };
+        let (v, kind) = if v_max < v_reach {
+            (v_max, LimitKind::Speed)
+        } else {
+            let kind = match j_max {
+                Some(j) if v_reach * j < a_max * a_max => LimitKind::Jerk,
+                _ => LimitKind::Acceleration,
+            };
+            (v_reach, kind)
+        };
+        let mut ax = Self::from_peak(dist, v, a_max, j_max, 0.0);
+        let t1 = 2.0 * ax.tj + ax.ta;
+        ax.tv = if kind == LimitKind::Speed {
+            (dist / v - t1).max(0.0)
+        } else {
+            0.0
+        };
+        (ax, kind)
+    }
+
+    /// The profile over `dist` lasting exactly `t_s` (≥ the minimum time), keeping the
+    /// acceleration and jerk limits and lowering the cruise speed.
+    fn timed(dist: f64, v_max: f64, a_max: f64, j_max: Option<f64>, t_s: f64) -> Self {
+        if dist <= 0.0 {
+            return Self::default();
+        }
+        let v = match j_max {
+            None => 2.0 * dist / (t_s + (t_s * t_s - 4.0 * dist / a_max).max(0.0).sqrt()),
+            Some(j) => {
+                let r = a_max / j;
+                let t_star = 2.0 * r + dist * j / (a_max * a_max);
+                if dist * j * j >= 2.0 * a_max * a_max * a_max && t_s < t_star {
+                    let b = t_s - r;
+                    2.0 * dist / (b + (b * b - 4.0 * dist / a_max).max(0.0).sqrt())
+                } else {
+                    // tj² (T − 2 tj) = d / J on (0, T/4]; the left side increases there.
+                    let target = dist / j;
+                    let (mut lo, mut hi) = (0.0, 0.25 * t_s);
+                    for _ in 0..200 {
+                        let mid = 0.5 * (lo + hi);
+                        if mid <= lo || mid >= hi {
+                            break;
+                        }
+                        if mid * mid * (t_s - 2.0 * mid) < target {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                    let tj = 0.5 * (lo + hi);
+                    j * tj * tj
+                }
+            }
+        }
+        .min(v_max);
+        let mut ax = Self::from_peak(dist, v, a_max, j_max, 0.0);
+        ax.tv = (t_s - 2.0 * (2.0 * ax.tj + ax.ta)).max(0.0);
+        ax
+    }
+
+    /// The same timing over `dist·ratio` (every magnitude scaled).
+    fn scaled(&self, ratio: f64) -> Self {
+        Self {
+            dist: self.dist * ratio,
+            jerk: self.jerk * ratio,
+            accel: self.accel * ratio,
+            vel: self.vel * ratio,
+            ..*self
+        }
+    }
+
+    /// Distance, speed, acceleration at `t` into the acceleration phase
+    /// (`0 ≤ t ≤ 2 tj + ta`).
+    #[inline]
+    fn accel_phase(&self, t: f64) -> (f64, f64, f64) {
+        let (j, a, tj) = (self.jerk, self.accel, self.tj);
+        if tj <= 0.0 {
+            return (0.5 * a * t * t, a * t, a);
+        }
+        if t <= tj {
+            return (j * t * t * t / 6.0, 0.5 * j * t * t, j * t);
+        }
+        let v1 = 0.5 * j * tj * tj;
+        let x1 = j * tj * tj * tj / 6.0;
+        let u = t - tj;
+        if u <= self.ta {
+            return (x1 + v1 * u + 0.5 * a * u * u, v1 + a * u, a);
+        }
+        let v2 = v1 + a * self.ta;
+        let x2 = x1 + v1 * self.ta + 0.5 * a * self.ta * self.ta;
+        let u = u - self.ta;
+        (
+            x2 + v2 * u + 0.5 * a * u * u - j * u * u * u / 6.0,
+            v2 + a * u - 0.5 * j * u * u,
+            a - j * u,
+        )
+    }
+
+    /// Distance from the start, speed, acceleration at `t` (clamped to the profile).
+    #[inline]
+    fn eval(&self, t: f64) -> (f64, f64, f64) {
+        let total = self.duration();
+        if self.dist <= 0.0 || t <= 0.0 {
+            return (0.0, 0.0, 0.0);
+        }
+        if t >= total {
+            return (self.dist, 0.0, 0.0);
+        }
+        let t1 = 2.0 * self.tj + self.ta;
+        if t < t1 {
+            return self.accel_phase(t);
+        }
+        if t <= t1 + self.tv {
+            return (0.5 * self.vel * t1 + self.vel * (t - t1), self.vel, 0.0);
+        }
+        let (x, v, a) = self.accel_phase((total - t).min(t1));
+        (self.dist - x, v, -a)
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Point-to-point.
+// ---------------------------------------------------------------------------------------
+
+/// A synchronised time-optimal rest-to-rest point-to-point move (see the module docs):
+/// every joint starts and stops together at the duration of the slowest joint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PtpMove {
+    start: Joints,
+    goal: Joints,
+    /// −1, 0 or +1 per joint.
+    sign: Joints,
+    axes: [Axis; 6],
+    duration_s: f64,
+    limiting: (usize, LimitKind),
+    straight: bool,
+    limits: MotionLimits,
+}
+
+impl PtpMove {
+    /// The time-optimal move with [`Synchronisation::Phase`]: straight in joint space
+    /// when that costs no time, else each joint re-timed. `limits` must be valid
+    /// ([`MotionLimits::validate`]).
+    pub fn new(start: Joints, goal: Joints, limits: &MotionLimits) -> Self {
+        Self::with_sync(start, goal, limits, Synchronisation::Phase)
+    }
+
+    /// The move with an explicit synchronisation.
+    pub fn with_sync(
+        start: Joints,
+        goal: Joints,
+        limits: &MotionLimits,
+        sync: Synchronisation,
+    ) -> Self {
+        let mut sign = [0.0; 6];
+        let mut dist = [0.0; 6];
+        for i in 0..6 {
+            let d = goal[i] - start[i];
+            sign[i] = if d > 0.0 {
+                1.0
+            } else if d < 0.0 {
+                -1.0
+            } else {
+                0.0
+            };
+            dist[i] = d.abs();
+        }
+        let jerk = |i: usize| limits.jerk_rad_s3.map(|j| j[i]);
+        let mut m = Self {
+            start,
+            goal,
+            sign,
+            axes: [Axis::default(); 6],
+            duration_s: 0.0,
+            limiting: (0, LimitKind::Speed),
+            straight: true,
+            limits: *limits,
+        };
+        if sync == Synchronisation::Straight {
+            m.straighten(&dist);
+            return m;
+        }
+        // Minimum time per joint; the slowest sets T.
+        let mut best = (-1.0, 0, LimitKind::Speed);
+        let mut fastest = [Axis::default(); 6];
+        for i in 0..6 {
+            let (ax, kind) = Axis::min_time(
+                dist[i],
+                limits.speed_rad_s[i],
+                limits.accel_rad_s2[i],
+                jerk(i),
+            );
+            let t = ax.duration();
+            if t > best.0 {
+                best = (t, i, kind);
+            }
+            fastest[i] = ax;
+        }
+        let (t_s, k, kind) = best;
+        m.duration_s = t_s.max(0.0);
+        m.limiting = (k, kind);
+        if m.duration_s <= 0.0 {
+            return m;
+        }
+        let lead = fastest[k];
+        if sync == Synchronisation::Phase {
+            const TOL: f64 = 1e-12;
+            let fits = (0..6).all(|i| {
+                let r = dist[i] / lead.dist;
+                r * lead.vel <= limits.speed_rad_s[i] * (1.0 + TOL)
+                    && r * lead.accel <= limits.accel_rad_s2[i] * (1.0 + TOL)
+                    && jerk(i).is_none_or(|j| r * lead.jerk <= j * (1.0 + TOL))
+            });
+            if fits {
+                for i in 0..6 {
+                    m.axes[i] = lead.scaled(dist[i] / lead.dist);
+                }
+                m.axes[k] = lead;
+                return m;
+            }
+        }
+        m.straight = false;
+        for i in 0..6 {
+            m.axes[i] = if i == k {
+                lead
+            } else {
+                Axis::timed(
+                    dist[i],
+                    limits.speed_rad_s[i],
+                    limits.accel_rad_s2[i],
+                    jerk(i),
+                    m.duration_s,
+                )
+            };
+        }
+        m
+    }
+
+    /// [`Synchronisation::Straight`]: the fastest profile of the normalised progress.
+    fn straighten(&mut self, dist: &Joints) {
+        let l = &self.limits;
+        // (limit / distance, joint) minima for speed, acceleration, jerk.
+        let mut v = (f64::INFINITY, 0);
+        let mut a = (f64::INFINITY, 0);
+        let mut j = (f64::INFINITY, 0);
+        for i in 0..6 {
+            if dist[i] <= 0.0 {
+                continue;
+            }
+            let c = |lim: f64, cur: (f64, usize)| {
+                if lim / dist[i] < cur.0 {
+                    (lim / dist[i], i)
+                } else {
+                    cur
+                }
+            };
+            v = c(l.speed_rad_s[i], v);
+            a = c(l.accel_rad_s2[i], a);
+            if let Some(jl) = &l.jerk_rad_s3 {
+                j = c(jl[i], j);
+            }
+        }
+        if !v.0.is_finite() {
+            return; // no joint moves
+        }
+        let j_s = l.jerk_rad_s3.map(|_| j.0);
+        let (s, kind) = Axis::min_time(1.0, v.0, a.0, j_s);
+        self.duration_s = s.duration();
+        let joint = match kind {
+            LimitKind::Speed => v.1,
+            LimitKind::Acceleration => a.1,
+            LimitKind::Jerk => j.1,
+        };
+        self.limiting = (joint, kind);
+        for i in 0..6 {
+            self.axes[i] = s.scaled(dist[i]);
+        }
+    }
+
+    /// Start configuration (rad).
+    pub fn start(&self) -> Joints {
+        self.start
+    }
+
+    /// Goal configuration (rad).
+    pub fn goal(&self) -> Joints {
+        self.goal
+    }
+
+    /// Duration (s); 0 for a move of zero length.
+    pub fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+
+    /// The limits the move was timed with.
+    pub fn limits(&self) -> &MotionLimits {
+        &self.limits
+    }
+
+    /// The slowest joint (0-based) and the limit that sets its time (see the module
+    /// docs). For a move of zero length: joint 0, [`LimitKind::Speed`].
+    pub fn limiting(&self) -> (usize, LimitKind) {
+        self.limiting
+    }
+
+    /// `true` when the move is a straight line in joint space (all joints share one
+    /// normalised profile).
+    pub fn is_straight(&self) -> bool {
+        self.straight
+    }
+
+    /// The state at `t_s` after the start, clamped to `[0, duration]`: exactly `start`
+    /// before and exactly `goal` after. Allocation-free.
+    #[inline]
+    pub fn sample(&self, t_s: f64) -> JointSample {
+        if t_s <= 0.0 {
+            return JointSample::at_rest(self.start);
+        }
+        if t_s >= self.duration_s {
+            return JointSample::at_rest(self.goal);
+        }
+        let mut out = JointSample::at_rest(self.start);
+        for i in 0..6 {
+            let (x, v, a) = self.axes[i].eval(t_s);
+            out.q[i] = self.start[i] + self.sign[i] * x;
+            out.qd[i] = self.sign[i] * v;
+            out.qdd[i] = self.sign[i] * a;
+        }
+        out
+    }
+
+    /// Peak `|qd| / speed limit` and `|qdd| / acceleration limit` over the joints, from
+    /// the closed-form peaks: both ≤ 1, and the limiting joint's binding one is 1.
+    pub fn peak_ratios(&self) -> (f64, f64) {
+        let mut v: f64 = 0.0;
+        let mut a: f64 = 0.0;
+        for i in 0..6 {
+            v = v.max(self.axes[i].vel / self.limits.speed_rad_s[i]);
+            a = a.max(self.axes[i].accel / self.limits.accel_rad_s2[i]);
+        }
+        (v, a)
+    }
+
+    /// Peak `|qddd| / jerk limit` over the joints (`None` without jerk limits).
+    pub fn peak_jerk_ratio(&self) -> Option<f64> {
+        let j = self.limits.jerk_rad_s3?;
+        Some((0..6).fold(0.0f64, |m, i| m.max(self.axes[i].jerk / j[i])))
+    }
+
+    /// Per joint, an upper bound (rad) on how far the move leaves the straight segment
+    /// `start → goal`: at every time `t` there is a point `p` of the segment with
+    /// `|qᵢ(t) − pᵢ| ≤ bound[i]` for every joint at once. Zero for a straight move.
+    ///
+    /// For a time-synchronised move, `p(t) = start + s_k(t)·(goal − start)` with `s_k`
+    /// the slowest joint's normalised progress; every `s` is non-decreasing, so on a time
+    /// step `[t_a, t_b]` `|s_i − s_k| ≤ max(s_i(t_b) − s_k(t_a), s_k(t_b) − s_i(t_a))`.
+    /// 1024 steps: the bound exceeds the true maximum by at most one step's progress
+    /// (≲ 0.2 % of `|goalᵢ − startᵢ|`).
+    pub fn max_deviation_rad(&self) -> Joints {
+        let mut out = [0.0; 6];
+        if self.straight || self.duration_s <= 0.0 {
+            return out;
+        }
+        const STEPS: usize = 1024;
+        let k = self.limiting.0;
+        let progress = |ax: &Axis, t: f64| {
+            if ax.dist > 0.0 {
+                ax.eval(t).0 / ax.dist
+            } else {
+                0.0
+            }
+        };
+        let mut prev = [0.0; 6];
+        let mut worst = [0.0f64; 6];
+        for step in 1..=STEPS {
+            let t = self.duration_s * step as f64 / STEPS as f64;
+            let mut cur = [0.0; 6];
+            for i in 0..6 {
+                cur[i] = if step == STEPS {
+                    1.0
+                } else {
+                    progress(&self.axes[i], t)
+                };
+            }
+            for i in 0..6 {
+                let w = (cur[i] - prev[k]).max(cur[k] - prev[i]);
+                worst[i] = worst[i].max(w);
+            }
+            prev = cur;
+        }
+        for i in 0..6 {
+            out[i] = if i == k {
+                0.0
+            } else {
+                worst[i] * self.axes[i].dist
+            };
+        }
+        out
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Multi-waypoint paths.
+// ---------------------------------------------------------------------------------------
+
+/// A time parametrisation of a joint-space polyline (see the module docs): blended
+/// (does not stop at interior waypoints), a single [`PtpMove`] for two waypoints, or
+/// one [`PtpMove`] per segment ([`PathTrajectory::with_stops`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PathTrajectory {
+    waypoints: Vec<Joints>,
+    timing: PathTiming,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum PathTiming {
+    /// Linear segments with parabolic blends.
+    Blended(Blends),
+    /// One move per segment, `starts_s[k]` its start time.
+    Stops {
+        moves: Vec<PtpMove>,
+        starts_s: Vec<f64>,
+        duration_s: f64,
+    },
+}
+
+/// LSPB timing of `n + 1` waypoints: `theta_s[k]` the time the polyline passes
+/// waypoint `k` (its blend's middle), `blend_s[k]` the blend's duration, `vel[k]` the
+/// velocity on segment `k` (`n` of them).
+#[derive(Clone, Debug, PartialEq)]
+struct Blends {
+    theta_s: Vec<f64>,
+    blend_s: Vec<f64>,
+    vel: Vec<Joints>,
+    duration_s: f64,
+    limits: MotionLimits,
+}
+
+impl Blends {
+    fn vel_in(&self, k: usize) -> Joints {
+        if k == 0 { [0.0; 6] } else { self.vel[k - 1] }
+    }
+
+    fn vel_out(&self, k: usize) -> Joints {
+        self.vel.get(k).copied().unwrap_or([0.0; 6])
+    }
+
+    /// Blend durations for segment durations `d_s` (per waypoint, full acceleration on
+    /// the joint that needs it most).
+    fn blends_for(
+        waypoints: &[Joints],
+        d_s: &[f64],
+        limits: &MotionLimits,
+    ) -> (Vec<Joints>, Vec<f64>) {
+        let n = d_s.len();
+        let vel: Vec<Joints> = (0..n)
+            .map(|k| std::array::from_fn(|i| (waypoints[k + 1][i] - waypoints[k][i]) / d_s[k]))
+            .collect();
+        let blend_s = (0..=n)
+            .map(|k| {
+                let vin = if k == 0 { [0.0; 6] } else { vel[k - 1] };
+                let vout = if k == n { [0.0; 6] } else { vel[k] };
+                (0..6).fold(0.0f64, |m, i| {
+                    m.max((vout[i] - vin[i]).abs() / limits.accel_rad_s2[i])
+                })
+            })
+            .collect();
+        (vel, blend_s)
+    }
+
+    /// `blend_k/2 + blend_{k+1}/2 − D_k` per segment (≤ 0 when the blends fit).
+    fn overlap(d_s: &[f64], blend_s: &[f64], k: usize) -> f64 {
+        0.5 * (blend_s[k] + blend_s[k + 1]) - d_s[k]
+    }
+
+    fn new(waypoints: &[Joints], limits: &MotionLimits) -> Self {
+        let n = waypoints.len() - 1;
+        // Start every segment at the speed limit of its slowest joint.
+        let mut d_s: Vec<f64> = (0..n)
+            .map(|k| {
+                (0..6).fold(0.0f64, |m, i| {
+                    m.max((waypoints[k + 1][i] - waypoints[k][i]).abs() / limits.speed_rad_s[i])
+                })
+            })
+            .collect();
+        let zero = d_s.iter().all(|&d| d <= 0.0);
+        for d in &mut d_s {
+            // A repeated waypoint: a tiny segment, no motion on it.
+            *d = d.max(1e-9);
+        }
+        if !zero {
+            // Lengthen overlapping segments, one at a time, with their neighbours fixed:
+            // the overlap → −∞ as D_k → ∞ (blends stay bounded), so bisection finds a fit.
+            for _sweep in 0..50 {
+                let mut changed = false;
+                for k in 0..n {
+                    let (_, b) = Self::blends_for(waypoints, &d_s, limits);
+                    if Self::overlap(&d_s, &b, k) <= 0.0 {
+                        continue;
+                    }
+                    changed = true;
+                    let mut lo = d_s[k];
+                    let mut hi = d_s[k];
+                    let fits = |d_s: &mut Vec<f64>, d: f64| {
+                        d_s[k] = d;
+                        let (_, b) = Self::blends_for(waypoints, d_s, limits);
+                        Self::overlap(d_s, &b, k) <= 0.0
+                    };
+                    while !fits(&mut d_s, hi) {
+                        lo = hi;
+                        hi *= 2.0;
+                    }
+                    for _ in 0..60 {
+                        let mid = 0.5 * (lo + hi);
+                        if fits(&mut d_s, mid) {
+                            hi = mid;
+                        } else {
+                            lo = mid;
+                        }
+                    }
+                    d_s[k] = hi;
+                }
+                if !changed {
+                    break;
+                }
+            }
+            // Whatever still overlaps: scaling every D by λ scales every blend by 1/λ, so
+            // λ = √(max (blend_k + blend_{k+1}) / (2 D_k)) makes all of them fit.
+            let (_, b) = Self::blends_for(waypoints, &d_s, limits);
+            let worst = (0..n).fold(1.0f64, |m, k| m.max(0.5 * (b[k] + b[k + 1]) / d_s[k]));
+            if worst > 1.0 {
+                let lambda = worst.sqrt() * (1.0 + 1e-12);
+                for d in &mut d_s {
+                    *d *= lambda;
+                }
+            }
+        }
+        let (vel, mut blend_s) = Self::blends_for(waypoints, &d_s, limits);
+        if zero {
+            blend_s.iter_mut().for_each(|b| *b = 0.0);
+        }
+        let mut theta_s = Vec::with_capacity(n + 1);
+        let mut t = 0.5 * blend_s[0];
+        theta_s.push(t);
+        for d in &d_s {
+            t += d;
+            theta_s.push(t);
+        }
+        let duration_s = if zero { 0.0 } else { t + 0.5 * blend_s[n] };
+        Self {
+            theta_s,
+            blend_s,
+            vel,
+            duration_s,
+            limits: *limits,
+        }
+    }
+
+    #[inline]
+    fn sample(&self, waypoints: &[Joints], t: f64) -> JointSample {
+        let n = self.vel.len();
+        // Last waypoint whose polyline time is ≤ t.
+        let k = self
+            .theta_s
+            .partition_point(|&th| th <= t)
+            .saturating_sub(1)
+            .min(n);
+        let mut out = JointSample::at_rest(waypoints[k]);
+        // In the blend of waypoint k, of waypoint k+1, or on segment k.
+        let in_blend = |b: usize| (t - self.theta_s[b]).abs() < 0.5 * self.blend_s[b];
+        let blend = if in_blend(k) {
+            Some(k)
+        } else if k < n && in_blend(k + 1) {
+            Some(k + 1)
+        } else {
+            None
+        };
+        match blend {
+            Some(b) => {
+                let (vin, vout) = (self.vel_in(b), self.vel_out(b));
+                let tb = self.blend_s[b];
+                let u = t - self.theta_s[b] + 0.5 * tb; // time into the blend
+                for i in 0..6 {
+                    let a = (vout[i] - vin[i]) / tb;
+                    out.q[i] = waypoints[b][i] - 0.5 * vin[i] * tb + vin[i] * u + 0.5 * a * u * u;
+                    out.qd[i] = vin[i] + a * u;
+                    out.qdd[i] = a;
+                }
+            }
+            None => {
+                let v = self.vel_out(k);
+                for i in 0..6 {
+                    out.q[i] = waypoints[k][i] + v[i] * (t - self.theta_s[k]);
+                    out.qd[i] = v[i];
+                }
+            }
+        }
+        out
+    }
+
+    fn max_deviation_rad(&self) -> Joints {
+        let n = self.vel.len();
+        let mut out = [0.0f64; 6];
+        for k in 1..n {
+            for i in 0..6 {
+                let dv = (self.vel[k][i] - self.vel[k - 1][i]).abs();
+                out[i] = out[i].max(dv * self.blend_s[k] / 8.0);
+            }
+        }
+        out
+    }
+
+    fn peak_ratios(&self) -> (f64, f64) {
+        let l = &self.limits;
+        let mut v: f64 = 0.0;
+        let mut a: f64 = 0.0;
+        for k in 0..=self.vel.len() {
+            let (vin, vout) = (self.vel_in(k), self.vel_out(k));
+            for i in 0..6 {
+                v = v.max(vout[i].abs() / l.speed_rad_s[i]);
+                if self.blend_s[k] > 0.0 {
+                    a = a.max((vout[i] - vin[i]).abs() / self.blend_s[k] / l.accel_rad_s2[i]);
+                }
+            }
+        }
+        (v, a)
+    }
+}
+
+impl PathTrajectory {
+    /// A timing of the polyline `waypoints` (at least two) within `limits` that does not
+    /// stop at the interior waypoints: linear segments with parabolic blends, unless
+    /// stopping at every waypoint is faster, or `limits` has jerk limits (blends are
+    /// acceleration-limited), in which case it is [`Self::with_stops`]. Two waypoints
+    /// give exactly the [`PtpMove`].
+    pub fn new(waypoints: &[Joints], limits: &MotionLimits) -> Result<Self, ProfileError> {
+        Self::check(waypoints, limits)?;
+        let stops = Self::with_stops(waypoints, limits)?;
+        if waypoints.len() == 2 || limits.jerk_rad_s3.is_some() {
+            return Ok(stops);
+        }
+        let blended = Self {
+            waypoints: waypoints.to_vec(),
+            timing: PathTiming::Blended(Blends::new(waypoints, limits)),
+        };
+        Ok(if blended.duration_s() < stops.duration_s() {
+            blended
+        } else {
+            stops
+        })
+    }
+
+    /// The blended timing (linear segments with parabolic blends) even when stopping
+    /// would be faster; jerk limits are ignored.
+    pub fn blended(waypoints: &[Joints], limits: &MotionLimits) -> Result<Self, ProfileError> {
+        Self::check(waypoints, limits)?;
+        Ok(Self {
+            waypoints: waypoints.to_vec(),
+            timing: PathTiming::Blended(Blends::new(waypoints, limits)),
+        })
+    }
+
+    /// The fallback: one time-optimal [`PtpMove`] per segment, at rest at every waypoint.
+    pub fn with_stops(waypoints: &[Joints], limits: &MotionLimits) -> Result<Self, ProfileError> {
+        Self::check(waypoints, limits)?;
+        let moves: Vec<PtpMove> = waypoints
+            .windows(2)
+            .map(|w| PtpMove::new(w[0], w[1], limits))
+            .collect();
+        let mut starts_s = Vec::with_capacity(moves.len());
+        let mut t = 0.0;
+        for m in &moves {
+            starts_s.push(t);
+            t += m.duration_s();
+        }
+        Ok(Self {
+            waypoints: waypoints.to_vec(),
+            timing: PathTiming::Stops {
+                moves,
+                starts_s,
+                duration_s: t,
+            },
+        })
+    }
+
+    fn check(waypoints: &[Joints], limits: &MotionLimits) -> Result<(), ProfileError> {
+        limits.validate()?;
+        if waypoints.len() < 2 {
+            return Err(ProfileError::TooFewWaypoints(waypoints.len()));
+        }
+        for (waypoint, w) in waypoints.iter().enumerate() {
+            for (joint, &value) in w.iter().enumerate() {
+                if !value.is_finite() {
+                    return Err(ProfileError::BadWaypoint {
+                        waypoint,
+                        joint,
+                        value,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The waypoints, first = start, last = goal.
+    pub fn waypoints(&self) -> &[Joints] {
+        &self.waypoints
+    }
+
+    /// First waypoint.
+    pub fn start(&self) -> Joints {
+        self.waypoints[0]
+    }
+
+    /// Last waypoint.
+    pub fn goal(&self) -> Joints {
+        self.waypoints[self.waypoints.len() - 1]
+    }
+
+    /// `true` when the arm does not stop at the interior waypoints.
+    pub fn is_blended(&self) -> bool {
+        matches!(self.timing, PathTiming::Blended(_))
+    }
+
+    /// Duration (s).
+    pub fn duration_s(&self) -> f64 {
+        match &self.timing {
+            PathTiming::Blended(b) => b.duration_s,
+            PathTiming::Stops { duration_s, .. } => *duration_s,
+        }
+    }
+
+    /// The state at `t_s` after the start, clamped: exactly the first waypoint before,
+    /// exactly the last after. Allocation-free.
+    pub fn sample(&self, t_s: f64) -> JointSample {
+        if t_s <= 0.0 {
+            return JointSample::at_rest(self.start());
+        }
+        if t_s >= self.duration_s() {
+            return JointSample::at_rest(self.goal());
+        }
+        match &self.timing {
+            PathTiming::Blended(b) => b.sample(&self.waypoints, t_s),
+            PathTiming::Stops {
+                moves, starts_s, ..
+            } => {
+                let k = starts_s.partition_point(|&s| s <= t_s).saturating_sub(1);
+                moves[k].sample(t_s - starts_s[k])
+            }
+        }
+    }
+
+    /// Per joint, an upper bound (rad) on how far the trajectory leaves the polyline
+    /// through the waypoints: at every time `t` there is a point `p` of the polyline
+    /// with `|qᵢ(t) − pᵢ| ≤ bound[i]` for every joint at once. Blended: the largest
+    /// `|Δv_{k,i}|·tb_k/8` over the interior blends (exact: reached at a blend's
+    /// middle); with stops: the largest [`PtpMove::max_deviation_rad`] of the segments
+    /// (zero when every segment is straight).
+    pub fn max_deviation_rad(&self) -> Joints {
+        match &self.timing {
+            PathTiming::Blended(b) => b.max_deviation_rad(),
+            PathTiming::Stops { moves, .. } => moves.iter().fold([0.0; 6], |mut acc, m| {
+                let d = m.max_deviation_rad();
+                for i in 0..6 {
+                    acc[i] = acc[i].max(d[i]);
+                }
+                acc
+            }),
+        }
+    }
+
+    /// Peak `|qd| / speed limit` and `|qdd| / acceleration limit` over the joints and
+    /// the whole path, from the closed-form pieces (both ≤ 1).
+    pub fn peak_ratios(&self) -> (f64, f64) {
+        match &self.timing {
+            PathTiming::Blended(b) => b.peak_ratios(),
+            PathTiming::Stops { moves, .. } => moves.iter().fold((0.0, 0.0), |acc, m| {
+                let (v, a) = m.peak_ratios();
+                (acc.0.max(v), acc.1.max(a))
+            }),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// One type for verify and sim.
+// ---------------------------------------------------------------------------------------
+
+/// Any timed joint-space move verify certifies and sim executes.
+// Unboxed on purpose: a `PtpMove` (664 bytes) is built per move on the hot path, and
+// boxing it would allocate there.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum Trajectory {
+    /// A time-optimal point-to-point move.
+    Ptp(PtpMove),
+    /// A 3-4-5 quintic point-to-point move.
+    Quintic(QuinticMove),
+    /// A timed multi-waypoint path.
+    Path(PathTrajectory),
+}
+
+impl Trajectory {
+    /// Duration (s).
+    pub fn duration_s(&self) -> f64 {
+        match self {
+            Self::Ptp(m) => m.duration_s(),
+            Self::Quintic(m) => m.duration_s,
+            Self::Path(p) => p.duration_s(),
+        }
+    }
+
+    /// The state at `t_s` after the start, clamped to the move.
+    pub fn sample(&self, t_s: f64) -> JointSample {
+        match self {
+            Self::Ptp(m) => m.sample(t_s),
+            Self::Quintic(m) => m.sample(t_s),
+            Self::Path(p) => p.sample(t_s),
+        }
+    }
+
+    /// Start configuration (rad).
+    pub fn start(&self) -> Joints {
+        match self {
+            Self::Ptp(m) => m.start(),
+            Self::Quintic(m) => m.start,
+            Self::Path(p) => p.start(),
+        }
+    }
+
+    /// Goal configuration (rad).
+    pub fn goal(&self) -> Joints {
+        match self {
+            Self::Ptp(m) => m.goal(),
+            Self::Quintic(m) => m.goal,
+            Self::Path(p) => p.goal(),
+        }
+    }
+
+    /// Per-joint bound (rad) on the distance from the straight segment / polyline (see
+    /// [`PtpMove::max_deviation_rad`], [`PathTrajectory::max_deviation_rad`]); zero for
+    /// a quintic (every joint follows the same `s(τ)`).
+    pub fn max_deviation_rad(&self) -> Joints {
+        match self {
+            Self::Ptp(m) => m.max_deviation_rad(),
+            Self::Quintic(_) => [0.0; 6],
+            Self::Path(p) => p.max_deviation_rad(),
+        }
+    }
+
+    /// Peak `|qd| / speed limit` and `|qdd| / acceleration limit` over the joints.
+    /// `limits` is used for the quintic; the other moves use the limits they were
+    /// timed with.
+    pub fn peak_ratios(&self, limits: &MotionLimits) -> (f64, f64) {
+        match self {
+            Self::Ptp(m) => m.peak_ratios(),
+            Self::Quintic(m) => m.peak_ratios(&limits.speed_rad_s, &limits.accel_rad_s2),
+            Self::Path(p) => p.peak_ratios(),
+        }
+    }
+
+    /// The slowest joint and the limit that sets the duration of a point-to-point move;
+    /// `None` for a path.
+    pub fn limiting(&self, limits: &MotionLimits) -> Option<(usize, LimitKind)> {
+        match self {
+            Self::Ptp(m) => Some(m.limiting()),
+            Self::Quintic(m) => Some(m.limiting(limits)),
+            Self::Path(_) => None,
+        }
+    }
+}
+
+/// A point-to-point move from `start` to `goal` with the profile `kind`, as fast as
+/// `limits` allow.
+pub fn point_to_point(
+    kind: ProfileKind,
+    start: Joints,
+    goal: Joints,
+    limits: &MotionLimits,
+) -> Trajectory {
+    match kind {
+        ProfileKind::TimeOptimal => Trajectory::Ptp(PtpMove::new(start, goal, limits)),
+        ProfileKind::Quintic => Trajectory::Quintic(QuinticMove::within(start, goal, limits)),
+    }
+}
+
+#[cfg(test)]
+mod tests;
