@@ -86,7 +86,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::math::Joints;
-use crate::model::JointLimits;
+use crate::model::{Cell, JointLimits, MotionProfile};
 
 // ---------------------------------------------------------------------------------------
 // The 3-4-5 quintic.
@@ -280,6 +280,12 @@ impl MotionLimits {
         }
     }
 
+    /// The cell's limits: the robot's speed and acceleration limits and the
+    /// `[robot] max_jerk` limits when given.
+    pub fn of_cell(cell: &Cell) -> Self {
+        Self::from_joint_limits(&cell.robot.limits, cell.motion.jerk_rad_s3)
+    }
+
     /// Checks that every limit is positive and finite.
     pub fn validate(&self) -> Result<(), ProfileError> {
         let check = |quantity: &'static str, v: &Joints| {
@@ -377,6 +383,15 @@ pub enum ProfileKind {
     TimeOptimal,
     /// The 3-4-5 quintic ([`QuinticMove`]), the original project's moves.
     Quintic,
+}
+
+impl From<MotionProfile> for ProfileKind {
+    fn from(p: MotionProfile) -> Self {
+        match p {
+            MotionProfile::TimeOptimal => Self::TimeOptimal,
+            MotionProfile::Quintic => Self::Quintic,
+        }
+    }
 }
 
 impl ProfileKind {

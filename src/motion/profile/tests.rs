@@ -694,3 +694,22 @@ fn bad_paths_are_errors_not_panics() {
     let d = dense(|t| p.sample(t), p.duration_s(), &l);
     assert_within_limits(&d, &l, "repeated waypoints");
 }
+
+#[test]
+fn cell_limits_and_profile_come_from_the_cell_model() {
+    let mut cell = crate::spec::default_cell();
+    let l = MotionLimits::of_cell(&cell);
+    assert_eq!(l.speed_rad_s, cell.robot.limits.speed_rad_s);
+    assert_eq!(l.accel_rad_s2, cell.robot.limits.accel_rad_s2);
+    assert_eq!(l.jerk_rad_s3, None);
+    cell.motion.jerk_rad_s3 = Some([40.0; 6]);
+    assert_eq!(MotionLimits::of_cell(&cell).jerk_rad_s3, Some([40.0; 6]));
+    assert_eq!(
+        ProfileKind::from(MotionProfile::Quintic),
+        ProfileKind::Quintic
+    );
+    assert_eq!(
+        ProfileKind::from(MotionProfile::TimeOptimal).name(),
+        MotionProfile::TimeOptimal.name()
+    );
+}
