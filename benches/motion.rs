@@ -1,9 +1,16 @@
-//! Motion-layer speed on the default (seed) cell.
+//! Motion-layer benchmarks on the default (seed) cell, seeded inputs. Targets (issue 9):
+//! a 6-joint time-optimal move ≤ 5 µs; a detour plan around the test wall ≤ 50 ms median.
 //!
+//! - `profile/ptp_build`: `PtpMove::new` for a random UR10 move (±π per joint), default
+//!   cell limits, acceleration-limited.
+//! - `profile/ptp_build_jerk`: the same with a 40 rad/s³ jerk limit (7-segment).
+//! - `profile/ptp_build_sample`: build + one sample at mid-move.
+//! - `profile/ptp_sample`: one sample of a built move.
+//! - `profile/path_blended_6wp`: LSPB timing of a 6-waypoint path (allocates).
 //! - `planner/wall_detour`: plan the pick-approach → red-drop transfer around the low
-//!   guard wall of `tests/motion_planner.rs` (the direct move hits it). Target: median
-//!   ≤ 50 ms. It also prints the collision checks the plan used, which with the median
-//!   gives [`celldesign::motion::CHECKS_PER_MS`].
+//!   guard wall of `tests/motion_planner.rs` (the direct move hits it). It also prints
+//!   the collision checks the plan used, which with the median gives
+//!   [`celldesign::motion::CHECKS_PER_MS`].
 //! - `planner/direct`: the same transfer without the wall (one free segment test).
 //! - `path/certify_segment`: the full certificate of that transfer.
 
@@ -14,10 +21,79 @@ use celldesign::kinematics::{UrIk, limit_equivalents};
 use celldesign::math::{Iso3, Joints, Vector3};
 use celldesign::model::{Cell, Obstacle, ObstacleShape};
 use celldesign::motion::{
-    PlanBudget, PlanOutcome, PlanRequest, certify_segment, lever_arms_m, plan, plan_with_stats,
+    MotionLimits, PathTrajectory, PlanBudget, PlanOutcome, PlanRequest, PtpMove, certify_segment,
+    lever_arms_m, plan, plan_with_stats,
 };
 use celldesign::spec::default_cell;
 use criterion::{Criterion, criterion_group, criterion_main};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+const N: usize = 256;
+
+fn moves(seed: u64) -> Vec<(Joints, Joints)> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut q =
+        || std::array::from_fn(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI));
+    (0..N).map(|_| (q(), q())).collect()
+}
+
+fn limits(jerk: Option<f64>) -> MotionLimits {
+    let d = |deg: f64| deg.to_radians();
+    MotionLimits {
+        speed_rad_s: [d(120.0), d(120.0), d(180.0), d(180.0), d(180.0), d(180.0)],
+        accel_rad_s2: [d(229.0); 6],
+        jerk_rad_s3: jerk.map(|j| [j; 6]),
+    }
+}
+
+fn bench_profile(c: &mut Criterion) {
+    let mv = moves(1);
+    let l = limits(None);
+    let lj = limits(Some(40.0));
+    let mut i = 0;
+    c.bench_function("profile/ptp_build", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            black_box(PtpMove::new(black_box(mv[i].0), black_box(mv[i].1), &l))
+        })
+    });
+    c.bench_function("profile/ptp_build_jerk", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            black_box(PtpMove::new(black_box(mv[i].0), black_box(mv[i].1), &lj))
+        })
+    });
+    c.bench_function("profile/ptp_build_sample", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            let m = PtpMove::new(black_box(mv[i].0), black_box(mv[i].1), &l);
+            black_box(m.sample(0.5 * m.duration_s()))
+        })
+    });
+    let built: Vec<PtpMove> = mv.iter().map(|(a, b)| PtpMove::new(*a, *b, &l)).collect();
+    c.bench_function("profile/ptp_sample", |b| {
+        b.iter(|| {
+            i = (i + 1) % N;
+            let m = &built[i];
+            black_box(m.sample(black_box(0.37 * m.duration_s())))
+        })
+    });
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let paths: Vec<Vec<Joints>> = (0..16)
+        .map(|_| {
+            (0..6)
+                .map(|_| std::array::from_fn(|_| rng.random_range(-2.0..2.0)))
+                .collect()
+        })
+        .collect();
+    c.bench_function("profile/path_blended_6wp", |b| {
+        b.iter(|| {
+            i = (i + 1) % paths.len();
+            black_box(PathTrajectory::new(black_box(&paths[i]), &l).unwrap())
+        })
+    });
+}
 
 /// The R-U-N configuration nearest home for a TCP pose (as the tests do).
 fn solve(cell: &Cell, world_from_tcp: &Iso3) -> Joints {
@@ -52,7 +128,7 @@ fn guard_wall() -> Obstacle {
     }
 }
 
-fn bench(c: &mut Criterion) {
+fn bench_planner(c: &mut Criterion) {
     let cell = default_cell();
     let free = CollisionModel::new(&cell).expect("default cell");
     let walled = free.with_extra_obstacle(&guard_wall()).expect("wall");
@@ -113,5 +189,5 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+criterion_group!(benches, bench_profile, bench_planner);
 criterion_main!(benches);

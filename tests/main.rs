@@ -5,6 +5,7 @@ mod collision;
 mod kinematics;
 mod motion;
 mod motion_planner;
+mod motion_profile;
 mod sim;
 mod verify;
 mod vision;

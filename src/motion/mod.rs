@@ -31,3 +31,7 @@ pub use planner::{
     CHECKS_PER_MS, EXTEND_M, NoPathReason, PlanBudget, PlanOutcome, PlanRequest, PlanStats,
     SHORTCUT_ATTEMPTS, plan, plan_with_stats,
 };
+pub use profile::{
+    JointSample, LimitKind, MotionLimits, PathTrajectory, ProfileError, ProfileKind, PtpMove,
+    QuinticMove, Synchronisation, Trajectory, point_to_point,
+};
