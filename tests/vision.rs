@@ -28,6 +28,8 @@ pub fn test_cell() -> Cell {
                 stroke_m: 0.11,
                 force_n: 40.0,
                 actuation_time_s: 0.2,
+                cup_diameter_m: 0.04,
+                vacuum_pa: -60e3,
             },
         },
         floor_z_m: Some(0.0),
@@ -94,6 +96,7 @@ pub fn test_cell() -> Cell {
             accuracy_min: 0.9,
         },
         sim: Default::default(),
+        faults: Default::default(),
     }
 }
 

@@ -79,7 +79,8 @@ struct GripperSummary {
     gripper: String,
     runs: usize,
     mean_cubes_per_min: f64,
-    mean_success_rate: f64,
+    /// Mean over the runs whose rate is defined; `None` when none is.
+    mean_success_rate: Option<f64>,
     seed_mean_cubes_per_min: f64,
     seed_mean_success_rate: f64,
 }
@@ -200,7 +201,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
                 gripper: g.name().into(),
                 runs: rs.len(),
                 mean_cubes_per_min: rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n,
-                mean_success_rate: rs.iter().map(|r| r.success_rate).sum::<f64>() / n,
+                mean_success_rate: mean_rate(&rs),
                 seed_mean_cubes_per_min: sc.iter().sum::<f64>() / 5.0,
                 seed_mean_success_rate: ss.iter().sum::<f64>() / 500.0,
             }
@@ -219,14 +220,25 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         (_, false) => print!("{}", report_text(&base, reports[0])),
         (_, true) => print!("{}", tables_text(&reports, &grippers, wall_s)),
     }
-    let problems = reports
-        .iter()
-        .any(|r| !r.accounted() || !r.failures.given_up.is_empty());
+    let problems = reports.iter().any(|r| {
+        !r.accounted() || !r.failures.given_up.is_empty() || !r.problems().is_empty()
+    });
     Ok(if problems {
         Status::Problems
     } else {
         Status::Ok
     })
+}
+
+/// Mean of the defined success rates; `None` when no run has one.
+fn mean_rate(rs: &[&SimReport]) -> Option<f64> {
+    let v: Vec<f64> = rs.iter().filter_map(|r| r.success_rate).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// A rate in per cent, or `n/a`.
+fn pct(rate: Option<f64>) -> String {
+    rate.map_or("n/a".to_string(), |r| fmt_f(100.0 * r, 1))
 }
 
 fn save_frames(dir: &Path, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {
@@ -267,6 +279,7 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
     s += &format!("  dropped           {}\n", r.dropped);
     s += &format!("  still on belt     {}\n", r.on_belt);
     s += &format!("  in the gripper    {}\n", r.in_gripper);
+    s += &format!("  in flight         {}\n", r.in_flight);
     s += &format!("  rejected          {}\n", r.rejected);
     s += &format!(
         "  accounted         {}\n",
@@ -275,8 +288,9 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
     s += &format!("  cubes per minute  {}\n", fmt_f(r.cubes_per_min, 2));
     s += &format!("  mean cycle        {} s\n", fmt_f(r.mean_cycle_s, 2));
     s += &format!(
-        "  success rate      {} %\n",
-        fmt_f(100.0 * r.success_rate, 1)
+        "  success rate      {}{}\n",
+        pct(r.success_rate),
+        if r.success_rate.is_some() { " %" } else { "" }
     );
     for b in &r.bins {
         s += &format!(
@@ -292,6 +306,48 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
         f.ik_attempts,
         f.given_up.len()
     );
+    let c = &r.contacts;
+    s += &format!(
+        "  contacts          {} (cell {} steps, self {} steps, other cubes {} steps; deepest {} mm)\n",
+        c.events_total,
+        c.cell_steps,
+        c.self_steps,
+        c.cube_steps,
+        fmt_f(1e3 * c.max_depth_m, 1)
+    );
+    for e in c.events.iter().take(10) {
+        s += &format!(
+            "    {:>8} s … {:>8} s  {} touches {} ({} mm deep, {} steps)\n",
+            fmt_f(e.start_s, 2),
+            fmt_f(e.end_s, 2),
+            e.link,
+            e.body,
+            fmt_f(1e3 * e.max_depth_m, 1),
+            e.steps
+        );
+    }
+    if c.events_total > 10 {
+        s += &format!("    … {} more\n", c.events_total - 10);
+    }
+    for e in r.accounting_errors.iter().take(10) {
+        s += &format!("  ACCOUNTING ERROR  {} s: {}\n", fmt_f(e.time_s, 2), e.message);
+    }
+    if let Some(st) = &r.stall {
+        s += &format!(
+            "  STALLED           at {} s, nothing progressed for {} s: {}\n",
+            fmt_f(st.time_s, 1),
+            fmt_f(st.idle_s, 1),
+            st.waiting
+        );
+    }
+    let g = &r.grasp_offsets;
+    s += &format!(
+        "  grasp offsets     {} grasps, rms {} mm, max {} mm, max yaw error {}°\n",
+        g.n,
+        fmt_f(1e3 * g.rms_m, 2),
+        fmt_f(1e3 * g.max_m, 2),
+        fmt_f(g.max_yaw_rad.to_degrees(), 1)
+    );
     let t = &r.tracking;
     s += &format!(
         "  tracking error    joints rms {} mrad, max {} mrad; TCP rms {} mm, max {} mm, carrying {} mm, at grasp {} mm\n",
@@ -303,10 +359,11 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
         fmt_f(1e3 * t.tcp_max_at_grasp_m, 2),
     );
     s += &format!(
-        "  simulated time    {} s\n  wall time         {} s ({}× real time)\n",
+        "  simulated time    {} s\n  wall time         {} s ({}× real time; contact checks {} s)\n",
         fmt_f(r.sim_time_s, 1),
         fmt_f(r.timing.wall_s, 3),
-        fmt_f(r.timing.speedup, 0)
+        fmt_f(r.timing.speedup, 0),
+        fmt_f(r.timing.contact_check_s, 3)
     );
     s
 }
@@ -330,7 +387,7 @@ pub fn tables_text(reports: &[&SimReport], grippers: &[GripperKind], wall_s: f64
                 k + 1,
                 r.seed,
                 fmt_f(r.cubes_per_min, 2),
-                fmt_f(100.0 * r.success_rate, 1),
+                pct(r.success_rate),
                 a,
                 b
             );
@@ -339,10 +396,7 @@ pub fn tables_text(reports: &[&SimReport], grippers: &[GripperKind], wall_s: f64
         s += &format!(
             "  mean        {:>9}  {:>9}  | {:>23}  {:>9}\n",
             fmt_f(rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n, 2),
-            fmt_f(
-                100.0 * rs.iter().map(|r| r.success_rate).sum::<f64>() / n,
-                1
-            ),
+            pct(mean_rate(&rs.iter().map(|r| **r).collect::<Vec<_>>())),
             fmt_f(sc.iter().sum::<f64>() / 5.0, 2),
             fmt_f(ss.iter().sum::<f64>() / 5.0, 0),
         );

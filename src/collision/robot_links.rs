@@ -351,6 +351,8 @@ mod tests {
                 stroke_m: 0.0,
                 force_n: 0.0,
                 actuation_time_s: 0.2,
+                cup_diameter_m: 0.04,
+                vacuum_pa: -60e3,
             },
         }
     }

@@ -81,6 +81,18 @@ pub struct Gripper {
     pub force_n: f64,
     /// Time to close or open (vacuum build-up / finger travel) (s).
     pub actuation_time_s: f64,
+    /// Vacuum: diameter of the suction cup's sealing lip (m).
+    pub cup_diameter_m: f64,
+    /// Vacuum: the vacuum level, gauge pressure below ambient (Pa, negative).
+    pub vacuum_pa: f64,
+}
+
+impl Gripper {
+    /// Vacuum: the largest pull the cup holds, `|Δp|·A` (N).
+    pub fn vacuum_hold_force_n(&self) -> f64 {
+        let r = 0.5 * self.cup_diameter_m;
+        self.vacuum_pa.abs() * std::f64::consts::PI * r * r
+    }
 }
 
 /// The tool: where the TCP is and which gripper.
@@ -358,6 +370,9 @@ pub struct SimParams {
     pub belt_friction: f64,
     /// Friction coefficient between the RG2's finger pads and the cubes.
     pub finger_friction: f64,
+    /// The watchdog fails a run when nothing progresses (no cube produced, grasped,
+    /// landed or rejected) for this long (s).
+    pub stall_timeout_s: f64,
 }
 
 impl Default for SimParams {
@@ -375,6 +390,7 @@ impl Default for SimParams {
             settle_time_s: 0.05,
             belt_friction: 0.8,
             finger_friction: 1.0,
+            stall_timeout_s: 30.0,
         }
     }
 }
@@ -410,6 +426,55 @@ pub struct Cell {
     pub thresholds: Thresholds,
     /// Physics simulation parameters (`[sim]`).
     pub sim: SimParams,
+    /// Injected faults (`[faults]`), all off by default.
+    pub faults: Faults,
+}
+
+/// Injected sensor and controller faults (`[faults]`): all zero (off) by default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Faults {
+    /// Standard deviation of Gaussian pixel noise on every channel (grey levels).
+    pub pixel_noise_sigma: f64,
+    /// Exposure scale of the camera image (1 = nominal).
+    pub exposure_scale: f64,
+    /// Position error of the camera used to back-project (perception's calibration)
+    /// against the camera that renders, in the rendering camera's frame (m).
+    pub camera_position_error_m: [f64; 3],
+    /// Rotation error (roll, pitch, yaw about the camera's own axes) of the
+    /// back-projecting camera (rad).
+    pub camera_rotation_error_rad: [f64; 3],
+    /// Time from taking the picture to the controller receiving the target (s).
+    pub perception_latency_s: f64,
+    /// Delay between the controller's joint command and the servos receiving it (s).
+    pub controller_latency_s: f64,
+    /// Error added to every detected yaw before an RG2 grasp (rad).
+    pub rg2_yaw_error_rad: f64,
+}
+
+impl Default for Faults {
+    fn default() -> Self {
+        Self {
+            pixel_noise_sigma: 0.0,
+            exposure_scale: 1.0,
+            camera_position_error_m: [0.0; 3],
+            camera_rotation_error_rad: [0.0; 3],
+            perception_latency_s: 0.0,
+            controller_latency_s: 0.0,
+            rg2_yaw_error_rad: 0.0,
+        }
+    }
+}
+
+impl Faults {
+    /// The camera's calibration error as a pose: `rendering_camera_from_assumed_camera`.
+    pub fn camera_error(&self) -> Iso3 {
+        let [x, y, z] = self.camera_position_error_m;
+        let [r, p, w] = self.camera_rotation_error_rad;
+        Iso3::from_parts(
+            crate::math::Translation3::new(x, y, z),
+            crate::math::UnitQuaternion::from_euler_angles(r, p, w),
+        )
+    }
 }
 
 impl Cell {

@@ -6,7 +6,9 @@
 //! [`Perception`]) and [`certify`] (one run of the cell's own gripper judged against its
 //! thresholds: `verify`'s certification step).
 
+mod accounting;
 mod certify;
+mod observer;
 mod perception;
 mod producer;
 mod report;
@@ -16,6 +18,7 @@ mod trajectory;
 mod world;
 
 pub use certify::{CertResult, certify};
+pub use observer::MAX_CONTACT_EVENTS;
 pub use perception::*;
 pub use producer::*;
 pub use report::*;

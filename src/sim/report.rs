@@ -3,6 +3,9 @@
 
 use serde::Serialize;
 
+pub use super::accounting::{AccountingError, CubeEvent, CubeStatus};
+pub use super::observer::{ContactEvent, ContactKind, Contacts};
+
 /// Per-bin sensor counts.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BinCount {
@@ -64,6 +67,113 @@ pub struct Timing {
     pub wall_s: f64,
     /// Simulated seconds per wall second.
     pub speedup: f64,
+    /// Wall time spent in the contact observer's collision queries (s).
+    pub contact_check_s: f64,
+}
+
+/// One pick: where the controller aimed and where the cube really was at the grasp.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct GraspRecord {
+    /// Simulated time of the grasp (s).
+    pub time_s: f64,
+    /// The cube (the observer's identification: the one nearest the aimed point).
+    pub cube: usize,
+    /// The aimed top-face centre (world, m).
+    pub planned_m: [f64; 3],
+    /// The cube's true top-face centre at the grasp (world, m).
+    pub actual_m: [f64; 3],
+    /// Horizontal distance between the two (m).
+    pub offset_m: f64,
+    /// Commanded gripper yaw minus the cube's true yaw, folded to a quarter turn (rad);
+    /// meaningful for the RG2 (the vacuum cup ignores yaw).
+    pub yaw_error_rad: f64,
+}
+
+/// Summary of the grasp offsets.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct GraspOffsets {
+    /// Grasps recorded.
+    pub n: usize,
+    /// RMS horizontal offset (m).
+    pub rms_m: f64,
+    /// Largest horizontal offset (m).
+    pub max_m: f64,
+    /// Largest absolute yaw error (rad).
+    pub max_yaw_rad: f64,
+}
+
+/// One timed step of a cycle.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CycleStep {
+    /// `ready`, `picture`, `target`, `grasp`, `lifted`, `release`, `done`, or a
+    /// failure (`detection_failed`, `grasp_failed`, `ik_failed`, `occluded`).
+    pub what: String,
+    /// Simulated time (s).
+    pub time_s: f64,
+}
+
+/// One pick-and-place cycle of the controller.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CycleLog {
+    /// The colour detected, once detected.
+    pub color: Option<String>,
+    /// The bin aimed at.
+    pub bin: Option<String>,
+    /// Attempts made.
+    pub attempts: u32,
+    /// `delivered` (released over its bin), `given_up`, `unfinished` (run ended).
+    pub outcome: String,
+    /// From "cube ready at the stop sensor" to the release (s), when delivered.
+    pub cycle_s: Option<f64>,
+    /// Its steps.
+    pub steps: Vec<CycleStep>,
+}
+
+/// Histogram of the delivered cycles' times.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Histogram {
+    /// Width of a bin (s).
+    pub bin_width_s: f64,
+    /// Left edge of the first bin (s).
+    pub start_s: f64,
+    /// Cycles per bin.
+    pub counts: Vec<usize>,
+}
+
+impl Histogram {
+    /// Histogram of `values` (s) with bins of `width_s` from a multiple of the width.
+    pub fn of(values: &[f64], width_s: f64) -> Self {
+        let Some(lo) = values.iter().copied().reduce(f64::min) else {
+            return Self {
+                bin_width_s: width_s,
+                ..Self::default()
+            };
+        };
+        let hi = values.iter().copied().fold(lo, f64::max);
+        let start_s = (lo / width_s).floor() * width_s;
+        let n = (((hi - start_s) / width_s).floor() as usize) + 1;
+        let mut counts = vec![0; n];
+        for v in values {
+            let k = (((v - start_s) / width_s).floor() as usize).min(n - 1);
+            counts[k] += 1;
+        }
+        Self {
+            bin_width_s: width_s,
+            start_s,
+            counts,
+        }
+    }
+}
+
+/// The watchdog's finding: nothing progressed for `[sim] stall_timeout`.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Stall {
+    /// Simulated time the watchdog fired (s).
+    pub time_s: f64,
+    /// Time since the last progress (s).
+    pub idle_s: f64,
+    /// What waits for what.
+    pub waiting: String,
 }
 
 /// The result of one run.
@@ -87,12 +197,15 @@ pub struct SimReport {
     pub sorted_correctly: usize,
     /// Cubes in a bin of another colour.
     pub missorted: usize,
-    /// Cubes neither in a bin, nor on the belt, nor in the gripper (floor, …).
+    /// Cubes that came to rest outside the belt and every bin (each with a `fell`
+    /// event and its position).
     pub dropped: usize,
     /// Cubes still on the belt.
     pub on_belt: usize,
     /// Cubes held by the gripper when the run ended.
     pub in_gripper: usize,
+    /// Cubes in the air when the run ended (just produced, or released and falling).
+    pub in_flight: usize,
     /// Cubes the controller gave up on at the stop point (every attempt failed) and
     /// pushed off the belt into the reject chute, so the line goes on. Not sorted.
     pub rejected: usize,
@@ -100,28 +213,97 @@ pub struct SimReport {
     pub cubes_per_min: f64,
     /// Mean time from "cube ready at the stop sensor" to its release over a bin (s).
     pub mean_cycle_s: f64,
-    /// Sorted correctly / (picked − still in the gripper at the end): the share of the
-    /// cubes whose transfer finished that reached their own bin (1 when none finished).
-    pub success_rate: f64,
+    /// Sorted correctly / (sorted correctly + mis-sorted + dropped + rejected): the share
+    /// of the cubes whose handling ended that reached their own bin; `None` ("n/a")
+    /// when none ended.
+    pub success_rate: Option<f64>,
     /// Bin-sensor counts.
     pub bins: Vec<BinCount>,
     /// Failures.
     pub failures: Failures,
     /// Servo tracking.
     pub tracking: Tracking,
+    /// Arm and tool contacts with the cell, with itself and with cubes it was not
+    /// handling.
+    pub contacts: Contacts,
+    /// Accounting errors: a cube in two places, an impossible move, a bin sensor that
+    /// disagrees. Empty when the books balance.
+    pub accounting_errors: Vec<AccountingError>,
+    /// Every cube's final state, by cube.
+    pub cube_states: Vec<CubeStatus>,
+    /// Every cube's life, in order.
+    pub cube_events: Vec<CubeEvent>,
+    /// Per pick: aimed vs actual grasp point.
+    pub grasps: Vec<GraspRecord>,
+    /// Summary of `grasps`.
+    pub grasp_offsets: GraspOffsets,
+    /// Vacuum: the largest pull the seal carried and the most it holds (N).
+    pub seal_load_n: [f64; 2],
+    /// The controller's cycles.
+    pub cycles: Vec<CycleLog>,
+    /// Histogram of the delivered cycles' `cycle_s`.
+    pub cycle_histogram: Histogram,
+    /// The watchdog's finding, when the run stalled (the run stops there).
+    pub stall: Option<Stall>,
     /// Wall-clock fields.
     pub timing: Timing,
 }
 
 impl SimReport {
-    /// `true` when the outcome categories add up to the cubes produced.
+    /// `true` when the books balance: no accounting error, and one final state per
+    /// cube produced.
     pub fn accounted(&self) -> bool {
-        self.sorted_correctly
-            + self.missorted
-            + self.dropped
-            + self.on_belt
-            + self.in_gripper
-            + self.rejected
-            == self.produced
+        self.accounting_errors.is_empty()
+            && self.cube_states.len() == self.produced
+            && self.sorted_correctly
+                + self.missorted
+                + self.dropped
+                + self.on_belt
+                + self.in_gripper
+                + self.in_flight
+                + self.rejected
+                == self.produced
+    }
+
+    /// Cubes whose handling ended: sorted, mis-sorted, dropped or rejected.
+    pub fn ended(&self) -> usize {
+        self.sorted_correctly + self.missorted + self.dropped + self.rejected
+    }
+
+    /// Every reason this run is not a clean pass of the cell, in words (empty when
+    /// clean): contacts, accounting errors, a stall, cubes given up on. Thresholds are
+    /// judged by [`crate::sim::certify`].
+    pub fn problems(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let c = &self.contacts;
+        if c.any() {
+            let first = c.events.first().map_or(String::new(), |e| {
+                format!(
+                    "; first at {:.2} s: {} touches {} ({:.1} mm deep)",
+                    e.start_s,
+                    e.link,
+                    e.body,
+                    1e3 * e.max_depth_m
+                )
+            });
+            out.push(format!(
+                "{} contacts (cell {} steps, self {} steps, cubes {} steps){first}",
+                c.events_total, c.cell_steps, c.self_steps, c.cube_steps
+            ));
+        }
+        if !self.accounting_errors.is_empty() {
+            out.push(format!(
+                "{} accounting errors; first: {}",
+                self.accounting_errors.len(),
+                self.accounting_errors[0].message
+            ));
+        }
+        if let Some(s) = &self.stall {
+            out.push(format!(
+                "stalled at {:.1} s: nothing progressed for {:.1} s; {}",
+                s.time_s, s.idle_s, s.waiting
+            ));
+        }
+        out
     }
 }

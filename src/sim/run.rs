@@ -10,7 +10,11 @@ use crate::kinematics::world_from_tcp;
 use crate::math::{Iso3, Joints, Point3, Translation3, UnitQuaternion, Vector3};
 use crate::model::{Cell, GripperKind, PartColor};
 
-use super::perception::{AnalyticIk, CubeState, IkSolver, Perception, PickTarget, top_face_axes};
+use super::accounting::{self, Ledger, Observation};
+use super::observer::ContactObserver;
+use super::perception::{
+    AnalyticIk, CubeState, IkSolver, Perception, PickTarget, fold_quarter_turn, top_face_axes,
+};
 use super::producer::PartSequence;
 use super::report::*;
 use super::trajectory::QuinticMove;
@@ -31,6 +35,9 @@ pub enum SimError {
     /// The camera pipeline cannot be set up for the cell.
     #[error("the camera pipeline cannot be set up")]
     Vision(#[from] crate::vision::VisionError),
+    /// The cell cannot be turned into collision geometry.
+    #[error("the cell's collision model cannot be built")]
+    Collision(#[from] crate::collision::CollisionError),
     /// A duration that is not a positive finite number.
     #[error("the simulated duration must be positive and finite, got {duration_s} s")]
     BadDuration {
@@ -69,7 +76,8 @@ pub struct SimOptions {
     pub duration_s: f64,
     /// Producer seed.
     pub seed: u64,
-    /// Error added to every detected yaw (rad): fault injection for the RG2.
+    /// Error added to every detected yaw (rad): fault injection for the RG2, on top
+    /// of the cell's `[faults] rg2_yaw_error`.
     pub yaw_error_rad: f64,
     /// Keep the camera frame and a top view of the cell at each pick.
     pub keep_frames: bool,
@@ -170,6 +178,16 @@ struct Cycle {
     ready_t_s: f64,
     color: PartColor,
     attempts: u32,
+    log: CycleLog,
+}
+
+impl Cycle {
+    fn step(&mut self, what: &str, time_s: f64) {
+        self.log.steps.push(CycleStep {
+            what: what.into(),
+            time_s,
+        });
+    }
 }
 
 /// Sensors: boxes in the conveyor frame that see cube centres.
@@ -266,9 +284,10 @@ struct Simulation<'c> {
     cycle: Option<Cycle>,
     next_drop_t_s: f64,
     bin_of: Vec<Option<usize>>,
-    picked: Vec<bool>,
     rejected: Vec<bool>,
-    rg2_held: Option<usize>,
+    /// What the gripper's sensing says: a seal (vacuum) or a finger width that fits a
+    /// cube (RG2), checked after the lift.
+    holding: bool,
     grasp_pose: Option<Iso3>,
     failures: Failures,
     cycle_times: Vec<f64>,
@@ -276,6 +295,27 @@ struct Simulation<'c> {
     frames: Vec<PickFrames>,
     detect_backoff_until_s: f64,
     drops_per_bin: std::collections::BTreeMap<String, usize>,
+    /// The contact observer (collision model on the simulated joints).
+    observer: ContactObserver,
+    /// The cube books.
+    ledger: Ledger,
+    /// The cube the current cycle handles (the observer's identification, for the
+    /// contact exemption and the grasp record; the controller never reads it).
+    handled: Option<usize>,
+    /// The grasp point the current cycle aims at and the gripper yaw it commands.
+    aim: Option<(Point3<f64>, f64)>,
+    touches: Vec<(&'static str, usize, f64)>,
+    grasps: Vec<GraspRecord>,
+    cycles: Vec<CycleLog>,
+    /// Bin sensor counts (arrivals), by bin.
+    bin_sensor: Vec<usize>,
+    /// Commands on their way to the servos (`[faults] controller_latency`).
+    command_delay: VecDeque<(Joints, Joints)>,
+    delay_steps: usize,
+    /// The last seal break already booked.
+    seal_broke_seen: Option<(f64, f64)>,
+    stall: Option<Stall>,
+    last_cycle_progress_s: f64,
 }
 
 impl<'c> Simulation<'c> {
@@ -297,7 +337,9 @@ impl<'c> Simulation<'c> {
                     target: b.id.clone(),
                 })?;
         }
-        let world = World::new(cell, opts.gripper, &q_wait);
+        let collision = crate::collision::CollisionModel::new(cell)?;
+        let world = World::new(cell, &collision, opts.gripper, &q_wait);
+        let delay_steps = (cell.faults.controller_latency_s / cell.sim.dt_s).round() as usize;
         Ok(Self {
             cell,
             opts: opts.clone(),
@@ -313,9 +355,8 @@ impl<'c> Simulation<'c> {
             cycle: None,
             next_drop_t_s: 0.0,
             bin_of: Vec::new(),
-            picked: Vec::new(),
             rejected: Vec::new(),
-            rg2_held: None,
+            holding: false,
             grasp_pose: None,
             failures: Failures::default(),
             cycle_times: Vec::new(),
@@ -323,6 +364,19 @@ impl<'c> Simulation<'c> {
             frames: Vec::new(),
             detect_backoff_until_s: 0.0,
             drops_per_bin: Default::default(),
+            observer: ContactObserver::new(collision),
+            ledger: Ledger::new(cell.bins.iter().map(|b| b.id.clone()).collect()),
+            handled: None,
+            aim: None,
+            touches: Vec::new(),
+            grasps: Vec::new(),
+            cycles: Vec::new(),
+            bin_sensor: vec![0; cell.bins.len()],
+            command_delay: VecDeque::from(vec![(q_wait, [0.0; 6]); delay_steps]),
+            delay_steps,
+            seal_broke_seen: None,
+            stall: None,
+            last_cycle_progress_s: 0.0,
         })
     }
 
@@ -345,20 +399,26 @@ impl<'c> Simulation<'c> {
         let dt = self.cell.sim.dt_s;
         let n_steps = (self.opts.duration_s / dt).round() as u64;
         let report_every = ((1.0 / dt).round() as u64).max(1);
+        let mut steps = 0;
         for step in 0..n_steps {
             self.produce();
             self.sense();
             self.control(perception, ik);
-            self.world.command_joints(&self.q_ref, &self.qd_ref);
+            self.command();
             self.world.step();
+            steps += 1;
             self.track();
+            self.observe();
+            if self.watchdog() {
+                break;
+            }
             if step % report_every == 0 {
                 progress(step as f64 / n_steps as f64);
             }
         }
         progress(1.0);
         let wall_s = wall.elapsed().as_secs_f64();
-        Ok(self.finish(n_steps, wall_s))
+        Ok(self.finish(steps, wall_s))
     }
 
     fn t(&self) -> f64 {
@@ -387,12 +447,11 @@ impl<'c> Simulation<'c> {
             ),
             UnitQuaternion::from_axis_angle(&Vector3::z_axis(), d.yaw_rad),
         );
-        self.world.spawn_cube(
-            d.color,
-            &(self.cell.conveyor.world_from_conveyor * conveyor_from_cube),
-        );
+        let world_from_cube = self.cell.conveyor.world_from_conveyor * conveyor_from_cube;
+        self.world.spawn_cube(d.color, &world_from_cube);
+        self.ledger
+            .produced(t, &Point3::from(world_from_cube.translation.vector));
         self.bin_of.push(None);
-        self.picked.push(false);
         self.rejected.push(false);
         self.next_drop_t_s = t + p.interval_s;
     }
@@ -425,6 +484,8 @@ impl<'c> Simulation<'c> {
                     && q.z <= bin.wall_height_m + self.sensors.cube_size_m
                 {
                     self.bin_of[i] = Some(b);
+                    self.bin_sensor[b] += 1;
+                    break;
                 }
             }
         }
@@ -464,6 +525,15 @@ impl<'c> Simulation<'c> {
             }
             self.start_cycle(perception, ik);
             return;
+        }
+        // The vacuum's pressure switch drops while carrying: the part is gone.
+        if self.holding
+            && self.opts.gripper == GripperKind::Vacuum
+            && !self.world.vacuum_sealed()
+        {
+            self.holding = false;
+            self.abort_cycle("grip_lost");
+            self.fail("grasp");
         }
         loop {
             if self.current.is_none() {
@@ -506,6 +576,8 @@ impl<'c> Simulation<'c> {
                 }
                 Action::Finish => {
                     self.queue.clear();
+                    self.handled = None;
+                    self.aim = None;
                     true
                 }
             };
@@ -528,14 +600,21 @@ impl<'c> Simulation<'c> {
             return;
         };
         c.attempts += 1;
+        let t = self.world.time_s();
+        c.step(&format!("{kind}_failed"), t);
         if c.attempts > retries {
             let attempts = c.attempts;
             self.failures.given_up.push(FailureEvent {
-                time_s: self.world.time_s(),
+                time_s: t,
                 kind: kind.to_string(),
                 attempts,
             });
-            self.cycle = None;
+            if let Some(mut c) = self.cycle.take() {
+                c.log.outcome = "given_up".into();
+                c.log.attempts = attempts;
+                self.cycles.push(c.log);
+            }
+            self.last_cycle_progress_s = t;
             self.reject_at_stop();
         }
         self.detect_backoff_until_s = self.world.time_s() + 0.5;
@@ -564,20 +643,35 @@ impl<'c> Simulation<'c> {
                 -(0.5 * conv.width_m + 0.2),
                 -0.5 * conv.belt_height_m,
             );
+        let at = self.world.cube_center_world(i);
         self.world.reject_cube(i, &world_from_chute);
         self.rejected[i] = true;
+        self.ledger.rejected(self.world.time_s(), i, &at);
     }
 
     fn start_cycle(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
         let t = self.t();
         if self.cycle.is_none() {
-            self.cycle = Some(Cycle {
+            let mut c = Cycle {
                 ready_t_s: t,
                 color: PartColor::Red,
                 attempts: 0,
-            });
+                log: CycleLog {
+                    color: None,
+                    bin: None,
+                    attempts: 0,
+                    outcome: "unfinished".into(),
+                    cycle_s: None,
+                    steps: Vec::new(),
+                },
+            };
+            c.step("ready", t);
+            self.cycle = Some(c);
         }
         let cubes = self.cube_states();
+        if let Some(c) = self.cycle.as_mut() {
+            c.step("picture", t);
+        }
         let Some(target) = perception.perceive(self.cell, &cubes) else {
             self.failures.detection_attempts += 1;
             self.fail("detection");
@@ -590,13 +684,29 @@ impl<'c> Simulation<'c> {
         };
         if let Some(c) = self.cycle.as_mut() {
             c.color = target.color;
+            c.log.color = Some(target.color.name().into());
+            c.log.bin = Some(bin.id.clone());
+            c.step("target", t);
         }
         let plan = self.plan(&target, bin.id.clone(), ik);
-        let Some(plan) = plan else {
+        let Some(mut plan) = plan else {
             self.failures.ik_attempts += 1;
             self.fail("ik");
             return;
         };
+        // The picture's result reaches the controller `perception_latency` later.
+        let latency_s = self.cell.faults.perception_latency_s;
+        if latency_s > 0.0 {
+            plan.push_front(Action::Dwell(latency_s));
+        }
+        // The observer's identification of the cube aimed at: the one whose top face
+        // is nearest the aimed point (for contact exemption and the grasp record).
+        let yaw = match self.opts.gripper {
+            GripperKind::Vacuum => 0.0,
+            GripperKind::Rg2 => target.yaw_rad + self.yaw_error_rad(),
+        };
+        self.aim = Some((target.top_world, yaw));
+        self.handled = self.cube_nearest(&target.top_world);
         if self.opts.keep_frames {
             self.frames.push(PickFrames {
                 time_s: t,
@@ -623,7 +733,7 @@ impl<'c> Simulation<'c> {
         let (yaw, grasp_depth_m) = match self.opts.gripper {
             GripperKind::Vacuum => (0.0, 0.0),
             GripperKind::Rg2 => (
-                target.yaw_rad + self.opts.yaw_error_rad,
+                target.yaw_rad + self.yaw_error_rad(),
                 // Fingertips 1 cm above the belt: the pads cover the cube's sides.
                 cell.producer.cube_size_m - 0.01,
             ),
@@ -677,73 +787,98 @@ impl<'c> Simulation<'c> {
         Some(a)
     }
 
-    /// The cube whose centre is nearest the TCP.
-    fn nearest_cube(&self) -> Option<(usize, f64)> {
-        let tcp = self.world.world_from_tcp().translation.vector;
+    /// The injected RG2 yaw error: the option's plus the cell's `[faults]` (rad).
+    fn yaw_error_rad(&self) -> f64 {
+        self.opts.yaw_error_rad + self.cell.faults.rg2_yaw_error_rad
+    }
+
+    /// The observer's cube whose top face is nearest `p` (world), among those on the
+    /// belt.
+    fn cube_nearest(&self, p: &Point3<f64>) -> Option<usize> {
+        let half = 0.5 * self.cell.producer.cube_size_m;
         (0..self.world.cubes().len())
-            .filter(|i| self.bin_of[*i].is_none() && !self.rejected[*i])
-            .map(|i| (i, (self.world.cube_center_world(i).coords - tcp).norm()))
+            .filter(|i| self.ledger.states()[*i] == accounting::CubeStatus::OnBelt)
+            .map(|i| {
+                let c = self.world.world_from_cube(i);
+                let (up, _) = top_face_axes(&c);
+                let top = c.translation.vector + up * half;
+                (i, (top - p.coords).norm())
+            })
             .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(i, _)| i)
     }
 
     fn grip(&mut self) {
+        let t = self.t();
         let tcp = self.world.world_from_tcp();
         if let Some(grasp) = self.grasp_pose {
             let e = (tcp.translation.vector - grasp.translation.vector).norm();
             self.tracking.tcp_max_at_grasp = self.tracking.tcp_max_at_grasp.max(e);
         }
+        if let Some(c) = self.cycle.as_mut() {
+            c.step("grasp", t);
+        }
+        // The grasp record: aimed point vs the handled cube's true top face now.
+        if let (Some(i), Some((aim, yaw))) = (self.handled, self.aim) {
+            let cube = self.world.world_from_cube(i);
+            let (up, x_world) = top_face_axes(&cube);
+            let top = cube.translation.vector + up * 0.5 * self.cell.producer.cube_size_m;
+            let true_yaw = x_world.y.atan2(x_world.x);
+            self.grasps.push(GraspRecord {
+                time_s: t,
+                cube: i,
+                planned_m: [aim.x, aim.y, aim.z],
+                actual_m: [top.x, top.y, top.z],
+                offset_m: ((aim.x - top.x).powi(2) + (aim.y - top.y).powi(2)).sqrt(),
+                yaw_error_rad: fold_quarter_turn(yaw - true_yaw),
+            });
+        }
         match self.opts.gripper {
-            GripperKind::Vacuum => {
-                let Some((i, _)) = self.nearest_cube() else {
-                    return;
-                };
-                // The cup seals when it sits on the cube's top face: the face must be
-                // up, and the cup centre within the tolerance of the face centre.
-                let cube = self.world.world_from_cube(i);
-                let (up, _) = top_face_axes(&cube);
-                let half = 0.5 * self.cell.producer.cube_size_m;
-                let top = cube.translation.vector + up * half;
-                let tol = self.cell.tool.gripper.cup_tolerance_m;
-                let d = tcp.translation.vector - top;
-                let lateral = (d - up * d.dot(&up)).norm();
-                let normal = d.dot(&up).abs();
-                if up.z > 10f64.to_radians().cos() && lateral <= tol && normal <= tol {
-                    self.world.vacuum_attach(i);
-                }
-            }
+            GripperKind::Vacuum => self.world.vacuum_on(),
             GripperKind::Rg2 => self.world.grip_fingers(),
         }
     }
 
     fn release(&mut self) {
-        let held = self.held_cube();
+        let t = self.t();
+        let was_holding = self.holding;
         match self.opts.gripper {
             GripperKind::Vacuum => self.world.vacuum_release(),
             GripperKind::Rg2 => {
                 self.world
                     .command_fingers(0.5 * self.cell.tool.gripper.stroke_m);
-                self.rg2_held = None;
             }
         }
-        if held.is_some()
-            && let Some(c) = self.cycle.take()
+        self.holding = false;
+        if let Some(i) = self.handled
+            && self.ledger.states()[i] == accounting::CubeStatus::Grasped
         {
-            self.cycle_times.push(self.world.time_s() - c.ready_t_s);
+            let at = self.world.cube_center_world(i);
+            self.ledger.released(t, i, &at, false);
+        }
+        if was_holding && let Some(mut c) = self.cycle.take() {
+            c.step("release", t);
+            let cycle_s = t - c.ready_t_s;
+            self.cycle_times.push(cycle_s);
+            c.log.cycle_s = Some(cycle_s);
+            c.log.outcome = "delivered".into();
+            c.log.attempts = c.attempts + 1;
+            self.cycles.push(c.log);
+            self.last_cycle_progress_s = t;
         }
     }
 
-    fn held_cube(&self) -> Option<usize> {
-        match self.opts.gripper {
-            GripperKind::Vacuum => self.world.vacuum_held(),
-            GripperKind::Rg2 => self.rg2_between_fingers(),
-        }
-    }
-
-    /// RG2: the cube whose centre lies between the pads, above the belt.
+    /// RG2: the cube whose centre lies between the pads, off the belt (the
+    /// simulator's truth, for the observer and the sensors; never for the controller).
     fn rg2_between_fingers(&self) -> Option<usize> {
         let tcp = self.world.world_from_tcp();
         let s = self.cell.producer.cube_size_m;
-        let (i, _) = self.nearest_cube()?;
+        let tcp_world = Point3::from(tcp.translation.vector);
+        let i = (0..self.world.cubes().len())
+            .filter(|i| !self.rejected[*i])
+            .map(|i| (i, (self.world.cube_center_world(i) - tcp_world).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?
+            .0;
         let p = tcp.inverse() * self.world.cube_center_world(i);
         let lifted = !self.sensors.on_belt(
             &self.world.cube_center_world(i),
@@ -753,21 +888,42 @@ impl<'c> Simulation<'c> {
             .then_some(i)
     }
 
+    /// RG2: what the gripper's width reading says: the fingers stopped on something as
+    /// wide as a cube (from face to face up to corner to corner, √2·s).
+    fn rg2_width_fits_a_cube(&self) -> bool {
+        let s = self.cell.producer.cube_size_m;
+        self.world
+            .finger_positions_m()
+            .is_some_and(|x| (0.8 * s..=1.45 * s).contains(&(x[0] + x[1])))
+    }
+
     fn verify(&mut self) {
+        let t = self.t();
         let held = match self.opts.gripper {
-            GripperKind::Vacuum => self.world.vacuum_held(),
-            GripperKind::Rg2 => {
-                self.rg2_held = self.rg2_between_fingers();
-                self.rg2_held
-            }
+            GripperKind::Vacuum => self.world.vacuum_sealed(),
+            GripperKind::Rg2 => self.rg2_width_fits_a_cube(),
         };
-        if let Some(i) = held {
-            self.picked[i] = true;
+        self.holding = held;
+        if held {
+            if let Some(c) = self.cycle.as_mut() {
+                c.step("lifted", t);
+            }
             return;
         }
         // Nothing held: open, go back over the pick point, try again.
+        self.abort_cycle("grasp_failed");
+        self.fail("grasp");
+    }
+
+    /// The gripper's sensing says the part is gone: open, return over the pick point.
+    fn abort_cycle(&mut self, what: &str) {
+        let t = self.t();
         self.failures.grasp_attempts += 1;
+        if let Some(c) = self.cycle.as_mut() {
+            c.step(what, t);
+        }
         self.queue.clear();
+        self.current = None;
         let from = self.q_ref;
         let back = self.move_to(&from, &self.q_wait.clone());
         self.queue.push_back(Action::Release);
@@ -775,19 +931,160 @@ impl<'c> Simulation<'c> {
             .push_back(Action::Dwell(self.cell.tool.gripper.actuation_time_s));
         self.queue.push_back(Action::Move(back));
         self.queue.push_back(Action::Finish);
-        self.fail("grasp");
     }
 
-    /// The cube the gripper carries, as the controller knows it.
+    /// The cube the gripper physically carries (the simulator's truth, for the
+    /// sensors' simulation and the observer).
     fn carried(&self) -> Option<usize> {
         match self.opts.gripper {
             GripperKind::Vacuum => self.world.vacuum_held(),
-            GripperKind::Rg2 => self.rg2_held,
+            GripperKind::Rg2 => self.rg2_between_fingers(),
         }
     }
 
     fn carrying(&self) -> bool {
-        self.carried().is_some()
+        self.holding
+    }
+
+    /// Sends the reference to the servos, `[faults] controller_latency` late.
+    fn command(&mut self) {
+        if self.delay_steps == 0 {
+            self.world.command_joints(&self.q_ref, &self.qd_ref);
+            return;
+        }
+        self.command_delay.push_back((self.q_ref, self.qd_ref));
+        if let Some((q, qd)) = self.command_delay.pop_front() {
+            self.world.command_joints(&q, &qd);
+        }
+    }
+
+    /// The observer's step: every cube's place into the books, the seal's breaks, and
+    /// the arm's contacts.
+    fn observe(&mut self) {
+        let t = self.t();
+        if let Some(b) = self.world.seal_broke()
+            && self.seal_broke_seen != Some(b)
+        {
+            self.seal_broke_seen = Some(b);
+            if let Some(i) = self.handled {
+                let at = self.world.cube_center_world(i);
+                self.ledger.released(t, i, &at, true);
+            }
+        }
+        let carried = self.carried();
+        let len = self.cell.conveyor.length_m;
+        let s = self.cell.producer.cube_size_m;
+        for i in 0..self.world.cubes().len() {
+            if self.rejected[i] {
+                continue;
+            }
+            let at = self.world.cube_center_world(i);
+            let on_belt = self.sensors.on_belt(&at, len);
+            let mut in_bin = None;
+            let mut in_two_bins = false;
+            for (b, bin) in self.cell.bins.iter().enumerate() {
+                let q = bin.world_from_bin.inverse() * at;
+                if q.x.abs() <= 0.5 * bin.inner_size_m[0]
+                    && q.y.abs() <= 0.5 * bin.inner_size_m[1]
+                    && q.z >= 0.0
+                    && q.z <= bin.wall_height_m + s
+                {
+                    in_two_bins |= in_bin.is_some();
+                    in_bin = Some(b);
+                }
+            }
+            let o = Observation {
+                at,
+                on_belt,
+                in_bin,
+                carried: carried == Some(i) && !on_belt,
+                at_rest: self.world.cube_speed_m_s(i) < 0.02,
+                in_two_bins,
+            };
+            self.ledger.observe(t, i, &o);
+        }
+        self.world.arm_cube_contacts(&mut self.touches);
+        let q = self.world.joint_positions();
+        self.observer.observe(t, &q, &self.touches, self.handled);
+    }
+
+    /// `true` (and the stall recorded) when nothing progressed for `[sim]
+    /// stall_timeout`: no cube produced, on the belt, grasped, landed or rejected, no
+    /// cycle finished.
+    fn watchdog(&mut self) -> bool {
+        let t = self.t();
+        let last = self.ledger.last_progress_s().max(self.last_cycle_progress_s);
+        let idle_s = t - last;
+        if idle_s <= self.cell.sim.stall_timeout_s {
+            return false;
+        }
+        let mut why = Vec::new();
+        match (self.mode, &self.current) {
+            (Mode::Idle, _) => {
+                let at_stop: Vec<usize> = (0..self.world.cubes().len())
+                    .filter(|&i| {
+                        !self.rejected[i]
+                            && self.bin_of[i].is_none()
+                            && self
+                                .sensors
+                                .on_belt_at(&self.world.cube_center_world(i), self.sensors.stop_x_m)
+                    })
+                    .collect();
+                if at_stop.is_empty() {
+                    why.push("the controller waits for a cube at the stop sensor, none arrives".to_string());
+                } else {
+                    why.push(format!(
+                        "the controller waits for cube {} at the stop sensor to come to rest",
+                        at_stop[0]
+                    ));
+                }
+            }
+            (Mode::Busy, Some((a, t0))) => why.push(format!(
+                "the controller has been executing {} since {:.2} s",
+                action_name(a),
+                t0
+            )),
+            (Mode::Busy, None) => why.push("the controller is busy".to_string()),
+        }
+        why.push(format!(
+            "the belt is {}",
+            if self.world.belt_running() {
+                "running"
+            } else {
+                "stopped by the stop sensor"
+            }
+        ));
+        let blocker = (0..self.world.cubes().len()).find(|&i| {
+            !self.rejected[i]
+                && self
+                    .sensors
+                    .on_belt_at(&self.world.cube_center_world(i), self.sensors.producer_x_m)
+        });
+        match blocker {
+            Some(i) => why.push(format!(
+                "the producer waits for cube {i} to clear its sensor"
+            )),
+            None => why.push("the producer is free".to_string()),
+        }
+        let on_belt = self
+            .ledger
+            .states()
+            .iter()
+            .filter(|s| **s == accounting::CubeStatus::OnBelt)
+            .count();
+        why.push(format!("{on_belt} cubes on the belt"));
+        if let Some(e) = self.ledger.events().last() {
+            why.push(format!(
+                "last progress: cube {} {} at {:.2} s",
+                e.cube, e.event, e.time_s
+            ));
+        }
+        self.stall = Some(Stall {
+            time_s: t,
+            idle_s,
+            waiting: why.join("; "),
+        });
+        true
     }
 
     fn track(&mut self) {
@@ -813,23 +1110,24 @@ impl<'c> Simulation<'c> {
         }
     }
 
-    /// The bin whose inner footprint contains cube `i`'s centre, between the bin floor
-    /// and its drop height: a released cube still falling into it.
-    fn falling_into_bin(&self, i: usize) -> Option<usize> {
-        let p_world = self.world.cube_center_world(i);
-        self.cell.bins.iter().position(|b| {
-            let p = b.world_from_bin.inverse() * p_world;
-            p.x.abs() <= 0.5 * b.inner_size_m[0]
-                && p.y.abs() <= 0.5 * b.inner_size_m[1]
-                && p.z >= 0.0
-                && p.z <= b.drop_height_m + self.cell.producer.cube_size_m
-        })
-    }
-
-    fn finish(self, steps: u64, wall_s: f64) -> SimRun {
+    fn finish(mut self, steps: u64, wall_s: f64) -> SimRun {
+        let sim_time_s = self.world.time_s();
+        let bin_sensor = self.bin_sensor.clone();
+        self.ledger.check_bins(sim_time_s, &bin_sensor);
+        if let Some(c) = self.cycle.take() {
+            self.cycles.push(c.log);
+        }
+        let contacts = self.observer.finish();
+        let seal_load_n = {
+            let (a, b) = self.world.seal_load_n();
+            [a, b]
+        };
+        let ledger = std::mem::take(&mut self.ledger);
+        let (states, events, errors) = ledger.into_parts();
         let n = self.world.cubes().len();
-        let held = self.held_cube();
-        let (mut correct, mut wrong, mut dropped, mut on_belt, mut in_gripper) = (0, 0, 0, 0, 0);
+        let (mut correct, mut wrong, mut dropped, mut on_belt, mut in_gripper, mut in_flight) =
+            (0, 0, 0, 0, 0, 0);
+        let mut rejected = 0;
         let mut bins: Vec<BinCount> = self
             .cell
             .bins
@@ -841,44 +1139,42 @@ impl<'c> Simulation<'c> {
                 wrong: 0,
             })
             .collect();
-        let mut rejected = 0;
-        for (i, c) in self.world.cubes().iter().enumerate() {
-            // A cube released in the last instants is still falling inside a bin's walls
-            // when the run ends: it lands in that bin, so count it there rather than as
-            // dropped (the bin's sensor registers cubes only once they land).
-            let bin = self.bin_of[i].or_else(|| {
-                (held != Some(i) && !self.rejected[i])
-                    .then(|| self.falling_into_bin(i))
-                    .flatten()
-            });
-            if self.rejected[i] {
-                rejected += 1;
-            } else if let Some(b) = bin {
-                if self.cell.bins[b].color == c.color {
-                    correct += 1;
-                    bins[b].correct += 1;
-                } else {
-                    wrong += 1;
-                    bins[b].wrong += 1;
+        for (i, st) in states.iter().enumerate() {
+            use accounting::CubeStatus as S;
+            match *st {
+                S::Produced | S::Released => in_flight += 1,
+                S::OnBelt => on_belt += 1,
+                S::Grasped => in_gripper += 1,
+                S::Fell => dropped += 1,
+                S::Rejected => rejected += 1,
+                S::InBin(b) => {
+                    if self.cell.bins[b].color == self.world.cubes()[i].color {
+                        correct += 1;
+                        bins[b].correct += 1;
+                    } else {
+                        wrong += 1;
+                        bins[b].wrong += 1;
+                    }
                 }
-            } else if held == Some(i) {
-                in_gripper += 1;
-            } else if self.sensors.on_belt(
-                &self.world.cube_center_world(i),
-                self.cell.conveyor.length_m,
-            ) {
-                on_belt += 1;
-            } else {
-                dropped += 1;
             }
         }
-        let picked = self.picked.iter().filter(|p| **p).count();
-        let finished = (0..n)
-            .filter(|i| self.picked[*i] && held != Some(*i))
+        let picked = (0..n)
+            .filter(|i| events.iter().any(|e| e.cube == *i && e.event == "grasped"))
             .count();
-        let sim_time_s = self.world.time_s();
+        let ended = correct + wrong + dropped + rejected;
         let a = &self.tracking;
         let nn = a.n.max(1) as f64;
+        let g = &self.grasps;
+        let grasp_offsets = GraspOffsets {
+            n: g.len(),
+            rms_m: if g.is_empty() {
+                0.0
+            } else {
+                (g.iter().map(|r| r.offset_m * r.offset_m).sum::<f64>() / g.len() as f64).sqrt()
+            },
+            max_m: g.iter().map(|r| r.offset_m).fold(0.0, f64::max),
+            max_yaw_rad: g.iter().map(|r| r.yaw_error_rad.abs()).fold(0.0, f64::max),
+        };
         let report = SimReport {
             cell: self.cell.name.clone(),
             gripper: self.opts.gripper.name().into(),
@@ -892,6 +1188,7 @@ impl<'c> Simulation<'c> {
             dropped,
             on_belt,
             in_gripper,
+            in_flight,
             rejected,
             cubes_per_min: (correct + wrong) as f64 / (sim_time_s / 60.0),
             mean_cycle_s: if self.cycle_times.is_empty() {
@@ -899,12 +1196,7 @@ impl<'c> Simulation<'c> {
             } else {
                 self.cycle_times.iter().sum::<f64>() / self.cycle_times.len() as f64
             },
-            // A cube still in the gripper when the run ends has not succeeded or failed.
-            success_rate: if finished == 0 {
-                1.0
-            } else {
-                correct as f64 / finished as f64
-            },
+            success_rate: (ended > 0).then(|| correct as f64 / ended as f64),
             bins,
             failures: self.failures,
             tracking: Tracking {
@@ -918,12 +1210,35 @@ impl<'c> Simulation<'c> {
             timing: Timing {
                 wall_s,
                 speedup: sim_time_s / wall_s.max(1e-9),
+                contact_check_s: contacts.query_wall_s,
             },
+            contacts,
+            accounting_errors: errors,
+            cube_states: states,
+            cube_events: events,
+            grasp_offsets,
+            grasps: self.grasps,
+            seal_load_n,
+            cycle_histogram: Histogram::of(&self.cycle_times, 0.25),
+            cycles: self.cycles,
+            stall: self.stall,
         };
         SimRun {
             report,
             frames: self.frames,
         }
+    }
+}
+
+fn action_name(a: &Action) -> &'static str {
+    match a {
+        Action::Move(_) => "a move",
+        Action::Dwell(_) => "a dwell",
+        Action::Grip => "a grip",
+        Action::HoldGrip => "a hold",
+        Action::Release => "a release",
+        Action::Verify => "the grasp check",
+        Action::Finish => "the cycle's end",
     }
 }
 

@@ -8,6 +8,7 @@ use rapier3d_f64::prelude::*;
 
 use crate::kinematics::dh_transform;
 use crate::math::{Iso3, Joints, PPose, PVec, Point3, Vector3, from_parry, to_parry, vec_to_parry};
+use crate::collision::{CollisionModel, LinkId};
 use crate::model::{Cell, GripperKind, PartColor};
 
 /// Collision group of the cubes.
@@ -16,6 +17,8 @@ const G_CUBE: Group = Group::GROUP_1;
 const G_STATIC: Group = Group::GROUP_2;
 /// Collision group of the gripper (cup, fingers).
 const G_TOOL: Group = Group::GROUP_3;
+/// Collision group of the arm's housings and the gripper body.
+const G_ARM: Group = Group::GROUP_4;
 
 /// Mass (kg) of the tool mounted on the flange: the seed's Baxter vacuum cup on a stem,
 /// or the RG2 body (OnRobot data sheet: 0.78 kg) without its fingers.
@@ -166,13 +169,31 @@ pub struct World {
     flange_from_tcp: Iso3,
     cubes: Vec<CubeBody>,
     hold: Hold,
+    /// The arm's and the tool's colliders with a name each, for contact reports.
+    arm_parts: Vec<(ColliderHandle, &'static str)>,
+    /// Vacuum: the cup's collider.
+    cup: Option<ColliderHandle>,
+    /// Vacuum: the ejector is on (the cup sucks); a seal forms on a face under the lip.
+    suction_on: bool,
+    /// Vacuum: the most the seal holds, `|Δp|·A` (N).
+    hold_force_n: f64,
+    /// Vacuum: the held cube's velocity at the previous step, for its inertial load.
+    held_prev_vel: Option<PVec>,
+    /// Vacuum: the last seal that broke under load: (time s, load N).
+    seal_broke: Option<(f64, f64)>,
+    /// Vacuum: the largest load the seal carried (N).
+    max_seal_load_n: f64,
+    cup_tolerance_m: f64,
     /// Steps taken; time is `steps · dt` (no accumulated sum, so 300 s reads 300 s).
     steps: u64,
 }
 
 impl World {
     /// Builds the world with the arm at `q0` (rad).
-    pub fn new(cell: &Cell, gripper: GripperKind, q0: &Joints) -> Self {
+    ///
+    /// `collision` is the cell's collision model: its bodies become the static world
+    /// and its robot links the arm's colliders.
+    pub fn new(cell: &Cell, collision: &CollisionModel, gripper: GripperKind, q0: &Joints) -> Self {
         let sim = &cell.sim;
         let mut pw = PhysicsWorld::new();
         pw.gravity = PVec::new(0.0, 0.0, -9.81);
@@ -190,94 +211,30 @@ impl World {
         // 30° per lift measured). Four sweeps converge them.
         pw.integration_parameters.num_internal_pgs_iterations = 4;
 
+        // The static cell: exactly the collision model's bodies (floor, conveyor belt
+        // beam, rails and legs, bin floors and walls, camera body and mount, every
+        // obstacle: boxes, cylinders, meshes), so cubes land on, slide along and bounce
+        // off the same geometry `verify` checks the arm against.
         let static_groups = InteractionGroups::new(G_STATIC, G_CUBE, InteractionTestMode::And);
         let ground = pw.insert_body(RigidBodyBuilder::fixed());
-        let add_static = |pw: &mut PhysicsWorld, world_from_box: Iso3, half: Vector3<f64>| {
-            let c = ColliderBuilder::cuboid(half.x, half.y, half.z)
-                .position(to_parry(&world_from_box))
+        let mut belt = None;
+        for body in collision.bodies() {
+            let mut c = ColliderBuilder::new(body.shape.clone())
+                .position(to_parry(&body.world_from_body))
                 .collision_groups(static_groups)
                 .friction(0.6);
-            pw.colliders.insert_with_parent(c, ground, &mut pw.bodies)
-        };
-
-        // Floor: a thick slab whose top is the floor plane.
-        if let Some(z) = cell.floor_z_m {
-            add_static(
-                &mut pw,
-                Iso3::translation(0.0, 0.0, z - 0.05),
-                Vector3::new(5.0, 5.0, 0.05),
-            );
+            if body.id == "conveyor/belt" {
+                c = c
+                    .friction(sim.belt_friction)
+                    .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
+            }
+            let h = pw.colliders.insert_with_parent(c, ground, &mut pw.bodies);
+            if body.id == "conveyor/belt" {
+                belt = Some(h);
+            }
         }
-        // Robot base column.
-        let d1 = cell.robot.dh[0].d_m;
-        let base_c = ColliderBuilder::cylinder(0.5 * d1, cell.robot.links.base_radius_m)
-            .position(to_parry(
-                &(cell.robot.world_from_base
-                    * Iso3::from_parts(
-                        Vector3::new(0.0, 0.0, 0.5 * d1).into(),
-                        crate::math::UnitQuaternion::from_euler_angles(
-                            std::f64::consts::FRAC_PI_2,
-                            0.0,
-                            0.0,
-                        ),
-                    )),
-            ))
-            .collision_groups(static_groups);
-        pw.colliders
-            .insert_with_parent(base_c, ground, &mut pw.bodies);
-
-        // Conveyor: one box from the floor to the belt top; its top face is the belt.
+        let belt = belt.expect("the collision model always has a conveyor/belt body");
         let conv = &cell.conveyor;
-        let floor_z = cell.floor_z_m.unwrap_or(0.0);
-        let half_h = 0.5 * (conv.belt_height_m - floor_z).max(0.02);
-        let world_from_belt_box =
-            conv.world_from_conveyor * Iso3::translation(0.5 * conv.length_m, 0.0, -half_h);
-        let belt_c = ColliderBuilder::cuboid(0.5 * conv.length_m, 0.5 * conv.width_m, half_h)
-            .position(to_parry(&world_from_belt_box))
-            .collision_groups(static_groups)
-            .friction(sim.belt_friction)
-            .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
-        let belt = pw
-            .colliders
-            .insert_with_parent(belt_c, ground, &mut pw.bodies);
-        // Side rails, and an end stop beyond the belt's end.
-        if conv.rail_height_m > 0.0 {
-            for side in [-1.0, 1.0] {
-                add_static(
-                    &mut pw,
-                    conv.world_from_conveyor
-                        * Iso3::translation(
-                            0.5 * conv.length_m,
-                            side * (0.5 * conv.width_m + 0.005),
-                            0.5 * conv.rail_height_m,
-                        ),
-                    Vector3::new(0.5 * conv.length_m, 0.005, 0.5 * conv.rail_height_m),
-                );
-            }
-        }
-        // Bins: floor plate and four walls around the inner floor.
-        for bin in &cell.bins {
-            let [ix, iy] = bin.inner_size_m;
-            let t = bin.wall_thickness_m;
-            let h = bin.wall_height_m;
-            add_static(
-                &mut pw,
-                bin.world_from_bin * Iso3::translation(0.0, 0.0, -0.5 * t),
-                Vector3::new(0.5 * ix + t, 0.5 * iy + t, 0.5 * t),
-            );
-            for (cx, cy, hx, hy) in [
-                (0.5 * (ix + t), 0.0, 0.5 * t, 0.5 * iy + t),
-                (-0.5 * (ix + t), 0.0, 0.5 * t, 0.5 * iy + t),
-                (0.0, 0.5 * (iy + t), 0.5 * ix, 0.5 * t),
-                (0.0, -0.5 * (iy + t), 0.5 * ix, 0.5 * t),
-            ] {
-                add_static(
-                    &mut pw,
-                    bin.world_from_bin * Iso3::translation(cx, cy, 0.5 * h),
-                    Vector3::new(hx, hy, 0.5 * h),
-                );
-            }
-        }
 
         // The arm: a fixed root at the base frame and six revolute links, each body
         // frame on its DH frame. Joint frames map rapier's free axis (local x) onto the
@@ -298,7 +255,16 @@ impl World {
             0.12,
             0.05,
         ];
-        let radii = [0.075, 0.06, 0.045, 0.046, 0.046, 0.046];
+        // Inertia radii from the cell's [robot.links] housings (not fixed UR10 numbers).
+        let lg = &cell.robot.links;
+        let radii = [
+            lg.shoulder_radius_m,
+            lg.upper_arm_radius_m,
+            lg.forearm_radius_m,
+            lg.wrist_radius_m,
+            lg.wrist_radius_m,
+            lg.wrist_radius_m,
+        ];
         let mut links = [root; 6];
         let mut joints_h = Vec::with_capacity(6);
         let mut parent = root;
@@ -346,6 +312,33 @@ impl World {
             parent = h;
         }
         let joints: [MultibodyJointHandle; 6] = std::array::from_fn(|i| joints_h[i]);
+        // The arm's housings as colliders on their link bodies: the collision model's
+        // own shapes (from the cell's [robot.links]), so the arm pushes cubes it meets
+        // and every such touch is seen ([`World::arm_cube_contacts`]). Against the static
+        // cell they are not solved: the collision model is the observer there, run on
+        // the simulated joints at every step. The gripper body and TCP tip are the
+        // collision model's envelope of the tool; the physical tool is the cup or the
+        // finger pads below (and, for the RG2, a palm above the pads).
+        let arm_groups = InteractionGroups::new(G_ARM, G_CUBE, InteractionTestMode::And);
+        let mut arm_parts = Vec::new();
+        for l in collision.links() {
+            let physical = match l.id {
+                LinkId::Tip => false,
+                LinkId::Gripper => gripper == GripperKind::Vacuum,
+                _ => true,
+            };
+            if !physical {
+                continue;
+            }
+            let f = l.id.frame();
+            let body = if f == 0 { root } else { links[f - 1] };
+            let c = ColliderBuilder::new(l.shape.clone())
+                .position(to_parry(&l.frame_from_shape))
+                .collision_groups(arm_groups)
+                .density(0.0);
+            let h = pw.colliders.insert_with_parent(c, body, &mut pw.bodies);
+            arm_parts.push((h, l.id.name()));
+        }
         // The gripper's contact geometry on the flange link (frame 6 = flange).
         let tool_groups = InteractionGroups::new(G_TOOL, G_CUBE, InteractionTestMode::And);
         let tcp_z = cell.tool.flange_from_tcp.translation.vector.z;
@@ -362,11 +355,12 @@ impl World {
                             0.0,
                         ),
                     );
-                let c = ColliderBuilder::cylinder(0.5 * cup_h, 0.02)
+                let c = ColliderBuilder::cylinder(0.5 * cup_h, 0.5 * cell.tool.gripper.cup_diameter_m)
                     .position(to_parry(&flange_from_cup))
                     .collision_groups(tool_groups)
                     .density(0.0);
-                pw.colliders.insert_with_parent(c, links[5], &mut pw.bodies);
+                let h = pw.colliders.insert_with_parent(c, links[5], &mut pw.bodies);
+                arm_parts.push((h, "suction cup"));
                 None
             }
             GripperKind::Rg2 => {
@@ -397,7 +391,8 @@ impl World {
                     .collision_groups(tool_groups)
                     .friction(sim.finger_friction)
                     .mass(FINGER_MASS_KG);
-                    pw.colliders.insert_with_parent(c, h, &mut pw.bodies);
+                    let ch = pw.colliders.insert_with_parent(c, h, &mut pw.bodies);
+                    arm_parts.push((ch, if side > 0.0 { "finger +y" } else { "finger -y" }));
                     // Prismatic along the flange's ±y, anchored at the TCP on the flange.
                     let flange_from_anchor = cell.tool.flange_from_tcp
                         * Iso3::translation(0.0, side * open_m, 0.0)
@@ -431,10 +426,28 @@ impl World {
                         .expect("a finger on the flange is a valid multibody branch");
                     out.push(jh);
                 }
+                // The palm: the gripper body above the finger roots, 1 cm clear of
+                // the top of a cube held with the fingertips 1 cm above the belt.
+                let palm_len_m = (tcp_z - FINGER_LENGTH_M - 0.01).max(0.01);
+                let c = ColliderBuilder::new(SharedShape::cylinder(
+                    0.5 * palm_len_m,
+                    cell.tool.gripper.body_radius_m,
+                ))
+                .position(to_parry(&Iso3::from_parts(
+                    Vector3::new(0.0, 0.0, 0.5 * palm_len_m).into(),
+                    crate::math::UnitQuaternion::from_euler_angles(
+                        std::f64::consts::FRAC_PI_2,
+                        0.0,
+                        0.0,
+                    ),
+                )))
+                .collision_groups(arm_groups)
+                .density(0.0);
+                let ch = pw.colliders.insert_with_parent(c, links[5], &mut pw.bodies);
+                arm_parts.push((ch, "gripper palm"));
                 Some([out[0], out[1]])
             }
         };
-        let _ = tcp_z;
 
         let belt_dir = vec_to_parry(&conv.travel_dir_world());
         Self {
@@ -462,6 +475,16 @@ impl World {
             flange_from_tcp: cell.tool.flange_from_tcp,
             cubes: Vec::new(),
             hold: Hold::None,
+            cup: (gripper == GripperKind::Vacuum)
+                .then(|| arm_parts.iter().find(|p| p.1 == "suction cup").map(|p| p.0))
+                .flatten(),
+            arm_parts,
+            suction_on: false,
+            hold_force_n: cell.tool.gripper.vacuum_hold_force_n(),
+            held_prev_vel: None,
+            seal_broke: None,
+            max_seal_load_n: 0.0,
+            cup_tolerance_m: cell.tool.gripper.cup_tolerance_m,
             steps: 0,
         }
     }
@@ -483,8 +506,149 @@ impl World {
             belt: self.belt,
             velocity,
         };
+        if self.belt_running {
+            // A cube on a slow belt moves below rapier's sleep threshold and fell
+            // asleep: the belt then carried nothing (a 0.05 m/s belt stalled after its
+            // first cube). Every cube touching the running belt stays awake.
+            for c in &self.cubes {
+                let body = &self.pw.bodies[c.body];
+                if body.is_sleeping()
+                    && body.is_enabled()
+                    && self
+                        .pw
+                        .narrow_phase
+                        .contact_pair(self.belt, c.collider)
+                        .is_some_and(|p| p.has_any_active_contact())
+                {
+                    self.pw.bodies[c.body].wake_up(true);
+                }
+            }
+        }
         self.pw.step_with_events(&hooks, &());
         self.steps += 1;
+        self.update_seal();
+    }
+
+    /// Vacuum: forms a seal when the suction is on and a cube face lies flat under the
+    /// cup's lip; breaks it when the pull on the cup (the cube's weight plus its inertial
+    /// load, `m·|a − g|`, while nothing else supports it) exceeds `|Δp|·A`.
+    fn update_seal(&mut self) {
+        let dt = self.pw.integration_parameters.dt;
+        match self.hold {
+            Hold::Vacuum { cube, joint } => {
+                let b = &self.pw.bodies[self.cubes[cube].body];
+                let v = b.linvel();
+                let prev = self.held_prev_vel.replace(v);
+                let Some(prev) = prev else { return };
+                let supported = self
+                    .pw
+                    .narrow_phase
+                    .contact_pairs_with(self.cubes[cube].collider)
+                    .any(|p| p.has_any_active_contact());
+                if supported {
+                    return;
+                }
+                let a = (v - prev) / dt;
+                let g = PVec::new(0.0, 0.0, -9.81);
+                let load_n = self.cube_mass_kg * (a - g).length();
+                self.max_seal_load_n = self.max_seal_load_n.max(load_n);
+                if load_n > self.hold_force_n {
+                    self.pw.remove_impulse_joint(joint);
+                    self.pw.bodies[self.cubes[cube].body].wake_up(true);
+                    self.hold = Hold::None;
+                    self.held_prev_vel = None;
+                    self.seal_broke = Some((self.time_s(), load_n));
+                    // The ejector stays on, but the lip has left the face: no new seal
+                    // until the controller cycles the suction.
+                    self.suction_on = false;
+                }
+            }
+            Hold::None => {
+                if self.suction_on
+                    && let Some(i) = self.face_under_cup()
+                {
+                    self.vacuum_attach(i);
+                }
+            }
+        }
+    }
+
+    /// Vacuum: the cube whose top face lies flat under the cup, within the lip's
+    /// compliance (`cup_tolerance`) along the face normal and laterally, face normal
+    /// within 10° of the cup axis.
+    fn face_under_cup(&self) -> Option<usize> {
+        self.cup?;
+        let tcp = self.world_from_tcp();
+        let axis = tcp.rotation * Vector3::z();
+        let half = self.cube_half_m;
+        let tol = self.cup_tolerance_m;
+        self.cubes.iter().position(|c| {
+            let body = &self.pw.bodies[c.body];
+            if !body.is_enabled() {
+                return false;
+            }
+            let cube = from_parry(body.position());
+            if (cube.translation.vector - tcp.translation.vector).norm() > 3.0 * half {
+                return false;
+            }
+            let (up, _) = super::perception::top_face_axes(&cube);
+            let top = cube.translation.vector + up * half;
+            let d = tcp.translation.vector - top;
+            let lateral = (d - up * d.dot(&up)).norm();
+            let normal = d.dot(&up).abs();
+            -up.dot(&axis) > 10f64.to_radians().cos() && lateral <= tol && normal <= tol
+        })
+    }
+
+    /// Vacuum: switches the ejector on; the seal forms at the next step if a face lies
+    /// under the cup.
+    pub fn vacuum_on(&mut self) {
+        self.suction_on = true;
+    }
+
+    /// Vacuum: the pressure switch: `true` while the cup holds a seal.
+    pub fn vacuum_sealed(&self) -> bool {
+        matches!(self.hold, Hold::Vacuum { .. })
+    }
+
+    /// Vacuum: the last seal that broke under load, `(time s, load N)`.
+    pub fn seal_broke(&self) -> Option<(f64, f64)> {
+        self.seal_broke
+    }
+
+    /// Vacuum: the largest pull the seal carried so far (N), and the most it holds.
+    pub fn seal_load_n(&self) -> (f64, f64) {
+        (self.max_seal_load_n, self.hold_force_n)
+    }
+
+    /// Every touch between an arm or tool collider and a cube: `(part, cube, depth m)`,
+    /// appended to `out` (cleared first). Depth is the deepest contact's penetration
+    /// (0 when touching within the contact margin).
+    pub fn arm_cube_contacts(&self, out: &mut Vec<(&'static str, usize, f64)>) {
+        out.clear();
+        for &(h, name) in &self.arm_parts {
+            for pair in self.pw.narrow_phase.contact_pairs_with(h) {
+                if !pair.has_any_active_contact() {
+                    continue;
+                }
+                let other = if pair.collider1 == h {
+                    pair.collider2
+                } else {
+                    pair.collider1
+                };
+                let Some(c) = self.pw.colliders.get(other) else {
+                    continue;
+                };
+                if c.user_data == 0 {
+                    continue;
+                }
+                let cube = (c.user_data - 1) as usize;
+                let depth_m = pair
+                    .find_deepest_contact()
+                    .map_or(0.0, |(_, k)| (-k.dist).max(0.0));
+                out.push((name, cube, depth_m));
+            }
+        }
     }
 
     /// Starts or stops the belt. Restarting wakes the cubes resting on it.
@@ -511,19 +675,20 @@ impl World {
                 .linear_damping(0.05)
                 .angular_damping(0.2),
         );
+        let id = self.cubes.len();
         let collider = ColliderBuilder::cuboid(h, h, h)
+            .user_data(id as u128 + 1)
             .mass(self.cube_mass_kg)
             .friction(self.cube_friction)
             .collision_groups(InteractionGroups::new(
                 G_CUBE,
-                G_CUBE | G_STATIC | G_TOOL,
+                G_CUBE | G_STATIC | G_TOOL | G_ARM,
                 InteractionTestMode::And,
             ));
         let collider = self
             .pw
             .colliders
             .insert_with_parent(collider, body, &mut self.pw.bodies);
-        let id = self.cubes.len();
         self.cubes.push(CubeBody {
             id,
             color,
@@ -604,15 +769,16 @@ impl World {
 
     /// RG2: holds the grip like the real gripper's linkage, in which both fingers move
     /// together: each finger's target becomes its current half-opening minus
-    /// `F / kp`, so each squeezes with the gripper's force `F` where it is, and its
-    /// force cap is raised to `2F`.
+    /// `F / kp`, so each squeezes with the gripper's force `F` where it is; the cap
+    /// stays at `F` (the gripper's rating is never exceeded).
     ///
     /// Why: two independent servos both driven to a target inside the cube saturate at
     /// their caps, and the net force on cube + fingers is then zero wherever they sit:
     /// under the arm's accelerations the cube and both fingers slid sideways together
     /// (±2 cm measured). With fixed targets a sideways shift `d` changes the two
     /// fingers' forces by `±kp·d` (a restoring `2·kp·d`), and a cube that turns and
-    /// opens the fingers is squeezed harder.
+    /// opens the fingers is pushed back (the finger on the far side keeps pushing `F`,
+    /// the near one relaxes by `kp·d`).
     pub fn hold_fingers(&mut self) {
         if self.finger_mode != FingerMode::Squeeze {
             return;
@@ -624,7 +790,7 @@ impl World {
         let target = x.map(|x| x - self.finger_force_n / FINGER_KP_N_M);
         self.finger_goal_m = target;
         self.finger_ref_m = target;
-        self.finger_cap_n = 2.0 * self.finger_force_n;
+        self.finger_cap_n = self.finger_force_n;
     }
 
     /// Moves the finger servo references toward their goals at the gripper's speed and
@@ -704,9 +870,11 @@ impl World {
         body.set_enabled(false);
     }
 
-    /// Vacuum: attaches cube `i` rigidly to the flange where it is now.
-    pub fn vacuum_attach(&mut self, i: usize) {
-        self.vacuum_release();
+    /// Vacuum: attaches cube `i` rigidly to the flange where it is now (the seal).
+    fn vacuum_attach(&mut self, i: usize) {
+        if let Hold::Vacuum { joint, .. } = self.hold {
+            self.pw.remove_impulse_joint(joint);
+        }
         let flange = self.links[5];
         let world_from_flange = from_parry(self.pw.bodies[flange].position());
         let world_from_cube = self.world_from_cube(i);
@@ -723,6 +891,8 @@ impl World {
 
     /// Vacuum: releases whatever the cup holds.
     pub fn vacuum_release(&mut self) {
+        self.suction_on = false;
+        self.held_prev_vel = None;
         if let Hold::Vacuum { cube, joint } = self.hold {
             self.pw.remove_impulse_joint(joint);
             self.pw.bodies[self.cubes[cube].body].wake_up(true);
@@ -730,7 +900,8 @@ impl World {
         self.hold = Hold::None;
     }
 
-    /// The cube the vacuum cup holds.
+    /// The cube the vacuum cup holds: the simulator's truth, for the observer and the
+    /// accounting, never for the controller (it reads [`World::vacuum_sealed`]).
     pub fn vacuum_held(&self) -> Option<usize> {
         match self.hold {
             Hold::Vacuum { cube, .. } => Some(cube),

@@ -346,6 +346,7 @@ impl Validator<'_> {
         let vision = self.vision(raw.vision)?;
         let thresholds = self.thresholds(raw.thresholds)?;
         let sim = self.sim(raw.sim)?;
+        let faults = self.faults(raw.faults)?;
         Ok(Cell {
             name: raw.name.unwrap_or_else(|| "unnamed cell".to_string()),
             source: None,
@@ -361,6 +362,7 @@ impl Validator<'_> {
             vision,
             thresholds,
             sim,
+            faults,
         })
     }
 
@@ -514,6 +516,18 @@ impl Validator<'_> {
             force_n: self.positive("tool.force", t.force.unwrap_or(40.0))?,
             actuation_time_s: self
                 .non_negative("tool.actuation_time", t.actuation_time.unwrap_or(d_act))?,
+            cup_diameter_m: self.positive("tool.cup_diameter", t.cup_diameter.unwrap_or(0.04))?,
+            vacuum_pa: {
+                let kpa = self.finite("tool.vacuum_kpa", t.vacuum_kpa.unwrap_or(-60.0))?;
+                if !(kpa < 0.0 && kpa > -101.325) {
+                    return self.err(
+                        "tool.vacuum_kpa",
+                        format!("{kpa} kPa is not a vacuum"),
+                        "a gauge pressure below ambient: -101.325 < vacuum_kpa < 0",
+                    );
+                }
+                1e3 * kpa
+            },
         };
         Ok(Tool {
             flange_from_tcp: iso_from_xyz_rpy(offset, rpy),
@@ -1182,6 +1196,78 @@ impl Validator<'_> {
                 .non_negative("sim.settle_time", s.settle_time.unwrap_or(d.settle_time_s))?,
             belt_friction: frac("sim.belt_friction", s.belt_friction, d.belt_friction)?,
             finger_friction: frac("sim.finger_friction", s.finger_friction, d.finger_friction)?,
+            stall_timeout_s: self.positive(
+                "sim.stall_timeout",
+                s.stall_timeout.unwrap_or(d.stall_timeout_s),
+            )?,
+        })
+    }
+
+    fn faults(&self, f: RawFaults) -> R<Faults> {
+        let d = Faults::default();
+        let noise = self.non_negative("faults.pixel_noise", f.pixel_noise.unwrap_or(0.0))?;
+        if noise > 128.0 {
+            return self.err(
+                "faults.pixel_noise",
+                format!("σ = {noise} grey levels is more than half the range"),
+                "0 … 128 grey levels",
+            );
+        }
+        let exposure = self.positive("faults.exposure", f.exposure.unwrap_or(1.0))?;
+        if exposure > 10.0 {
+            return self.err(
+                "faults.exposure",
+                format!("exposure scale {exposure} is implausible"),
+                "0 < exposure <= 10 (1 = nominal)",
+            );
+        }
+        let pos = self.finite_n(
+            "faults.camera_position_error",
+            f.camera_position_error.unwrap_or([0.0; 3]),
+        )?;
+        if let Some(i) = pos.iter().position(|x| x.abs() > 0.5) {
+            return self.err(
+                "faults.camera_position_error",
+                format!("element {i} is {} m", pos[i]),
+                "each component within ±0.5 m",
+            );
+        }
+        let rot = self.angles(
+            "faults.",
+            "camera_rotation_error",
+            "_deg",
+            f.camera_rotation_error,
+            f.camera_rotation_error_deg,
+            [0.0; 3],
+        )?;
+        if let Some(i) = rot.iter().position(|x| x.abs() > 0.5) {
+            return self.err(
+                "faults.camera_rotation_error",
+                format!("element {i} is {:.1}°", rot[i].to_degrees()),
+                "each component within ±0.5 rad (28.6°)",
+            );
+        }
+        let latency = |key: &str, v: Option<f64>| -> R<f64> {
+            let x = self.non_negative(key, v.unwrap_or(0.0))?;
+            if x > 5.0 {
+                return self.err(key, format!("{x} s is implausible"), "0 … 5 s");
+            }
+            Ok(x)
+        };
+        Ok(Faults {
+            pixel_noise_sigma: noise,
+            exposure_scale: exposure,
+            camera_position_error_m: pos,
+            camera_rotation_error_rad: rot,
+            perception_latency_s: latency("faults.perception_latency", f.perception_latency)?,
+            controller_latency_s: latency("faults.controller_latency", f.controller_latency)?,
+            rg2_yaw_error_rad: self.angle(
+                "faults.",
+                "rg2_yaw_error",
+                f.rg2_yaw_error,
+                f.rg2_yaw_error_deg,
+                d.rg2_yaw_error_rad,
+            )?,
         })
     }
 }

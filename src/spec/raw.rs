@@ -39,6 +39,8 @@ pub struct RawCell {
     pub thresholds: RawThresholds,
     #[serde(default)]
     pub sim: RawSim,
+    #[serde(default)]
+    pub faults: RawFaults,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -83,6 +85,8 @@ pub struct RawTool {
     pub stroke: Option<f64>,
     pub force: Option<f64>,
     pub actuation_time: Option<f64>,
+    pub cup_diameter: Option<f64>,
+    pub vacuum_kpa: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -226,4 +230,21 @@ pub struct RawSim {
     pub settle_time: Option<f64>,
     pub belt_friction: Option<f64>,
     pub finger_friction: Option<f64>,
+    pub stall_timeout: Option<f64>,
+}
+
+/// `[faults]`: injected sensor and controller faults for the simulation, all off by
+/// default.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFaults {
+    pub pixel_noise: Option<f64>,
+    pub exposure: Option<f64>,
+    pub camera_position_error: Option<[f64; 3]>,
+    pub camera_rotation_error: Option<[f64; 3]>,
+    pub camera_rotation_error_deg: Option<[f64; 3]>,
+    pub perception_latency: Option<f64>,
+    pub controller_latency: Option<f64>,
+    pub rg2_yaw_error: Option<f64>,
+    pub rg2_yaw_error_deg: Option<f64>,
 }

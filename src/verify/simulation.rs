@@ -1,12 +1,14 @@
-//! Certification by simulation: run the cell's pick-and-place simulation
-//! ([`crate::sim::simulate`], the cell's gripper, producer seed 0) for a set simulated
-//! time and require throughput ≥ `throughput_min_per_min` and sort accuracy (the
-//! simulation's success rate: sorted correctly / picked) ≥ `accuracy_min`.
+//! Certification by simulation: [`crate::sim::certify`] — the one definition — on the
+//! cell's own gripper, producer seed 0, for a set simulated time. It passes when
+//! throughput ≥ `throughput_min_per_min`, the success rate (sorted correctly / every
+//! cube whose handling ended: sorted, mis-sorted, dropped or rejected) ≥ `accuracy_min`
+//! (a rate with nothing ended is "n/a" and fails), every cube is accounted for, the arm
+//! and tool touched nothing they should not (cell, themselves, other cubes) and the
+//! run did not stall.
 
 use serde::{Deserialize, Serialize};
 
 use crate::model::Cell;
-use crate::sim::{SimOptions, simulate};
 
 use super::{CheckKind, Finding, Outcome};
 
@@ -29,14 +31,26 @@ pub struct SimSummary {
     pub sim_time_s: f64,
     /// Cubes delivered to a bin per minute.
     pub cubes_per_min: f64,
-    /// Sorted correctly / picked.
-    pub accuracy: f64,
-    /// Cubes produced, picked, sorted correctly.
+    /// The success rate ([`crate::sim::SimReport::success_rate`]); `None` = n/a.
+    pub accuracy: Option<f64>,
+    /// Cubes produced.
     pub produced: usize,
     /// Cubes picked.
     pub picked: usize,
     /// Cubes in the right bin.
     pub sorted_correctly: usize,
+    /// Cubes in a wrong bin.
+    pub missorted: usize,
+    /// Cubes that fell outside the belt and the bins.
+    pub dropped: usize,
+    /// Cubes the controller gave up on.
+    pub rejected: usize,
+    /// Arm/tool contact events (cell, self, other cubes).
+    pub contacts: usize,
+    /// Accounting errors.
+    pub accounting_errors: usize,
+    /// Whether the watchdog stopped the run.
+    pub stalled: bool,
 }
 
 /// The simulation finding (and its numbers when it ran).
@@ -55,10 +69,8 @@ pub fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>
         }
         SimSetting::Run { duration_s } => duration_s,
     };
-    let mut opts = SimOptions::for_cell(cell);
-    opts.duration_s = duration_s;
-    let run = match simulate(cell, &opts) {
-        Ok(r) => r,
+    let c = match crate::sim::certify(cell, duration_s, 0) {
+        Ok(c) => c,
         Err(e) => {
             return (
                 Finding::new(
@@ -72,8 +84,7 @@ pub fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>
             );
         }
     };
-    let r = &run.report;
-    let t = &cell.thresholds;
+    let r = &c.report;
     let s = SimSummary {
         sim_time_s: r.sim_time_s,
         cubes_per_min: r.cubes_per_min,
@@ -81,32 +92,31 @@ pub fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>
         produced: r.produced,
         picked: r.picked,
         sorted_correctly: r.sorted_correctly,
+        missorted: r.missorted,
+        dropped: r.dropped,
+        rejected: r.rejected,
+        contacts: r.contacts.events_total,
+        accounting_errors: r.accounting_errors.len(),
+        stalled: r.stall.is_some(),
     };
-    let mut problems = Vec::new();
-    if r.cubes_per_min < t.throughput_min_per_min {
-        problems.push(format!(
-            "throughput {:.2} cubes/min < {:.2} required",
-            r.cubes_per_min, t.throughput_min_per_min
-        ));
-    }
-    if r.success_rate < t.accuracy_min {
-        problems.push(format!(
-            "accuracy {:.1} % < {:.1} % required",
-            100.0 * r.success_rate,
-            100.0 * t.accuracy_min
-        ));
-    }
+    let accuracy = r
+        .success_rate
+        .map_or("n/a".to_string(), |a| format!("{:.1} %", 100.0 * a));
     let head = format!(
-        "{:.0} s simulated ({} gripper): {} produced, {} picked, {} sorted correctly; {:.2} cubes/min, accuracy {:.1} %",
+        "{:.0} s simulated ({} gripper): {} produced, {} picked, {} sorted correctly, {} mis-sorted, {} dropped, {} rejected; {:.2} cubes/min, accuracy {accuracy}; {} contacts",
         r.sim_time_s,
         r.gripper,
         r.produced,
         r.picked,
         r.sorted_correctly,
+        r.missorted,
+        r.dropped,
+        r.rejected,
         r.cubes_per_min,
-        100.0 * r.success_rate
+        r.contacts.events_total,
     );
-    let f = if problems.is_empty() {
+    let problems = c.reasons();
+    let f = if c.passed() {
         Finding::new(CheckKind::Simulation, "certification", Outcome::Pass, head)
     } else {
         Finding::new(
@@ -115,7 +125,7 @@ pub fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>
             Outcome::Fail,
             format!("{head}: {}", problems.join("; ")),
         )
-        .binding(problems[0].clone())
+        .binding(problems.first().cloned().unwrap_or_default())
     };
     (f, Some(s))
 }
