@@ -21,6 +21,27 @@ fn run(
         .report
 }
 
+/// The counts of a run, for assertion messages.
+fn brief(r: &SimReport) -> String {
+    format!(
+        "produced {}, picked {}, sorted {}, missorted {}, dropped {}, on belt {}, in gripper {}, in flight {}, rejected {}, success {:?}, failures {:?}, contacts {}, accounting errors {:?}, stall {:?}",
+        r.produced,
+        r.picked,
+        r.sorted_correctly,
+        r.missorted,
+        r.dropped,
+        r.on_belt,
+        r.in_gripper,
+        r.in_flight,
+        r.rejected,
+        r.success_rate,
+        r.failures,
+        r.contacts.events_total,
+        r.accounting_errors,
+        r.stall
+    )
+}
+
 fn without_timing(r: &SimReport) -> String {
     let mut v = serde_json::to_value(r).unwrap();
     v.as_object_mut().unwrap().remove("timing");
@@ -31,7 +52,7 @@ fn without_timing(r: &SimReport) -> String {
 fn sim_vacuum_sorts_every_cube_into_its_bin_and_is_deterministic() {
     let cell = default_cell();
     let r = run(&cell, GripperKind::Vacuum, 60.0, 3, 0.0);
-    assert!(r.accounted(), "{r:?}");
+    assert!(r.accounted(), "{}", brief(&r));
     assert!(
         r.sorted_correctly >= 6,
         "only {} sorted in 60 s",
@@ -39,7 +60,7 @@ fn sim_vacuum_sorts_every_cube_into_its_bin_and_is_deterministic() {
     );
     assert_eq!(r.missorted, 0);
     assert_eq!(r.dropped, 0);
-    assert_eq!(r.success_rate, 1.0);
+    assert_eq!(r.success_rate, Some(1.0));
     assert!(r.failures.given_up.is_empty());
     assert_eq!(
         r.bins.iter().map(|b| b.correct).sum::<usize>(),
@@ -67,14 +88,14 @@ fn sim_wrong_hsv_ranges_are_counted_as_missorts() {
         }
     }
     let r = run(&cell, GripperKind::Vacuum, 60.0, 3, 0.0);
-    assert!(r.accounted(), "{r:?}");
-    assert!(r.missorted >= 2, "{r:?}");
+    assert!(r.accounted(), "{}", brief(&r));
+    assert!(r.missorted >= 2, "{}", brief(&r));
     let wrong: usize = r.bins.iter().map(|b| b.wrong).sum();
     assert_eq!(wrong, r.missorted);
     let green = r.bins.iter().find(|b| b.color == "green").unwrap();
     assert_eq!(green.wrong, 0);
     assert_eq!(r.sorted_correctly, green.correct);
-    assert!(r.success_rate < 1.0);
+    assert!(r.success_rate.unwrap() < 1.0);
 }
 
 #[test]
@@ -83,8 +104,8 @@ fn sim_rg2_with_a_yaw_error_still_accounts_for_every_cube() {
     // the fault shows in no failure count, but every cube stays accounted for.
     let cell = default_cell();
     let r = run(&cell, GripperKind::Rg2, 60.0, 3, 40.0);
-    assert!(r.accounted(), "{r:?}");
-    assert!(r.sorted_correctly >= 6, "{r:?}");
+    assert!(r.accounted(), "{}", brief(&r));
+    assert!(r.sorted_correctly >= 6, "{}", brief(&r));
 }
 
 #[test]
@@ -93,10 +114,11 @@ fn sim_rg2_too_weak_to_lift_fails_grasps_counts_and_rejects() {
     let mut cell = celldesign::sim::cell_with_gripper(&default_cell(), GripperKind::Rg2);
     cell.tool.gripper.force_n = 0.3;
     let r = run(&cell, GripperKind::Rg2, 60.0, 3, 0.0);
-    assert!(r.accounted(), "{r:?}");
-    assert_eq!(r.sorted_correctly + r.missorted, 0, "{r:?}");
-    assert!(r.failures.grasp_attempts >= 3, "{r:?}");
-    assert!(r.rejected >= 1, "{r:?}");
+    assert!(r.accounted(), "{:?}", r.accounting_errors);
+    assert_eq!(r.sorted_correctly + r.missorted, 0, "{:?}", r.cycles);
+    assert!(r.failures.grasp_attempts >= 3, "{:?}", r.failures);
+    assert!(r.rejected >= 1, "{:?}", r.failures);
+    assert_eq!(r.success_rate, Some(0.0));
     assert_eq!(r.rejected, r.failures.given_up.len());
 }
 
@@ -122,12 +144,12 @@ fn sim_a_cube_that_cannot_be_picked_is_rejected_and_the_line_goes_on() {
     let r = celldesign::sim::simulate_with(&cell, &o, &mut Blind, &mut |_| {})
         .expect("the default cell simulates")
         .report;
-    assert!(r.accounted(), "{r:?}");
+    assert!(r.accounted(), "{}", brief(&r));
     assert_eq!(r.picked, 0);
     assert_eq!(r.sorted_correctly + r.missorted, 0);
     // Each stop-point cube is given up on after 1 + retries detections and rejected;
     // the belt brings the next: several cubes pass through the reject gate.
-    assert!(r.rejected >= 4, "{r:?}");
+    assert!(r.rejected >= 4, "{}", brief(&r));
     assert_eq!(r.failures.given_up.len(), r.rejected);
     assert!(
         r.failures
@@ -144,9 +166,9 @@ fn sim_certify_judges_the_cells_own_gripper_against_its_thresholds() {
     let c = celldesign::sim::certify(&cell, 120.0, 1).expect("the default cell simulates");
     assert_eq!(c.gripper, "vacuum");
     assert!(c.report.accounted());
-    assert!(c.cubes_per_min >= 10.0, "{c:?}");
-    assert_eq!(c.accuracy, 1.0, "{c:?}");
-    assert!(c.passed(), "{c:?}");
+    assert!(c.cubes_per_min >= 10.0, "{:?}", c.reasons());
+    assert_eq!(c.accuracy, Some(1.0), "{:?}", c.reasons());
+    assert!(c.passed(), "{:?}", c.reasons());
     let again = celldesign::sim::certify(&cell, 120.0, 1).unwrap();
     assert_eq!(
         (again.cubes_per_min, again.accuracy, &again.report.bins),
@@ -157,4 +179,186 @@ fn sim_certify_judges_the_cells_own_gripper_against_its_thresholds() {
     strict.thresholds.throughput_min_per_min = 100.0;
     let s = celldesign::sim::certify(&strict, 120.0, 1).unwrap();
     assert!(!s.throughput_ok && !s.passed());
+}
+
+fn cell_with(extra_toml: &str) -> celldesign::model::Cell {
+    let text = format!("{}\n{extra_toml}\n", celldesign::spec::DEFAULT_CELL_TOML);
+    celldesign::spec::parse_cell(&text, "test.toml", None).expect("valid test cell")
+}
+
+#[test]
+fn sim_a_post_inside_a_bin_is_a_named_contact() {
+    // A post standing in the red bin, up to the drop height: the gripper meets it.
+    let cell = cell_with(
+        "[[obstacles]]\nid = \"post\"\nshape = \"cylinder\"\nposition = [0.9, 0.0, 0.4]\nradius = 0.03\nheight = 0.8\n",
+    );
+    let r = run(&cell, GripperKind::Vacuum, 45.0, 3, 0.0);
+    let post: Vec<_> = r
+        .contacts
+        .events
+        .iter()
+        .filter(|e| e.body == "obstacle:post")
+        .collect();
+    assert!(
+        !post.is_empty(),
+        "no contact with the post: {:#?}",
+        r.contacts
+    );
+    assert!(post.iter().any(|e| e.max_depth_m > 0.005), "{post:#?}");
+    assert!(r.contact_summary().is_some());
+    // Cubes released onto the post do not count as sorted by magic: every cube still
+    // has one state.
+    assert!(r.accounted(), "{:?}", r.accounting_errors);
+}
+
+#[test]
+fn sim_a_camera_that_looks_away_fails_detections_and_rejects() {
+    // The camera looks at the floor 1 m beside the belt: the pick point is in front of
+    // it but outside the image.
+    let mut cell = default_cell();
+    let cam = celldesign::model::Camera {
+        world_from_camera: celldesign::math::Iso3::face_towards(
+            &celldesign::math::Point3::new(0.0, -0.8, 1.2),
+            &celldesign::math::Point3::new(1.2, -0.8, 0.0),
+            &celldesign::math::Vector3::y(),
+        ),
+        ..cell.camera.clone()
+    };
+    cell.camera = cam;
+    let r = run(&cell, GripperKind::Vacuum, 40.0, 2, 0.0);
+    assert!(r.failures.detection_attempts >= 3, "{:?}", r.failures);
+    assert!(r.rejected >= 1, "{}", brief(&r));
+    assert_eq!(r.sorted_correctly, 0);
+    assert_eq!(r.success_rate, Some(0.0), "rejected cubes count against it");
+    assert!(r.accounted(), "{:?}", r.accounting_errors);
+    assert!(
+        r.cycles.iter().any(
+            |c| c.outcome == "given_up" && c.steps.iter().any(|s| s.what == "detection_failed")
+        )
+    );
+}
+
+#[test]
+fn sim_a_20_kg_cube_breaks_the_vacuum_seal_at_the_lift() {
+    // 40 mm cup at −60 kPa holds 75.4 N; a 20 kg cube weighs 196 N.
+    let cell = cell_with("").clone();
+    let mut cell = cell;
+    cell.producer.cube_mass_kg = 20.0;
+    assert!((cell.tool.gripper.vacuum_hold_force_n() - 75.398).abs() < 0.01);
+    let r = run(&cell, GripperKind::Vacuum, 40.0, 3, 0.0);
+    assert_eq!(r.sorted_correctly + r.missorted, 0, "{}", brief(&r));
+    assert!(r.failures.grasp_attempts >= 2, "{:?}", r.failures);
+    assert!(r.seal_load_n[0] > r.seal_load_n[1], "{:?}", r.seal_load_n);
+    assert!(
+        r.cube_events.iter().any(|e| e.event == "grip_lost"),
+        "{:?}",
+        r.cube_events
+    );
+    assert!(r.accounted(), "{:?}", r.accounting_errors);
+    // The same cube at 0.1 kg is carried.
+    let ok = run(&default_cell(), GripperKind::Vacuum, 40.0, 3, 0.0);
+    assert!(
+        ok.sorted_correctly >= 3 && ok.failures.grasp_attempts == 0,
+        "{}",
+        brief(&ok)
+    );
+    assert!(ok.seal_load_n[0] < 5.0, "{:?}", ok.seal_load_n);
+}
+
+#[test]
+fn sim_rg2_yaw_error_of_30_degrees_is_in_every_grasp_record() {
+    let cell = cell_with("[faults]\nrg2_yaw_error_deg = 30.0\n");
+    let r = run(&cell, GripperKind::Rg2, 60.0, 3, 0.0);
+    assert!(r.accounted(), "{:?}", r.accounting_errors);
+    // Every grasp record shows the commanded yaw 30° off the cube's.
+    assert!(r.grasps.len() >= 3, "{:?}", r.grasps);
+    for g in &r.grasps {
+        assert!(
+            (g.yaw_error_rad.abs().to_degrees() - 30.0).abs() < 3.0,
+            "{g:?}"
+        );
+    }
+    let clean = run(&default_cell(), GripperKind::Rg2, 60.0, 3, 0.0);
+    assert!(
+        clean.grasp_offsets.max_yaw_rad.to_degrees() < 3.0,
+        "{:?}",
+        clean.grasp_offsets
+    );
+    // A carried cube is booked grasped once per pick: no flicker at the release.
+    let grasped = r
+        .cube_events
+        .iter()
+        .filter(|e| e.event == "grasped")
+        .count();
+    assert_eq!(grasped, r.picked, "{:?}", r.cube_events);
+}
+
+#[test]
+fn sim_pixel_noise_and_a_5_mm_calibration_error_show_in_the_grasp_offsets() {
+    let cell =
+        cell_with("[faults]\npixel_noise = 10.0\ncamera_position_error = [0.005, 0.0, 0.0]\n");
+    let r = run(&cell, GripperKind::Vacuum, 45.0, 3, 0.0);
+    let clean = run(&default_cell(), GripperKind::Vacuum, 45.0, 3, 0.0);
+    assert!(r.grasp_offsets.n >= 3, "{}", brief(&r));
+    assert!(
+        clean.grasp_offsets.max_m < 0.002,
+        "{:?}",
+        clean.grasp_offsets
+    );
+    // The camera believed 5 mm off along its own x: every pick is off by about that.
+    assert!(
+        r.grasp_offsets.rms_m > 0.003 && r.grasp_offsets.rms_m < 0.008,
+        "{:?}",
+        r.grasp_offsets
+    );
+    let offsets: Vec<f64> = r.grasps.iter().map(|g| g.offset_m).collect();
+    let spread =
+        offsets.iter().copied().fold(0.0, f64::max) - offsets.iter().copied().fold(1.0, f64::min);
+    assert!(spread > 0.0, "{offsets:?}");
+}
+
+#[test]
+fn sim_a_slow_belt_keeps_producing_for_300_s() {
+    let mut cell = default_cell();
+    cell.conveyor.speed_m_s = 0.05;
+    let r = run(&cell, GripperKind::Vacuum, 300.0, 1, 0.0);
+    assert!(r.stall.is_none(), "{:?}", r.stall);
+    // 1.65 m from the drop to the stop point at 0.05 m/s: 33 s; then one cube per
+    // producer interval or per cycle.
+    assert!(r.produced >= 40, "{}", brief(&r));
+    assert!(r.sorted_correctly >= 20, "{}", brief(&r));
+    assert!(r.accounted(), "{:?}", r.accounting_errors);
+}
+
+#[test]
+fn sim_a_blocked_belt_stalls_and_says_what_waits() {
+    let cell = cell_with(
+        "[[obstacles]]\nid = \"block\"\nshape = \"box\"\nposition = [0.0, -1.9, 0.395]\nsize = [0.6, 0.05, 0.1]\n\n[sim]\nstall_timeout = 10.0\n",
+    );
+    let r = run(&cell, GripperKind::Vacuum, 120.0, 1, 0.0);
+    let s = r.stall.as_ref().expect("the watchdog fires");
+    assert!(s.time_s < 60.0, "{s:?}");
+    assert!(
+        s.waiting.contains("waits for a cube at the stop sensor"),
+        "{s:?}"
+    );
+    assert!(s.waiting.contains("the producer waits for cube"), "{s:?}");
+    assert!(r.sim_time_s < 60.0);
+    assert!(!r.problems().is_empty());
+}
+
+#[test]
+fn sim_same_seed_gives_the_same_json_with_one_or_two_threads() {
+    let cell = default_cell();
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap()
+        .install(|| run(&cell, GripperKind::Rg2, 30.0, 5, 0.0));
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap()
+        .install(|| run(&cell, GripperKind::Rg2, 30.0, 5, 0.0));
+    assert_eq!(without_timing(&one), without_timing(&two));
 }

@@ -57,6 +57,9 @@ pub struct SimulateArgs {
     /// Save the camera frame and a top view of the cell at every pick into DIR.
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
+    /// Write a cycle-time histogram per run (PNG and SVG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
     /// Error added to every detected yaw (degrees): fault injection for the RG2.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub yaw_error_deg: f64,
@@ -186,6 +189,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
     if let Some(dir) = &args.frames {
         save_frames(dir, &runs)?;
     }
+    if let Some(dir) = &args.plots {
+        save_plots(dir, &base, &runs)?;
+    }
     let reports: Vec<&SimReport> = runs.iter().map(|(_, r)| &r.report).collect();
     let summary: Vec<GripperSummary> = grippers
         .iter()
@@ -220,9 +226,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         (_, false) => print!("{}", report_text(&base, reports[0])),
         (_, true) => print!("{}", tables_text(&reports, &grippers, wall_s)),
     }
-    let problems = reports.iter().any(|r| {
-        !r.accounted() || !r.failures.given_up.is_empty() || !r.problems().is_empty()
-    });
+    let problems = reports
+        .iter()
+        .any(|r| !r.accounted() || !r.failures.given_up.is_empty() || !r.problems().is_empty());
     Ok(if problems {
         Status::Problems
     } else {
@@ -239,6 +245,35 @@ fn mean_rate(rs: &[&SimReport]) -> Option<f64> {
 /// A rate in per cent, or `n/a`.
 fn pct(rate: Option<f64>) -> String {
     rate.map_or("n/a".to_string(), |r| fmt_f(100.0 * r, 1))
+}
+
+fn save_plots(dir: &Path, cell: &Cell, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create plots directory `{}`", dir.display()))?;
+    for (g, run) in runs {
+        let r = &run.report;
+        let h = &r.cycle_histogram;
+        let stem = format!("cycle_times_{}_seed{}", g.name(), r.seed);
+        let title = format!(
+            "{}: {} gripper, seed {}, {} cycles in {:.0} s",
+            cell.name,
+            g.name(),
+            r.seed,
+            h.counts.iter().sum::<usize>(),
+            r.sim_time_s
+        );
+        let p = crate::report::cycle_time_histogram(
+            &stem,
+            &title,
+            h.start_s,
+            h.bin_width_s,
+            &h.counts,
+            r.mean_cycle_s,
+        )?;
+        write_atomic(&dir.join(format!("{stem}.png")), &p.png)?;
+        write_atomic(&dir.join(format!("{stem}.svg")), p.svg.as_bytes())?;
+    }
+    Ok(())
 }
 
 fn save_frames(dir: &Path, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {
@@ -330,7 +365,11 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
         s += &format!("    … {} more\n", c.events_total - 10);
     }
     for e in r.accounting_errors.iter().take(10) {
-        s += &format!("  ACCOUNTING ERROR  {} s: {}\n", fmt_f(e.time_s, 2), e.message);
+        s += &format!(
+            "  ACCOUNTING ERROR  {} s: {}\n",
+            fmt_f(e.time_s, 2),
+            e.message
+        );
     }
     if let Some(st) = &r.stall {
         s += &format!(

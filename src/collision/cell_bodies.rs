@@ -366,6 +366,16 @@ pub fn body_clearance_m(a: &CellBody, b: &CellBody) -> f64 {
         .map_or(0.0, |c| c.dist.min(0.0))
 }
 
+/// Where the segment `from → to` (world) first enters `body`, as a fraction of its
+/// length in [0, 1]; `None` when it misses. A segment starting inside a solid body hits
+/// at 0.
+pub fn segment_hit(body: &CellBody, from: &Point3<f64>, to: &Point3<f64>) -> Option<f64> {
+    use parry3d_f64::query::Ray;
+    let dir = to - from;
+    let ray = Ray::new(point_to_parry(from), crate::math::vec_to_parry(&dir));
+    body.shape.cast_ray(&body.pose, &ray, 1.0, true)
+}
+
 /// The collision body of an obstacle.
 pub fn obstacle_body(obstacle: &Obstacle) -> Result<CellBody, CollisionError> {
     let kind = BodyKind::Obstacle(obstacle.id.clone());

@@ -348,3 +348,76 @@ pub fn reach_slice(
     )
     .map(Some)
 }
+
+/// Histogram of cycle times (s): `counts[k]` cycles in `[start_s + k·width_s,
+/// start_s + (k+1)·width_s)`, with the mean marked. The plot is named `name`.
+pub fn cycle_time_histogram(
+    name: &str,
+    title: &str,
+    start_s: f64,
+    width_s: f64,
+    counts: &[usize],
+    mean_s: f64,
+) -> Result<Plot, PlotError> {
+    fn draw<DB: DrawingBackend>(
+        root: DrawingArea<DB, Shift>,
+        title: &str,
+        start_s: f64,
+        width_s: f64,
+        counts: &[usize],
+        mean_s: f64,
+    ) -> DrawResult
+    where
+        DB::ErrorType: 'static,
+    {
+        root.fill(&WHITE)?;
+        let n = counts.len().max(1);
+        let x_hi = start_s + n as f64 * width_s;
+        let y_hi = counts.iter().copied().max().unwrap_or(0).max(1) as f64 * 1.15;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, (FAMILY, 22))
+            .margin(20)
+            .x_label_area_size(45)
+            .y_label_area_size(55)
+            .build_cartesian_2d(start_s..x_hi, 0.0..y_hi)?;
+        chart
+            .configure_mesh()
+            .x_desc("cycle time (s): cube ready at the stop sensor → released over its bin")
+            .y_desc("cycles")
+            .label_style((FAMILY, 14))
+            .axis_desc_style((FAMILY, 16))
+            .light_line_style(RGBColor(235, 235, 235))
+            .draw()?;
+        chart.draw_series(counts.iter().enumerate().map(|(k, c)| {
+            let x0 = start_s + k as f64 * width_s;
+            Rectangle::new(
+                [(x0, 0.0), (x0 + width_s, *c as f64)],
+                RGBColor(70, 110, 180).filled(),
+            )
+        }))?;
+        if mean_s > 0.0 {
+            chart
+                .draw_series(LineSeries::new(
+                    [(mean_s, 0.0), (mean_s, y_hi)],
+                    RGBColor(200, 40, 40).stroke_width(2),
+                ))?
+                .label(format!("mean {mean_s:.2} s"))
+                .legend(|(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], RGBColor(200, 40, 40).stroke_width(2))
+                });
+            chart
+                .configure_series_labels()
+                .label_font((FAMILY, 14))
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .draw()?;
+        }
+        root.present()?;
+        Ok(())
+    }
+    render(
+        name,
+        |root| draw(root, title, start_s, width_s, counts, mean_s),
+        |root| draw(root, title, start_s, width_s, counts, mean_s),
+    )
+}

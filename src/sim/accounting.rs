@@ -192,7 +192,13 @@ impl Ledger {
     pub fn released(&mut self, t_s: f64, i: usize, at: &Point3<f64>, lost: bool) {
         if self.states[i] == CubeStatus::Grasped {
             self.states[i] = CubeStatus::Released;
-            self.event(t_s, i, if lost { "grip_lost" } else { "released" }, at, None);
+            self.event(
+                t_s,
+                i,
+                if lost { "grip_lost" } else { "released" },
+                at,
+                None,
+            );
         }
     }
 
@@ -202,7 +208,8 @@ impl Ledger {
         if s == CubeStatus::Rejected {
             return;
         }
-        let places = usize::from(o.on_belt) + usize::from(o.in_bin.is_some()) + usize::from(o.carried);
+        let places =
+            usize::from(o.on_belt) + usize::from(o.in_bin.is_some()) + usize::from(o.carried);
         if places > 1 || o.in_two_bins {
             let mut what = Vec::new();
             if o.on_belt {
@@ -225,7 +232,11 @@ impl Ledger {
                 o.at.z,
                 what.join(" and ")
             );
-            if !self.errors.iter().any(|e| e.cube == Some(i) && e.message == msg) {
+            if !self
+                .errors
+                .iter()
+                .any(|e| e.cube == Some(i) && e.message == msg)
+            {
                 self.error(t_s, Some(i), msg);
             }
             return;
@@ -256,7 +267,10 @@ impl Ledger {
                     (CubeStatus::Produced, CubeStatus::OnBelt)
                         | (CubeStatus::OnBelt, CubeStatus::Grasped)
                         | (CubeStatus::Released, _)
-                        | (CubeStatus::Produced | CubeStatus::OnBelt, CubeStatus::InBin(_))
+                        | (
+                            CubeStatus::Produced | CubeStatus::OnBelt,
+                            CubeStatus::InBin(_)
+                        )
                 );
                 if !allowed {
                     let msg = format!(
@@ -267,7 +281,11 @@ impl Ledger {
                         o.at.y,
                         o.at.z
                     );
-                    if !self.errors.iter().any(|e| e.cube == Some(i) && e.message == msg) {
+                    if !self
+                        .errors
+                        .iter()
+                        .any(|e| e.cube == Some(i) && e.message == msg)
+                    {
                         self.error(t_s, Some(i), msg);
                     }
                     return;
@@ -360,7 +378,10 @@ mod tests {
         let (s, e, err) = l.into_parts();
         assert_eq!(s, vec![CubeStatus::InBin(0)]);
         let names: Vec<&str> = e.iter().map(|e| e.event.as_str()).collect();
-        assert_eq!(names, ["produced", "on_belt", "grasped", "released", "landed"]);
+        assert_eq!(
+            names,
+            ["produced", "on_belt", "grasped", "released", "landed"]
+        );
         assert!(err.is_empty(), "{err:?}");
     }
 
@@ -373,14 +394,22 @@ mod tests {
         l.observe(0.2, i, &obs(false, Some(0), false, true));
         l.observe(0.3, i, &obs(true, None, false, true));
         assert_eq!(l.errors().len(), 2, "{:?}", l.errors());
-        assert!(l.errors()[1].message.contains("from 'in a bin' to 'on belt'"));
+        assert!(
+            l.errors()[1]
+                .message
+                .contains("from 'in a bin' to 'on belt'")
+        );
         // A bin sensor that disagrees.
         l.check_bins(1.0, &[0]);
         assert_eq!(l.errors().len(), 3);
         // A cube at rest nowhere: fell, located.
         let j = l.produced(2.0, &Point3::origin());
         for k in 0..LOST_STEPS {
-            l.observe(2.0 + f64::from(k) / 120.0, j, &obs(false, None, false, true));
+            l.observe(
+                2.0 + f64::from(k) / 120.0,
+                j,
+                &obs(false, None, false, true),
+            );
         }
         assert_eq!(l.states()[j], CubeStatus::Fell);
         assert_eq!(l.events().last().unwrap().event, "fell");
@@ -395,7 +424,10 @@ mod tests {
         l.observe(1.5, i, &obs(true, None, false, true));
         assert_eq!(l.states()[i], CubeStatus::OnBelt);
         let names: Vec<&str> = l.events().iter().map(|e| e.event.as_str()).collect();
-        assert_eq!(names, ["produced", "on_belt", "grasped", "grip_lost", "on_belt"]);
+        assert_eq!(
+            names,
+            ["produced", "on_belt", "grasped", "grip_lost", "on_belt"]
+        );
         assert!(l.errors().is_empty());
     }
 }

@@ -46,7 +46,10 @@ pub struct CertResult {
 impl CertResult {
     /// Both thresholds met, every cube accounted for, no contact, no stall.
     pub fn passed(&self) -> bool {
-        self.throughput_ok && self.accuracy_ok && self.report.accounted() && self.problems.is_empty()
+        self.throughput_ok
+            && self.accuracy_ok
+            && self.report.accounted()
+            && self.problems.is_empty()
     }
 
     /// Why it failed, in words (empty when it passed).

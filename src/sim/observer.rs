@@ -225,7 +225,11 @@ mod tests {
             .filter(|e| e.kind == ContactKind::Cell && e.body == "floor")
             .collect();
         assert!(!floor.is_empty(), "{c:#?}");
-        assert!(floor.iter().all(|e| e.steps == 2 && e.start_s == 0.1 && e.end_s == 0.2));
+        assert!(
+            floor
+                .iter()
+                .all(|e| e.steps == 2 && e.start_s == 0.1 && e.end_s == 0.2)
+        );
         assert!(c.max_depth_m > 0.0);
         let cube: Vec<_> = c
             .events

@@ -145,6 +145,10 @@ impl Perception for TruthPerception {
 /// stop point, run the seed's detector, place the detections on the top-face plane and
 /// select the cube nearest the pick point ([`crate::vision`]).
 ///
+/// The cell's `[faults]` act here: pixel noise and exposure on the rendered frame, and
+/// a calibration error between the camera that renders (the true one) and the camera
+/// the locator back-projects with (the one perception believes in).
+///
 /// Cubes are rendered in their true pose, so a cube that leans or tipped over looks
 /// as it lies; the locator still assumes a cube resting on a face (its top face in the
 /// plane one edge above the belt), so such a cube's target is off and the grasp may
@@ -169,7 +173,10 @@ impl CameraPerception {
             });
         }
         let camera = PinholeCamera::from_camera(&cell.camera)?;
-        let locator = CubeLocator::from_cell(cell)?;
+        let f = &cell.faults;
+        let mut believed = cell.clone();
+        believed.camera.world_from_camera = cell.camera.world_from_camera * f.camera_error();
+        let locator = CubeLocator::from_cell(&believed)?;
         let detector = Detector::new(DetectorConfig::from_params(
             &cell.vision,
             locator.expected_top_area_px(),
@@ -180,6 +187,8 @@ impl CameraPerception {
             locator,
             options: RenderOptions {
                 supersample: 2,
+                noise_sigma: f.pixel_noise_sigma,
+                brightness: f.exposure_scale,
                 ..RenderOptions::default()
             },
             frames: 0,

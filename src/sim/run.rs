@@ -170,6 +170,69 @@ pub fn drop_offset_m(inner_size_m: [f64; 2], cube_size_m: f64, k: usize) -> Vect
     )
 }
 
+/// Per bin, the cells of the release grid ([`drop_offset_m`], one layer, in its visiting
+/// order) whose drop pose has an IK solution from the wait configuration that is
+/// collision-free, and from which the wait pose is reachable again. A bin with no such
+/// cell but its centre keeps the centre; one where even the centre fails is
+/// [`SimError::Unreachable`].
+///
+/// The RG2 run lost 14 picks per 300 s to IK failures at the far row of the grid before.
+fn reachable_drop_cells(
+    cell: &Cell,
+    collision: &crate::collision::CollisionModel,
+    ik: &mut dyn IkSolver,
+    q_wait: &Joints,
+) -> Result<std::collections::BTreeMap<String, Vec<Vector3<f64>>>, SimError> {
+    let mut scratch = crate::collision::Scratch::default();
+    let mut out = std::collections::BTreeMap::new();
+    let s = cell.producer.cube_size_m;
+    for bin in &cell.bins {
+        let n = {
+            let n_of = |w: f64| ((w / (1.2 * s)).floor() as usize).max(1);
+            n_of(bin.inner_size_m[0]) * n_of(bin.inner_size_m[1])
+        };
+        let base = cell.drop_pose_world(bin);
+        let mut cells = Vec::new();
+        for k in 0..n {
+            let offset = drop_offset_m(bin.inner_size_m, s, k);
+            let drop = Iso3::from_parts(
+                Translation3::from(base.translation.vector + bin.world_from_bin.rotation * offset),
+                base.rotation,
+            );
+            let ok = ik.solve(&drop, q_wait).is_some_and(|q| {
+                !collision.in_collision(&q, &mut scratch)
+                    && ik
+                        .solve(
+                            &Iso3::from_parts(
+                                Translation3::from(q_wait_point(cell)),
+                                base.rotation,
+                            ),
+                            &q,
+                        )
+                        .is_some()
+            });
+            if ok {
+                cells.push(offset);
+            }
+        }
+        if cells.is_empty() {
+            if ik.solve(&base, q_wait).is_none() {
+                return Err(SimError::Unreachable {
+                    target: bin.id.clone(),
+                });
+            }
+            cells.push(Vector3::zeros());
+        }
+        out.insert(bin.id.clone(), cells);
+    }
+    Ok(out)
+}
+
+/// The wait point over the pick point (world, m).
+fn q_wait_point(cell: &Cell) -> Vector3<f64> {
+    cell.pick_pose_world().translation.vector + Vector3::z() * cell.targets.approach_height_m
+}
+
 fn gcd(a: usize, b: usize) -> usize {
     if b == 0 { a } else { gcd(b, a % b) }
 }
@@ -295,6 +358,9 @@ struct Simulation<'c> {
     frames: Vec<PickFrames>,
     detect_backoff_until_s: f64,
     drops_per_bin: std::collections::BTreeMap<String, usize>,
+    /// Per bin, the release offsets (bin frame, m) of [`drop_offset_m`]'s grid that are
+    /// reachable and collision-free, in its visiting order ([`reachable_drop_cells`]).
+    drop_cells: std::collections::BTreeMap<String, Vec<Vector3<f64>>>,
     /// The contact observer (collision model on the simulated joints).
     observer: ContactObserver,
     /// The cube books.
@@ -338,6 +404,7 @@ impl<'c> Simulation<'c> {
                 })?;
         }
         let collision = crate::collision::CollisionModel::new(cell)?;
+        let drop_cells = reachable_drop_cells(cell, &collision, ik, &q_wait)?;
         let world = World::new(cell, &collision, opts.gripper, &q_wait);
         let delay_steps = (cell.faults.controller_latency_s / cell.sim.dt_s).round() as usize;
         Ok(Self {
@@ -364,6 +431,7 @@ impl<'c> Simulation<'c> {
             frames: Vec::new(),
             detect_backoff_until_s: 0.0,
             drops_per_bin: Default::default(),
+            drop_cells,
             observer: ContactObserver::new(collision),
             ledger: Ledger::new(cell.bins.iter().map(|b| b.id.clone()).collect()),
             handled: None,
@@ -527,10 +595,7 @@ impl<'c> Simulation<'c> {
             return;
         }
         // The vacuum's pressure switch drops while carrying: the part is gone.
-        if self.holding
-            && self.opts.gripper == GripperKind::Vacuum
-            && !self.world.vacuum_sealed()
-        {
+        if self.holding && self.opts.gripper == GripperKind::Vacuum && !self.world.vacuum_sealed() {
             self.holding = false;
             self.abort_cycle("grip_lost");
             self.fail("grasp");
@@ -734,8 +799,10 @@ impl<'c> Simulation<'c> {
             GripperKind::Vacuum => (0.0, 0.0),
             GripperKind::Rg2 => (
                 target.yaw_rad + self.yaw_error_rad(),
-                // Fingertips 1 cm above the belt: the pads cover the cube's sides.
-                cell.producer.cube_size_m - 0.01,
+                // Fingertips 2 cm above the belt: the pads cover the cube's sides. At
+                // 1 cm the collision model's TCP tip (8 mm radius) touched the belt in
+                // every grasp (1.2 mm deep with the servos' 3 mm sag).
+                cell.producer.cube_size_m - 0.02,
             ),
         };
         let grasp_p = target.top_world - Vector3::z() * grasp_depth_m;
@@ -744,7 +811,7 @@ impl<'c> Simulation<'c> {
         let pre = Self::pose_at(cell, &pre_p, yaw);
         let bin = cell.bins.iter().find(|b| b.id == bin_id)?;
         let k = self.drops_per_bin.entry(bin.id.clone()).or_insert(0);
-        let offset = drop_offset_m(bin.inner_size_m, cell.producer.cube_size_m, *k);
+        let offset = self.drop_cells[&bin.id][*k % self.drop_cells[&bin.id].len()];
         *k += 1;
         let drop = cell.drop_pose_world(bin);
         let drop = Iso3::from_parts(
@@ -884,17 +951,29 @@ impl<'c> Simulation<'c> {
             &self.world.cube_center_world(i),
             self.cell.conveyor.length_m,
         );
-        (lifted && p.x.abs() < 0.5 * s && p.y.abs() < 0.5 * s && p.z < 0.01 && p.z > -s)
+        (lifted
+            && p.x.abs() < 0.5 * s
+            && p.y.abs() < 0.5 * s
+            && p.z < 0.01
+            && p.z > -s
+            && self.world.fingers_gripping()
+            && self.world.finger_touches(i) == 2)
             .then_some(i)
     }
 
-    /// RG2: what the gripper's width reading says: the fingers stopped on something as
-    /// wide as a cube (from face to face up to corner to corner, √2·s).
+    /// RG2: what the gripper's sensing says: both fingers still squeeze (servo force
+    /// at least half the grip force) and they stopped on something as wide as a cube
+    /// (from face to face up to corner to corner, √2·s).
     fn rg2_width_fits_a_cube(&self) -> bool {
         let s = self.cell.producer.cube_size_m;
+        let f = self.cell.tool.gripper.force_n;
         self.world
             .finger_positions_m()
             .is_some_and(|x| (0.8 * s..=1.45 * s).contains(&(x[0] + x[1])))
+            && self
+                .world
+                .finger_forces_n()
+                .is_some_and(|n| n.iter().all(|n| *n >= 0.5 * f))
     }
 
     fn verify(&mut self) {
@@ -1013,7 +1092,10 @@ impl<'c> Simulation<'c> {
     /// cycle finished.
     fn watchdog(&mut self) -> bool {
         let t = self.t();
-        let last = self.ledger.last_progress_s().max(self.last_cycle_progress_s);
+        let last = self
+            .ledger
+            .last_progress_s()
+            .max(self.last_cycle_progress_s);
         let idle_s = t - last;
         if idle_s <= self.cell.sim.stall_timeout_s {
             return false;
@@ -1031,7 +1113,10 @@ impl<'c> Simulation<'c> {
                     })
                     .collect();
                 if at_stop.is_empty() {
-                    why.push("the controller waits for a cube at the stop sensor, none arrives".to_string());
+                    why.push(
+                        "the controller waits for a cube at the stop sensor, none arrives"
+                            .to_string(),
+                    );
                 } else {
                     why.push(format!(
                         "the controller waits for cube {} at the stop sensor to come to rest",

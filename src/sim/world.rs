@@ -6,9 +6,9 @@
 
 use rapier3d_f64::prelude::*;
 
+use crate::collision::{CollisionModel, LinkId};
 use crate::kinematics::dh_transform;
 use crate::math::{Iso3, Joints, PPose, PVec, Point3, Vector3, from_parry, to_parry, vec_to_parry};
-use crate::collision::{CollisionModel, LinkId};
 use crate::model::{Cell, GripperKind, PartColor};
 
 /// Collision group of the cubes.
@@ -355,10 +355,11 @@ impl World {
                             0.0,
                         ),
                     );
-                let c = ColliderBuilder::cylinder(0.5 * cup_h, 0.5 * cell.tool.gripper.cup_diameter_m)
-                    .position(to_parry(&flange_from_cup))
-                    .collision_groups(tool_groups)
-                    .density(0.0);
+                let c =
+                    ColliderBuilder::cylinder(0.5 * cup_h, 0.5 * cell.tool.gripper.cup_diameter_m)
+                        .position(to_parry(&flange_from_cup))
+                        .collision_groups(tool_groups)
+                        .density(0.0);
                 let h = pw.colliders.insert_with_parent(c, links[5], &mut pw.bodies);
                 arm_parts.push((h, "suction cup"));
                 None
@@ -797,6 +798,24 @@ impl World {
     /// sets the servos (velocity feed-forward = the reference's speed).
     fn ramp_fingers(&mut self) {
         let Some(fingers) = self.fingers else { return };
+        // The linkage closes on a part that got narrower (a cube turning into the pads
+        // after a grasp across its corners): when the two fingers together have moved
+        // in beyond their squeeze offset, both references follow, so each finger keeps
+        // pressing `F`. A sideways shift (one in, one out) leaves the sum, and the
+        // centring stiffness, unchanged.
+        if self.finger_mode == FingerMode::Hold
+            && let Some(x) = self.finger_positions_m()
+        {
+            let offset_m = self.finger_force_n / FINGER_KP_N_M;
+            let slack_m = (x[0] - self.finger_ref_m[0]) + (x[1] - self.finger_ref_m[1]);
+            if slack_m < 2.0 * offset_m - 1e-4 {
+                let d = 0.5 * (2.0 * offset_m - slack_m);
+                for k in 0..2 {
+                    self.finger_ref_m[k] = (self.finger_ref_m[k] - d).max(-0.002);
+                    self.finger_goal_m[k] = self.finger_ref_m[k];
+                }
+            }
+        }
         let max_step_m = FINGER_SPEED_M_S * self.pw.integration_parameters.dt;
         for (k, jh) in fingers.into_iter().enumerate() {
             let step_m =
@@ -831,7 +850,23 @@ impl World {
         Some(out)
     }
 
-    /// RG2: whether finger `k`'s pad touches cube `i`.
+    /// RG2: the squeeze each finger's servo reports (N): `kp·(x − x_ref)` capped at
+    /// the force limit, as the gripper reads it from its motor current. With nothing
+    /// between the pads a holding finger reaches its reference and the reading drops to
+    /// zero.
+    pub fn finger_forces_n(&self) -> Option<[f64; 2]> {
+        let x = self.finger_positions_m()?;
+        Some(std::array::from_fn(|k| {
+            (FINGER_KP_N_M * (x[k] - self.finger_ref_m[k])).clamp(0.0, self.finger_cap_n)
+        }))
+    }
+
+    /// RG2: whether the fingers are closing or holding (not commanded open).
+    pub fn fingers_gripping(&self) -> bool {
+        self.fingers.is_some() && self.finger_mode != FingerMode::Open
+    }
+
+    /// RG2: the number of finger pads touching cube `i`.
     pub fn finger_touches(&self, i: usize) -> usize {
         let Some(fingers) = self.fingers else {
             return 0;
@@ -931,7 +966,8 @@ mod tests {
     fn arm_links_start_on_the_dh_frames_and_hold_under_gravity() {
         let cell = default_cell();
         let q0 = cell.targets.home;
-        let mut w = World::new(&cell, GripperKind::Vacuum, &q0);
+        let model = CollisionModel::new(&cell).unwrap();
+        let mut w = World::new(&cell, &model, GripperKind::Vacuum, &q0);
         let fk = world_from_tcp(&cell.robot, &q0, &cell.tool.flange_from_tcp);
         let (p, r) = pose_error(&w.world_from_tcp(), &fk);
         assert!(p < 1e-9 && r < 1e-9, "start pose off by {p} m, {r} rad");
@@ -959,7 +995,8 @@ mod tests {
     #[test]
     fn belt_carries_a_cube_at_its_speed_and_stops() {
         let cell = default_cell();
-        let mut w = World::new(&cell, GripperKind::Vacuum, &cell.targets.home);
+        let model = CollisionModel::new(&cell).unwrap();
+        let mut w = World::new(&cell, &model, GripperKind::Vacuum, &cell.targets.home);
         let conv = &cell.conveyor;
         let start = conv.world_from_conveyor
             * Iso3::translation(0.3, 0.0, 0.5 * cell.producer.cube_size_m + 0.001);
@@ -991,6 +1028,60 @@ mod tests {
             (p3 - p2).norm() < 1e-4,
             "cube kept moving {}",
             (p3 - p2).norm()
+        );
+    }
+
+    #[test]
+    fn a_slow_belt_keeps_carrying_a_cube_that_would_fall_asleep() {
+        // Rapier puts bodies slower than its sleep threshold to sleep; at 0.05 m/s a cube
+        // on the belt did, and the belt carried nothing more.
+        let mut cell = default_cell();
+        cell.conveyor.speed_m_s = 0.05;
+        let model = CollisionModel::new(&cell).unwrap();
+        let mut w = World::new(&cell, &model, GripperKind::Vacuum, &cell.targets.home);
+        let start = cell.conveyor.world_from_conveyor
+            * Iso3::translation(0.3, 0.0, 0.5 * cell.producer.cube_size_m + 0.001);
+        let i = w.spawn_cube(PartColor::Red, &start);
+        for _ in 0..120 {
+            w.step();
+        }
+        let p0 = w.cube_center_world(i);
+        for _ in 0..(20 * 120) {
+            w.step();
+        }
+        let travel = (w.cube_center_world(i) - p0).dot(&cell.conveyor.travel_dir_world());
+        assert!(
+            (travel - 1.0).abs() < 0.05,
+            "the cube travelled {travel} m in 20 s on a 0.05 m/s belt"
+        );
+    }
+
+    #[test]
+    fn an_obstacle_in_the_cell_stops_a_cube_on_the_belt() {
+        // Obstacles are physical: a block across the belt holds the cube back.
+        let mut cell = default_cell();
+        let conv = cell.conveyor.clone();
+        let across = conv.world_from_conveyor * Iso3::translation(0.6, 0.0, 0.05);
+        cell.obstacles.push(crate::model::Obstacle {
+            id: "block".into(),
+            world_from_obstacle: across,
+            shape: crate::model::ObstacleShape::Box {
+                half_extents_m: Vector3::new(0.025, 0.3, 0.05),
+            },
+        });
+        let model = CollisionModel::new(&cell).unwrap();
+        let mut w = World::new(&cell, &model, GripperKind::Vacuum, &cell.targets.home);
+        let start = conv.world_from_conveyor
+            * Iso3::translation(0.3, 0.0, 0.5 * cell.producer.cube_size_m + 0.001);
+        let i = w.spawn_cube(PartColor::Red, &start);
+        for _ in 0..(3 * 120) {
+            w.step();
+        }
+        let x = (conv.world_from_conveyor.inverse() * w.cube_center_world(i)).x;
+        let expect = 0.6 - 0.025 - 0.5 * cell.producer.cube_size_m;
+        assert!(
+            (x - expect).abs() < 0.01,
+            "cube at x = {x} m, block face at {expect} m"
         );
     }
 }

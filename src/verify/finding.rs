@@ -53,6 +53,8 @@ pub enum CheckKind {
     Motion,
     /// The cycle time allows the required throughput.
     Cycle,
+    /// The camera sees the pick point: inside its field of view, not hidden.
+    Camera,
     /// Certification by simulation.
     Simulation,
     /// No margin got worse than in the baseline report.
@@ -70,6 +72,7 @@ impl CheckKind {
             Self::Branch => "branch",
             Self::Motion => "motion",
             Self::Cycle => "cycle",
+            Self::Camera => "camera",
             Self::Simulation => "simulation",
             Self::Baseline => "baseline",
         }

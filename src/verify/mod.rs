@@ -55,16 +55,18 @@
 //!       "seeds": [ { "name", "seed_rad", "converged", "stop", "iterations", "pos_err_m",
 //!                    "rot_err_rad", "q_rad", "landed_branch", "nearest_branch",
 //!                    "nearest_q_rad", "within_limits" } ],
-//!       "simulation": { "sim_time_s", "cubes_per_min", "accuracy", "produced", "picked",
-//!                       "sorted_correctly" } | null,
+//!       "simulation": { "sim_time_s", "cubes_per_min", "accuracy" (null = n/a),
+//!                       "produced", "picked", "sorted_correctly", "missorted", "dropped",
+//!                       "rejected", "contacts", "accounting_errors", "stalled" } | null,
 //!       "findings": [ { "check": "layout"|"reach"|"margins"|"seed"|"branch"|"motion"|
-//!                                "cycle"|"simulation"|"baseline",
+//!                                "cycle"|"camera"|"simulation"|"baseline",
 //!                       "subject": str, "outcome": str, "message": str,
 //!                       "binding": str|null, "fix": str|null } ] } ] }   // failures first
 //! ```
 //! Units are SI, as the key suffixes say; angles in radians.
 
 mod baseline;
+mod camera_view;
 mod error;
 mod evaluate;
 mod finding;
@@ -80,6 +82,7 @@ mod simulation;
 mod targets;
 
 pub use baseline::{ABS_FLOOR, compare as compare_baseline};
+pub use camera_view::camera_view;
 pub use error::VerifyError;
 pub use evaluate::{Evaluation, RECONFIG_MAX_RAD, TargetRow, evaluate};
 pub use finding::{CheckKind, Finding, Outcome};
@@ -136,6 +139,7 @@ pub fn verify_cell(
             }
         }
     }
+    findings.extend(camera_view(cell));
     let (sim_finding, sim) = certify(cell, opts.simulation);
     findings.push(sim_finding);
     findings.sort_by_key(|f| std::cmp::Reverse(f.outcome));
