@@ -97,6 +97,7 @@ pub fn test_cell() -> Cell {
         },
         sim: Default::default(),
         faults: Default::default(),
+        motion: Default::default(),
     }
 }
 
