@@ -3,6 +3,9 @@
 mod cli;
 mod collision;
 mod kinematics;
+mod motion;
+mod motion_planner;
+mod motion_profile;
 mod sim;
 mod tolerance;
 mod verify;

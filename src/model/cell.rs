@@ -81,6 +81,18 @@ pub struct Gripper {
     pub force_n: f64,
     /// Time to close or open (vacuum build-up / finger travel) (s).
     pub actuation_time_s: f64,
+    /// Vacuum: diameter of the suction cup's sealing lip (m).
+    pub cup_diameter_m: f64,
+    /// Vacuum: the vacuum level, gauge pressure below ambient (Pa, negative).
+    pub vacuum_pa: f64,
+}
+
+impl Gripper {
+    /// Vacuum: the largest pull the cup holds, `|Δp|·A` (N).
+    pub fn vacuum_hold_force_n(&self) -> f64 {
+        let r = 0.5 * self.cup_diameter_m;
+        self.vacuum_pa.abs() * std::f64::consts::PI * r * r
+    }
 }
 
 /// The tool: where the TCP is and which gripper.
@@ -398,6 +410,9 @@ pub struct SimParams {
     pub belt_friction: f64,
     /// Friction coefficient between the RG2's finger pads and the cubes.
     pub finger_friction: f64,
+    /// The watchdog fails a run when nothing progresses (no cube produced, grasped,
+    /// landed or rejected) for this long (s).
+    pub stall_timeout_s: f64,
 }
 
 impl Default for SimParams {
@@ -415,6 +430,7 @@ impl Default for SimParams {
             settle_time_s: 0.05,
             belt_friction: 0.8,
             finger_friction: 1.0,
+            stall_timeout_s: 30.0,
         }
     }
 }
@@ -452,6 +468,110 @@ pub struct Cell {
     pub sim: SimParams,
     /// Installation tolerances (`[tolerance]`).
     pub tolerance: ToleranceSpec,
+    /// Injected faults (`[faults]`), all off by default.
+    pub faults: Faults,
+    /// How the arm's moves are chosen and timed (`[motion]`, `[robot] max_jerk`).
+    pub motion: MotionParams,
+}
+
+/// Injected sensor and controller faults (`[faults]`): all zero (off) by default.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Faults {
+    /// Standard deviation of Gaussian pixel noise on every channel (grey levels).
+    pub pixel_noise_sigma: f64,
+    /// Exposure scale of the camera image (1 = nominal).
+    pub exposure_scale: f64,
+    /// Position error of the camera used to back-project (perception's calibration)
+    /// against the camera that renders, in the rendering camera's frame (m).
+    pub camera_position_error_m: [f64; 3],
+    /// Rotation error (roll, pitch, yaw about the camera's own axes) of the
+    /// back-projecting camera (rad).
+    pub camera_rotation_error_rad: [f64; 3],
+    /// Time from taking the picture to the controller receiving the target (s).
+    pub perception_latency_s: f64,
+    /// Delay between the controller's joint command and the servos receiving it (s).
+    pub controller_latency_s: f64,
+    /// Error added to every detected yaw before an RG2 grasp (rad).
+    pub rg2_yaw_error_rad: f64,
+}
+
+impl Default for Faults {
+    fn default() -> Self {
+        Self {
+            pixel_noise_sigma: 0.0,
+            exposure_scale: 1.0,
+            camera_position_error_m: [0.0; 3],
+            camera_rotation_error_rad: [0.0; 3],
+            perception_latency_s: 0.0,
+            controller_latency_s: 0.0,
+            rg2_yaw_error_rad: 0.0,
+        }
+    }
+}
+
+impl Faults {
+    /// The camera's calibration error as a pose: `rendering_camera_from_assumed_camera`.
+    pub fn camera_error(&self) -> Iso3 {
+        let [x, y, z] = self.camera_position_error_m;
+        let [r, p, w] = self.camera_rotation_error_rad;
+        Iso3::from_parts(
+            crate::math::Translation3::new(x, y, z),
+            crate::math::UnitQuaternion::from_euler_angles(r, p, w),
+        )
+    }
+}
+
+/// The time parametrisation of the arm's moves (`[motion] profile`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MotionProfile {
+    /// Synchronised time-optimal profiles under the joint speed, acceleration (and
+    /// jerk, when given) limits: UR's own controller uses trapezoidal profiles.
+    #[default]
+    TimeOptimal,
+    /// 3-4-5 quintics, the original project's moves (for comparison).
+    Quintic,
+}
+
+impl MotionProfile {
+    /// Every profile, in the order the cell-file reference lists them.
+    pub const ALL: [MotionProfile; 2] = [MotionProfile::TimeOptimal, MotionProfile::Quintic];
+
+    /// The cell-file name: `time-optimal`, `quintic`.
+    pub fn name(self) -> &'static str {
+        match self {
+            MotionProfile::TimeOptimal => "time-optimal",
+            MotionProfile::Quintic => "quintic",
+        }
+    }
+
+    /// The profile of a cell-file name.
+    pub fn from_name(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|p| p.name() == s)
+    }
+}
+
+/// Default planning budget per move (ms).
+pub const DEFAULT_PLAN_BUDGET_MS: u64 = 200;
+
+/// `[motion]` and `[robot] max_jerk`: how moves are chosen and timed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionParams {
+    /// The time parametrisation.
+    pub profile: MotionProfile,
+    /// Time the planner may spend on one blocked move before it gives up (ms).
+    pub plan_budget_ms: u64,
+    /// Per-joint jerk limits (rad/s³); `None`: acceleration-limited profiles.
+    pub jerk_rad_s3: Option<[f64; 6]>,
+}
+
+impl Default for MotionParams {
+    fn default() -> Self {
+        Self {
+            profile: MotionProfile::default(),
+            plan_budget_ms: DEFAULT_PLAN_BUDGET_MS,
+            jerk_rad_s3: None,
+        }
+    }
 }
 
 impl Cell {

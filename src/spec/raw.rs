@@ -41,6 +41,18 @@ pub struct RawCell {
     pub sim: RawSim,
     #[serde(default)]
     pub tolerance: RawTolerance,
+    #[serde(default)]
+    pub faults: RawFaults,
+    #[serde(default)]
+    pub motion: RawMotion,
+}
+
+/// `[motion]`: how the arm's moves are chosen and timed.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawMotion {
+    pub profile: Option<String>,
+    pub plan_budget_ms: Option<i64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -58,6 +70,8 @@ pub struct RawRobot {
     pub max_speed_deg_s: Option<[f64; 6]>,
     pub max_accel: Option<[f64; 6]>,
     pub max_accel_deg_s2: Option<[f64; 6]>,
+    pub max_jerk: Option<[f64; 6]>,
+    pub max_jerk_deg_s3: Option<[f64; 6]>,
     #[serde(default)]
     pub links: RawLinks,
 }
@@ -85,6 +99,8 @@ pub struct RawTool {
     pub stroke: Option<f64>,
     pub force: Option<f64>,
     pub actuation_time: Option<f64>,
+    pub cup_diameter: Option<f64>,
+    pub vacuum_kpa: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -229,6 +245,23 @@ pub struct RawSim {
     pub settle_time: Option<f64>,
     pub belt_friction: Option<f64>,
     pub finger_friction: Option<f64>,
+    pub stall_timeout: Option<f64>,
+}
+
+/// `[faults]`: injected sensor and controller faults for the simulation, all off by
+/// default.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFaults {
+    pub pixel_noise: Option<f64>,
+    pub exposure: Option<f64>,
+    pub camera_position_error: Option<[f64; 3]>,
+    pub camera_rotation_error: Option<[f64; 3]>,
+    pub camera_rotation_error_deg: Option<[f64; 3]>,
+    pub perception_latency: Option<f64>,
+    pub controller_latency: Option<f64>,
+    pub rg2_yaw_error: Option<f64>,
+    pub rg2_yaw_error_deg: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
