@@ -6,7 +6,10 @@
 //! - `profile/ptp_build_jerk`: the same with a 40 rad/s³ jerk limit (7-segment).
 //! - `profile/ptp_build_sample`: build + one sample at mid-move.
 //! - `profile/ptp_sample`: one sample of a built move.
-//! - `profile/path_blended_6wp`: LSPB timing of a 6-waypoint path (allocates).
+//! - `profile/ptp_max_deviation_bent`: the exact deviation bound of a move that is not
+//!   straight (time-synchronised).
+//! - `profile/path_blended_6wp`: LSPB timing of a 6-waypoint path (allocates; also
+//!   times the stop-at-every-waypoint alternative it compares against).
 
 use std::hint::black_box;
 
@@ -64,6 +67,14 @@ fn bench_profile(c: &mut Criterion) {
             i = (i + 1) % N;
             let m = &built[i];
             black_box(m.sample(black_box(0.37 * m.duration_s())))
+        })
+    });
+    let bent: Vec<PtpMove> = built.iter().filter(|m| !m.is_straight()).copied().collect();
+    let mut j = 0;
+    c.bench_function("profile/ptp_max_deviation_bent", |b| {
+        b.iter(|| {
+            j = (j + 1) % bent.len();
+            black_box(black_box(&bent[j]).max_deviation_rad())
         })
     });
     let mut rng = ChaCha8Rng::seed_from_u64(2);

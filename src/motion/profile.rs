@@ -61,6 +61,9 @@
 //! are lengthened until neighbouring blends no longer overlap (per segment, then a
 //! global scaling that always succeeds); this is feasible but not time-optimal (a
 //! TOPP along the path would be faster on long gentle curves).
+//! [`PathTrajectory::with_tolerance`] also caps every corner's deviation per joint: a
+//! corner that cuts deeper gets its two segments slowed by `√(deviation / tol)` (the
+//! deviation `|Δv|²/(8A)` falls with the square of the speed), then the sweep repeats.
 //! [`PathTrajectory::new`] keeps the blended timing only when it is faster than
 //! stopping at every waypoint ([`PathTrajectory::with_stops`]); a 2-waypoint path is
 //! exactly the [`PtpMove`].
@@ -577,6 +580,19 @@ impl Axis {
         )
     }
 
+    /// Jerk at `t` (rad/s³, unsigned distance direction) within `[0, T/2]`.
+    fn jerk_at(&self, t: f64) -> f64 {
+        if self.tj <= 0.0 || t >= 2.0 * self.tj + self.ta {
+            0.0
+        } else if t < self.tj {
+            self.jerk
+        } else if t < self.tj + self.ta {
+            0.0
+        } else {
+            -self.jerk
+        }
+    }
+
     /// Distance from the start, speed, acceleration at `t` (clamped to the profile).
     #[inline]
     fn eval(&self, t: f64) -> (f64, f64, f64) {
@@ -828,53 +844,76 @@ impl PtpMove {
         Some((0..6).fold(0.0f64, |m, i| m.max(self.axes[i].jerk / j[i])))
     }
 
-    /// Per joint, an upper bound (rad) on how far the move leaves the straight segment
-    /// `start → goal`: at every time `t` there is a point `p` of the segment with
-    /// `|qᵢ(t) − pᵢ| ≤ bound[i]` for every joint at once. Zero for a straight move.
+    /// Per joint, how far (rad) the move leaves the straight segment `start → goal`:
+    /// at every time `t` the point `p(t) = start + s_k(t)·(goal − start)` of the
+    /// segment, with `s_k` the slowest joint's normalised progress, satisfies
+    /// `|qᵢ(t) − pᵢ(t)| ≤ bound[i]` for every joint at once. Zero for a straight move.
     ///
-    /// For a time-synchronised move, `p(t) = start + s_k(t)·(goal − start)` with `s_k`
-    /// the slowest joint's normalised progress; every `s` is non-decreasing, so on a time
-    /// step `[t_a, t_b]` `|s_i − s_k| ≤ max(s_i(t_b) − s_k(t_a), s_k(t_b) − s_i(t_a))`.
-    /// 1024 steps: the bound exceeds the true maximum by at most one step's progress
-    /// (≲ 0.2 % of `|goalᵢ − startᵢ|`).
+    /// Exact (to rounding): `eᵢ = dᵢ·(sᵢ − s_k)` is antisymmetric about `T/2` (both
+    /// profiles are symmetric), and on each piece between the two profiles' phase
+    /// changes `ṡᵢ − ṡ_k` is a polynomial of degree ≤ 2, whose roots are the candidate
+    /// extrema. A few hundred nanoseconds; allocation-free.
     pub fn max_deviation_rad(&self) -> Joints {
         let mut out = [0.0; 6];
         if self.straight || self.duration_s <= 0.0 {
             return out;
         }
-        const STEPS: usize = 1024;
         let k = self.limiting.0;
-        let progress = |ax: &Axis, t: f64| {
-            if ax.dist > 0.0 {
-                ax.eval(t).0 / ax.dist
-            } else {
-                0.0
-            }
-        };
-        let mut prev = [0.0; 6];
-        let mut worst = [0.0f64; 6];
-        for step in 1..=STEPS {
-            let t = self.duration_s * step as f64 / STEPS as f64;
-            let mut cur = [0.0; 6];
-            for i in 0..6 {
-                cur[i] = if step == STEPS {
-                    1.0
-                } else {
-                    progress(&self.axes[i], t)
-                };
-            }
-            for i in 0..6 {
-                let w = (cur[i] - prev[k]).max(cur[k] - prev[i]);
-                worst[i] = worst[i].max(w);
-            }
-            prev = cur;
-        }
+        let lead = &self.axes[k];
+        let half = 0.5 * self.duration_s;
         for i in 0..6 {
-            out[i] = if i == k {
-                0.0
-            } else {
-                worst[i] * self.axes[i].dist
-            };
+            let ax = &self.axes[i];
+            if i == k || ax.dist <= 0.0 {
+                continue;
+            }
+            // Phase changes of both profiles within [0, T/2].
+            let mut cuts = [0.0; 8];
+            let mut n = 0;
+            for p in [ax, lead] {
+                for t in [p.tj, p.tj + p.ta, 2.0 * p.tj + p.ta] {
+                    if t > 0.0 && t < half {
+                        cuts[n] = t;
+                        n += 1;
+                    }
+                }
+            }
+            cuts[n] = half;
+            n += 1;
+            cuts[..n].sort_unstable_by(f64::total_cmp);
+            let e = |t: f64| (ax.eval(t).0 / ax.dist - lead.eval(t).0 / lead.dist).abs();
+            let mut worst: f64 = 0.0;
+            let mut a = 0.0;
+            for &b in &cuts[..n] {
+                if b <= a {
+                    continue;
+                }
+                let m = 0.5 * (a + b);
+                let (_, vi, ai) = ax.eval(m);
+                let (_, vk, ak) = lead.eval(m);
+                let c0 = vi / ax.dist - vk / lead.dist;
+                let c1 = ai / ax.dist - ak / lead.dist;
+                let c2 = 0.5 * (ax.jerk_at(m) / ax.dist - lead.jerk_at(m) / lead.dist);
+                // Roots of c0 + c1·τ + c2·τ² with τ = t − m.
+                let mut roots = [f64::NAN; 2];
+                if c2.abs() > 1e-12 * (c1.abs() + c0.abs()).max(f64::MIN_POSITIVE) {
+                    let disc = c1 * c1 - 4.0 * c2 * c0;
+                    if disc >= 0.0 {
+                        let q = -0.5 * (c1 + c1.signum() * disc.sqrt());
+                        roots = [q / c2, if q != 0.0 { c0 / q } else { 0.0 }];
+                    }
+                } else if c1 != 0.0 {
+                    roots[0] = -c0 / c1;
+                }
+                for r in roots {
+                    let t = m + r;
+                    if t >= a && t <= b {
+                        worst = worst.max(e(t));
+                    }
+                }
+                worst = worst.max(e(b));
+                a = b;
+            }
+            out[i] = worst * ax.dist;
         }
         out
     }
@@ -954,7 +993,71 @@ impl Blends {
         0.5 * (blend_s[k] + blend_s[k + 1]) - d_s[k]
     }
 
-    fn new(waypoints: &[Joints], limits: &MotionLimits) -> Self {
+    /// Lengthens overlapping segments one at a time, neighbours fixed: the overlap → −∞
+    /// as `D_k` → ∞ (blends stay bounded), so a bisection finds a fit. `true` if any
+    /// segment changed.
+    fn fix_overlaps(waypoints: &[Joints], d_s: &mut [f64], limits: &MotionLimits) -> bool {
+        let mut changed = false;
+        for k in 0..d_s.len() {
+            let (_, b) = Self::blends_for(waypoints, d_s, limits);
+            if Self::overlap(d_s, &b, k) <= 0.0 {
+                continue;
+            }
+            changed = true;
+            let mut lo = d_s[k];
+            let mut hi = d_s[k];
+            let fits = |d_s: &mut [f64], d: f64| {
+                d_s[k] = d;
+                let (_, b) = Self::blends_for(waypoints, d_s, limits);
+                Self::overlap(d_s, &b, k) <= 0.0
+            };
+            while !fits(d_s, hi) {
+                lo = hi;
+                hi *= 2.0;
+            }
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                if fits(d_s, mid) {
+                    hi = mid;
+                } else {
+                    lo = mid;
+                }
+            }
+            d_s[k] = hi;
+        }
+        changed
+    }
+
+    /// `max_i dev_{k,i} / tol_i` at interior waypoint `k`.
+    fn deviation_ratio(vel: &[Joints], blend_s: &[f64], k: usize, tol: &Joints) -> f64 {
+        (0..6).fold(0.0f64, |m, i| {
+            m.max((vel[k][i] - vel[k - 1][i]).abs() * blend_s[k] / 8.0 / tol[i])
+        })
+    }
+
+    /// Slows the two segments at each corner that cuts deeper than `tol`: scaling both
+    /// by `λ` scales the corner's `Δv` and blend by `1/λ`, its deviation by `1/λ²`.
+    fn fix_deviations(
+        waypoints: &[Joints],
+        d_s: &mut [f64],
+        limits: &MotionLimits,
+        tol: &Joints,
+    ) -> bool {
+        let mut changed = false;
+        for k in 1..d_s.len() {
+            let (vel, b) = Self::blends_for(waypoints, d_s, limits);
+            let r = Self::deviation_ratio(&vel, &b, k, tol);
+            if r > 1.0 {
+                let lambda = r.sqrt() * (1.0 + 1e-12);
+                d_s[k - 1] *= lambda;
+                d_s[k] *= lambda;
+                changed = true;
+            }
+        }
+        changed
+    }
+
+    fn new(waypoints: &[Joints], limits: &MotionLimits, tol: Option<&Joints>) -> Self {
         let n = waypoints.len() - 1;
         // Start every segment at the speed limit of its slowest joint.
         let mut d_s: Vec<f64> = (0..n)
@@ -970,45 +1073,25 @@ impl Blends {
             *d = d.max(1e-9);
         }
         if !zero {
-            // Lengthen overlapping segments, one at a time, with their neighbours fixed:
-            // the overlap → −∞ as D_k → ∞ (blends stay bounded), so bisection finds a fit.
             for _sweep in 0..50 {
-                let mut changed = false;
-                for k in 0..n {
-                    let (_, b) = Self::blends_for(waypoints, &d_s, limits);
-                    if Self::overlap(&d_s, &b, k) <= 0.0 {
-                        continue;
-                    }
-                    changed = true;
-                    let mut lo = d_s[k];
-                    let mut hi = d_s[k];
-                    let fits = |d_s: &mut Vec<f64>, d: f64| {
-                        d_s[k] = d;
-                        let (_, b) = Self::blends_for(waypoints, d_s, limits);
-                        Self::overlap(d_s, &b, k) <= 0.0
-                    };
-                    while !fits(&mut d_s, hi) {
-                        lo = hi;
-                        hi *= 2.0;
-                    }
-                    for _ in 0..60 {
-                        let mid = 0.5 * (lo + hi);
-                        if fits(&mut d_s, mid) {
-                            hi = mid;
-                        } else {
-                            lo = mid;
-                        }
-                    }
-                    d_s[k] = hi;
+                let mut changed = Self::fix_overlaps(waypoints, &mut d_s, limits);
+                if let Some(tol) = tol {
+                    changed |= Self::fix_deviations(waypoints, &mut d_s, limits, tol);
                 }
                 if !changed {
                     break;
                 }
             }
-            // Whatever still overlaps: scaling every D by λ scales every blend by 1/λ, so
-            // λ = √(max (blend_k + blend_{k+1}) / (2 D_k)) makes all of them fit.
-            let (_, b) = Self::blends_for(waypoints, &d_s, limits);
-            let worst = (0..n).fold(1.0f64, |m, k| m.max(0.5 * (b[k] + b[k + 1]) / d_s[k]));
+            // Whatever still does not fit: scaling every D by λ scales every blend and
+            // Δv by 1/λ, so the overlap ratio (blend_k + blend_{k+1}) / (2 D_k) and the
+            // deviation ratio both scale by 1/λ²: λ = √(worst ratio) makes all fit.
+            let (vel, b) = Self::blends_for(waypoints, &d_s, limits);
+            let mut worst = (0..n).fold(1.0f64, |m, k| m.max(0.5 * (b[k] + b[k + 1]) / d_s[k]));
+            if let Some(tol) = tol {
+                for k in 1..n {
+                    worst = worst.max(Self::deviation_ratio(&vel, &b, k, tol));
+                }
+            }
             if worst > 1.0 {
                 let lambda = worst.sqrt() * (1.0 + 1e-12);
                 for d in &mut d_s {
@@ -1113,7 +1196,8 @@ impl PathTrajectory {
     /// stop at the interior waypoints: linear segments with parabolic blends, unless
     /// stopping at every waypoint is faster, or `limits` has jerk limits (blends are
     /// acceleration-limited), in which case it is [`Self::with_stops`]. Two waypoints
-    /// give exactly the [`PtpMove`].
+    /// give exactly the [`PtpMove`]. The corners are cut by up to
+    /// [`Self::max_deviation_rad`]; [`Self::with_tolerance`] bounds that.
     pub fn new(waypoints: &[Joints], limits: &MotionLimits) -> Result<Self, ProfileError> {
         Self::check(waypoints, limits)?;
         let stops = Self::with_stops(waypoints, limits)?;
@@ -1122,7 +1206,7 @@ impl PathTrajectory {
         }
         let blended = Self {
             waypoints: waypoints.to_vec(),
-            timing: PathTiming::Blended(Blends::new(waypoints, limits)),
+            timing: PathTiming::Blended(Blends::new(waypoints, limits, None)),
         };
         Ok(if blended.duration_s() < stops.duration_s() {
             blended
@@ -1137,16 +1221,64 @@ impl PathTrajectory {
         Self::check(waypoints, limits)?;
         Ok(Self {
             waypoints: waypoints.to_vec(),
-            timing: PathTiming::Blended(Blends::new(waypoints, limits)),
+            timing: PathTiming::Blended(Blends::new(waypoints, limits, None)),
+        })
+    }
+
+    /// Like [`Self::new`], with every interior blend cutting its corner by at most
+    /// `tol_rad[i]` on joint `i` ([`Self::max_deviation_rad`] ≤ `tol_rad`): the two
+    /// segments at a corner that would cut deeper are slowed (the corner's deviation
+    /// falls with the square of their speed). Tolerances must be positive and finite.
+    pub fn with_tolerance(
+        waypoints: &[Joints],
+        limits: &MotionLimits,
+        tol_rad: &Joints,
+    ) -> Result<Self, ProfileError> {
+        Self::check(waypoints, limits)?;
+        for (joint, &value) in tol_rad.iter().enumerate() {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ProfileError::BadLimit {
+                    joint,
+                    quantity: "deviation",
+                    value,
+                });
+            }
+        }
+        // Stops with time-synchronised moves, or with straight ones where those bend
+        // more than `tol_rad`.
+        let mut stops = Self::stops_synced(waypoints, limits, Synchronisation::Phase);
+        let dev = stops.max_deviation_rad();
+        if (0..6).any(|i| dev[i] > tol_rad[i]) {
+            stops = Self::stops_synced(waypoints, limits, Synchronisation::Straight);
+        }
+        if waypoints.len() == 2 || limits.jerk_rad_s3.is_some() {
+            return Ok(stops);
+        }
+        let blended = Self {
+            waypoints: waypoints.to_vec(),
+            timing: PathTiming::Blended(Blends::new(waypoints, limits, Some(tol_rad))),
+        };
+        Ok(if blended.duration_s() < stops.duration_s() {
+            blended
+        } else {
+            stops
         })
     }
 
     /// The fallback: one time-optimal [`PtpMove`] per segment, at rest at every waypoint.
     pub fn with_stops(waypoints: &[Joints], limits: &MotionLimits) -> Result<Self, ProfileError> {
         Self::check(waypoints, limits)?;
+        Ok(Self::stops_synced(
+            waypoints,
+            limits,
+            Synchronisation::Phase,
+        ))
+    }
+
+    fn stops_synced(waypoints: &[Joints], limits: &MotionLimits, sync: Synchronisation) -> Self {
         let moves: Vec<PtpMove> = waypoints
             .windows(2)
-            .map(|w| PtpMove::new(w[0], w[1], limits))
+            .map(|w| PtpMove::with_sync(w[0], w[1], limits, sync))
             .collect();
         let mut starts_s = Vec::with_capacity(moves.len());
         let mut t = 0.0;
@@ -1154,14 +1286,14 @@ impl PathTrajectory {
             starts_s.push(t);
             t += m.duration_s();
         }
-        Ok(Self {
+        Self {
             waypoints: waypoints.to_vec(),
             timing: PathTiming::Stops {
                 moves,
                 starts_s,
                 duration_s: t,
             },
-        })
+        }
     }
 
     fn check(waypoints: &[Joints], limits: &MotionLimits) -> Result<(), ProfileError> {

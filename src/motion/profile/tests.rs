@@ -350,10 +350,11 @@ fn synchronised_duration_is_the_slowest_joint_and_all_joints_arrive_together() {
 
 #[test]
 fn phase_synchronised_moves_are_straight_and_time_synchronised_ones_report_their_bend() {
-    let l = limits(None);
     let mut straight = 0;
     let mut bent = 0;
-    for (a, b) in random_moves(2, 200, 3.0) {
+    for (n, (a, b)) in random_moves(2, 300, 3.0).into_iter().enumerate() {
+        // Acceleration-limited and jerk-limited moves.
+        let l = limits([None, Some(10.0), Some(40.0)][n % 3]);
         let m = PtpMove::new(a, b, &l);
         let dev = m.max_deviation_rad();
         // Measure the actual deviation from the segment with the same reference
@@ -374,8 +375,13 @@ fn phase_synchronised_moves_are_straight_and_time_synchronised_ones_report_their
                 measured[i],
                 dev[i]
             );
-            // Tight: within 0.3 % of the joint's travel.
-            assert!(dev[i] <= measured[i] + 3e-3 * (b[i] - a[i]).abs() + 1e-12);
+            // Exact: the grid misses the peak by a second-order amount only.
+            assert!(
+                dev[i] <= measured[i] + 1e-5,
+                "joint {i}: {} vs {}",
+                dev[i],
+                measured[i]
+            );
         }
         if m.is_straight() {
             straight += 1;
@@ -712,4 +718,58 @@ fn cell_limits_and_profile_come_from_the_cell_model() {
         ProfileKind::from(MotionProfile::TimeOptimal).name(),
         MotionProfile::TimeOptimal.name()
     );
+}
+
+#[test]
+fn a_deviation_tolerance_slows_the_corners_that_cut_too_deep() {
+    let l = limits(None);
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let mut slowed = 0;
+    for trial in 0..40 {
+        let wps = random_path(&mut rng, 3 + trial % 4);
+        let free = PathTrajectory::blended(&wps, &l).unwrap();
+        let tol: Joints = std::array::from_fn(|i| 0.02 + 0.01 * i as f64);
+        let p = PathTrajectory::with_tolerance(&wps, &l, &tol).unwrap();
+        let dev = p.max_deviation_rad();
+        for i in 0..6 {
+            assert!(
+                dev[i] <= tol[i] * (1.0 + 1e-9),
+                "trial {trial} joint {i}: {} > {}",
+                dev[i],
+                tol[i]
+            );
+        }
+        // The bound is real: dense samples stay within it of the polyline.
+        let scale: Joints = std::array::from_fn(|i| dev[i].max(1e-12));
+        for k in 0..=1000 {
+            let s = p.sample(p.duration_s() * k as f64 / 1000.0);
+            assert!(box_distance_to_polyline(&s.q, &wps, &scale) <= 1.0 + 1e-6);
+        }
+        let d = dense(|t| p.sample(t), p.duration_s(), &l);
+        assert_within_limits(&d, &l, "tolerance path");
+        assert_eq!(p.sample(p.duration_s()).q, *wps.last().unwrap());
+        // Never slower than stopping with straight moves (both meet the tolerance).
+        let stops = PathTrajectory::with_stops(&wps, &l).unwrap();
+        let stops_dev = stops.max_deviation_rad();
+        if (0..6).all(|i| stops_dev[i] <= tol[i]) {
+            assert!(p.duration_s() <= stops.duration_s() + 1e-12);
+        }
+        let free_dev = free.max_deviation_rad();
+        if (0..6).any(|i| free_dev[i] > tol[i]) {
+            slowed += 1;
+            assert!(p.duration_s() >= free.duration_s() - 1e-12 || !p.is_blended());
+        }
+    }
+    assert!(slowed > 10, "the tolerance binds in {slowed}/40 paths");
+    // A tolerance of zero is refused, naming the joint.
+    let mut tol = [0.1; 6];
+    tol[4] = 0.0;
+    assert!(matches!(
+        PathTrajectory::with_tolerance(&[[0.0; 6], [1.0; 6], [0.0; 6]], &l, &tol),
+        Err(ProfileError::BadLimit {
+            joint: 4,
+            quantity: "deviation",
+            ..
+        })
+    ));
 }
