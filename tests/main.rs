@@ -4,6 +4,7 @@ mod cli;
 mod collision;
 mod kinematics;
 mod motion;
+mod motion_planner;
 mod motion_profile;
 mod sim;
 mod verify;
