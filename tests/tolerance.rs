@@ -191,7 +191,7 @@ fn cli_json_and_junit_carry_the_requirement() {
     let p = t["pass_probability"].as_f64().unwrap();
     assert_eq!(o.status.code(), Some(if p >= 0.99 { 0 } else { 1 }));
     assert!(t["ci95"][0].as_f64().unwrap() <= p && p <= t["ci95"][1].as_f64().unwrap());
-    assert_eq!(t["per_check"].as_array().unwrap().len(), 7);
+    assert_eq!(t["per_check"].as_array().unwrap().len(), 8);
     let xml = std::fs::read_to_string(dir.path().join("t.xml")).unwrap();
     assert_eq!(xml.matches("<testcase ").count(), 1, "{xml}");
     assert_eq!(xml.contains("<failure"), p < 0.99);

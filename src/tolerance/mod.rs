@@ -5,7 +5,8 @@
 //! camera with its mount, each bin, each obstacle) by a random planar offset and yaw
 //! ([`perturb`] documents the distributions and pivots) and runs every static check on
 //! the displaced cell: [`crate::verify::evaluate`] with nothing left out, i.e. what
-//! `verify --no-sim` runs (layout, seeds, reach, margins, branch, motions, cycle).
+//! `verify --no-sim` runs (layout, seeds, reach, margins, branch, motions, cycle,
+//! camera).
 //!
 //! The run is a pure function of (cell, seed, i) per sample: [`run_samples`] evaluates
 //! any subset of indices (a shard, `i ≡ I mod N`) in parallel and returns the records in

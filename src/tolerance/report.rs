@@ -10,8 +10,8 @@ use crate::model::Thresholds;
 use crate::verify::{MARGIN_KEYS, Outcome};
 
 /// The static check kinds, in check order: each gets a failure rate.
-const CHECKS: [&str; 7] = [
-    "layout", "reach", "margins", "seed", "branch", "motion", "cycle",
+const CHECKS: [&str; 8] = [
+    "layout", "reach", "margins", "seed", "branch", "motion", "cycle", "camera",
 ];
 
 /// How many failing findings the report lists.
