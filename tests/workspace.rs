@@ -343,3 +343,122 @@ fn cli_rejects_bad_workspace_options_with_exit_2() {
         assert!(stderr(&o).contains(phrase), "{args:?}: {}", stderr(&o));
     }
 }
+
+/// Sweep of joints 1–3 over a full turn at `step_deg` (wrist at home).
+fn arm_sweep(step_deg: f64) -> SweepSpec {
+    let cell = default_cell();
+    let mut spec = SweepSpec::full(step_deg.to_radians(), cell.targets.home);
+    spec.joints.truncate(3);
+    spec
+}
+
+/// Voxels of `a` outside `b`, and of those the ones with no `b` voxel among their 26
+/// neighbours.
+fn outside(grid: &VoxelGrid, a: &[bool], b: &[bool]) -> (usize, usize) {
+    let (mut out, mut far) = (0, 0);
+    for idx in 0..grid.len() {
+        if !a[idx] || b[idx] {
+            continue;
+        }
+        out += 1;
+        let [i, j, k] = grid.coords(idx);
+        let mut near = false;
+        for dk in -1i64..=1 {
+            for dj in -1i64..=1 {
+                for di in -1i64..=1 {
+                    let (x, y, z) = (i as i64 + di, j as i64 + dj, k as i64 + dk);
+                    if x < 0 || y < 0 || z < 0 {
+                        continue;
+                    }
+                    let [x, y, z] = [x as usize, y as usize, z as usize];
+                    if x < grid.dims[0] && y < grid.dims[1] && z < grid.dims[2] {
+                        near |= b[grid.index(x, y, z)];
+                    }
+                }
+            }
+        }
+        far += usize::from(!near);
+    }
+    (out, far)
+}
+
+#[test]
+fn densified_sweeps_close_their_gaps_and_stay_inside_the_map() {
+    let cell = default_cell();
+    let collision = CollisionModel::new(&cell).unwrap();
+    let voxel_m = 0.15;
+    let map = map_for(&collision, voxel_m, 50, 2);
+    let map_occ = map.reachable();
+    let map_chi = check_mesh(&boundary_mesh(&map.grid, &map_occ, 0).0).euler;
+    let mut rows = Vec::new();
+    for step_deg in [20.0, 10.0, 5.0] {
+        let spec = arm_sweep(step_deg);
+        let run = |gap: Option<f64>| {
+            sweep_coverage(
+                &collision,
+                &cell.tool.flange_from_tcp,
+                &spec,
+                &map.grid,
+                gap,
+                |_| {},
+                |_| {},
+            )
+        };
+        let raw = run(None);
+        let dense = run(Some(0.5 * voxel_m));
+        // The gap before is the chord between neighbours: at full reach (≈ 1.45 m from
+        // the base axis) a step of δ gives 2·r·sin(δ/2).
+        let chord = 2.0 * 1.45 * (0.5 * step_deg.to_radians()).sin();
+        assert!(
+            raw.gaps.max_before_m > 0.7 * chord && raw.gaps.max_before_m < 1.2 * chord,
+            "{step_deg}°: largest gap {} m vs chord at full reach {chord} m",
+            raw.gaps.max_before_m
+        );
+        assert_eq!(raw.gaps.max_after_m, raw.gaps.max_before_m);
+        assert!(
+            dense.gaps.max_after_m < 0.5 * voxel_m,
+            "{step_deg}°: {:?}",
+            dense.gaps
+        );
+        assert_eq!(dense.kept, raw.kept);
+        // Densification only adds voxels.
+        assert!(
+            raw.occupied
+                .iter()
+                .zip(&dense.occupied)
+                .all(|(r, d)| !r || *d)
+        );
+        let n = |o: &[bool]| o.iter().filter(|&&x| x).count();
+        let (out, far) = outside(&map.grid, &dense.occupied, &map_occ);
+        let chi = check_mesh(&boundary_mesh(&map.grid, &dense.occupied, 0).0).euler;
+        rows.push((
+            step_deg,
+            n(&raw.occupied),
+            n(&dense.occupied),
+            out,
+            far,
+            chi,
+        ));
+        // Inside the map: a sweep voxel the map lacks holds a TCP point off its centre
+        // (the map tests centres), so it borders the map's region.
+        assert_eq!(far, 0, "{step_deg}°: {far} sweep voxels away from the map");
+        assert!(
+            out * 20 <= n(&dense.occupied),
+            "{step_deg}°: {out} of {} sweep voxels outside the map",
+            n(&dense.occupied)
+        );
+    }
+    eprintln!("map: {} voxels, χ = {map_chi}", n_true(&map_occ));
+    for r in &rows {
+        eprintln!(
+            "{}°: raw {} voxels, densified {}, outside map {} (not bordering {}), χ = {}",
+            r.0, r.1, r.2, r.3, r.4, r.5
+        );
+    }
+    // A finer step covers at least as much (the coarse grid's values are a subset).
+    assert!(rows[1].2 >= rows[0].2 && rows[2].2 >= rows[1].2, "{rows:?}");
+}
+
+fn n_true(o: &[bool]) -> usize {
+    o.iter().filter(|&&x| x).count()
+}

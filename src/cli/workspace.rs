@@ -16,8 +16,8 @@ use crate::kinematics::Branch;
 use crate::model::Cell;
 use crate::report::{PlotScene, reach_slice, stl_bytes, workspace_views};
 use crate::workspace::{
-    JointSweep, OrientationSet, ReachMap, SweepSample, SweepSpec, VoxelGrid, boundary_mesh,
-    check_mesh, compute_reach_map, map_grid, run_sweep,
+    JointSweep, OrientationSet, ReachMap, SweepCoverage, SweepSample, SweepSpec, VoxelGrid,
+    boundary_mesh, check_mesh, compute_reach_map, map_grid, sweep_coverage,
 };
 
 /// What to compute.
@@ -64,6 +64,13 @@ pub struct WorkspaceArgs {
     /// Sweep: sweep joints 1–5 over a full turn each at this step (degrees).
     #[arg(long, value_name = "DEG")]
     pub full_step_deg: Option<f64>,
+    /// Sweep: voxelise only the sweep-grid configurations. By default the segments
+    /// between neighbouring configurations are sampled so that consecutive TCP points
+    /// are less than half a voxel apart (collision-checked), which closes the holes a
+    /// coarse step leaves; without it, a warning gives the largest gap and the step
+    /// that would close it.
+    #[arg(long)]
+    pub no_densify: bool,
     /// Sweep: values of the joints that are not swept, degrees (default: home).
     #[arg(
         long,
@@ -298,6 +305,7 @@ pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
 
 struct Summary {
     mode: Mode,
+    coverage: Option<SweepCoverage>,
     tried: u64,
     kept: u64,
     orientations: usize,
@@ -419,6 +427,7 @@ fn run_map(
     let plots = write_plots(args, cell, collision, &grid, &occ, Some(&map))?;
     Ok(Summary {
         mode: Mode::Map,
+        coverage: None,
         tried: map.solutions_checked,
         kept: occ.iter().filter(|&&o| o).count() as u64,
         orientations: orientations.count(),
@@ -514,7 +523,6 @@ fn run_sweep_mode(
     refuse_if_too_big(args, &grid, 0)?;
     let total = spec.count();
     let pb = progress_bar(total, args.quiet, "joint sweep");
-    let mut occ = vec![false; grid.len()];
     let mut csv = match &args.csv {
         Some(p) => {
             let dir = output_dir(p)?;
@@ -527,15 +535,15 @@ fn run_sweep_mode(
         None => None,
     };
     let mut io_err: Option<std::io::Error> = None;
-    let (tried, kept) = run_sweep(
+    let max_gap_m = (!args.no_densify).then_some(0.5 * grid.voxel_m);
+    let cov = sweep_coverage(
         collision,
         &cell.tool.flange_from_tcp,
         &spec,
+        &grid,
+        max_gap_m,
         |samples| {
             for s in samples {
-                if let Some([i, j, k]) = grid.voxel_of(&s.p_world) {
-                    occ[grid.index(i, j, k)] = true;
-                }
                 if let (Some(w), None) = (csv.as_mut(), io_err.as_ref())
                     && let Err(e) = sample_row(w, s)
                 {
@@ -545,6 +553,8 @@ fn run_sweep_mode(
         },
         |done| pb.set_position(done),
     );
+    let (tried, kept) = (cov.tried, cov.kept);
+    let occ = cov.occupied.clone();
     pb.finish_and_clear();
     if let Some(e) = io_err {
         return Err(e).context("cannot write the CSV");
@@ -566,6 +576,7 @@ fn run_sweep_mode(
         mode: Mode::Sweep,
         tried,
         kept,
+        coverage: Some(cov),
         orientations: 0,
         voxels_reachable: occ.iter().filter(|&&o| o).count(),
         voxels_tool_down: None,
@@ -574,6 +585,44 @@ fn run_sweep_mode(
         csv: args.csv.clone(),
         plots,
     })
+}
+
+/// The gap lines of a sweep summary (text), with the warning when the sweep does not
+/// cover its grid.
+fn gap_lines(c: &SweepCoverage, voxel_m: f64) -> String {
+    let g = &c.gaps;
+    let half = 0.5 * voxel_m;
+    let mut out = format!(
+        "TCP gaps between neighbouring configurations: max {} m, mean {} m ({} segments)\n",
+        fmt_f(g.max_before_m, 3),
+        fmt_f(g.mean_before_m, 3),
+        g.segments
+    );
+    match c.max_gap_m {
+        Some(_) => {
+            out += &format!(
+                "densified: {} samples added ({} collision-checked), gaps now max {} m, mean {} m (< half a voxel, {} m)\n",
+                g.samples_added,
+                c.added_checked,
+                fmt_f(g.max_after_m, 4),
+                fmt_f(g.mean_after_m, 4),
+                fmt_f(half, 4)
+            );
+        }
+        None if g.max_before_m >= half => {
+            out += &format!(
+                "warning: the sweep does not cover the {} m grid: the largest TCP gap, {} m (joint {} at {}° steps), is more than half a voxel; a step of {}° on joint {} would close it, or drop --no-densify\n",
+                fmt_f(voxel_m, 3),
+                fmt_f(g.max_before_m, 3),
+                g.worst_joint + 1,
+                fmt_f(g.worst_step_rad.to_degrees(), 2),
+                fmt_f(g.step_to_close_rad(half).to_degrees(), 2),
+                g.worst_joint + 1
+            );
+        }
+        None => {}
+    }
+    out
 }
 
 fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::Result<()> {
@@ -587,6 +636,18 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                 "grid": {"dims": s.grid.dims, "voxel_m": s.grid.voxel_m, "origin_m": [s.grid.origin_m.x, s.grid.origin_m.y, s.grid.origin_m.z]},
                 "configurations_tried": s.tried,
                 "configurations_kept": if s.mode == Mode::Sweep { Some(s.kept) } else { None },
+                "gaps": s.coverage.as_ref().map(|c| serde_json::json!({
+                    "segments": c.gaps.segments,
+                    "max_before_m": c.gaps.max_before_m,
+                    "mean_before_m": c.gaps.mean_before_m,
+                    "max_after_m": c.gaps.max_after_m,
+                    "mean_after_m": c.gaps.mean_after_m,
+                    "densified": c.max_gap_m.is_some(),
+                    "samples_added": c.gaps.samples_added,
+                    "added_collision_checks": c.added_checked,
+                    "worst_joint": c.gaps.worst_joint + 1,
+                    "step_to_close_deg": c.gaps.step_to_close_rad(0.5 * s.grid.voxel_m).to_degrees(),
+                })),
                 "orientations_per_voxel": if s.mode == Mode::Map { Some(s.orientations) } else { None },
                 "voxels_reachable": s.voxels_reachable,
                 "voxels_tool_down": s.voxels_tool_down,
@@ -612,6 +673,9 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                         s.kept,
                         100.0 * s.kept as f64 / s.tried.max(1) as f64
                     );
+                    if let Some(c) = &s.coverage {
+                        out += &gap_lines(c, s.grid.voxel_m);
+                    }
                 }
                 Mode::Map => {
                     out += &format!(

@@ -6,12 +6,37 @@
 //! the tool angle, and the joints that produced it. The work is split into fixed-size
 //! chunks processed in parallel and merged in index order, so the output is the same
 //! for any thread count.
+//!
+//! ## Covering sweeps (densification)
+//! A sweep voxelises TCP points; at 20° steps two neighbouring configurations of the
+//! sweep grid (one step apart in one joint) put the TCP up to ~0.5 m apart at full
+//! reach, so the voxel set has holes and its boundary hundreds of tunnels.
+//! [`sweep_coverage`] closes them: from every collision-free configuration `q` and every
+//! swept joint `j`, the segment to each sweep neighbour `q ± δⱼ·eⱼ` (wrapping for a
+//! full turn) is cut into `Nⱼ = ⌊cartesian_bound(lever, δⱼ·eⱼ) / gap⌋ + 1` equal joint
+//! steps, with the lever-arm step bound of the collision module
+//! ([`crate::verify::lever_arms_m`], [`crate::verify::cartesian_bound_m`]): no point of
+//! the robot, the TCP included, moves by more than `rⱼ·δⱼ/Nⱼ < gap` between two
+//! consecutive samples. Only joint `j` moves along the segment, so the TCP runs on a
+//! circle about joint `j`'s axis and the added samples' TCP positions are exact
+//! rotations of `q`'s TCP (no FK per sample). Each added sample whose voxel is still
+//! empty is collision-checked at its full configuration and marks its voxel when free;
+//! a sample in an already-marked voxel cannot change the result and is not checked.
+//! The occupancy is therefore the same set for any thread count or order (the number
+//! of collision checks is not, and is reported only as a cost).
+//!
+//! Gap statistics are exact arc geometry: the gap of a segment before densification is
+//! the chord `2r·sin(δ/2)` between the two TCP points (`r` = the TCP's distance from the
+//! joint axis), after it `2r·sin(δ/2N)`.
+
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
+use super::grid::VoxelGrid;
 use crate::collision::{CollisionModel, Scratch};
-use crate::kinematics::flange_rt;
-use crate::math::{Iso3, Joints, Point3, Vector3};
+use crate::kinematics::{dh_step, flange_rt};
+use crate::math::{Iso3, Joints, Matrix3, Point3, Vector3};
 
 /// One swept joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -84,6 +109,25 @@ impl SweepSpec {
     }
 }
 
+impl JointSweep {
+    /// Joint step between consecutive values (rad); 0 for a single value.
+    pub fn step_rad(&self) -> f64 {
+        if self.steps <= 1 {
+            0.0
+        } else {
+            (self.end_rad - self.start_rad) / (self.steps - 1) as f64
+        }
+    }
+
+    /// `true` when one more step after the last value lands on the first one again
+    /// (a full turn, as [`SweepSpec::full`] makes): the first and last values are
+    /// neighbours.
+    pub fn wraps(&self) -> bool {
+        self.steps > 2
+            && ((self.step_rad() * self.steps as f64).abs() - std::f64::consts::TAU).abs() < 1e-9
+    }
+}
+
 /// One collision-free configuration of a sweep.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SweepSample {
@@ -99,7 +143,7 @@ pub struct SweepSample {
 /// enough to balance two cores.
 pub const SWEEP_CHUNK: u64 = 16_384;
 
-/// Runs the sweep over configurations `range` and hands every chunk's samples, in
+/// Runs the sweep over all configurations and hands every chunk's samples, in
 /// index order, to `sink`. `progress` is called with the number of configurations
 /// finished after each batch. Returns (tried, kept).
 pub fn run_sweep(
@@ -161,4 +205,296 @@ pub fn run_sweep(
         first = last;
     }
     (done, kept)
+}
+
+/// Gap statistics of a sweep: distances between consecutive TCP points along the
+/// segments from each collision-free configuration to its sweep-grid neighbours.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct GapStats {
+    /// Segments measured (collision-free configuration × swept joint × direction).
+    pub segments: u64,
+    /// Largest gap between neighbouring sweep configurations' TCP points (m).
+    pub max_before_m: f64,
+    /// Mean of those gaps (m).
+    pub mean_before_m: f64,
+    /// Largest gap between consecutive samples after densification (m); equal to
+    /// `max_before_m` without densification.
+    pub max_after_m: f64,
+    /// Mean gap between consecutive samples after densification (m).
+    pub mean_after_m: f64,
+    /// The joint (0-based) and its sweep step (rad) of the segment with the largest gap
+    /// before densification.
+    pub worst_joint: usize,
+    /// Step of `worst_joint` (rad).
+    pub worst_step_rad: f64,
+    /// TCP distance from `worst_joint`'s axis on that segment (m).
+    pub worst_radius_m: f64,
+    /// Samples added between neighbours (deterministic: counted whether or not their
+    /// voxel was already marked).
+    pub samples_added: u64,
+}
+
+impl GapStats {
+    /// The sweep step (rad) of `worst_joint` that brings its largest gap below
+    /// `gap_m` without densification: `2r·sin(δ/2) < gap` ⇐ `δ < gap / r`.
+    pub fn step_to_close_rad(&self, gap_m: f64) -> f64 {
+        if self.worst_radius_m <= 0.0 {
+            self.worst_step_rad
+        } else {
+            (gap_m / self.worst_radius_m).min(self.worst_step_rad)
+        }
+    }
+}
+
+/// Chunk-local sums, merged in chunk order.
+#[derive(Clone, Copy, Default)]
+struct GapAcc {
+    segments: u64,
+    max_before_m: f64,
+    sum_before_m: f64,
+    max_after_m: f64,
+    sum_after_m: f64,
+    steps_after: u64,
+    worst: (usize, f64, f64),
+    samples_added: u64,
+}
+
+impl GapAcc {
+    fn merge(&mut self, o: &GapAcc) {
+        self.segments += o.segments;
+        self.sum_before_m += o.sum_before_m;
+        self.sum_after_m += o.sum_after_m;
+        self.steps_after += o.steps_after;
+        self.samples_added += o.samples_added;
+        if o.max_before_m > self.max_before_m {
+            self.max_before_m = o.max_before_m;
+            self.worst = o.worst;
+        }
+        self.max_after_m = self.max_after_m.max(o.max_after_m);
+    }
+
+    fn stats(&self) -> GapStats {
+        GapStats {
+            segments: self.segments,
+            max_before_m: self.max_before_m,
+            mean_before_m: self.sum_before_m / self.segments.max(1) as f64,
+            max_after_m: self.max_after_m,
+            mean_after_m: self.sum_after_m / self.steps_after.max(1) as f64,
+            worst_joint: self.worst.0,
+            worst_step_rad: self.worst.1,
+            worst_radius_m: self.worst.2,
+            samples_added: self.samples_added,
+        }
+    }
+}
+
+/// The occupancy of a covering sweep and what it cost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepCoverage {
+    /// Voxels holding a collision-free TCP point (grid samples or added samples),
+    /// `grid.index` order.
+    pub occupied: Vec<bool>,
+    /// Sweep-grid configurations checked.
+    pub tried: u64,
+    /// Collision-free sweep-grid configurations.
+    pub kept: u64,
+    /// Collision checks at added samples (depends on the thread schedule: a cost, not
+    /// a result).
+    pub added_checked: u64,
+    /// Gap statistics.
+    pub gaps: GapStats,
+    /// The target gap (m) densification kept below, if it ran.
+    pub max_gap_m: Option<f64>,
+}
+
+/// Samples per segment for each swept joint: `⌊bound / gap⌋ + 1` with the lever-arm
+/// bound of a step of that joint (module docs). 1 without densification.
+pub fn segment_divisions(
+    collision: &CollisionModel,
+    spec: &SweepSpec,
+    max_gap_m: Option<f64>,
+) -> Vec<usize> {
+    let lever = crate::verify::lever_arms_m(collision);
+    spec.joints
+        .iter()
+        .map(|js| match max_gap_m {
+            Some(gap) => {
+                let mut dq = [0.0; 6];
+                dq[js.joint] = js.step_rad();
+                (crate::verify::cartesian_bound_m(&lever, &dq) / gap).floor() as usize + 1
+            }
+            None => 1,
+        })
+        .collect()
+}
+
+/// Runs the sweep and voxelises every collision-free TCP point into `grid`; with
+/// `max_gap_m`, densifies the segments between neighbouring configurations so that
+/// consecutive TCP samples are closer than `max_gap_m` (module docs). `sink` receives
+/// the sweep-grid samples in index order (added samples are not passed on); `progress`
+/// the number of configurations finished.
+pub fn sweep_coverage(
+    collision: &CollisionModel,
+    flange_from_tcp: &Iso3,
+    spec: &SweepSpec,
+    grid: &VoxelGrid,
+    max_gap_m: Option<f64>,
+    mut sink: impl FnMut(&[SweepSample]),
+    mut progress: impl FnMut(u64),
+) -> SweepCoverage {
+    let total = spec.count();
+    let robot = collision.robot();
+    let world_from_base = robot.world_from_base;
+    let occ: Vec<AtomicBool> = (0..grid.len()).map(|_| AtomicBool::new(false)).collect();
+    let divisions = segment_divisions(collision, spec, max_gap_m);
+    // Per swept joint: (cos, sin) of k·δ/N for k = 1 … N−1.
+    let trig: Vec<Vec<(f64, f64)>> = spec
+        .joints
+        .iter()
+        .zip(&divisions)
+        .map(|(js, &n)| {
+            (1..n)
+                .map(|k| {
+                    let a = js.step_rad() * k as f64 / n as f64;
+                    (a.cos(), a.sin())
+                })
+                .collect()
+        })
+        .collect();
+    // Mixed-radix strides of the swept joints.
+    let mut strides = Vec::with_capacity(spec.joints.len());
+    let mut s = 1u64;
+    for js in &spec.joints {
+        strides.push(s);
+        s *= js.steps as u64;
+    }
+    let mark = |p_world: &Point3<f64>| -> Option<usize> {
+        let [i, j, k] = grid.voxel_of(p_world)?;
+        Some(grid.index(i, j, k))
+    };
+    let n_chunks = total.div_ceil(SWEEP_CHUNK);
+    let batch = (rayon::current_num_threads() as u64 * 8).max(8);
+    let t_tcp = flange_from_tcp.translation.vector;
+    let z_tcp = flange_from_tcp.rotation * Vector3::z();
+    let down = -Vector3::z();
+    let rot_wb = world_from_base.rotation.to_rotation_matrix();
+    let p_wb = world_from_base.translation.vector;
+    let mut acc = GapAcc::default();
+    let mut kept = 0u64;
+    let mut added_checked = 0u64;
+    let mut done = 0u64;
+    let mut first = 0;
+    while first < n_chunks {
+        let last = (first + batch).min(n_chunks);
+        let results: Vec<(Vec<SweepSample>, GapAcc, u64)> = (first..last)
+            .into_par_iter()
+            .map_init(Scratch::default, |scratch, c| {
+                let lo = c * SWEEP_CHUNK;
+                let hi = (lo + SWEEP_CHUNK).min(total);
+                let mut out = Vec::new();
+                let mut gap = GapAcc::default();
+                let mut checked = 0u64;
+                for n in lo..hi {
+                    let q = spec.config(n);
+                    if collision.in_collision(&q, scratch) {
+                        continue;
+                    }
+                    // FK keeping every joint axis (origin, z) in the base frame.
+                    let mut rot = Matrix3::identity();
+                    let mut pos = Vector3::zeros();
+                    let mut axes = [(Vector3::zeros(), Vector3::z()); 6];
+                    for (i, row) in robot.dh.iter().enumerate() {
+                        axes[i] = (pos, rot.column(2).into_owned());
+                        dh_step(&mut rot, &mut pos, row, q[i]);
+                    }
+                    let p_base = pos + rot * t_tcp;
+                    let p_world = Point3::from(rot_wb * p_base + p_wb);
+                    let axis_world = rot_wb * (rot * z_tcp);
+                    let angle_rad = axis_world.dot(&down).clamp(-1.0, 1.0).acos();
+                    if let Some(idx) = mark(&p_world) {
+                        occ[idx].store(true, Ordering::Relaxed);
+                    }
+                    out.push(SweepSample {
+                        p_world,
+                        angle_rad,
+                        q,
+                    });
+                    for (s, js) in spec.joints.iter().enumerate() {
+                        if js.steps <= 1 {
+                            continue;
+                        }
+                        let i = ((n / strides[s]) % js.steps as u64) as usize;
+                        let (o, z) = axes[js.joint];
+                        let v = p_base - o;
+                        let along = z * z.dot(&v);
+                        let radial = v - along;
+                        let r = radial.norm();
+                        let side = z.cross(&radial);
+                        let nseg = divisions[s];
+                        let delta = js.step_rad();
+                        let chord = 2.0 * r * (0.5 * delta.abs()).sin();
+                        let sub = 2.0 * r * (0.5 * delta.abs() / nseg as f64).sin();
+                        for dir in [1.0f64, -1.0] {
+                            let has_neighbour = if dir > 0.0 {
+                                i + 1 < js.steps || js.wraps()
+                            } else {
+                                i > 0 || js.wraps()
+                            };
+                            if !has_neighbour {
+                                continue;
+                            }
+                            gap.segments += 1;
+                            gap.sum_before_m += chord;
+                            if chord > gap.max_before_m {
+                                gap.max_before_m = chord;
+                                gap.worst = (js.joint, delta.abs(), r);
+                            }
+                            gap.max_after_m = gap.max_after_m.max(sub);
+                            gap.sum_after_m += sub * nseg as f64;
+                            gap.steps_after += nseg as u64;
+                            gap.samples_added += (nseg - 1) as u64;
+                            for (k, &(c, sn)) in trig[s].iter().enumerate() {
+                                let p_sub = o + along + radial * c + side * (sn * dir);
+                                let Some(idx) = mark(&Point3::from(rot_wb * p_sub + p_wb)) else {
+                                    continue;
+                                };
+                                if occ[idx].load(Ordering::Relaxed) {
+                                    continue;
+                                }
+                                let mut q_sub = q;
+                                q_sub[js.joint] += dir * delta * (k + 1) as f64 / nseg as f64;
+                                checked += 1;
+                                if !collision.in_collision(&q_sub, scratch) {
+                                    occ[idx].store(true, Ordering::Relaxed);
+                                }
+                            }
+                        }
+                    }
+                }
+                (out, gap, checked)
+            })
+            .collect();
+        for (samples, gap, checked) in &results {
+            kept += samples.len() as u64;
+            acc.merge(gap);
+            added_checked += checked;
+            sink(samples);
+        }
+        done = (last * SWEEP_CHUNK).min(total);
+        progress(done);
+        first = last;
+    }
+    let mut gaps = acc.stats();
+    if max_gap_m.is_none() {
+        gaps.max_after_m = gaps.max_before_m;
+        gaps.mean_after_m = gaps.mean_before_m;
+    }
+    SweepCoverage {
+        occupied: occ.into_iter().map(AtomicBool::into_inner).collect(),
+        tried: done,
+        kept,
+        added_checked,
+        gaps,
+        max_gap_m,
+    }
 }
