@@ -57,10 +57,7 @@ fn reach_map(c: &mut Criterion) {
         voxel_m: 0.05,
         dims: [2, 2, 2],
     };
-    let orientations = OrientationSet {
-        directions: 50,
-        rolls: 2,
-    };
+    let orientations = OrientationSet::sphere(50, 2);
     let mut g = c.benchmark_group("reach_map");
     g.throughput(Throughput::Elements(grid.len() as u64));
     g.sample_size(10);

@@ -23,7 +23,7 @@ fn map_for(collision: &CollisionModel, voxel_m: f64, directions: usize, rolls: u
         &cell.tool.flange_from_tcp,
         &cell.targets.world_from_tcp_down,
         grid,
-        OrientationSet { directions, rolls },
+        OrientationSet::sphere(directions, rolls),
         &|_| {},
     )
     .unwrap()
@@ -301,7 +301,15 @@ fn cli_map_threads_give_identical_bytes_and_plots_exist() {
             std::fs::read(dir.path().join(&stl)).unwrap(),
             std::fs::read(dir.path().join(&csv)).unwrap(),
         ));
-        for name in ["top", "side_xz", "side_yz", "slice_pick", "slice_drop"] {
+        for name in [
+            "top",
+            "side_xz",
+            "side_yz",
+            "section_xz",
+            "section_yz",
+            "slice_pick",
+            "slice_drop",
+        ] {
             let png = dir.path().join(&plots).join(format!("{name}.png"));
             let img = image::open(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
             assert_eq!((img.width(), img.height()), (900, 760));
@@ -336,6 +344,34 @@ fn cli_rejects_bad_workspace_options_with_exit_2() {
         (
             vec!["workspace", "--mode", "sweep", "--sweep", "7:0:1:2"],
             "joint must be 1–6",
+        ),
+        (
+            vec!["workspace", "--orientation", "tool-down:200"],
+            "outside 0–180°",
+        ),
+        (
+            vec!["workspace", "--orientation", "axis:w:10"],
+            "unknown axis `w`",
+        ),
+        (
+            vec!["workspace", "--orientation", "sideways"],
+            "allowed: any, tool-down:DEG",
+        ),
+        (
+            vec!["workspace", "--compare", "missing.toml"],
+            "missing.toml",
+        ),
+        (
+            vec![
+                "workspace",
+                "--mode",
+                "sweep",
+                "--full-step-deg",
+                "20",
+                "--ply",
+                "a.ply",
+            ],
+            "need --mode map",
         ),
     ] {
         let o = run_in(dir.path(), &args);
@@ -461,4 +497,375 @@ fn densified_sweeps_close_their_gaps_and_stay_inside_the_map() {
 
 fn n_true(o: &[bool]) -> usize {
     o.iter().filter(|&&x| x).count()
+}
+
+#[test]
+fn tool_down_cone_map_lies_between_the_exact_tool_down_region_and_the_any_map() {
+    let cell = default_cell();
+    let collision = CollisionModel::new(&cell).unwrap();
+    let voxel_m = 0.15;
+    let any = map_for(&collision, voxel_m, 50, 2);
+    let grid = any.grid.clone();
+    let cone = |deg: f64| {
+        compute_reach_map(
+            &collision,
+            &cell.tool.flange_from_tcp,
+            &cell.targets.world_from_tcp_down,
+            grid.clone(),
+            OrientationSet {
+                directions: 50,
+                rolls: 2,
+                cone: Some(Cone::tool_down(
+                    f64::to_radians(deg),
+                    &cell.targets.world_from_tcp_down,
+                )),
+            },
+            &|_| {},
+        )
+        .unwrap()
+    };
+    let exact = any.tool_down();
+    let c15 = cone(15.0);
+    let c15_occ = c15.reachable();
+    let c0 = cone(0.0).reachable();
+    // The half-angle 0 cone is exactly the tool-down region (same orientations).
+    assert_eq!(c0, exact);
+    let missing = exact
+        .iter()
+        .zip(&c15_occ)
+        .filter(|(e, c)| **e && !**c)
+        .count();
+    assert_eq!(missing, 0, "exact tool-down voxels outside the ±15° map");
+    let any_occ = any.reachable();
+    let (out, far) = outside(&grid, &c15_occ, &any_occ);
+    let v = |o: &[bool]| n_true(o) as f64 * grid.voxel_volume_m3();
+    eprintln!(
+        "tool-down exact {:.3} m³, ±15° {:.3} m³, any {:.3} m³; ±15° voxels outside the any-map {out} (not bordering {far})",
+        v(&exact),
+        v(&c15_occ),
+        v(&any_occ)
+    );
+    assert_eq!(far, 0);
+    assert!(out * 50 <= n_true(&c15_occ), "{out} outside the any-map");
+    // Tilting the tool opens reach: strictly more than the exact region, strictly less
+    // than any orientation.
+    assert!(n_true(&c15_occ) > n_true(&exact));
+    assert!(n_true(&c15_occ) < n_true(&any_occ));
+    // The reach index is over the task's orientations: 100 of them, so at the pick
+    // (reachable tool-down) it is a multiple of 1/100 and positive.
+    let pick = c15
+        .at(&Point3::from(cell.pick_pose_world().translation.vector))
+        .unwrap();
+    assert!(pick.reach_index > 0.0);
+    assert_eq!(c15.orientations.count(), 100);
+    // The best configuration reproduces the voxel centre (FK) and lies in its branch.
+    let tcp = cell.tool.flange_from_tcp;
+    for (idx, v) in c15.voxels.iter().enumerate() {
+        if v.reach_index == 0.0 {
+            assert_eq!(v.best_branch, u8::MAX);
+            continue;
+        }
+        let [i, j, k] = grid.coords(idx);
+        let c = grid.center(i, j, k);
+        let p = celldesign::kinematics::world_from_tcp(&cell.robot, &v.best_q, &tcp);
+        assert!(
+            (p.translation.vector - c.coords).norm() < 1e-9,
+            "voxel {idx}"
+        );
+        // Its tool axis lies in the cone.
+        let axis = p.rotation * Vector3::z();
+        assert!(
+            axis.dot(&-Vector3::z()) >= f64::to_radians(15.0).cos() - 1e-9,
+            "voxel {idx}: tool axis {axis:?}"
+        );
+        assert!(v.branches & (1 << v.best_branch) != 0);
+    }
+}
+
+/// The default cell with a fence panel: 0.6 m wide (x −0.9 … −0.3), 2 cm thick at
+/// y = −0.6, 1.2 m high, beside the belt on the green bin's side.
+fn fence_cell_toml() -> String {
+    format!(
+        "{}\n[[obstacles]]\nid = \"fence\"\nshape = \"box\"\nposition = [-0.6, -0.6, 0.6]\nsize = [0.6, 0.02, 1.2]\n",
+        include_str!("../cells/default.toml")
+    )
+}
+
+#[derive(Debug, Clone, Copy)]
+struct PlyVertex {
+    p: [f32; 3],
+    rgb: [u8; 3],
+    index: Option<f32>,
+    class: Option<u8>,
+}
+
+impl ply_rs_bw::ply::PropertyAccess for PlyVertex {
+    fn new() -> Self {
+        PlyVertex {
+            p: [f32::NAN; 3],
+            rgb: [0; 3],
+            index: None,
+            class: None,
+        }
+    }
+    fn set_property(
+        &mut self,
+        key: &str,
+        property: ply_rs_bw::ply::Property,
+    ) -> ply_rs_bw::ply::PropertyAccessResult {
+        use ply_rs_bw::ply::Property;
+        match (key, property) {
+            ("x", Property::Float(v)) => self.p[0] = v,
+            ("y", Property::Float(v)) => self.p[1] = v,
+            ("z", Property::Float(v)) => self.p[2] = v,
+            ("red", Property::UChar(v)) => self.rgb[0] = v,
+            ("green", Property::UChar(v)) => self.rgb[1] = v,
+            ("blue", Property::UChar(v)) => self.rgb[2] = v,
+            ("reach_index", Property::Float(v)) => self.index = Some(v),
+            ("class", Property::UChar(v)) => self.class = Some(v),
+            (k, p) => panic!("unexpected PLY property {k}: {p:?}"),
+        }
+        ply_rs_bw::ply::PropertyAccessResult::Set
+    }
+}
+
+fn read_ply(path: &std::path::Path) -> (ply_rs_bw::ply::Header, Vec<PlyVertex>) {
+    let f = std::fs::File::open(path).unwrap();
+    let mut r = ply_rs_bw::parser::Reader::new(std::io::BufReader::new(f));
+    let parser = ply_rs_bw::parser::Parser::<PlyVertex>::new();
+    let header = parser.read_header(&mut r).unwrap();
+    assert_eq!(
+        header.encoding,
+        ply_rs_bw::ply::Encoding::BinaryLittleEndian
+    );
+    let def = &header.elements["vertex"];
+    let v = parser
+        .read_payload_for_element(&mut r, def, &header)
+        .unwrap();
+    (header, v)
+}
+
+#[test]
+fn cli_ply_reads_back_with_the_csv_counts_and_viridis_colours() {
+    // The published viridis end points (matplotlib: #440154, #fde725), ±1 per channel.
+    let near = |a: [u8; 3], b: [u8; 3]| a.iter().zip(b).all(|(x, y)| x.abs_diff(y) <= 1);
+    assert!(near(celldesign::report::reach_colour(0.0), [68, 1, 84]));
+    assert!(near(celldesign::report::reach_colour(1.0), [253, 231, 37]));
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_in(
+        dir.path(),
+        &[
+            "workspace",
+            "--resolution",
+            "0.2",
+            "--directions",
+            "8",
+            "--rolls",
+            "1",
+            "--out",
+            "m.stl",
+            "--csv",
+            "m.csv",
+            "--ply",
+            "m.ply",
+            "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let csv = std::fs::read_to_string(dir.path().join("m.csv")).unwrap();
+    let mut reachable = std::collections::BTreeMap::new();
+    for line in csv.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        let index: f32 = v[3].parse().unwrap();
+        if index > 0.0 {
+            let key = [0, 1, 2].map(|i| (v[i].parse::<f64>().unwrap() * 1000.0).round() as i64);
+            reachable.insert(key, index);
+        }
+    }
+    let (header, verts) = read_ply(&dir.path().join("m.ply"));
+    assert_eq!(header.elements["vertex"].count, reachable.len());
+    assert_eq!(verts.len(), reachable.len());
+    assert!(stdout(&o).contains(&format!("wrote m.ply: {} points", verts.len())));
+    let mut distinct = std::collections::BTreeSet::new();
+    for v in &verts {
+        let key = v.p.map(|x| (f64::from(x) * 1000.0).round() as i64);
+        let index = reachable[&key];
+        assert_eq!(v.index, Some(index));
+        assert_eq!(v.rgb, celldesign::report::reach_colour(index));
+        distinct.insert(v.rgb);
+    }
+    assert!(
+        distinct.len() > 3,
+        "a real colour map: {} colours",
+        distinct.len()
+    );
+}
+
+fn compare_run(dir: &std::path::Path, other: &str, threads: &str) -> serde_json::Value {
+    let o = run_in(
+        dir,
+        &[
+            "workspace",
+            "--resolution",
+            "0.1",
+            "--directions",
+            "12",
+            "--rolls",
+            "1",
+            "--out",
+            &format!("c{threads}/ws.stl"),
+            "--compare",
+            other,
+            "--threads",
+            threads,
+            "--format",
+            "json",
+            "--quiet",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    serde_json::from_str(&stdout(&o)).unwrap()
+}
+
+#[test]
+fn cli_compare_with_itself_is_empty_and_a_fence_loses_reach_behind_it() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("default.toml"),
+        include_str!("../cells/default.toml"),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("fence.toml"), fence_cell_toml()).unwrap();
+    let same = compare_run(dir.path(), "default.toml", "2");
+    let c = &same["compare"];
+    assert_eq!(c["voxels"]["lost"], 0, "{c}");
+    assert_eq!(c["voxels"]["gained"], 0, "{c}");
+    assert_eq!(c["voxels"]["kept"], same["voxels_reachable"]);
+    for t in c["targets"].as_array().unwrap() {
+        assert_eq!(t["index_a"], t["index_b"], "{t}");
+    }
+    let mut bytes = Vec::new();
+    for threads in ["1", "2"] {
+        let fence = compare_run(dir.path(), "fence.toml", threads);
+        let c = &fence["compare"];
+        let lost = c["voxels"]["lost"].as_u64().unwrap();
+        assert_eq!(c["voxels"]["gained"], 0, "a fence never adds reach: {c}");
+        assert!(lost > 0, "{c}");
+        let d = dir.path().join(format!("c{threads}"));
+        let (_, verts) = read_ply(&d.join("ws_compare.ply"));
+        let lost_pts: Vec<_> = verts.iter().filter(|v| v.class == Some(0)).collect();
+        assert_eq!(lost_pts.len() as u64, lost);
+        for v in &verts {
+            let class = v.class.unwrap() as usize;
+            assert_eq!(v.rgb, celldesign::report::CLASS_COLOURS[class]);
+        }
+        // Near the panel: the lost voxels lie on its side of the robot, within half a
+        // metre of the panel or in its shadow seen from the base (y < −0.6).
+        let mut near = 0;
+        for v in &lost_pts {
+            let (x, y) = (f64::from(v.p[0]), f64::from(v.p[1]));
+            let dx = (x - -0.6).abs() - 0.3;
+            let dy = (y - -0.6).abs();
+            if x < 0.0 && ((dx.max(0.0).hypot(dy)) < 0.5 || y < -0.6) {
+                near += 1;
+            }
+        }
+        assert!(
+            near as f64 >= 0.95 * lost_pts.len() as f64,
+            "{near} of {} lost voxels near the panel",
+            lost_pts.len()
+        );
+        // The lost STL encloses the lost volume.
+        let stl = std::fs::read(d.join("ws_lost.stl")).unwrap();
+        let check = check_mesh(&read_stl_mesh(&stl).unwrap());
+        let lost_m3 = c["volume_m3"]["lost"].as_f64().unwrap();
+        assert!(check.is_watertight());
+        assert!(
+            check.volume_m3 >= lost_m3 * (1.0 - 1e-5),
+            "{check:?} vs {lost_m3}"
+        );
+        assert!(d.join("compare_change_top.png").exists());
+        eprintln!("fence: {lost} voxels lost, {lost_m3:.3} m³");
+        bytes.push(
+            [
+                "ws.stl",
+                "ws_lost.stl",
+                "ws_kept.stl",
+                "ws_compare.ply",
+                "compare_pick.png",
+            ]
+            .map(|f| std::fs::read(d.join(f)).unwrap()),
+        );
+    }
+    assert!(
+        bytes[0] == bytes[1],
+        "compare outputs differ between 1 and 2 threads"
+    );
+}
+
+#[test]
+fn cli_task_orientation_map_is_smaller_than_any_and_threads_agree() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for (orientation, threads) in [("any", "2"), ("tool-down:15", "1"), ("tool-down:15", "2")] {
+        let o = run_in(
+            dir.path(),
+            &[
+                "workspace",
+                "--resolution",
+                "0.2",
+                "--directions",
+                "10",
+                "--rolls",
+                "2",
+                "--orientation",
+                orientation,
+                "--threads",
+                threads,
+                "--out",
+                &format!("o{threads}.stl"),
+                "--csv",
+                &format!("o{threads}.csv"),
+                "--ply",
+                &format!("o{threads}.ply"),
+                "--format",
+                "json",
+                "--quiet",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let files = ["stl", "csv", "ply"]
+            .map(|e| std::fs::read(dir.path().join(format!("o{threads}.{e}"))).unwrap());
+        outs.push((v, files));
+    }
+    let any = outs[0].0["voxels_reachable"].as_u64().unwrap();
+    let cone = outs[1].0["voxels_reachable"].as_u64().unwrap();
+    assert!(cone < any && cone > 0, "{cone} vs {any}");
+    assert_eq!(outs[1].0["orientations_per_voxel"], 20);
+    assert!(outs[1].0["orientations"].as_str().unwrap().contains("within 15.0° of world −z"));
+    assert!(outs[1].1 == outs[2].1, "1 and 2 threads differ");
+    // The CSV's best configuration reaches its voxel centre with the tool in the cone.
+    let cell = default_cell();
+    let csv = String::from_utf8(outs[1].1[1].clone()).unwrap();
+    let mut rows = 0;
+    for line in csv.lines().skip(1) {
+        let v: Vec<&str> = line.split(',').collect();
+        assert_eq!(v.len(), 14, "{line}");
+        if v[7].is_empty() {
+            continue;
+        }
+        let q: [f64; 6] = std::array::from_fn(|i| v[8 + i].parse().unwrap());
+        let p = celldesign::kinematics::world_from_tcp(&cell.robot, &q, &cell.tool.flange_from_tcp);
+        let c = Vector3::new(
+            v[0].parse().unwrap(),
+            v[1].parse().unwrap(),
+            v[2].parse().unwrap(),
+        );
+        assert!((p.translation.vector - c).norm() < 1e-9, "{line}");
+        let down = (p.rotation * Vector3::z()).dot(&-Vector3::z());
+        assert!(down >= f64::to_radians(15.0).cos() - 1e-9, "{line}");
+        rows += 1;
+    }
+    assert_eq!(rows as u64, cone);
 }

@@ -14,10 +14,14 @@ use super::common::{Format, check_writable, fmt_f, load_cell, output_dir, persis
 use crate::collision::{BodyKind, CellBody, CollisionModel, robot_links};
 use crate::kinematics::Branch;
 use crate::model::Cell;
-use crate::report::{PlotScene, reach_slice, stl_bytes, workspace_views};
+use crate::report::{
+    CLASS_COLOURS, PlotScene, PlyPoint, PlyValue, SectionData, SectionPlane, ply_points_bytes,
+    reach_colour, section, stl_bytes, workspace_views,
+};
 use crate::workspace::{
-    JointSweep, OrientationSet, ReachMap, SweepCoverage, SweepSample, SweepSpec, VoxelGrid,
-    boundary_mesh, check_mesh, compute_reach_map, map_grid, sweep_coverage,
+    Cone, JointSweep, OrientationSet, ReachClass, ReachComparison, ReachMap, SweepCoverage,
+    SweepSample, SweepSpec, VoxelGrid, boundary_mesh, check_mesh, compute_reach_map, map_grid,
+    sweep_coverage,
 };
 
 /// What to compute.
@@ -57,6 +61,17 @@ pub struct WorkspaceArgs {
     /// Map: roll angles about each approach direction.
     #[arg(long, default_value_t = 2)]
     pub rolls: usize,
+    /// Map: the task's orientations. `any` (default): the whole sphere.
+    /// `tool-down:DEG`: the tool axis within DEG of straight down (the cell's tool-down
+    /// orientation), any yaw. `axis:A:DEG` with A one of x, y, z, -x, -y, -z: the tool
+    /// axis within DEG of that world axis, any roll. The cone is sampled with
+    /// --directions directions (its axis plus an equal-area Fibonacci cap) × --rolls.
+    #[arg(
+        long,
+        default_value = "any",
+        value_name = "any|tool-down:DEG|axis:A:DEG"
+    )]
+    pub orientation: String,
     /// Sweep: a swept joint as JOINT:START_DEG:END_DEG:STEPS (joint 1–6), repeatable.
     /// Example (the seed's planar sweep): --sweep 2:-180:176.4:100 --sweep 3:-180:176.4:100
     #[arg(long, value_name = "J:START:END:STEPS")]
@@ -79,6 +94,18 @@ pub struct WorkspaceArgs {
         num_args = 6
     )]
     pub hold_deg: Option<Vec<f64>>,
+    /// Map: also write the reachable voxel centres as a binary PLY point cloud with
+    /// per-vertex colour (the plots' viridis map of the reachability index) and the
+    /// index as the float property `reach_index`. With --compare: the lost, kept and
+    /// gained voxels coloured by class (red, grey, green; uchar `class` 0, 1, 2).
+    #[arg(long, value_name = "FILE")]
+    pub ply: Option<PathBuf>,
+    /// Map: compare with another cell file: both maps on one grid; writes the lost,
+    /// kept and gained voxels as `<out stem>_lost.stl` / `_kept` / `_gained`, a PLY
+    /// coloured by class (--ply, default `<out stem>_compare.ply`), section plots of the
+    /// difference, and a table of volumes and of the targets' reach index.
+    #[arg(long, value_name = "OTHER.toml")]
+    pub compare: Option<PathBuf>,
     /// Map: also write one STL per IK branch (`<out stem>_<branch>.stl`).
     #[arg(long)]
     pub per_branch: bool,
@@ -124,6 +151,73 @@ pub(crate) fn collision_for(cell: &Cell, robot_only: bool) -> anyhow::Result<Col
         Ok(CollisionModel::from_parts(&cell.robot, links, bodies)?)
     } else {
         Ok(CollisionModel::new(cell)?)
+    }
+}
+
+/// Parses `--orientation`: `None` for `any`, else the task cone.
+pub fn parse_orientation(
+    s: &str,
+    world_from_tcp_down: &nalgebra::UnitQuaternion<f64>,
+) -> anyhow::Result<Option<Cone>> {
+    let allowed =
+        "allowed: any, tool-down:DEG, axis:A:DEG with A in x, y, z, -x, -y, -z and DEG in 0–180";
+    let angle = |t: &str| -> anyhow::Result<f64> {
+        let deg: f64 = t.trim().parse().with_context(|| {
+            format!("--orientation `{s}`: `{t}` is not a number of degrees; {allowed}")
+        })?;
+        if !(0.0..=180.0).contains(&deg) {
+            bail!("--orientation `{s}`: half-angle {deg}° is outside 0–180°; {allowed}");
+        }
+        Ok(deg.to_radians())
+    };
+    let parts: Vec<&str> = s.split(':').collect();
+    match parts.as_slice() {
+        ["any"] => Ok(None),
+        ["tool-down", deg] => Ok(Some(Cone::tool_down(angle(deg)?, world_from_tcp_down))),
+        ["axis", a, deg] => {
+            let (negative, name) = match a.strip_prefix('-') {
+                Some(n) => (true, n),
+                None => (false, a.strip_prefix('+').unwrap_or(a)),
+            };
+            let axis = match name {
+                "x" => 0,
+                "y" => 1,
+                "z" => 2,
+                _ => bail!("--orientation `{s}`: unknown axis `{a}`; {allowed}"),
+            };
+            Ok(Some(Cone::about_axis(axis, negative, angle(deg)?)))
+        }
+        _ => bail!("--orientation `{s}`: {allowed}"),
+    }
+}
+
+/// A one-line description of the orientation set.
+fn describe_orientations(o: &OrientationSet) -> String {
+    match &o.cone {
+        None => format!(
+            "any orientation: {} directions × {} rolls",
+            o.directions, o.rolls
+        ),
+        Some(c) => {
+            let a = c.axis_world;
+            let name = ["x", "y", "z"]
+                .iter()
+                .enumerate()
+                .find(|(i, _)| a[*i].abs() > 0.5)
+                .map(|(i, n)| format!("{}{n}", if a[i] < 0.0 { "−" } else { "+" }))
+                .unwrap_or_default();
+            let deg = c.half_angle_rad.to_degrees();
+            if c.half_angle_rad == 0.0 {
+                format!("tool axis along world {name}: {} rolls", o.rolls)
+            } else {
+                format!(
+                    "tool axis within {}° of world {name}: {} directions × {} rolls",
+                    fmt_f(deg, 1),
+                    o.directions,
+                    o.rolls
+                )
+            }
+        }
     }
 }
 
@@ -186,6 +280,9 @@ fn plot_scene(cell: &Cell, collision: &CollisionModel, robot_only: bool) -> Plot
             scene.outlines.push((label, lo, hi));
         }
     }
+    scene.base_world = Some(nalgebra::Point3::from(
+        cell.robot.world_from_base.translation.vector,
+    ));
     scene.targets.push((
         "pick".into(),
         nalgebra::Point3::from(cell.pick_pose_world().translation.vector),
@@ -198,6 +295,7 @@ fn plot_scene(cell: &Cell, collision: &CollisionModel, robot_only: bool) -> Plot
     scene
 }
 
+#[derive(Clone)]
 struct MeshSummary {
     path: PathBuf,
     triangles: usize,
@@ -264,6 +362,7 @@ pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
     let mut outputs = vec![args.out_path().to_path_buf()];
     outputs.extend(args.csv.clone());
     outputs.extend(args.tool_down_stl.clone());
+    outputs.extend(args.ply.clone());
     for p in &outputs {
         check_writable(p)?;
     }
@@ -271,8 +370,16 @@ pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create the plot directory `{}`", dir.display()))?;
     }
-    if args.mode == Mode::Sweep && (args.per_branch || args.tool_down_stl.is_some()) {
-        bail!("--per-branch and --tool-down-stl need --mode map (a sweep has no orientation set)");
+    if args.mode == Mode::Sweep
+        && (args.per_branch
+            || args.tool_down_stl.is_some()
+            || args.ply.is_some()
+            || args.compare.is_some()
+            || args.orientation != "any")
+    {
+        bail!(
+            "--per-branch, --tool-down-stl, --ply, --compare and --orientation need --mode map (a sweep has no orientation set)"
+        );
     }
     if args.mode == Mode::Map
         && (!args.sweep.is_empty() || args.full_step_deg.is_some() || args.hold_deg.is_some())
@@ -305,7 +412,10 @@ pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
 
 struct Summary {
     mode: Mode,
+    compare: Option<CompareSummary>,
+    ply: Option<(PathBuf, usize)>,
     coverage: Option<SweepCoverage>,
+    orientation_text: String,
     tried: u64,
     kept: u64,
     orientations: usize,
@@ -341,6 +451,33 @@ fn refuse_if_too_big(
     Ok(())
 }
 
+/// The four section planes of `--plots`: vertical through the robot base (x–z at the
+/// base's y, y–z at its x) and horizontal at the pick and the first drop height.
+fn section_planes(cell: &Cell) -> [(&'static str, SectionPlane); 4] {
+    let base = cell.robot.world_from_base.translation.vector;
+    let pick_z = cell.pick_pose_world().translation.vector.z;
+    let drop_z = cell.bins.first().map_or(pick_z, |b| b.drop_point_world().z);
+    [
+        ("section_xz", SectionPlane::Y(base.y)),
+        ("section_yz", SectionPlane::X(base.x)),
+        ("slice_pick", SectionPlane::Z(pick_z)),
+        ("slice_drop", SectionPlane::Z(drop_z)),
+    ]
+}
+
+fn write_plot_files(dir: &Path, plots: Vec<crate::report::Plot>) -> anyhow::Result<Vec<PathBuf>> {
+    let mut written = Vec::new();
+    for p in plots {
+        let png = dir.join(format!("{}.png", p.name));
+        let svg = dir.join(format!("{}.svg", p.name));
+        write_atomic(&png, &p.png)?;
+        write_atomic(&svg, p.svg.as_bytes())?;
+        written.push(png);
+        written.push(svg);
+    }
+    Ok(written)
+}
+
 fn write_plots(
     args: &WorkspaceArgs,
     cell: &Cell,
@@ -354,26 +491,17 @@ fn write_plots(
     };
     let scene = plot_scene(cell, collision, args.robot_only);
     let mut plots = workspace_views(grid, occ, &scene)?;
-    if let Some(map) = map {
-        let pick_z = cell.pick_pose_world().translation.vector.z;
-        let drop_z = cell.bins.first().map_or(pick_z, |b| b.drop_point_world().z);
-        for (name, z) in [("slice_pick", pick_z), ("slice_drop", drop_z)] {
-            match reach_slice(map, name, z, &scene)? {
-                Some(p) => plots.push(p),
-                None => bail!("the {name} height {z:.3} m lies outside the map's grid"),
-            }
+    let (data, what) = match map {
+        Some(m) => (SectionData::Index(m), "Reachability index"),
+        None => (SectionData::Occupancy(occ), "Reachable (sweep)"),
+    };
+    for (name, plane) in section_planes(cell) {
+        match section(grid, data, plane, name, what, &scene)? {
+            Some(p) => plots.push(p),
+            None => bail!("the {name} plane ({plane:?}, m) lies outside the workspace grid"),
         }
     }
-    let mut written = Vec::new();
-    for p in plots {
-        let png = dir.join(format!("{}.png", p.name));
-        let svg = dir.join(format!("{}.svg", p.name));
-        write_atomic(&png, &p.png)?;
-        write_atomic(&svg, p.svg.as_bytes())?;
-        written.push(png);
-        written.push(svg);
-    }
-    Ok(written)
+    write_plot_files(dir, plots)
 }
 
 fn run_map(
@@ -385,14 +513,38 @@ fn run_map(
     if args.directions == 0 || args.rolls == 0 {
         bail!("--directions and --rolls must be at least 1");
     }
-    refuse_if_too_big(
-        args,
-        &grid,
-        std::mem::size_of::<crate::workspace::VoxelReach>() as u64,
-    )?;
+    let other = match &args.compare {
+        Some(p) => {
+            let other_cell = load_cell(Some(p))?;
+            let other_collision = collision_for(&other_cell, args.robot_only)?;
+            Some((other_cell, other_collision))
+        }
+        None => None,
+    };
+    let grid = match &other {
+        Some((c, col)) => grid.union_aligned(&map_grid(
+            col,
+            &c.tool.flange_from_tcp,
+            c.floor_z_m,
+            args.resolution,
+        )),
+        None => grid,
+    };
+    // One map (or two and their classes when comparing), the PLY's points.
+    let per_voxel = std::mem::size_of::<crate::workspace::VoxelReach>() as u64;
+    let per_voxel = match other {
+        Some(_) => 2 * per_voxel + 2,
+        None => per_voxel,
+    } + if args.ply.is_some() || other.is_some() {
+        2 * std::mem::size_of::<PlyPoint>() as u64
+    } else {
+        0
+    };
+    refuse_if_too_big(args, &grid, per_voxel)?;
     let orientations = OrientationSet {
         directions: args.directions,
         rolls: args.rolls,
+        cone: parse_orientation(&args.orientation, &cell.targets.world_from_tcp_down)?,
     };
     let pb = progress_bar(grid.len() as u64, args.quiet, "reachability map");
     let map = compute_reach_map(
@@ -424,10 +576,74 @@ fn run_map(
     if let Some(p) = &args.csv {
         write_atomic(p, map_csv(&map).as_bytes())?;
     }
-    let plots = write_plots(args, cell, collision, &grid, &occ, Some(&map))?;
+    let mut ply_written = None;
+    if let (Some(p), None) = (&args.ply, &other) {
+        let points: Vec<PlyPoint> = map
+            .voxels
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.reach_index > 0.0)
+            .map(|(idx, v)| {
+                let [i, j, k] = grid.coords(idx);
+                PlyPoint {
+                    p_world: grid.center(i, j, k),
+                    rgb: reach_colour(v.reach_index),
+                    value: v.reach_index,
+                }
+            })
+            .collect();
+        let comments = vec![
+            "celldesign workspace: reachable voxel centres, world frame, metres".to_string(),
+            format!(
+                "voxel {} m; {}",
+                grid.voxel_m,
+                describe_orientations(&orientations)
+            ),
+            "colour: viridis of reach_index (0 … 1)".to_string(),
+        ];
+        let bytes = ply_points_bytes(&points, PlyValue::ReachIndex, &comments)?;
+        write_atomic(p, &bytes)?;
+        ply_written = Some((p.clone(), points.len()));
+    }
+    let mut plots = write_plots(args, cell, collision, &grid, &occ, Some(&map))?;
+    let compare = match &other {
+        Some((other_cell, other_collision)) => {
+            let pb = progress_bar(grid.len() as u64, args.quiet, "reachability map (compare)");
+            let map_b = compute_reach_map(
+                other_collision,
+                &other_cell.tool.flange_from_tcp,
+                &other_cell.targets.world_from_tcp_down,
+                grid.clone(),
+                OrientationSet {
+                    cone: parse_orientation(
+                        &args.orientation,
+                        &other_cell.targets.world_from_tcp_down,
+                    )?,
+                    ..orientations
+                },
+                &|n| pb.inc(n),
+            )?;
+            pb.finish_and_clear();
+            let c = write_compare(
+                args,
+                cell,
+                collision,
+                other_cell,
+                other_collision,
+                &map,
+                &map_b,
+                &mut plots,
+            )?;
+            Some(c)
+        }
+        None => None,
+    };
     Ok(Summary {
         mode: Mode::Map,
+        compare,
+        ply: ply_written,
         coverage: None,
+        orientation_text: describe_orientations(&orientations),
         tried: map.solutions_checked,
         kept: occ.iter().filter(|&&o| o).count() as u64,
         orientations: orientations.count(),
@@ -440,9 +656,251 @@ fn run_map(
     })
 }
 
-/// One CSV row per voxel: `x,y,z,reach_index,tool_down,manipulability,branches`.
+/// What a compare wrote and found.
+struct CompareSummary {
+    other: PathBuf,
+    counts: [usize; 3],
+    voxel_m3: f64,
+    /// (target, index in A, index in B); `None` where the cell has no such target or
+    /// it lies outside the grid.
+    targets: Vec<(String, Option<f32>, Option<f32>)>,
+    meshes: Vec<(ReachClass, Option<MeshSummary>)>,
+    ply: PathBuf,
+}
+
+/// The targets of a cell by name (pick, then one drop per bin), world frame.
+fn named_targets(cell: &Cell) -> Vec<(String, nalgebra::Point3<f64>)> {
+    let mut out = vec![(
+        "pick".to_string(),
+        nalgebra::Point3::from(cell.pick_pose_world().translation.vector),
+    )];
+    out.extend(
+        cell.bins
+            .iter()
+            .map(|b| (format!("drop {}", b.id), b.drop_point_world())),
+    );
+    out
+}
+
+#[allow(clippy::too_many_arguments)]
+fn write_compare(
+    args: &WorkspaceArgs,
+    cell: &Cell,
+    collision: &CollisionModel,
+    other: &Cell,
+    other_collision: &CollisionModel,
+    a: &ReachMap,
+    b: &ReachMap,
+    plots: &mut Vec<PathBuf>,
+) -> anyhow::Result<CompareSummary> {
+    let cmp = ReachComparison::new(a, b)?;
+    let grid = &cmp.grid;
+    let out = args.out_path();
+    let mut meshes = Vec::new();
+    for class in ReachClass::ALL {
+        let path = sibling(out, class.label());
+        let occ = cmp.occupancy(class);
+        if cmp.counts[class.index()] == 0 {
+            // An empty class has no surface: an STL without triangles says so.
+            let bytes = stl_bytes(&crate::workspace::TriMesh::default())
+                .context("cannot encode the STL")?;
+            write_atomic(&path, &bytes)?;
+            meshes.push((class, None));
+        } else {
+            meshes.push((class, Some(write_mesh(&path, grid, &occ, args.smooth)?)));
+        }
+    }
+    let points: Vec<PlyPoint> = cmp
+        .classes
+        .iter()
+        .enumerate()
+        .filter_map(|(idx, c)| {
+            let c = (*c)?;
+            let [i, j, k] = grid.coords(idx);
+            Some(PlyPoint {
+                p_world: grid.center(i, j, k),
+                rgb: CLASS_COLOURS[c.index()],
+                value: c.index() as f32,
+            })
+        })
+        .collect();
+    let ply = args.ply.clone().unwrap_or_else(|| {
+        let mut p = sibling(out, "compare");
+        p.set_extension("ply");
+        p
+    });
+    let comments = vec![
+        "celldesign workspace --compare: voxel centres, world frame, metres".to_string(),
+        format!(
+            "A = {}, B = {}",
+            args.cell
+                .as_ref()
+                .map_or("the built-in default cell".into(), |p| p
+                    .display()
+                    .to_string()),
+            args.compare
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default()
+        ),
+        "class: 0 lost (red), 1 kept (grey), 2 gained (green)".to_string(),
+    ];
+    write_atomic(
+        &ply,
+        &ply_points_bytes(&points, PlyValue::Class, &comments)?,
+    )?;
+    // Section plots of the difference.
+    let dir = match &args.plots {
+        Some(d) => d.clone(),
+        None => out
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+    };
+    // Fixtures of both cells: B's new ones marked.
+    let mut scene = plot_scene(cell, collision, args.robot_only);
+    let scene_b = plot_scene(other, other_collision, args.robot_only);
+    for o in scene_b.outlines {
+        if !scene.outlines.contains(&o) {
+            let label = if o.0.is_empty() {
+                o.0
+            } else {
+                format!("{} (B)", o.0)
+            };
+            scene.outlines.push((label, o.1, o.2));
+        }
+    }
+    let mut planes: Vec<(String, SectionPlane)> = section_planes(cell)
+        .iter()
+        .map(|(n, p)| {
+            (
+                n.replace("section", "compare").replace("slice", "compare"),
+                *p,
+            )
+        })
+        .collect();
+    // Through the centroid of the changed voxels, where the difference is.
+    let changed: Vec<nalgebra::Point3<f64>> = cmp
+        .classes
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| matches!(c, Some(ReachClass::Lost | ReachClass::Gained)))
+        .map(|(idx, _)| {
+            let [i, j, k] = grid.coords(idx);
+            grid.center(i, j, k)
+        })
+        .collect();
+    if !changed.is_empty() {
+        let n = changed.len() as f64;
+        let m = changed
+            .iter()
+            .fold(nalgebra::Vector3::zeros(), |s, p| s + p.coords)
+            / n;
+        planes.push(("compare_change_top".into(), SectionPlane::Z(m.z)));
+        planes.push(("compare_change_xz".into(), SectionPlane::Y(m.y)));
+    }
+    let mut figs = Vec::new();
+    for (name, plane) in planes {
+        if let Some(p) = section(
+            grid,
+            SectionData::Classes(&cmp.classes),
+            plane,
+            &name,
+            "Reach lost / kept / gained",
+            &scene,
+        )? {
+            figs.push(p);
+        }
+    }
+    plots.extend(write_plot_files(&dir, figs)?);
+    // Targets by name: A's at A's positions in map A, B's at B's in map B.
+    let ta = named_targets(cell);
+    let tb = named_targets(other);
+    let mut names: Vec<String> = ta.iter().map(|t| t.0.clone()).collect();
+    for (n, _) in &tb {
+        if !names.contains(n) {
+            names.push(n.clone());
+        }
+    }
+    let index = |map: &ReachMap, list: &[(String, nalgebra::Point3<f64>)], n: &str| {
+        list.iter()
+            .find(|t| t.0 == n)
+            .and_then(|t| map.at(&t.1))
+            .map(|v| v.reach_index)
+    };
+    let targets = names
+        .iter()
+        .map(|n| (n.clone(), index(a, &ta, n), index(b, &tb, n)))
+        .collect();
+    Ok(CompareSummary {
+        other: args.compare.clone().unwrap_or_default(),
+        counts: cmp.counts,
+        voxel_m3: grid.voxel_volume_m3(),
+        targets,
+        meshes,
+        ply,
+    })
+}
+
+fn compare_lines(c: &CompareSummary) -> String {
+    let mut out = format!("compare with {} (same grid):\n", c.other.display());
+    out += "  class    voxels   volume m³   file\n";
+    for (class, mesh) in &c.meshes {
+        let n = c.counts[class.index()];
+        out += &format!(
+            "  {:<7} {:>7}   {:>9}   {}\n",
+            class.label(),
+            n,
+            fmt_f(n as f64 * c.voxel_m3, 3),
+            match mesh {
+                Some(m) => format!(
+                    "{} ({} triangles, {}, χ = {})",
+                    m.path.display(),
+                    m.triangles,
+                    if m.watertight {
+                        "watertight"
+                    } else {
+                        "NOT watertight"
+                    },
+                    m.euler
+                ),
+                None => "empty (STL without triangles)".to_string(),
+            }
+        );
+    }
+    out += "  target         index A   index B   change\n";
+    let mut changed = 0;
+    for (name, a, b) in &c.targets {
+        let f = |x: &Option<f32>| x.map_or("n/a".to_string(), |v| fmt_f(f64::from(v), 2));
+        let delta = match (a, b) {
+            (Some(a), Some(b)) if a != b => {
+                changed += 1;
+                format!("{:+.2}", b - a)
+            }
+            (Some(_), Some(_)) => "=".to_string(),
+            _ => {
+                changed += 1;
+                "n/a".to_string()
+            }
+        };
+        out += &format!("  {:<14} {:>7}   {:>7}   {}\n", name, f(a), f(b), delta);
+    }
+    out += &format!(
+        "  {changed} of {} targets changed; wrote {}\n",
+        c.targets.len(),
+        c.ply.display()
+    );
+    out
+}
+
+/// One CSV row per voxel:
+/// `x,y,z,reach_index,tool_down,manipulability,branches,best_branch,q1,…,q6`; the last
+/// seven give the valid configuration with the best manipulability (rad) and its IK
+/// branch, empty for an unreachable voxel.
 pub fn map_csv(map: &ReachMap) -> String {
-    let mut s = String::from("x,y,z,reach_index,tool_down,manipulability,branches\n");
+    let mut s = String::from(
+        "x,y,z,reach_index,tool_down,manipulability,branches,best_branch,q1,q2,q3,q4,q5,q6\n",
+    );
     for (idx, v) in map.voxels.iter().enumerate() {
         let [i, j, k] = map.grid.coords(idx);
         let c = map.grid.center(i, j, k);
@@ -452,7 +910,7 @@ pub fn map_csv(map: &ReachMap) -> String {
             .map(|b| b.label())
             .collect();
         s += &format!(
-            "{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{}",
             c.x,
             c.y,
             c.z,
@@ -461,6 +919,16 @@ pub fn map_csv(map: &ReachMap) -> String {
             v.manipulability,
             branches.join("|")
         );
+        match Branch::from_index(usize::from(v.best_branch)) {
+            Some(b) => {
+                s += &format!(",{}", b.label());
+                for q in v.best_q {
+                    s += &format!(",{q}");
+                }
+                s.push('\n');
+            }
+            None => s += ",,,,,,,\n",
+        }
     }
     s
 }
@@ -576,7 +1044,10 @@ fn run_sweep_mode(
         mode: Mode::Sweep,
         tried,
         kept,
+        compare: None,
+        ply: None,
         coverage: Some(cov),
+        orientation_text: String::new(),
         orientations: 0,
         voxels_reachable: occ.iter().filter(|&&o| o).count(),
         voxels_tool_down: None,
@@ -649,6 +1120,7 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                     "step_to_close_deg": c.gaps.step_to_close_rad(0.5 * s.grid.voxel_m).to_degrees(),
                 })),
                 "orientations_per_voxel": if s.mode == Mode::Map { Some(s.orientations) } else { None },
+                "orientations": if s.mode == Mode::Map { Some(&s.orientation_text) } else { None },
                 "voxels_reachable": s.voxels_reachable,
                 "voxels_tool_down": s.voxels_tool_down,
                 "reachable_volume_m3": volume_m3,
@@ -656,6 +1128,14 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                     "path": m.path.display().to_string(), "triangles": m.triangles, "watertight": m.watertight,
                     "euler_characteristic": m.euler, "volume_m3": m.volume_m3, "voxels_added_by_repair": m.voxels_added,
                 })).collect::<Vec<_>>(),
+                "compare": s.compare.as_ref().map(|c| serde_json::json!({
+                    "other": c.other.display().to_string(),
+                    "voxels": {"lost": c.counts[0], "kept": c.counts[1], "gained": c.counts[2]},
+                    "volume_m3": {"lost": c.counts[0] as f64 * c.voxel_m3, "kept": c.counts[1] as f64 * c.voxel_m3, "gained": c.counts[2] as f64 * c.voxel_m3},
+                    "targets": c.targets.iter().map(|(n, a, b)| serde_json::json!({"target": n, "index_a": a, "index_b": b})).collect::<Vec<_>>(),
+                    "ply": c.ply.display().to_string(),
+                })),
+                "ply": s.ply.as_ref().map(|(p, n)| serde_json::json!({"path": p.display().to_string(), "points": n})),
                 "csv": s.csv.as_ref().map(|p| p.display().to_string()),
                 "plots": s.plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
                 "timing": {"wall_s": elapsed_s, "configurations_per_s": rate},
@@ -679,8 +1159,8 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                 }
                 Mode::Map => {
                     out += &format!(
-                        "reachability map: {} orientations per voxel, {} IK solutions collision-checked\n",
-                        s.orientations, s.tried
+                        "reachability map: {} orientations per voxel ({}), {} IK solutions collision-checked\n",
+                        s.orientations, s.orientation_text, s.tried
                     );
                 }
             }
@@ -720,6 +1200,12 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                         String::new()
                     }
                 );
+            }
+            if let Some(c) = &s.compare {
+                out += &compare_lines(c);
+            }
+            if let Some((p, n)) = &s.ply {
+                out += &format!("wrote {}: {n} points\n", p.display());
             }
             if let Some(p) = &s.csv {
                 out += &format!("wrote {}\n", p.display());

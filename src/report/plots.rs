@@ -1,13 +1,14 @@
 //! Plots of the workspace (plotters): top and side views of the reachable region with
-//! the cell outlined and the targets marked, and reachability-index heat maps on
-//! horizontal slices. Every plot is rendered to memory as PNG and SVG; callers write
+//! the cell outlined and the targets marked, and sections (vertical through the robot
+//! base, horizontal at the pick and drop heights) coloured by reachability index,
+//! occupancy or compare class. Every plot is rendered to memory as PNG and SVG; callers write
 //! the bytes atomically. Text uses the bundled DejaVu Sans (no system font lookup).
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::math::Point3;
-use crate::workspace::{ReachMap, VoxelGrid};
+use crate::workspace::{ReachClass, ReachMap, VoxelGrid};
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 const FAMILY: &str = "sans-serif";
@@ -21,6 +22,16 @@ fn register_font() {
     });
 }
 
+/// The colour of a reachability index (0 … 1) in every plot and export: viridis
+/// (matplotlib's default map; 0 → (68, 1, 84), 1 → (254, 232, 37)).
+pub fn reach_colour(index: f32) -> [u8; 3] {
+    let c = ViridisRGB::get_color(f64::from(index.clamp(0.0, 1.0)));
+    [c.0, c.1, c.2]
+}
+
+/// Colours of the compare classes: lost (red), kept (grey), gained (green).
+pub const CLASS_COLOURS: [[u8; 3]; 3] = [[214, 39, 40], [170, 170, 170], [44, 160, 44]];
+
 /// What to draw besides the data: fixture outlines (world AABBs) and target points.
 #[derive(Clone, Debug, Default)]
 pub struct PlotScene {
@@ -28,6 +39,8 @@ pub struct PlotScene {
     pub outlines: Vec<(String, Point3<f64>, Point3<f64>)>,
     /// `(label, point)` in the world (m).
     pub targets: Vec<(String, Point3<f64>)>,
+    /// The robot base origin (m, world): sections through it draw the base axis.
+    pub base_world: Option<Point3<f64>>,
 }
 
 /// One rendered plot.
@@ -264,10 +277,140 @@ pub fn workspace_views(
         .collect()
 }
 
-fn draw_slice<DB: DrawingBackend>(
+/// A section plane: which world axis it is normal to and where it cuts (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SectionPlane {
+    /// Horizontal, at height z (an x–y section).
+    Z(f64),
+    /// Vertical x–z section at this y.
+    Y(f64),
+    /// Vertical y–z section at this x.
+    X(f64),
+}
+
+impl SectionPlane {
+    /// (horizontal axis, vertical axis, normal axis) of the picture.
+    fn axes(self) -> (usize, usize, usize, f64) {
+        match self {
+            SectionPlane::Z(z) => (0, 1, 2, z),
+            SectionPlane::Y(y) => (0, 2, 1, y),
+            SectionPlane::X(x) => (1, 2, 0, x),
+        }
+    }
+}
+
+/// What a section shows per voxel.
+#[derive(Clone, Copy, Debug)]
+pub enum SectionData<'a> {
+    /// The reachability index (viridis, [`reach_colour`]).
+    Index(&'a ReachMap),
+    /// Reachable or not (one colour).
+    Occupancy(&'a [bool]),
+    /// Lost / kept / gained ([`CLASS_COLOURS`]).
+    Classes(&'a [Option<ReachClass>]),
+}
+
+const REACHABLE_RGB: [u8; 3] = [110, 170, 230];
+const SIDE_W: u32 = 190;
+
+/// A label to place: its text, the pixel point it belongs to, and the pixel box it
+/// must not cover (its own fixture outline, or the marker).
+struct PendingLabel {
+    text: String,
+    anchor: (i32, i32),
+    own: (i32, i32, i32, i32),
+    colour: RGBColor,
+    size: u32,
+}
+
+fn overlap(a: (i32, i32, i32, i32), b: (i32, i32, i32, i32)) -> i64 {
+    let w = (a.2.min(b.2) - a.0.max(b.0)).max(0) as i64;
+    let h = (a.3.min(b.3) - a.1.max(b.1)).max(0) as i64;
+    w * h
+}
+
+/// Does a box cross the border of a rectangle (touching a fixture outline)?
+fn on_border(b: (i32, i32, i32, i32), r: (i32, i32, i32, i32)) -> bool {
+    if overlap(b, r) == 0 {
+        return false;
+    }
+    let inside = b.0 > r.0 && b.2 < r.2 && b.1 > r.1 && b.3 < r.3;
+    !inside
+}
+
+/// Greedy label placement in pixel space: each label takes the first candidate
+/// position (around its anchor, at growing distances) that stays inside `area`, does
+/// not overlap a label placed before, a marker, or any fixture outline's border, and
+/// does not cover its own outline; when none is free, the candidate with the least
+/// overlap. Returns the top-left corner per label, in input order (deterministic).
+fn place_labels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    labels: &[PendingLabel],
+    outlines: &[(i32, i32, i32, i32)],
+    markers: &[(i32, i32, i32, i32)],
+    area: (i32, i32, i32, i32),
+) -> Vec<(i32, i32)> {
+    let mut placed: Vec<(i32, i32, i32, i32)> = Vec::new();
+    let mut out = Vec::new();
+    for l in labels {
+        let (w, h) = root
+            .estimate_text_size(&l.text, &TextStyle::from((FAMILY, l.size).into_font()))
+            .map(|(w, h)| (w as i32, h as i32))
+            .unwrap_or((l.text.len() as i32 * l.size as i32 * 6 / 10, l.size as i32));
+        let (ax, ay) = l.anchor;
+        let own = l.own;
+        let mut best: Option<(i64, (i32, i32))> = None;
+        'search: for dist in [4, 14, 28, 48, 72] {
+            // Right-above, left-above, right-below, left-below, above, below, right, left.
+            let cands = [
+                (own.2 + dist, own.1 - h - dist),
+                (own.0 - w - dist, own.1 - h - dist),
+                (own.2 + dist, own.3 + dist),
+                (own.0 - w - dist, own.3 + dist),
+                (ax - w / 2, own.1 - h - dist),
+                (ax - w / 2, own.3 + dist),
+                (own.2 + dist, ay - h / 2),
+                (own.0 - w - dist, ay - h / 2),
+            ];
+            for (x, y) in cands {
+                let b = (x, y, x + w, y + h);
+                if b.0 < area.0 || b.1 < area.1 || b.2 > area.2 || b.3 > area.3 {
+                    continue;
+                }
+                let mut cost = overlap(b, own) * 4;
+                cost += placed.iter().map(|p| overlap(b, *p) * 8).sum::<i64>();
+                cost += markers.iter().map(|m| overlap(b, *m) * 4).sum::<i64>();
+                cost += outlines
+                    .iter()
+                    .filter(|r| on_border(b, **r))
+                    .map(|r| overlap(b, *r).max(1))
+                    .sum::<i64>();
+                if best.is_none_or(|(c, _)| cost < c) {
+                    best = Some((cost, (x, y)));
+                }
+                if cost == 0 {
+                    break 'search;
+                }
+            }
+        }
+        let (x, y) = best.map(|b| b.1).unwrap_or((ax, ay));
+        placed.push((x, y, x + w, y + h));
+        out.push((x, y));
+    }
+    out
+}
+
+fn rgb(c: [u8; 3]) -> RGBColor {
+    RGBColor(c[0], c[1], c[2])
+}
+
+#[allow(clippy::too_many_arguments)]
+fn draw_section<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    map: &ReachMap,
-    k: usize,
+    grid: &VoxelGrid,
+    data: SectionData<'_>,
+    plane: SectionPlane,
+    layer: usize,
     title: &str,
     scene: &PlotScene,
 ) -> DrawResult
@@ -275,76 +418,338 @@ where
     DB::ErrorType: 'static,
 {
     root.fill(&WHITE)?;
-    let (main, bar) = root.split_horizontally(W - 110);
-    let grid = &map.grid;
+    let (main, side) = root.split_horizontally(W - SIDE_W);
+    let (h, v, n, _) = plane.axes();
     let mut chart = ChartBuilder::on(&main)
-        .caption(title, (FAMILY, 22))
+        .caption(title, (FAMILY, 20))
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
-        .build_cartesian_2d(axis_range(grid, 0), axis_range(grid, 1))?;
+        .build_cartesian_2d(axis_range(grid, h), axis_range(grid, v))?;
     chart
         .configure_mesh()
-        .x_desc(AXIS[0])
-        .y_desc(AXIS[1])
+        .x_desc(AXIS[h])
+        .y_desc(AXIS[v])
         .label_style((FAMILY, 14))
         .axis_desc_style((FAMILY, 16))
         .light_line_style(RGBColor(235, 235, 235))
         .draw()?;
     let s = grid.voxel_m;
-    let (ox, oy) = (grid.origin_m.x, grid.origin_m.y);
-    let cells = (0..grid.dims[1]).flat_map(|j| (0..grid.dims[0]).map(move |i| (i, j)));
-    chart.draw_series(cells.filter_map(|(i, j)| {
-        let v = map.voxels[grid.index(i, j, k)];
-        (v.reach_index > 0.0).then(|| {
-            let c = ViridisRGB::get_color(f64::from(v.reach_index));
-            let (x, y) = (ox + i as f64 * s, oy + j as f64 * s);
-            Rectangle::new([(x, y), (x + s, y + s)], c.filled())
-        })
+    let (oh, ov) = (grid.origin_m[h], grid.origin_m[v]);
+    let (nh, nv) = (grid.dims[h], grid.dims[v]);
+    let cells = (0..nv).flat_map(|b| (0..nh).map(move |a| (a, b)));
+    chart.draw_series(cells.filter_map(|(a, b)| {
+        let mut ijk = [0; 3];
+        ijk[h] = a;
+        ijk[v] = b;
+        ijk[n] = layer;
+        let idx = grid.index(ijk[0], ijk[1], ijk[2]);
+        let colour = match data {
+            SectionData::Index(map) => {
+                let r = map.voxels[idx].reach_index;
+                (r > 0.0).then(|| reach_colour(r))
+            }
+            SectionData::Occupancy(occ) => occ[idx].then_some(REACHABLE_RGB),
+            SectionData::Classes(c) => c[idx].map(|c| CLASS_COLOURS[c.index()]),
+        }?;
+        let (x, y) = (oh + a as f64 * s, ov + b as f64 * s);
+        Some(Rectangle::new(
+            [(x, y), (x + s, y + s)],
+            rgb(colour).filled(),
+        ))
     }))?;
-    draw_scene(&mut chart, scene, 0, 1)?;
-    // Colour bar.
-    let mut cb = ChartBuilder::on(&bar)
-        .margin_top(60)
-        .margin_bottom(60)
-        .margin_right(10)
-        .y_label_area_size(45)
-        .caption("index", (FAMILY, 14))
-        .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
-    cb.configure_mesh()
-        .disable_x_mesh()
-        .disable_x_axis()
-        .y_labels(6)
-        .label_style((FAMILY, 13))
-        .draw()?;
-    cb.draw_series((0..100).map(|n| {
-        let (a, b) = (n as f64 / 100.0, (n + 1) as f64 / 100.0);
-        Rectangle::new([(0.0, a), (1.0, b)], ViridisRGB::get_color(a).filled())
-    }))?;
+    let layer_c = grid.origin_m[n] + (layer as f64 + 0.5) * s;
+    let coord = chart.as_coord_spec().clone();
+    let to_px = |x: f64, y: f64| coord.translate(&(x, y));
+    let (px_x, px_y) = chart.plotting_area().get_pixel_range();
+    let area = (px_x.start, px_y.start, px_x.end, px_y.end);
+    let mut labels = Vec::new();
+    let mut outline_px = Vec::new();
+    let mut markers = Vec::new();
+    // Fixtures the plane cuts, outlined with their cut extents.
+    for (label, lo, hi) in &scene.outlines {
+        if !(lo[n] <= layer_c + 0.5 * s && hi[n] >= layer_c - 0.5 * s) {
+            continue;
+        }
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(lo[h], lo[v]), (hi[h], hi[v])],
+            BLACK.stroke_width(2),
+        )))?;
+        let (a, b) = (to_px(lo[h], hi[v]), to_px(hi[h], lo[v]));
+        let r = (a.0.min(b.0), a.1.min(b.1), a.0.max(b.0), a.1.max(b.1));
+        outline_px.push(r);
+        if !label.is_empty() {
+            labels.push(PendingLabel {
+                text: label.clone(),
+                anchor: (r.0, r.1),
+                own: r,
+                colour: BLACK,
+                size: 12,
+            });
+        }
+    }
+    // The base axis: a dashed line in vertical sections, a ring in horizontal ones.
+    let mut base_legend = false;
+    if let Some(base) = scene.base_world {
+        if matches!(plane, SectionPlane::Z(_)) {
+            chart.draw_series(std::iter::once(Circle::new(
+                (base[h], base[v]),
+                6,
+                BLACK.stroke_width(2),
+            )))?;
+            base_legend = true;
+        } else if (base[n] - layer_c).abs() <= 0.5 * s + 1e-9 {
+            let (y0, y1) = (ov, ov + nv as f64 * s);
+            chart.draw_series(DashedLineSeries::new(
+                [(base[h], y0), (base[h], y1)],
+                8,
+                5,
+                BLACK.stroke_width(2),
+            ))?;
+            base_legend = true;
+        }
+    }
+    // Targets within the section's layer.
+    for (label, p) in &scene.targets {
+        if (p[n] - layer_c).abs() > 0.5 * s + 1e-9 {
+            continue;
+        }
+        chart.draw_series(std::iter::once(Cross::new(
+            (p[h], p[v]),
+            7,
+            RGBColor(210, 30, 30).stroke_width(3),
+        )))?;
+        let c = to_px(p[h], p[v]);
+        let m = (c.0 - 8, c.1 - 8, c.0 + 8, c.1 + 8);
+        markers.push(m);
+        labels.push(PendingLabel {
+            text: label.clone(),
+            anchor: c,
+            own: m,
+            colour: RGBColor(160, 0, 0),
+            size: 13,
+        });
+    }
+    let spots = place_labels(&root, &labels, &outline_px, &markers, area);
+    for (l, (x, y)) in labels.iter().zip(spots) {
+        root.draw(&Text::new(
+            l.text.clone(),
+            (x, y),
+            (FAMILY, l.size).into_font().color(&l.colour),
+        ))?;
+    }
+    draw_legend(&side, data, base_legend, plane)?;
     root.present()?;
     Ok(())
 }
 
-/// Heat map of the reachability index on the horizontal voxel layer containing `z_m`.
-/// `None` when `z_m` is outside the map.
-pub fn reach_slice(
-    map: &ReachMap,
+/// The legend, in its own panel right of the data.
+fn draw_legend<DB: DrawingBackend>(
+    side: &DrawingArea<DB, Shift>,
+    data: SectionData<'_>,
+    base: bool,
+    plane: SectionPlane,
+) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let font = (FAMILY, 14).into_font();
+    let mut y = 70;
+    let x = 12;
+    let entry = |side: &DrawingArea<DB, Shift>,
+                 y: &mut i32,
+                 swatch: &dyn Fn(&DrawingArea<DB, Shift>, i32, i32) -> DrawResult,
+                 text: &str|
+     -> DrawResult {
+        swatch(side, x, *y)?;
+        side.draw(&Text::new(text.to_string(), (x + 26, *y - 7), font.clone()))?;
+        *y += 26;
+        Ok(())
+    };
+    match data {
+        SectionData::Index(_) => {
+            let (bar, _) = side.split_vertically(380);
+            let mut cb = ChartBuilder::on(&bar)
+                .margin_top(50)
+                .margin_bottom(20)
+                .margin_right(100)
+                .margin_left(12)
+                .y_label_area_size(0)
+                .right_y_label_area_size(45)
+                .caption("reach index", (FAMILY, 14))
+                .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
+            cb.configure_mesh()
+                .disable_x_mesh()
+                .disable_x_axis()
+                .disable_y_mesh()
+                .y_labels(6)
+                .label_style((FAMILY, 13))
+                .draw()?;
+            cb.draw_series((0..100).map(|n| {
+                let (a, b) = (n as f64 / 100.0, (n + 1) as f64 / 100.0);
+                Rectangle::new([(0.0, a), (1.0, b)], rgb(reach_colour(a as f32)).filled())
+            }))?;
+            y = 410;
+        }
+        SectionData::Occupancy(_) => {
+            entry(
+                side,
+                &mut y,
+                &|s, x, y| {
+                    s.draw(&Rectangle::new(
+                        [(x, y - 7), (x + 16, y + 7)],
+                        rgb(REACHABLE_RGB).filled(),
+                    ))
+                    .map_err(Into::into)
+                },
+                "reachable",
+            )?;
+        }
+        SectionData::Classes(_) => {
+            for c in ReachClass::ALL {
+                entry(
+                    side,
+                    &mut y,
+                    &|s, x, y| {
+                        s.draw(&Rectangle::new(
+                            [(x, y - 7), (x + 16, y + 7)],
+                            rgb(CLASS_COLOURS[c.index()]).filled(),
+                        ))
+                        .map_err(Into::into)
+                    },
+                    c.label(),
+                )?;
+            }
+        }
+    }
+    entry(
+        side,
+        &mut y,
+        &|s, x, y| {
+            s.draw(&Cross::new(
+                (x + 8, y),
+                6,
+                RGBColor(210, 30, 30).stroke_width(3),
+            ))
+            .map_err(Into::into)
+        },
+        "target",
+    )?;
+    entry(
+        side,
+        &mut y,
+        &|s, x, y| {
+            s.draw(&Rectangle::new(
+                [(x, y - 7), (x + 16, y + 7)],
+                BLACK.stroke_width(2),
+            ))
+            .map_err(Into::into)
+        },
+        "fixture (cut)",
+    )?;
+    if base {
+        let horizontal = matches!(plane, SectionPlane::Z(_));
+        entry(
+            side,
+            &mut y,
+            &|s, x, y| {
+                if horizontal {
+                    s.draw(&Circle::new((x + 8, y), 6, BLACK.stroke_width(2)))
+                        .map_err(Into::into)
+                } else {
+                    s.draw(&PathElement::new(
+                        vec![(x + 8, y - 9), (x + 8, y + 9)],
+                        BLACK.stroke_width(2),
+                    ))
+                    .map_err(Into::into)
+                }
+            },
+            "base axis",
+        )?;
+    }
+    Ok(())
+}
+
+/// A section of the grid: the voxel layer containing the plane, coloured by `data`,
+/// with the fixtures the plane cuts outlined, the targets in the layer marked, the
+/// robot base axis drawn, labels placed clear of each other and of the outlines, and
+/// the legend in a panel outside the data. `None` when the plane misses the grid.
+pub fn section(
+    grid: &VoxelGrid,
+    data: SectionData<'_>,
+    plane: SectionPlane,
     name: &str,
-    z_m: f64,
+    what: &str,
     scene: &PlotScene,
 ) -> Result<Option<Plot>, PlotError> {
-    let grid = &map.grid;
-    let k = ((z_m - grid.origin_m.z) / grid.voxel_m).floor();
-    if !(k >= 0.0 && (k as usize) < grid.dims[2]) {
+    let (_, _, n, at) = plane.axes();
+    let l = ((at - grid.origin_m[n]) / grid.voxel_m).floor();
+    if !(l >= 0.0 && (l as usize) < grid.dims[n]) {
         return Ok(None);
     }
-    let k = k as usize;
-    let zc = grid.origin_m.z + (k as f64 + 0.5) * grid.voxel_m;
-    let title = format!("Reachability index at z = {zc:.3} m ({name})");
+    let layer = l as usize;
+    let c = grid.origin_m[n] + (layer as f64 + 0.5) * grid.voxel_m;
+    let title = format!("{what}, section at {} = {c:.3} m", ["x", "y", "z"][n]);
     render(
         name,
-        |root| draw_slice(root, map, k, &title, scene),
-        |root| draw_slice(root, map, k, &title, scene),
+        |root| draw_section(root, grid, data, plane, layer, &title, scene),
+        |root| draw_section(root, grid, data, plane, layer, &title, scene),
     )
     .map(Some)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_avoid_each_other_markers_and_outlines() {
+        register_font();
+        let mut rgb = vec![0u8; (W * H * 3) as usize];
+        let root = BitMapBackend::with_buffer(&mut rgb, (W, H)).into_drawing_area();
+        // Five targets crowded within 20 px, next to a fixture outline.
+        let outline = (300, 300, 420, 380);
+        let mut labels = vec![PendingLabel {
+            text: "bin red".into(),
+            anchor: (outline.0, outline.1),
+            own: outline,
+            colour: BLACK,
+            size: 12,
+        }];
+        let mut markers = Vec::new();
+        for i in 0..5 {
+            let c = (430 + 5 * i, 340 + 4 * i);
+            let m = (c.0 - 8, c.1 - 8, c.0 + 8, c.1 + 8);
+            markers.push(m);
+            labels.push(PendingLabel {
+                text: format!("drop {i}"),
+                anchor: c,
+                own: m,
+                colour: BLACK,
+                size: 13,
+            });
+        }
+        let area = (60, 40, 700, 700);
+        let spots = place_labels(&root, &labels, &[outline], &markers, area);
+        let boxes: Vec<_> = labels
+            .iter()
+            .zip(&spots)
+            .map(|(l, &(x, y))| {
+                let (w, h) = root
+                    .estimate_text_size(&l.text, &TextStyle::from((FAMILY, l.size).into_font()))
+                    .unwrap();
+                (x, y, x + w as i32, y + h as i32)
+            })
+            .collect();
+        for (i, a) in boxes.iter().enumerate() {
+            assert!(a.0 >= area.0 && a.1 >= area.1 && a.2 <= area.2 && a.3 <= area.3);
+            assert!(!on_border(*a, outline), "label {i} on the outline: {a:?}");
+            for m in &markers {
+                assert_eq!(overlap(*a, *m), 0, "label {i} covers a marker");
+            }
+            for (j, b) in boxes.iter().enumerate().skip(i + 1) {
+                assert_eq!(overlap(*a, *b), 0, "labels {i} and {j} overlap");
+            }
+        }
+    }
 }

@@ -76,3 +76,64 @@ impl VoxelGrid {
         self.voxel_m.powi(3)
     }
 }
+
+impl VoxelGrid {
+    /// The smallest grid on this grid's lattice (same voxel size, origin shifted by whole
+    /// voxels) that covers both grids' boxes: two maps computed on it compare voxel by
+    /// voxel, and this grid's voxel centres stay where they were.
+    pub fn union_aligned(&self, other: &VoxelGrid) -> VoxelGrid {
+        let v = self.voxel_m;
+        let mut origin = self.origin_m;
+        let mut dims = [0; 3];
+        for a in 0..3 {
+            let lo = self.origin_m[a].min(other.origin_m[a]);
+            let hi = (self.origin_m[a] + self.dims[a] as f64 * v)
+                .max(other.origin_m[a] + other.dims[a] as f64 * other.voxel_m);
+            let shift = ((self.origin_m[a] - lo) / v - 1e-9).ceil().max(0.0);
+            origin[a] = self.origin_m[a] - shift * v;
+            dims[a] = (((hi - origin[a]) / v - 1e-9).ceil() as usize).max(1);
+        }
+        VoxelGrid {
+            origin_m: origin,
+            voxel_m: v,
+            dims,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn union_keeps_the_lattice_and_covers_both() {
+        let a = VoxelGrid {
+            origin_m: Point3::new(-1.0, -1.0, 0.0),
+            voxel_m: 0.1,
+            dims: [20, 20, 10],
+        };
+        let b = VoxelGrid {
+            origin_m: Point3::new(-0.55, -1.23, 0.0),
+            voxel_m: 0.1,
+            dims: [30, 5, 12],
+        };
+        let u = a.union_aligned(&b);
+        // Same lattice: a's voxel centres are centres of u.
+        let c = a.center(3, 4, 5);
+        let [i, j, k] = u.voxel_of(&c).unwrap();
+        assert!((u.center(i, j, k) - c).norm() < 1e-12);
+        for g in [&a, &b] {
+            for corner in [
+                g.origin_m,
+                g.origin_m
+                    + Vector3::new(g.dims[0] as f64, g.dims[1] as f64, g.dims[2] as f64)
+                        * g.voxel_m
+                        * (1.0 - 1e-9),
+            ] {
+                assert!(u.voxel_of(&corner).is_some(), "{corner:?} outside {u:?}");
+            }
+        }
+        assert_eq!(u.dims, [35, 23, 12]);
+        assert_eq!(a.union_aligned(&a), a);
+    }
+}

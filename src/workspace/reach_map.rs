@@ -9,25 +9,116 @@ use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::{UrIk, jacobian_tcp, limit_equivalents, manipulability};
 use crate::math::{Iso3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
+/// A task's orientations: the tool axis (TCP z) within `half_angle_rad` of a world
+/// axis, any roll about it.
+///
+/// Sampling (deterministic, `directions × rolls` orientations): the cone's axis itself
+/// first, then `directions − 1` directions of a spherical Fibonacci cap (equal-area:
+/// `cos θᵢ = 1 − (1 − cos α)(i + ½)/(directions − 1)`, `φᵢ = i·golden angle`), so the
+/// samples are uniform over the cone's solid angle. For each direction `d`, the TCP
+/// frame is `rotation_between(axis, d) · R(spin, yaw) · frame`, yaw at `rolls` even
+/// steps over a full turn about the unsigned world axis `spin`, and `frame` the TCP
+/// frame whose z is the axis (for `tool-down`, the cell's tool-down orientation: the
+/// axis samples are then bit-for-bit the orientations of the map's tool-down flag). A
+/// half-angle of 0 keeps the axis only (`rolls` orientations).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cone {
+    /// Cone axis (unit, world).
+    pub axis_world: Vector3<f64>,
+    /// Half-angle (rad), 0 … π.
+    pub half_angle_rad: f64,
+    /// `world_from_tcp` rotation of the axis direction at yaw 0.
+    pub frame: UnitQuaternion<f64>,
+    /// Unsigned world axis the yaw turns about (parallel to `axis_world`).
+    pub spin_world: Vector3<f64>,
+}
+
+impl Cone {
+    /// The tool pointing down within `half_angle_rad`, yaw about the world vertical;
+    /// `world_from_tcp_down` is the cell's tool-down orientation (its z is world −z).
+    pub fn tool_down(half_angle_rad: f64, world_from_tcp_down: &UnitQuaternion<f64>) -> Self {
+        Self {
+            axis_world: world_from_tcp_down * Vector3::z(),
+            half_angle_rad,
+            frame: *world_from_tcp_down,
+            spin_world: Vector3::z(),
+        }
+    }
+
+    /// The tool axis within `half_angle_rad` of the world axis `axis` (0 = x, 1 = y,
+    /// 2 = z), its positive (`negative == false`) or negative direction.
+    pub fn about_axis(axis: usize, negative: bool, half_angle_rad: f64) -> Self {
+        let mut spin = Vector3::zeros();
+        spin[axis.min(2)] = 1.0;
+        let a = if negative { -spin } else { spin };
+        Self {
+            axis_world: a,
+            half_angle_rad,
+            frame: frame_with_z(&a),
+            spin_world: spin,
+        }
+    }
+}
+
 /// How orientations are sampled.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OrientationSet {
     /// Approach directions (the TCP z axis), spread evenly over the sphere (Fibonacci
-    /// lattice).
+    /// lattice), or over the cone of `cone`.
     pub directions: usize,
     /// Roll angles about each approach direction, evenly over a full turn.
     pub rolls: usize,
+    /// `None`: any orientation (the whole sphere); `Some`: a task cone.
+    pub cone: Option<Cone>,
 }
 
 impl OrientationSet {
+    /// Any orientation: `directions` over the sphere × `rolls`.
+    pub fn sphere(directions: usize, rolls: usize) -> Self {
+        Self {
+            directions,
+            rolls,
+            cone: None,
+        }
+    }
+
     /// Total orientations tried per voxel.
     pub fn count(&self) -> usize {
-        self.directions * self.rolls
+        match self.cone {
+            Some(c) if c.half_angle_rad == 0.0 => self.rolls,
+            _ => self.directions * self.rolls,
+        }
     }
 
     /// The orientations, `world_from_tcp` rotations, in a fixed order.
     pub fn rotations(&self) -> Vec<UnitQuaternion<f64>> {
         let mut out = Vec::with_capacity(self.count());
+        if let Some(cone) = &self.cone {
+            let yaws = |out: &mut Vec<UnitQuaternion<f64>>, tilt: Option<UnitQuaternion<f64>>| {
+                for r in 0..self.rolls {
+                    let yaw = std::f64::consts::TAU * r as f64 / self.rolls as f64;
+                    let spun = UnitQuaternion::from_axis_angle(
+                        &nalgebra::Unit::new_unchecked(cone.spin_world),
+                        yaw,
+                    ) * cone.frame;
+                    out.push(match tilt {
+                        Some(t) => t * spun,
+                        None => spun,
+                    });
+                }
+            };
+            yaws(&mut out, None);
+            if cone.half_angle_rad > 0.0 {
+                let pole = frame_with_z(&cone.axis_world);
+                for d in fibonacci_cap(self.directions.saturating_sub(1), cone.half_angle_rad) {
+                    let d_world = pole * d;
+                    let tilt = UnitQuaternion::rotation_between(&cone.axis_world, &d_world)
+                        .unwrap_or_else(UnitQuaternion::identity);
+                    yaws(&mut out, Some(tilt));
+                }
+            }
+            return out;
+        }
         for d in fibonacci_sphere(self.directions) {
             for r in 0..self.rolls {
                 let roll = std::f64::consts::TAU * r as f64 / self.rolls as f64;
@@ -63,6 +154,21 @@ pub fn fibonacci_sphere(n: usize) -> Vec<Vector3<f64>> {
         .collect()
 }
 
+/// `n` unit vectors evenly spread (equal area) over the cap of half-angle
+/// `half_angle_rad` about +z, the pole itself excluded.
+pub fn fibonacci_cap(n: usize, half_angle_rad: f64) -> Vec<Vector3<f64>> {
+    let golden = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let h = 1.0 - half_angle_rad.cos();
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - h * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).max(0.0).sqrt();
+            let phi = golden * i as f64;
+            Vector3::new(r * phi.cos(), r * phi.sin(), z)
+        })
+        .collect()
+}
+
 /// A rotation whose z axis is `z` (unit), x chosen from world x (or y when parallel).
 fn frame_with_z(z: &Vector3<f64>) -> UnitQuaternion<f64> {
     let reference = if z.x.abs() < 0.9 {
@@ -76,7 +182,7 @@ fn frame_with_z(z: &Vector3<f64>) -> UnitQuaternion<f64> {
 }
 
 /// Per-voxel result.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct VoxelReach {
     /// Reachable orientations / tried (0 … 1).
     pub reach_index: f32,
@@ -86,6 +192,25 @@ pub struct VoxelReach {
     pub branches: u8,
     /// The tool-down orientation is reachable at some yaw.
     pub tool_down: bool,
+    /// Index of the IK branch of `best_q` (`Branch::index`); `u8::MAX` when the voxel
+    /// is unreachable.
+    pub best_branch: u8,
+    /// The valid configuration with the best manipulability (rad); zeros when
+    /// unreachable.
+    pub best_q: [f64; 6],
+}
+
+impl Default for VoxelReach {
+    fn default() -> Self {
+        Self {
+            reach_index: 0.0,
+            manipulability: 0.0,
+            branches: 0,
+            tool_down: false,
+            best_branch: u8::MAX,
+            best_q: [0.0; 6],
+        }
+    }
 }
 
 /// A computed map.
@@ -187,12 +312,19 @@ pub fn compute_reach_map(
                 return (VoxelReach::default(), 0);
             }
             let mut checked = 0u64;
-            // One orientation: returns (reachable, best manipulability, branch bits).
-            let mut try_rot = |rot: &UnitQuaternion<f64>, want_all: bool| -> (bool, f64, u8) {
+            let mut v = VoxelReach::default();
+            let mut best = -1.0f64;
+            // One orientation: returns (reachable, branch bits); with `want_all`, every
+            // valid solution competes for the voxel's best manipulability.
+            let mut try_rot = |rot: &UnitQuaternion<f64>,
+                               want_all: bool,
+                               v: &mut VoxelReach,
+                               best: &mut f64|
+             -> (bool, u8) {
                 let world_from_tcp = Iso3::from_parts(Translation3::from(c.coords), *rot);
                 let base_from_flange = base_from_world * world_from_tcp * tcp_from_flange;
                 let sols = ik.solve(&base_from_flange, 0.0);
-                let (mut ok, mut best, mut bits) = (false, 0.0f64, 0u8);
+                let (mut ok, mut bits) = (false, 0u8);
                 for s in &sols {
                     let Some(q) = limit_equivalents(&s.q, &limits).next() else {
                         continue;
@@ -206,24 +338,30 @@ pub fn compute_reach_map(
                     if !want_all {
                         break;
                     }
-                    best = best.max(manipulability(&jacobian_tcp(robot, &q, flange_from_tcp)));
+                    let m = manipulability(&jacobian_tcp(robot, &q, flange_from_tcp));
+                    if m > *best {
+                        *best = m;
+                        v.best_q = q;
+                        v.best_branch = s.branch.index() as u8;
+                    }
                 }
-                (ok, best, bits)
+                (ok, bits)
             };
-            let mut v = VoxelReach::default();
             let mut reached = 0usize;
-            let mut best = 0.0f64;
             for rot in &rotations {
-                let (ok, m, bits) = try_rot(rot, true);
+                let (ok, bits) = try_rot(rot, true, &mut v, &mut best);
                 if ok {
                     reached += 1;
-                    best = best.max(m);
                     v.branches |= bits;
                 }
             }
-            v.tool_down = down.iter().any(|rot| try_rot(rot, false).0);
+            let mut scratch_best = best;
+            let mut scratch_v = v;
+            v.tool_down = down
+                .iter()
+                .any(|rot| try_rot(rot, false, &mut scratch_v, &mut scratch_best).0);
             v.reach_index = (reached as f64 / rotations.len().max(1) as f64) as f32;
-            v.manipulability = best as f32;
+            v.manipulability = best.max(0.0) as f32;
             if idx % 64 == 0 {
                 progress(64);
             }
@@ -237,4 +375,52 @@ pub fn compute_reach_map(
         voxels: results.into_iter().map(|r| r.0).collect(),
         solutions_checked,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cone_samples_are_inside_the_cone_and_equal_area() {
+        let down = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI);
+        for (cone, axis) in [
+            (Cone::tool_down(15f64.to_radians(), &down), -Vector3::z()),
+            (Cone::about_axis(0, false, 10f64.to_radians()), Vector3::x()),
+            (Cone::about_axis(1, true, 40f64.to_radians()), -Vector3::y()),
+        ] {
+            let set = OrientationSet {
+                directions: 400,
+                rolls: 3,
+                cone: Some(cone),
+            };
+            let rots = set.rotations();
+            assert_eq!(rots.len(), set.count());
+            assert_eq!(rots.len(), 1200);
+            let cos_a = cone.half_angle_rad.cos();
+            let mut sum_cos = 0.0;
+            for r in &rots {
+                let c = (r * Vector3::z()).dot(&axis);
+                assert!(c >= cos_a - 1e-12, "{c} vs {cos_a}");
+                sum_cos += c;
+            }
+            // Uniform over the cap's area: E[cos θ] = (1 + cos α) / 2.
+            let mean = sum_cos / rots.len() as f64;
+            assert!(
+                (mean - 0.5 * (1.0 + cos_a)).abs() < 2e-3 * (1.0 - cos_a) + 1e-12,
+                "mean cos {mean}"
+            );
+            // The first `rolls` are the axis itself.
+            for r in &rots[..3] {
+                assert!(((r * Vector3::z()).dot(&axis) - 1.0).abs() < 1e-12);
+            }
+        }
+        // The tool-down axis samples are the tool-down flag's orientations, bit for bit.
+        let set = OrientationSet {
+            directions: 5,
+            rolls: 4,
+            cone: Some(Cone::tool_down(0.0, &down)),
+        };
+        assert_eq!(set.rotations(), set.tool_down(&down));
+    }
 }
