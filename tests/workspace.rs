@@ -843,7 +843,12 @@ fn cli_task_orientation_map_is_smaller_than_any_and_threads_agree() {
     let cone = outs[1].0["voxels_reachable"].as_u64().unwrap();
     assert!(cone < any && cone > 0, "{cone} vs {any}");
     assert_eq!(outs[1].0["orientations_per_voxel"], 20);
-    assert!(outs[1].0["orientations"].as_str().unwrap().contains("within 15.0° of world −z"));
+    assert!(
+        outs[1].0["orientations"]
+            .as_str()
+            .unwrap()
+            .contains("within 15.0° of world −z")
+    );
     assert!(outs[1].1 == outs[2].1, "1 and 2 threads differ");
     // The CSV's best configuration reaches its voxel centre with the tool in the cone.
     let cell = default_cell();

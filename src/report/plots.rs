@@ -543,6 +543,9 @@ where
     Ok(())
 }
 
+/// Draws a legend swatch at a pixel position of the legend panel.
+type Swatch<'a, DB> = dyn Fn(&DrawingArea<DB, Shift>, i32, i32) -> DrawResult + 'a;
+
 /// The legend, in its own panel right of the data.
 fn draw_legend<DB: DrawingBackend>(
     side: &DrawingArea<DB, Shift>,
@@ -558,7 +561,7 @@ where
     let x = 12;
     let entry = |side: &DrawingArea<DB, Shift>,
                  y: &mut i32,
-                 swatch: &dyn Fn(&DrawingArea<DB, Shift>, i32, i32) -> DrawResult,
+                 swatch: &Swatch<'_, DB>,
                  text: &str|
      -> DrawResult {
         swatch(side, x, *y)?;
