@@ -22,3 +22,7 @@ pub mod profile;
 pub use config::{CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs};
 pub use error::MotionError;
 pub use ik::{CellIk, Config, joint_dist_rad};
+pub use profile::{
+    JointSample, LimitKind, MotionLimits, PathTrajectory, ProfileError, ProfileKind, PtpMove,
+    QuinticMove, Synchronisation, Trajectory, point_to_point,
+};
