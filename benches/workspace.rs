@@ -9,7 +9,8 @@ use celldesign::collision::CollisionModel;
 use celldesign::math::Point3;
 use celldesign::spec::default_cell;
 use celldesign::workspace::{
-    JointSweep, OrientationSet, SweepSpec, VoxelGrid, compute_reach_map, run_sweep,
+    JointSweep, OrientationSet, SweepSpec, VoxelGrid, compute_reach_map, map_grid, run_sweep,
+    sweep_coverage,
 };
 
 fn sweep(c: &mut Criterion) {
@@ -43,6 +44,24 @@ fn sweep(c: &mut Criterion) {
                 |_| {},
             );
             black_box(kept)
+        })
+    });
+    // The same sweep voxelised on the 5 cm map grid with every segment between
+    // neighbouring configurations densified below half a voxel (collision-checked where
+    // a sample could add a voxel): configurations/s of the sweep grid.
+    let grid = map_grid(&collision, &cell.tool.flange_from_tcp, cell.floor_z_m, 0.05);
+    g.bench_function(format!("densified_default_cell_{n}_configs_5cm"), |b| {
+        b.iter(|| {
+            let cov = sweep_coverage(
+                &collision,
+                &cell.tool.flange_from_tcp,
+                &spec,
+                &grid,
+                Some(0.025),
+                |_| {},
+                |_| {},
+            );
+            black_box(cov.gaps.samples_added)
         })
     });
     g.finish();
