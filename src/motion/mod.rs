@@ -22,6 +22,15 @@ pub mod profile;
 pub use config::{CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs};
 pub use error::MotionError;
 pub use ik::{CellIk, Config, joint_dist_rad};
+pub use path::{
+    ContactPair, Located, PathAt, SegmentCheck, cartesian_bound_m, certify_polyline,
+    certify_polyline_within, certify_segment, certify_timed, joint_length_rad, lever_arms_m,
+    segment_free, segment_intervals, segment_sample,
+};
+pub use planner::{
+    CHECKS_PER_MS, EXTEND_M, NoPathReason, PlanBudget, PlanOutcome, PlanRequest, PlanStats,
+    SHORTCUT_ATTEMPTS, plan, plan_with_stats,
+};
 pub use profile::{
     JointSample, LimitKind, MotionLimits, PathTrajectory, ProfileError, ProfileKind, PtpMove,
     QuinticMove, Synchronisation, Trajectory, point_to_point,
