@@ -546,3 +546,88 @@ fn base_free_model() -> &'static CollisionModel {
     static M: std::sync::OnceLock<CollisionModel> = std::sync::OnceLock::new();
     M.get_or_init(|| CollisionModel::new(&default_cell()).unwrap())
 }
+
+/// The certificates can fail: the direct transfer through the guard wall fails and names
+/// the wall; the planned path passes, and fails again once a blend allowance larger than
+/// its spare clearance is asked for; a timed trajectory along the direct segment gives
+/// the segment's verdict.
+#[test]
+fn path_certificates_fail_through_the_wall_and_under_a_too_large_blend_allowance() {
+    use celldesign::motion::{certify_polyline, certify_polyline_within, certify_timed};
+    let f = fixture(&[guard_wall()]);
+    let t = &f.cell.thresholds;
+    let (a, b) = (f.configs.pick_approach, f.configs.drops[0]);
+    let mut s = Scratch::default();
+    let cert = |w: &[Joints], s: &mut Scratch| {
+        certify_polyline(
+            &f.col,
+            &f.lever,
+            w,
+            t.clearance_m,
+            t.self_clearance_m,
+            t.path_check_step_m,
+            s,
+        )
+    };
+    let direct = cert(&[a, b], &mut s);
+    assert!(!direct.passes());
+    let names: Vec<&str> = direct.blocking.iter().map(|&b| f.body_id(b)).collect();
+    assert_eq!(names, ["obstacle:guard_wall"]);
+    let text = direct.describe(&f.col);
+    assert!(
+        text.starts_with("collision: ") && text.contains("'guard_wall'"),
+        "{text}"
+    );
+    let PlanOutcome::Planned { waypoints, .. } = plan(&f.request(a, b, 200.0, 1), &mut s) else {
+        panic!("no plan");
+    };
+    let ok = cert(&waypoints, &mut s);
+    assert!(ok.passes(), "{}", ok.describe(&f.col));
+    assert!(ok.describe(&f.col).starts_with("collision-free"));
+    // Checks: the shared waypoints once, each segment cut by the step.
+    let per_segment: usize = waypoints
+        .windows(2)
+        .map(|w| celldesign::motion::segment_intervals(&f.lever, &w[0], &w[1], 0.01))
+        .sum();
+    assert_eq!(ok.checks, per_segment + 1);
+    // A blend allowance: the requirement rises by Σ rᵢ δᵢ.
+    let spare_m = ok.min_clearance.unwrap().pair.clearance_m - ok.required_clearance_m;
+    let small = [0.2 * spare_m / f.lever.iter().sum::<f64>(); 6];
+    let big = [2.0 * spare_m / f.lever.iter().sum::<f64>(); 6];
+    let within = |d: &Joints, s: &mut Scratch| {
+        certify_polyline_within(
+            &f.col,
+            &f.lever,
+            &waypoints,
+            d,
+            t.clearance_m,
+            t.self_clearance_m,
+            t.path_check_step_m,
+            s,
+        )
+    };
+    let w_small = within(&small, &mut s);
+    assert!((w_small.deviation_m - 0.2 * spare_m).abs() < 1e-12);
+    assert!(w_small.passes(), "{}", w_small.describe(&f.col));
+    let w_big = within(&big, &mut s);
+    assert!(!w_big.passes(), "{}", w_big.describe(&f.col));
+    assert!(w_big.describe(&f.col).starts_with("clearance "));
+    // A timed straight move (constant speed, 2 s): same verdict as the segment, and
+    // every point moves at most a step between checks.
+    for (w, pass) in [([a, b], false), ([waypoints[0], waypoints[1]], true)] {
+        let v: Joints = std::array::from_fn(|i| (w[1][i] - w[0][i]).abs() / 2.0);
+        let timed = certify_timed(
+            &f.col,
+            &f.lever,
+            |t_s| celldesign::motion::path::lerp(&w[0], &w[1], t_s / 2.0),
+            2.0,
+            &v,
+            t.clearance_m,
+            t.self_clearance_m,
+            t.path_check_step_m,
+            &mut s,
+        );
+        assert_eq!(timed.passes(), pass, "{}", timed.describe(&f.col));
+        assert!(timed.step_bound_m <= t.path_check_step_m + 1e-12);
+    }
+}

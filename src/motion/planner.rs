@@ -76,9 +76,11 @@ use super::path::{
 /// Collision checks per millisecond of budget: the release build's
 /// [`CollisionModel::in_collision_within`] rate inside this planner on the default cell
 /// with the guard-wall test obstacle, measured on the development machine (2 cores
-/// shared by 8 builds): `benches/motion.rs` printed 440–665 checks/ms (the wall detour:
-/// 10 331 checks, median 23.7 ms including the direct segment's full certificate), and
-/// the free direct transfer 443 checks in 0.73 ms.
+/// shared by 8 builds, so the rate swings with the load): `benches/motion.rs` printed
+/// 321–665 checks/ms (the wall detour, seed 1: 10 331 checks, median 23.7–37.5 ms
+/// including the direct segment's full certificate), the free direct transfer 443 checks
+/// in 0.73–0.93 ms; under a parallel test run it fell to about 190/ms. The budget is a
+/// check count, so a loaded machine plans the same path, only slower.
 pub const CHECKS_PER_MS: f64 = 500.0;
 
 /// Longest tree step, in the lever-arm metric (m): a bound on how far any robot point
