@@ -70,3 +70,206 @@ fn a_slow_producer_fails_the_static_throughput_bound() {
     assert!(arm > 10.0, "{arm}");
     assert_eq!(bound, arm.min(ev.producer_rate_per_min));
 }
+
+/// The fastest rest-to-rest time of one joint under a speed and an acceleration limit:
+/// a trapezoid when it reaches `V` (`d/V + V/A`), else a triangle (`2√(d/A)`).
+fn trapezoid_s(d_rad: f64, v_rad_s: f64, a_rad_s2: f64) -> f64 {
+    if d_rad >= v_rad_s * v_rad_s / a_rad_s2 {
+        d_rad / v_rad_s + v_rad_s / a_rad_s2
+    } else {
+        2.0 * (d_rad / a_rad_s2).sqrt()
+    }
+}
+
+/// Every direct move of the default cell's cycle lasts (within 2 %) the time-optimal
+/// synchronised duration: the slowest joint's trapezoid, computed here from the
+/// configurations `verify --format json` reports and the cell's limits.
+#[test]
+fn default_cell_moves_are_time_optimal_and_the_arm_bound_is_at_least_14_per_min() {
+    let o = run(&["verify", "--no-sim", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &v["cells"][0];
+    assert_eq!(v["schema"], "celldesign.verify/2");
+    let q_of = |id: &str| -> [f64; 6] {
+        let t = c["targets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["id"] == id)
+            .unwrap_or_else(|| panic!("no target {id}"));
+        let q: Vec<f64> = t["q_rad"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        q.try_into().unwrap()
+    };
+    // cells/default.toml: 120, 120, 180, 180, 180, 180 °/s; 229 °/s² for every joint.
+    let speed = [120.0f64, 120.0, 180.0, 180.0, 180.0, 180.0].map(f64::to_radians);
+    let accel = 229.0f64.to_radians();
+    let moves = c["moves"].as_array().unwrap();
+    assert_eq!(moves.len(), 9);
+    let mut worst: f64 = 0.0;
+    for m in moves {
+        assert_eq!(m["method"], "direct", "{m}");
+        let a = q_of(m["from"].as_str().unwrap());
+        let b = q_of(m["to"].as_str().unwrap());
+        let expect = (0..6)
+            .map(|i| trapezoid_s((b[i] - a[i]).abs(), speed[i], accel))
+            .fold(0.0, f64::max);
+        let got = m["duration_s"].as_f64().unwrap();
+        let rel = (got - expect).abs() / expect;
+        worst = worst.max(rel);
+        assert!(
+            rel <= 0.02,
+            "{} -> {}: {got} s vs {expect} s",
+            m["from"],
+            m["to"]
+        );
+    }
+    eprintln!("worst relative difference to the trapezoid: {worst:.2e}");
+    let arm = c["arm_bound_per_min"].as_f64().unwrap();
+    assert!(arm >= 14.0, "arm bound {arm}");
+    let producer = c["producer_rate_per_min"].as_f64().unwrap();
+    let bound = c["throughput_bound_per_min"].as_f64().unwrap();
+    assert_eq!(bound, arm.min(producer));
+}
+
+/// The simulation executes the cycle `verify` certified: its wait pose is the certified
+/// pick approach (the same configuration `verify` reports), and every pre-grasp and
+/// grasp configuration it commands is on the certified branch, on the same turn of each
+/// joint as the certified configuration (vision only shifts the grasp by centimetres).
+#[test]
+fn every_simulated_pre_grasp_is_on_the_certified_branch() {
+    use celldesign::kinematics::world_from_tcp;
+    use celldesign::math::wrap_pi;
+    use celldesign::motion::{CellIk, joint_dist_rad};
+    use celldesign::sim::{SimOptions, simulate};
+
+    let cell = celldesign::spec::default_cell();
+    let ev = evaluate(&cell, false).unwrap();
+    let certified = |id: &str| {
+        ev.targets
+            .iter()
+            .find(|t| t.id == id)
+            .and_then(|t| t.q_rad)
+            .unwrap()
+    };
+    let mut o = SimOptions::for_cell(&cell);
+    o.duration_s = 60.0;
+    o.seed = 1;
+    let run = simulate(&cell, &o).unwrap();
+    let m = &run.motion;
+    assert_eq!(m.pick_approach, certified("pick/approach"));
+    assert_eq!(m.pick, certified("pick"));
+    let branch = m.branch.expect("the default cell has a cycle branch");
+    assert_eq!(ev.branch.as_deref(), Some(branch.label()));
+    let ik = CellIk::new(&cell).unwrap();
+    assert!(m.pre_grasp.len() >= 8, "{} picks", m.pre_grasp.len());
+    let branch_of = |q: &[f64; 6]| {
+        let pose = world_from_tcp(&cell.robot, q, &cell.tool.flange_from_tcp);
+        ik.solve(&pose, q[5])
+            .iter()
+            .find(|s| (0..6).all(|i| wrap_pi(s.q[i] - q[i]).abs() < 1e-6))
+            .map(|s| s.branch)
+    };
+    let mut worst: f64 = 0.0;
+    for (pre, grasp) in &m.pre_grasp {
+        assert_eq!(branch_of(pre), Some(branch), "{pre:?}");
+        assert_eq!(branch_of(grasp), Some(branch), "{grasp:?}");
+        worst = worst
+            .max(joint_dist_rad(pre, &m.pick_approach))
+            .max(joint_dist_rad(grasp, &m.pick));
+    }
+    // Centimetres of shift: a few degrees per joint, never a turn.
+    assert!(worst < 0.3, "{worst} rad from the certified configuration");
+    // Every move of a pick cycle is one of the certified cycle's (4 for the vacuum cup).
+    assert!(
+        m.certified_moves + m.corrected_moves >= 4 * m.pre_grasp.len(),
+        "{m:?}"
+    );
+}
+
+/// The findings of `verify --no-sim` on a test cell, and its exit code.
+fn verify_cell(rel: &str) -> (i32, String) {
+    let o = run(&["verify", "--no-sim", repo(rel).to_str().unwrap()]);
+    (o.status.code().unwrap(), stdout(&o))
+}
+
+fn move_line<'a>(out: &'a str, id: &str) -> &'a str {
+    out.lines()
+        .find(|l| l.contains(&format!("move {id}:")))
+        .unwrap_or_else(|| panic!("no move {id} in:\n{out}"))
+}
+
+/// A low guard wall across the red transfer: the direct move hits it, the planner goes
+/// over it; the cell passes with a longer red cycle, and the report names the wall.
+#[test]
+fn a_low_guard_wall_is_planned_around_and_the_cycle_gets_longer() {
+    let (code, out) = verify_cell("tests/data/motion/guard_wall.toml");
+    assert_eq!(code, 0, "{out}");
+    let l = move_line(&out, "pick/approach -> bin:red/drop");
+    assert!(l.contains("PASS  move"), "{l}");
+    assert!(l.contains("planned around obstacle 'guard_wall'"), "{l}");
+    let base = evaluate(&celldesign::spec::default_cell(), false).unwrap();
+    let walled = evaluate(&cell_file("tests/data/motion/guard_wall.toml"), false).unwrap();
+    let red = |ev: &celldesign::verify::Evaluation| {
+        ev.cycles.iter().find(|c| c.color == "red").unwrap().cycle_s
+    };
+    assert!(
+        red(&walled) > red(&base) + 0.1,
+        "{} vs {}",
+        red(&walled),
+        red(&base)
+    );
+    let m = walled
+        .moves
+        .iter()
+        .find(|m| m.from == "pick/approach" && m.to == "bin:red/drop")
+        .unwrap();
+    assert_eq!(m.method, "planned");
+    assert_eq!(m.avoided, ["obstacle 'guard_wall'"]);
+    assert!(m.waypoints >= 1 && m.path_rad.len() == m.waypoints + 2);
+    assert!(m.passes());
+}
+
+/// A short pole under the blue transfer: planned around, passes, names the pole.
+#[test]
+fn a_short_pole_is_planned_around() {
+    let (code, out) = verify_cell("tests/data/motion/short_pole.toml");
+    assert_eq!(code, 0, "{out}");
+    let l = move_line(&out, "pick/approach -> bin:blue/drop");
+    assert!(l.contains("planned around obstacle 'pole'"), "{l}");
+    // The other transfers stay direct.
+    assert!(move_line(&out, "pick/approach -> bin:red/drop").contains("direct"));
+}
+
+/// A partition no path gets round (joint limits forbid the way round the back and
+/// folding inside it): the transfer fails after the whole budget, naming the partition.
+#[test]
+fn a_walled_off_bin_fails_naming_the_partition_and_the_budget() {
+    let (code, out) = verify_cell("tests/data/motion/walled_off.toml");
+    assert_eq!(code, 1, "{out}");
+    let l = move_line(&out, "pick/approach -> bin:red/drop");
+    assert!(l.starts_with("  FAIL"), "{l}");
+    assert!(
+        l.contains("no collision-free path found within the 200 ms planning budget"),
+        "{l}"
+    );
+    assert!(l.contains("obstacle 'partition'"), "{l}");
+    // Only the transfers fail: every target is reachable.
+    assert!(
+        !out.contains("unreachable") && !out.contains("pose blocked"),
+        "{out}"
+    );
+    let ev = evaluate(&cell_file("tests/data/motion/walled_off.toml"), false).unwrap();
+    let m = ev
+        .moves
+        .iter()
+        .find(|m| m.from == "pick/approach" && m.to == "bin:red/drop")
+        .unwrap();
+    assert_eq!(m.method, "blocked");
+    assert_eq!(m.plan_budget_ms, Some(200.0));
+    assert_eq!(m.avoided, ["obstacle 'partition'"]);
+}

@@ -144,7 +144,7 @@ const MARGINS: [&str; 13] = [
 #[test]
 fn verify_json_has_every_margin_of_every_target() {
     let v = json(&["verify", "--no-sim", "--format", "json"]);
-    assert_eq!(v["schema"], "celldesign.verify/1");
+    assert_eq!(v["schema"], "celldesign.verify/2");
     assert_eq!(v["outcome"], "pass");
     let c = &v["cells"][0];
     let ids: Vec<&str> = c["targets"]

@@ -33,8 +33,8 @@
 //! the previous one, on any branch (and the branch check reports it).
 
 use crate::collision::Scratch;
-use crate::kinematics::{Branch, nearest_equivalent};
-use crate::math::{Iso3, Joints, Translation3, Vector3};
+use crate::kinematics::{BfgsSettings, Branch, ik_bfgs, nearest_equivalent};
+use crate::math::{Iso3, Joints, Translation3, Vector3, wrap_pi};
 use crate::model::Cell;
 
 use super::ik::{CellIk, Config};
@@ -343,4 +343,43 @@ fn per_target(ik: &CellIk, targets: &CycleTargets, scratch: &mut Scratch) -> Cyc
         tried: 0,
         direct_clear: false,
     }
+}
+
+/// The branch the cell's IK seeds (`targets.seeds`) agree on: the seed project's numeric
+/// IK (BFGS) from each seed, matched to the analytic solution it converges to; `Some`
+/// when every seed converges inside the limits and all land on one branch (the same
+/// rule `verify`'s seed check reports on).
+pub fn seed_branch(ik: &CellIk) -> Option<Branch> {
+    let cell = ik.cell();
+    let mut shared: Option<Branch> = None;
+    let mut any = false;
+    for (name, seed) in &cell.targets.seeds {
+        let pose = if name == "pick" {
+            cell.pick_pose_world()
+        } else if let Some(b) = cell.bins.iter().find(|b| &b.id == name) {
+            cell.drop_pose_world(b)
+        } else {
+            continue;
+        };
+        let res = ik_bfgs(
+            &cell.robot,
+            &ik.base_from_flange(&pose),
+            seed,
+            &BfgsSettings::default(),
+        );
+        if !res.converged || !cell.robot.limits.contains(&res.q) {
+            return None;
+        }
+        let landed = ik
+            .solve(&pose, seed[5])
+            .iter()
+            .find(|s| (0..6).all(|i| wrap_pi(res.q[i] - s.q[i]).abs() < 1e-4))
+            .map(|s| s.branch)?;
+        if shared.is_some_and(|b| b != landed) {
+            return None;
+        }
+        shared = Some(landed);
+        any = true;
+    }
+    if any { shared } else { None }
 }

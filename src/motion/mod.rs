@@ -5,6 +5,8 @@
 //!   branch.
 //! - [`config`]: the configuration of every cycle target, chosen jointly for the whole
 //!   cycle.
+//! - [`cycle`]: the certified cycle ([`CyclePlan`]): every move planned, timed and
+//!   certified on the path it follows; what `verify` reports and the simulation runs.
 //! - [`profile`]: time parametrisation (time-optimal synchronised profiles, blended
 //!   multi-waypoint paths, and the 3-4-5 quintic kept for comparison).
 //! - [`path`]: continuous collision certification of joint-space segments and paths
@@ -13,13 +15,15 @@
 //!   collides.
 
 pub mod config;
+pub mod cycle;
 mod error;
 pub mod ik;
 pub mod path;
 pub mod planner;
 pub mod profile;
 
-pub use config::{CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs};
+pub use config::{CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs, seed_branch};
+pub use cycle::{CycleMove, CyclePlan, MoveMethod, PLAN_SEED, Timing};
 pub use error::MotionError;
 pub use ik::{CellIk, Config, joint_dist_rad};
 pub use path::{

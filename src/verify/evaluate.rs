@@ -7,15 +7,15 @@ use serde::{Deserialize, Serialize};
 use crate::collision::Scratch;
 use crate::math::{Joints, Point3};
 use crate::model::Cell;
-use crate::sim::min_duration_s;
 use crate::workspace::max_reach_m;
 
 use super::layout::check_layout;
-use super::motion::{CycleTime, MoveCheck, check_move, lever_arms_m};
+use super::motion::{CycleTime, MoveCheck};
 use super::seeds::{SeedResult, check_seeds};
 use super::targets::{Target, TargetKind, cell_targets};
 use super::{CheckKind, Finding, Fixture, Margins, Outcome};
-use crate::motion::{CellIk, Config, CycleConfigs, CycleTargets, choose_configs};
+use crate::motion::path::lever_arms_m;
+use crate::motion::{CellIk, Config, CycleConfigs, CyclePlan};
 
 /// Joints 2–5 may change by at most this between the pick and a drop before the change
 /// counts as a reconfiguration (rad): π/2.
@@ -455,35 +455,21 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         ev.findings.extend(seed_findings);
     }
     let targets = cell_targets(cell);
-    let l = &cell.robot.limits;
-    let duration = |a: &Joints, b: &Joints| {
-        let d: Joints = std::array::from_fn(|i| b[i] - a[i]);
-        min_duration_s(&d, &l.speed_rad_s, &l.accel_rad_s2, 0.0)
-    };
-    let mut path_scratch = Scratch::default();
-    let mut clear = |a: &Joints, b: &Joints| {
-        let m = check_move(cell, col, &lever, ("", a), ("", b), &mut path_scratch);
-        m.passes(&cell.thresholds)
-    };
-    let plan = choose_configs(
-        &solver,
-        &CycleTargets::of_cell(cell),
-        shared,
-        &duration,
-        &mut clear,
-        &mut scratch,
-    );
+    // The certified cycle: the plan the simulation executes (seeds' branch preferred).
+    let _ = shared;
+    let cycle = CyclePlan::for_cell(&solver, &mut scratch);
+    let plan = &cycle.configs;
     ev.branch = plan.branch.map(|b| b.label().into());
     ev.branch_reason.clone_from(&plan.reason);
     for t in &targets {
-        let (row, f) = eval_target(&solver, &plan, t, &mut scratch);
+        let (row, f) = eval_target(&solver, plan, t, &mut scratch);
         ev.targets.push(row);
         ev.findings.extend(f);
         if stop_early && has_fail(&ev.findings) {
             return Ok(ev);
         }
     }
-    ev.findings.push(branch_finding(cell, &plan, &seeds));
+    ev.findings.push(branch_finding(cell, plan, &seeds));
     ev.seeds = seeds;
     if stop_early && has_fail(&ev.findings) {
         return Ok(ev);
@@ -492,47 +478,100 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
     // ⇄ each drop. The transfer goes straight from the pick approach to the drop pose,
     // as the simulation's controller does (its whole path is certified, so no stop
     // above the bin is needed); the bin approach is checked as a target only.
-    let legs = plan.moves(cell);
-    let t = &cell.thresholds;
-    for (from, to, a, b) in &legs {
-        let m = check_move(cell, col, &lever, (from, a), (to, b), &mut scratch);
-        let need_c = MoveCheck::required_m(t.clearance_m, m.step_bound_m);
-        let need_s = MoveCheck::required_m(t.self_clearance_m, m.step_bound_m);
+    for mv in &cycle.moves {
+        let m = MoveCheck::of(mv, col);
         let timing = format!(
-            "{:.2} s, slowest joint {} ({}-limited), {} checks ≤ {:.4} m apart",
-            m.duration_s, m.slowest_joint, m.limited_by, m.checks, m.step_bound_m
+            "{:.2} s, slowest joint {} ({}-limited), {} checks ≤ {:.4} m apart{}",
+            m.duration_s,
+            m.slowest_joint,
+            m.limited_by,
+            m.checks,
+            m.step_bound_m,
+            if m.deviation_m > 0.0 {
+                format!(", {:.4} m allowance for leaving the path", m.deviation_m)
+            } else {
+                String::new()
+            }
         );
-        let f = if let Some(c) = &m.first_contact {
+        let how = match m.method.as_str() {
+            "planned" => format!(
+                "planned around {} ({} waypoint{}, {}), ",
+                m.avoided_list(),
+                m.waypoints,
+                if m.waypoints == 1 { "" } else { "s" },
+                if m.blended {
+                    "blended, no stop"
+                } else {
+                    "stopping at each"
+                }
+            ),
+            _ => "direct, ".into(),
+        };
+        let f = if m.method == "blocked" {
+            let why = m
+                .first_contact
+                .as_ref()
+                .map(|c| format!("collision along the path: {c}"))
+                .or_else(|| {
+                    m.min_clearance_at.as_ref().map(|c| {
+                        format!(
+                            "clearance below the required {:.4} m: {c}",
+                            m.required_clearance_m
+                        )
+                    })
+                })
+                .unwrap_or_default();
             Finding::new(
                 CheckKind::Motion,
                 m.id(),
                 Outcome::Fail,
-                format!("move {}: collision along the path: {c}", m.id()),
+                format!(
+                    "move {}: no collision-free path found within the {:.0} ms planning budget; in the direct path: {} ({why})",
+                    m.id(),
+                    m.plan_budget_ms.unwrap_or(0.0),
+                    m.avoided_list()
+                ),
+            )
+            .binding(why)
+        } else if let Some(c) = &m.first_contact {
+            Finding::new(
+                CheckKind::Motion,
+                m.id(),
+                Outcome::Fail,
+                format!("move {}: {how}collision along the path: {c}", m.id()),
             )
             .binding(c.clone())
-        } else if m.min_clearance_m.is_some_and(|c| c < need_c) {
+        } else if m
+            .min_clearance_m
+            .is_some_and(|c| c < m.required_clearance_m)
+        {
             let at = m.min_clearance_at.clone().unwrap_or_default();
             Finding::new(
                 CheckKind::Motion,
                 m.id(),
                 Outcome::Fail,
                 format!(
-                    "move {}: clearance along the path {:.4} m < {need_c:.4} m required: {at}",
+                    "move {}: {how}clearance along the path {:.4} m < {:.4} m required: {at}",
                     m.id(),
-                    m.min_clearance_m.unwrap_or(0.0)
+                    m.min_clearance_m.unwrap_or(0.0),
+                    m.required_clearance_m
                 ),
             )
             .binding(at)
-        } else if m.min_self_clearance_m.is_some_and(|c| c < need_s) {
+        } else if m
+            .min_self_clearance_m
+            .is_some_and(|c| c < m.required_self_clearance_m)
+        {
             let at = m.min_self_clearance_at.clone().unwrap_or_default();
             Finding::new(
                 CheckKind::Motion,
                 m.id(),
                 Outcome::Fail,
                 format!(
-                    "move {}: self-clearance along the path {:.4} m < {need_s:.4} m required: {at}",
+                    "move {}: {how}self-clearance along the path {:.4} m < {:.4} m required: {at}",
                     m.id(),
-                    m.min_self_clearance_m.unwrap_or(0.0)
+                    m.min_self_clearance_m.unwrap_or(0.0),
+                    m.required_self_clearance_m
                 ),
             )
             .binding(at)
@@ -542,7 +581,7 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
                 m.id(),
                 Outcome::Pass,
                 format!(
-                    "move {}: collision-free, clearance ≥ {:.3} m; {timing}",
+                    "move {}: {how}collision-free, clearance ≥ {:.3} m; {timing}",
                     m.id(),
                     m.min_clearance_m.unwrap_or(f64::INFINITY)
                 ),
@@ -550,7 +589,8 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         };
         let f = if f.outcome == Outcome::Fail {
             let body = m
-                .min_clearance_body
+                .blocking_body
+                .or(m.min_clearance_body)
                 .and_then(|b| Fixture::of_body(cell, &col.bodies()[b].kind));
             f.fixture(body)
         } else {
@@ -618,6 +658,7 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
             slowest,
         });
     }
+    let t = &cell.thresholds;
     if complete && !ev.cycles.is_empty() {
         let mean_s = ev.cycles.iter().map(|c| c.cycle_s).sum::<f64>() / ev.cycles.len() as f64;
         let arm = 60.0 / mean_s;

@@ -25,8 +25,16 @@ pub const MAX_OFFSET_M: f64 = 1.5;
 /// Directions per ring.
 pub const DIRECTIONS: usize = 16;
 
+/// Planning budget (ms) of a candidate's moves: a candidate re-runs every check, and a
+/// move no path serves would spend the cell's whole budget on each of hundreds of
+/// candidates. With less budget the search can only miss fixes, never suggest one the
+/// cell's own budget would refuse (a path found within less is found within more: the
+/// planner's search is the same, cut earlier).
+pub const FIX_PLAN_BUDGET_MS: u64 = 10;
+
 fn passes(cell: &Cell, fixture: Fixture, dx: f64, dy: f64) -> bool {
-    let moved = fixture.moved(cell, dx, dy);
+    let mut moved = fixture.moved(cell, dx, dy);
+    moved.motion.plan_budget_ms = moved.motion.plan_budget_ms.min(FIX_PLAN_BUDGET_MS);
     evaluate(&moved, true).is_ok_and(|ev| ev.findings.iter().all(|f| f.outcome != Outcome::Fail))
 }
 

@@ -11,11 +11,17 @@
 //!    slack, clearance, self-clearance, manipulability, singularity distances, branch.
 //! 4. **branch**: one IK branch serves pick and every drop, no wrist flip, joints 2–5
 //!    change by at most [`RECONFIG_MAX_RAD`] between pick and drop.
-//! 5. **motion** ([`motion`]): every move of the cycle (home → pick approach once; then
-//!    per colour pick approach → pick → retreat → drop → pick approach, the simulation
-//!    controller's cycle) as a 3-4-5 quintic, timed to the joint limits, collision-checked at a step bounded by `path_check_step_m` (the
-//!    bound is documented there); **cycle**: cycle time per colour and the throughput
-//!    bound `60 / mean cycle` against `throughput_min_per_min`.
+//! 5. **motion** ([`motion`], from [`crate::motion::CyclePlan`]): every move of the
+//!    cycle (home → pick approach once; then per colour pick approach → pick → retreat →
+//!    drop → pick approach, the cycle the simulation executes): direct when the straight
+//!    joint-space segment is clear, else planned around what blocks it (RRT-Connect within
+//!    `[motion] plan_budget_ms`), timed with the cell's profile (time-optimal by default,
+//!    or the 3-4-5 quintic) and certified on the path it follows at a step bounded by
+//!    `path_check_step_m` plus the allowance for blends (the bound is documented in
+//!    [`crate::motion::path`]); a move with no path within the budget fails, naming the
+//!    bodies that block it. **cycle**: cycle time per colour, the arm's bound
+//!    `60 / mean cycle`, the producer's rate, and the throughput bound (the lower of the
+//!    two) against `throughput_min_per_min`.
 //! 6. **simulation** ([`simulation`]): the pick-and-place simulation for a set time;
 //!    throughput and accuracy against the thresholds (`skipped` with `--no-sim`).
 //!
@@ -23,9 +29,9 @@
 //! is to blame, a suggested fix ([`fix`]): the smallest floor-plane translation of it
 //! that makes every geometric check pass.
 //!
-//! ## JSON schema (`celldesign verify --format json`), `schema = "celldesign.verify/1"`
+//! ## JSON schema (`celldesign verify --format json`), `schema = "celldesign.verify/2"`
 //! ```text
-//! { "schema": "celldesign.verify/1",
+//! { "schema": "celldesign.verify/2",
 //!   "outcome": "pass" | "fail" | "error",          // worst over the cells
 //!   "cells": [                                     // one per cell argument, in order
 //!     { "source": str, "outcome": "error", "error": str }          // invalid input, or:
@@ -46,10 +52,18 @@
 //!                                   "singularity_wrist", "singularity_elbow",
 //!                                   "singularity_shoulder_m", "singularity",
 //!                                   "singularity_binding" } } ],   // every key present, null when not computed
-//!       "moves": [ { "from", "to", "duration_s", "slowest_joint", "limited_by",
-//!                    "max_delta_rad", "checks", "step_bound_m", "min_clearance_m",
-//!                    "min_clearance_at", "min_self_clearance_m", "min_self_clearance_at",
-//!                    "first_contact" } ],
+//!       "moves": [ { "from", "to",
+//!                    "method": "direct"|"planned"|"blocked",
+//!                    "waypoints": int,                  // interior waypoints of a planned path
+//!                    "path_rad": [[6 × f64]],           // the planned path, ends included; [] otherwise
+//!                    "blended": bool,                   // planned path timed without stops
+//!                    "avoided": [str],                  // bodies blocking the direct path
+//!                    "plan_budget_ms": f64|null,        // spent without a path (blocked)
+//!                    "duration_s", "slowest_joint", "limited_by": "speed"|"acceleration"|"jerk",
+//!                    "max_delta_rad", "checks", "step_bound_m", "deviation_m",
+//!                    "required_clearance_m", "required_self_clearance_m",
+//!                    "min_clearance_m", "min_clearance_at", "min_self_clearance_m",
+//!                    "min_self_clearance_at", "first_contact" } ],
 //!       "cycles": [ { "color", "bin", "moves", "motion_s", "actuation_s", "cycle_s", "slowest" } ],
 //!       "arm_bound_per_min": f64|null,             // 60 / mean cycle
 //!       "producer_rate_per_min": f64,              // 60 / producer.interval
@@ -90,7 +104,7 @@ pub use finding::{CheckKind, Finding, Outcome};
 pub use fix::{MAX_OFFSET_M, suggest_fix};
 pub use fixture::{Fixture, describe_offset};
 pub use margins::{MARGIN_KEYS, Margins};
-pub use motion::{CycleTime, MoveCheck, cartesian_bound_m, check_move, lever_arms_m};
+pub use motion::{CycleTime, MoveCheck};
 pub use report::{CellReport, SCHEMA, Section, VerifyReport};
 pub use seeds::{SeedResult, check_seeds};
 pub use simulation::{SimSetting, SimSummary, certify};

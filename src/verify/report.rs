@@ -78,7 +78,7 @@ pub struct VerifyReport {
 }
 
 /// The JSON schema id.
-pub const SCHEMA: &str = "celldesign.verify/1";
+pub const SCHEMA: &str = "celldesign.verify/2";
 
 fn f_opt(v: Option<f64>, scale: f64, d: usize) -> String {
     v.map_or("—".into(), |x| format!("{:.*}", d, x * scale))

@@ -1,0 +1,505 @@
+//! The certified cycle: the configurations ([`super::config`]), one timed, certified
+//! trajectory per move, and what `verify` reports and the simulation executes.
+//!
+//! ## A move
+//! 1. **Direct** when the straight joint-space segment is clear: a point-to-point move
+//!    with the cell's profile ([`ProfileKind`]: time-optimal by default, or the 3-4-5
+//!    quintic). A time-synchronised time-optimal move leaves the straight segment by at
+//!    most [`Trajectory::max_deviation_rad`] per joint, so it is certified on the
+//!    segment with that allowance ([`certify_polyline_within`]); when the allowance
+//!    does not fit, the move is re-timed on the straight line
+//!    ([`Synchronisation::Straight`], zero deviation) and certified again.
+//! 2. **Planned** when the direct segment is blocked: RRT-Connect in joint space
+//!    ([`super::planner`]) with the cell's budget (`[motion] plan_budget_ms`) and a
+//!    fixed seed per move, so the same cell gives the same path. The path is timed
+//!    with blends ([`PathTrajectory::new`]: the arm does not stop at the waypoints) and
+//!    certified on its polyline with the blends' deviation allowance; if that does not
+//!    fit, it stops at the waypoints ([`PathTrajectory::with_stops`]), which is
+//!    certified on the polyline itself.
+//! 3. **Blocked** when the planner finds no path within the budget: the direct move is
+//!    kept (so the cycle can still be timed) with its failing certificate, the
+//!    blocking bodies and the budget spent.
+//!
+//! A move and its reverse share their geometry: the reverse of a planned path is the
+//! same path backwards, so each pair is planned once.
+
+use crate::collision::Scratch;
+use crate::kinematics::Branch;
+use crate::math::Joints;
+use crate::model::Cell;
+
+use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
+use super::ik::CellIk;
+use super::path::{
+    SegmentCheck, certify_polyline_within, certify_timed, lever_arms_m, segment_free,
+};
+use super::planner::{NoPathReason, PlanBudget, PlanOutcome, PlanRequest, plan};
+use super::profile::{
+    LimitKind, MotionLimits, PathTrajectory, ProfileKind, PtpMove, Synchronisation, Trajectory,
+    point_to_point,
+};
+
+/// Seed of the planner's random numbers for the `k`-th distinct move of a cycle.
+pub const PLAN_SEED: u64 = 0x9e37_79b9;
+
+/// How a move gets from its start to its goal.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MoveMethod {
+    /// The straight joint-space segment.
+    Direct,
+    /// A planned path around what blocks the straight segment.
+    Planned {
+        /// The path, start and goal included.
+        waypoints: Vec<Joints>,
+        /// Whether it is timed with blends (no stop at the interior waypoints).
+        blended: bool,
+    },
+    /// No collision-free path found within the budget.
+    Blocked {
+        /// The budget spent (ms).
+        budget_ms: f64,
+        /// Why.
+        reason: NoPathReason,
+    },
+}
+
+impl MoveMethod {
+    /// `direct`, `planned` or `blocked`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Self::Direct => "direct",
+            Self::Planned { .. } => "planned",
+            Self::Blocked { .. } => "blocked",
+        }
+    }
+
+    /// Interior waypoints of a planned path (0 otherwise).
+    pub fn interior_waypoints(&self) -> usize {
+        match self {
+            Self::Planned { waypoints, .. } => waypoints.len().saturating_sub(2),
+            _ => 0,
+        }
+    }
+}
+
+/// One move of the cycle: timed, and certified on the path it actually follows.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CycleMove {
+    /// Start target id (`home`, `pick/approach`, `pick`, `bin:<id>/drop`).
+    pub from: String,
+    /// Goal target id.
+    pub to: String,
+    /// How.
+    pub method: MoveMethod,
+    /// The timed trajectory.
+    pub trajectory: Trajectory,
+    /// The slowest joint (0-based) and the limit that sets its time (for a path: of its
+    /// slowest segment).
+    pub limiting: (usize, LimitKind),
+    /// The certificate of the path the trajectory follows (for a blocked move: of the
+    /// direct segment).
+    pub cert: SegmentCheck,
+    /// Cell bodies (indices into the collision model's bodies) that block the direct
+    /// segment: what a planned path avoids, or what blocks a blocked move.
+    pub avoided: Vec<usize>,
+}
+
+impl CycleMove {
+    /// `from -> to`.
+    pub fn id(&self) -> String {
+        format!("{} -> {}", self.from, self.to)
+    }
+
+    /// Duration (s).
+    pub fn duration_s(&self) -> f64 {
+        self.trajectory.duration_s()
+    }
+
+    /// `true` when the move is certified collision-free with every clearance.
+    pub fn certified(&self) -> bool {
+        !matches!(self.method, MoveMethod::Blocked { .. }) && self.cert.passes()
+    }
+}
+
+/// The motion limits and profile of a cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timing {
+    /// Speed, acceleration, jerk.
+    pub limits: MotionLimits,
+    /// The profile.
+    pub kind: ProfileKind,
+}
+
+impl Timing {
+    /// The cell's (`[robot]` limits, `[motion] profile`).
+    pub fn of_cell(cell: &Cell) -> Self {
+        Self {
+            limits: MotionLimits::of_cell(cell),
+            kind: cell.motion.profile.into(),
+        }
+    }
+
+    /// The point-to-point move `a → b`.
+    pub fn ptp(&self, a: &Joints, b: &Joints) -> Trajectory {
+        point_to_point(self.kind, *a, *b, &self.limits)
+    }
+
+    /// Duration of the point-to-point move `a → b` (s).
+    pub fn duration_s(&self, a: &Joints, b: &Joints) -> f64 {
+        match self.kind {
+            ProfileKind::TimeOptimal => PtpMove::new(*a, *b, &self.limits).duration_s(),
+            ProfileKind::Quintic => self.ptp(a, b).duration_s(),
+        }
+    }
+
+    /// The straight-line variant of a point-to-point move (zero deviation).
+    fn straight(&self, a: &Joints, b: &Joints) -> Trajectory {
+        match self.kind {
+            ProfileKind::TimeOptimal => Trajectory::Ptp(PtpMove::with_sync(
+                *a,
+                *b,
+                &self.limits,
+                Synchronisation::Straight,
+            )),
+            ProfileKind::Quintic => self.ptp(a, b),
+        }
+    }
+
+    /// A path through `waypoints`: blended, or with stops.
+    pub fn path(&self, waypoints: &[Joints], blended: bool) -> Trajectory {
+        let p = if blended {
+            PathTrajectory::new(waypoints, &self.limits)
+        } else {
+            PathTrajectory::with_stops(waypoints, &self.limits)
+        };
+        // The limits come from a validated cell and the waypoints are finite joint
+        // values, so the profile cannot refuse them; a straight move is the fallback.
+        match p {
+            Ok(p) => Trajectory::Path(p),
+            Err(_) => self.straight(&waypoints[0], &waypoints[waypoints.len() - 1]),
+        }
+    }
+
+    /// The slowest joint and its limit of a trajectory: for a path, of its slowest
+    /// segment timed on its own.
+    pub fn limiting(&self, t: &Trajectory) -> (usize, LimitKind) {
+        if let Some(l) = t.limiting(&self.limits) {
+            return l;
+        }
+        match t {
+            Trajectory::Path(p) => p
+                .waypoints()
+                .windows(2)
+                .map(|w| PtpMove::new(w[0], w[1], &self.limits))
+                .max_by(|a, b| a.duration_s().total_cmp(&b.duration_s()))
+                .map_or((0, LimitKind::Speed), |m| m.limiting()),
+            _ => (0, LimitKind::Speed),
+        }
+    }
+}
+
+/// The cycle: configurations and moves, certified.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CyclePlan {
+    /// The chosen configurations.
+    pub configs: CycleConfigs,
+    /// Every move of the cycle ([`CycleConfigs::moves`] order).
+    pub moves: Vec<CycleMove>,
+    /// Lever arms of the path-check bound (m).
+    pub lever_m: [f64; 6],
+    /// The timing it was built with.
+    pub timing: Timing,
+}
+
+impl CyclePlan {
+    /// Chooses the configurations and plans, times and certifies every move of the
+    /// cycle. `forced`: the branch the seeds agree on, preferred when it serves every
+    /// target.
+    pub fn new(ik: &CellIk, forced: Option<Branch>, scratch: &mut Scratch) -> Self {
+        let cell = ik.cell();
+        let col = ik.col();
+        let t = &cell.thresholds;
+        let lever_m = lever_arms_m(col);
+        let timing = Timing::of_cell(cell);
+        let margin_m = t
+            .clearance_m
+            .max(t.self_clearance_m)
+            .max(0.5 * t.path_check_step_m);
+        let duration = |a: &Joints, b: &Joints| timing.duration_s(a, b);
+        let mut path_scratch = Scratch::default();
+        let mut clear = |a: &Joints, b: &Joints| {
+            segment_free(
+                col,
+                &lever_m,
+                a,
+                b,
+                margin_m,
+                t.path_check_step_m,
+                &mut path_scratch,
+            )
+        };
+        let configs = choose_configs(
+            ik,
+            &CycleTargets::of_cell(cell),
+            forced,
+            &duration,
+            &mut clear,
+            scratch,
+        );
+        let mut moves: Vec<CycleMove> = Vec::new();
+        for (k, (from, to, a, b)) in configs.moves(cell).into_iter().enumerate() {
+            // The reverse of a move already planned: the same path backwards.
+            let reverse = moves
+                .iter()
+                .find(|m| m.from == to && m.to == from)
+                .map(|m| reversed(m, &timing, ik, &lever_m, scratch));
+            let m = reverse.unwrap_or_else(|| {
+                plan_move(ik, &lever_m, &timing, (from, to), (&a, &b), k, scratch)
+            });
+            moves.push(m);
+        }
+        Self {
+            configs,
+            moves,
+            lever_m,
+            timing,
+        }
+    }
+
+    /// [`CyclePlan::new`] preferring the branch the cell's seeds agree on
+    /// ([`seed_branch`]): the plan `verify` certifies and the simulation executes.
+    pub fn for_cell(ik: &CellIk, scratch: &mut Scratch) -> Self {
+        Self::new(ik, seed_branch(ik), scratch)
+    }
+
+    /// The move `from -> to`.
+    pub fn find(&self, from: &str, to: &str) -> Option<&CycleMove> {
+        self.moves.iter().find(|m| m.from == from && m.to == to)
+    }
+
+    /// The trajectory that executes `mv` from `start` to `goal` instead of its own
+    /// endpoints (the simulation's corrections of the certified configurations): the
+    /// certified trajectory itself when the endpoints are its own, else the same method
+    /// (the straight segment, or the planned path with its ends moved) re-timed.
+    pub fn retarget(&self, mv: &CycleMove, start: &Joints, goal: &Joints) -> Trajectory {
+        let same = |a: &Joints, b: &Joints| (0..6).all(|i| (a[i] - b[i]).abs() <= 1e-12);
+        if same(start, &mv.trajectory.start()) && same(goal, &mv.trajectory.goal()) {
+            return mv.trajectory.clone();
+        }
+        match &mv.method {
+            MoveMethod::Planned { waypoints, blended } => {
+                let mut w = waypoints.clone();
+                let n = w.len();
+                w[0] = *start;
+                w[n - 1] = *goal;
+                self.timing.path(&w, *blended)
+            }
+            _ => match &mv.trajectory {
+                Trajectory::Ptp(p) if !p.is_straight() => self.timing.ptp(start, goal),
+                Trajectory::Ptp(_) => self.timing.straight(start, goal),
+                _ => self.timing.ptp(start, goal),
+            },
+        }
+    }
+}
+
+fn certify(
+    ik: &CellIk,
+    lever_m: &[f64; 6],
+    waypoints: &[Joints],
+    deviation_rad: &Joints,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
+    let t = &ik.cell().thresholds;
+    certify_polyline_within(
+        ik.col(),
+        lever_m,
+        waypoints,
+        deviation_rad,
+        t.clearance_m,
+        t.self_clearance_m,
+        t.path_check_step_m,
+        scratch,
+    )
+}
+
+/// The certificate of a trajectory that follows `waypoints` within its
+/// [`Trajectory::max_deviation_rad`]: on the polyline with the deviation allowance, or,
+/// when that allowance does not fit, on the timed trajectory itself
+/// ([`certify_timed`]: samples in time, no allowance needed).
+fn certify_trajectory(
+    ik: &CellIk,
+    lever_m: &[f64; 6],
+    timing: &Timing,
+    waypoints: &[Joints],
+    tr: &Trajectory,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
+    let dev = tr.max_deviation_rad();
+    let cert = certify(ik, lever_m, waypoints, &dev, scratch);
+    if cert.passes() || dev.iter().all(|d| *d == 0.0) {
+        return cert;
+    }
+    let t = &ik.cell().thresholds;
+    let timed = certify_timed(
+        ik.col(),
+        lever_m,
+        |t_s| tr.sample(t_s).q,
+        tr.duration_s(),
+        &timing.limits.speed_rad_s,
+        t.clearance_m,
+        t.self_clearance_m,
+        t.path_check_step_m,
+        scratch,
+    );
+    if timed.passes() { timed } else { cert }
+}
+
+/// A timed, certified point-to-point move on the straight segment `a → b`: the
+/// profile's move when its deviation fits, else the straight-line timing.
+fn direct(
+    ik: &CellIk,
+    lever_m: &[f64; 6],
+    timing: &Timing,
+    a: &Joints,
+    b: &Joints,
+    scratch: &mut Scratch,
+) -> (Trajectory, SegmentCheck) {
+    let tr = timing.ptp(a, b);
+    let cert = certify_trajectory(ik, lever_m, timing, &[*a, *b], &tr, scratch);
+    if cert.passes() || tr.max_deviation_rad().iter().all(|d| *d == 0.0) {
+        return (tr, cert);
+    }
+    let tr = timing.straight(a, b);
+    let cert = certify(ik, lever_m, &[*a, *b], &[0.0; 6], scratch);
+    (tr, cert)
+}
+
+fn plan_move(
+    ik: &CellIk,
+    lever_m: &[f64; 6],
+    timing: &Timing,
+    (from, to): (String, String),
+    (a, b): (&Joints, &Joints),
+    k: usize,
+    scratch: &mut Scratch,
+) -> CycleMove {
+    let cell = ik.cell();
+    let t = &cell.thresholds;
+    let (tr, cert) = direct(ik, lever_m, timing, a, b, scratch);
+    let mut mv = CycleMove {
+        from,
+        to,
+        method: MoveMethod::Direct,
+        limiting: timing.limiting(&tr),
+        trajectory: tr,
+        avoided: cert.blocking.clone(),
+        cert,
+    };
+    if mv.cert.passes() {
+        mv.avoided.clear();
+        return mv;
+    }
+    let base_m = t.clearance_m.max(t.self_clearance_m);
+    let budget = PlanBudget {
+        budget_ms: cell.motion.plan_budget_ms as f64,
+    };
+    let request = |clearance_m: f64, seed: u64| PlanRequest {
+        col: ik.col(),
+        lever_m,
+        limits: &cell.robot.limits,
+        start: *a,
+        goal: *b,
+        clearance_m,
+        step_m: t.path_check_step_m,
+        budget,
+        seed,
+    };
+    let seed = PLAN_SEED.wrapping_add(k as u64);
+    match plan(&request(base_m, seed), scratch) {
+        PlanOutcome::Direct => mv,
+        PlanOutcome::Planned {
+            waypoints, avoided, ..
+        } => {
+            let (tr, cert, blended) = timed_path(ik, lever_m, timing, &waypoints, scratch);
+            mv.limiting = timing.limiting(&tr);
+            mv.trajectory = tr;
+            mv.cert = cert;
+            mv.method = MoveMethod::Planned { waypoints, blended };
+            mv.avoided = avoided;
+            mv
+        }
+        PlanOutcome::NoPath {
+            blocking,
+            budget_ms,
+            reason,
+            ..
+        } => {
+            mv.method = MoveMethod::Blocked { budget_ms, reason };
+            if !blocking.is_empty() {
+                mv.avoided = blocking;
+            }
+            mv
+        }
+    }
+}
+
+/// The blended timing of a planned path when its certificate with the blends'
+/// allowance passes, else the timing with stops.
+fn timed_path(
+    ik: &CellIk,
+    lever_m: &[f64; 6],
+    timing: &Timing,
+    waypoints: &[Joints],
+    scratch: &mut Scratch,
+) -> (Trajectory, SegmentCheck, bool) {
+    let blended = |t: &Trajectory| matches!(t, Trajectory::Path(p) if p.is_blended());
+    let tr = timing.path(waypoints, true);
+    let cert = certify_trajectory(ik, lever_m, timing, waypoints, &tr, scratch);
+    if cert.passes() || !blended(&tr) {
+        let b = blended(&tr);
+        return (tr, cert, b);
+    }
+    let tr = timing.path(waypoints, false);
+    let cert = certify_trajectory(ik, lever_m, timing, waypoints, &tr, scratch);
+    (tr, cert, false)
+}
+
+/// The reverse of a move: the same geometry backwards, re-timed (rest-to-rest profiles
+/// are symmetric, so the certificate is the same path's).
+fn reversed(
+    m: &CycleMove,
+    timing: &Timing,
+    ik: &CellIk,
+    lever_m: &[f64; 6],
+    scratch: &mut Scratch,
+) -> CycleMove {
+    let (a, b) = (m.trajectory.goal(), m.trajectory.start());
+    let (method, trajectory, cert) = match &m.method {
+        MoveMethod::Planned { waypoints, .. } => {
+            let w: Vec<Joints> = waypoints.iter().rev().copied().collect();
+            let (tr, cert, blended) = timed_path(ik, lever_m, timing, &w, scratch);
+            (
+                MoveMethod::Planned {
+                    waypoints: w,
+                    blended,
+                },
+                tr,
+                cert,
+            )
+        }
+        other => {
+            let (tr, cert) = direct(ik, lever_m, timing, &a, &b, scratch);
+            (other.clone(), tr, cert)
+        }
+    };
+    CycleMove {
+        from: m.to.clone(),
+        to: m.from.clone(),
+        method,
+        limiting: timing.limiting(&trajectory),
+        trajectory,
+        cert,
+        avoided: m.avoided.clone(),
+    }
+}
