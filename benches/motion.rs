@@ -13,6 +13,8 @@
 //!   [`celldesign::motion::CHECKS_PER_MS`].
 //! - `planner/direct`: the same transfer without the wall (one free segment test).
 //! - `path/certify_segment`: the full certificate of that transfer.
+//! - `verify/evaluate_default_cell`: `verify --no-sim` on the default cell through the
+//!   library (target ≤ 2 s); `verify/cycle_plan_default_cell`: the certified cycle alone.
 
 use std::hint::black_box;
 
@@ -189,5 +191,25 @@ fn bench_planner(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_profile, bench_planner);
+/// `verify --no-sim` on the default cell, through the library: every geometric check,
+/// the configuration choice, and the certified cycle (target ≤ 2 s). Also the cycle
+/// plan alone (configuration choice, moves, certification).
+fn bench_verify(c: &mut Criterion) {
+    let cell = default_cell();
+    let mut g = c.benchmark_group("verify");
+    g.sample_size(10);
+    g.bench_function("evaluate_default_cell", |b| {
+        b.iter(|| celldesign::verify::evaluate(black_box(&cell), false).unwrap())
+    });
+    let ik = celldesign::motion::CellIk::new(&cell).unwrap();
+    g.bench_function("cycle_plan_default_cell", |b| {
+        b.iter(|| {
+            let mut scratch = celldesign::collision::Scratch::default();
+            celldesign::motion::CyclePlan::for_cell(black_box(&ik), &mut scratch)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_profile, bench_planner, bench_verify);
 criterion_main!(benches);

@@ -136,61 +136,6 @@ fn default_cell_moves_are_time_optimal_and_the_arm_bound_is_at_least_14_per_min(
     assert_eq!(bound, arm.min(producer));
 }
 
-/// The simulation executes the cycle `verify` certified: its wait pose is the certified
-/// pick approach (the same configuration `verify` reports), and every pre-grasp and
-/// grasp configuration it commands is on the certified branch, on the same turn of each
-/// joint as the certified configuration (vision only shifts the grasp by centimetres).
-#[test]
-fn every_simulated_pre_grasp_is_on_the_certified_branch() {
-    use celldesign::kinematics::world_from_tcp;
-    use celldesign::math::wrap_pi;
-    use celldesign::motion::{CellIk, joint_dist_rad};
-    use celldesign::sim::{SimOptions, simulate};
-
-    let cell = celldesign::spec::default_cell();
-    let ev = evaluate(&cell, false).unwrap();
-    let certified = |id: &str| {
-        ev.targets
-            .iter()
-            .find(|t| t.id == id)
-            .and_then(|t| t.q_rad)
-            .unwrap()
-    };
-    let mut o = SimOptions::for_cell(&cell);
-    o.duration_s = 60.0;
-    o.seed = 1;
-    let run = simulate(&cell, &o).unwrap();
-    let m = &run.motion;
-    assert_eq!(m.pick_approach, certified("pick/approach"));
-    assert_eq!(m.pick, certified("pick"));
-    let branch = m.branch.expect("the default cell has a cycle branch");
-    assert_eq!(ev.branch.as_deref(), Some(branch.label()));
-    let ik = CellIk::new(&cell).unwrap();
-    assert!(m.pre_grasp.len() >= 8, "{} picks", m.pre_grasp.len());
-    let branch_of = |q: &[f64; 6]| {
-        let pose = world_from_tcp(&cell.robot, q, &cell.tool.flange_from_tcp);
-        ik.solve(&pose, q[5])
-            .iter()
-            .find(|s| (0..6).all(|i| wrap_pi(s.q[i] - q[i]).abs() < 1e-6))
-            .map(|s| s.branch)
-    };
-    let mut worst: f64 = 0.0;
-    for (pre, grasp) in &m.pre_grasp {
-        assert_eq!(branch_of(pre), Some(branch), "{pre:?}");
-        assert_eq!(branch_of(grasp), Some(branch), "{grasp:?}");
-        worst = worst
-            .max(joint_dist_rad(pre, &m.pick_approach))
-            .max(joint_dist_rad(grasp, &m.pick));
-    }
-    // Centimetres of shift: a few degrees per joint, never a turn.
-    assert!(worst < 0.3, "{worst} rad from the certified configuration");
-    // Every move of a pick cycle is one of the certified cycle's (4 for the vacuum cup).
-    assert!(
-        m.certified_moves + m.corrected_moves >= 4 * m.pre_grasp.len(),
-        "{m:?}"
-    );
-}
-
 /// The findings of `verify --no-sim` on a test cell, and its exit code.
 fn verify_cell(rel: &str) -> (i32, String) {
     let o = run(&["verify", "--no-sim", repo(rel).to_str().unwrap()]);

@@ -10,17 +10,15 @@ use crate::kinematics::world_from_tcp;
 use crate::math::{Iso3, Joints, Point3, Translation3, UnitQuaternion, Vector3};
 use crate::model::{Cell, GripperKind, PartColor};
 
-use std::sync::Arc;
-
 use super::accounting::{self, Ledger, Observation};
 use super::observer::ContactObserver;
-use super::perception::{CubeState, Perception, PickTarget, fold_quarter_turn, top_face_axes};
+use super::perception::{
+    AnalyticIk, CubeState, IkSolver, Perception, PickTarget, fold_quarter_turn, top_face_axes,
+};
 use super::producer::PartSequence;
 use super::report::*;
+use super::trajectory::QuinticMove;
 use super::world::World;
-use crate::kinematics::Branch;
-use crate::motion::profile::Trajectory;
-use crate::motion::{CellIk, Config, CyclePlan};
 
 /// Why a simulation cannot run.
 #[derive(Debug, thiserror::Error)]
@@ -116,33 +114,11 @@ pub struct SimRun {
     pub report: SimReport,
     /// Images per pick, when asked for.
     pub frames: Vec<PickFrames>,
-    /// The motion the controller executed, against the certified cycle.
-    pub motion: MotionTrace,
-}
-
-/// What the controller commanded, for comparison with the certified cycle
-/// ([`crate::motion::CyclePlan`], the plan `verify` certifies).
-#[derive(Clone, Debug, PartialEq)]
-pub struct MotionTrace {
-    /// The certified cycle's branch (`None` when no single branch serves every target).
-    pub branch: Option<Branch>,
-    /// The certified pick approach (rad).
-    pub pick_approach: Joints,
-    /// The certified pick (rad).
-    pub pick: Joints,
-    /// Per pick cycle: the pre-grasp (above the detected cube) and grasp
-    /// configurations commanded (rad).
-    pub pre_grasp: Vec<(Joints, Joints)>,
-    /// Moves executed with the certified trajectory itself (nominal endpoints).
-    pub certified_moves: usize,
-    /// Moves re-timed for corrected endpoints (the same method, shifted ends).
-    pub corrected_moves: usize,
 }
 
 #[derive(Clone, Debug)]
 enum Action {
-    /// A trajectory (shared: the queue is cloned as it runs).
-    Move(Arc<Trajectory>),
+    Move(QuinticMove),
     Dwell(f64),
     Grip,
     /// RG2: the fingers have closed; hold the part ([`World::hold_fingers`]).
@@ -204,17 +180,13 @@ pub fn drop_offset_m(inner_size_m: [f64; 2], cube_size_m: f64, k: usize) -> Vect
 fn reachable_drop_cells(
     cell: &Cell,
     collision: &crate::collision::CollisionModel,
-    ik: &CellIk,
-    plan: &CyclePlan,
+    ik: &mut dyn IkSolver,
+    q_wait: &Joints,
 ) -> Result<std::collections::BTreeMap<String, Vec<Vector3<f64>>>, SimError> {
     let mut scratch = crate::collision::Scratch::default();
     let mut out = std::collections::BTreeMap::new();
     let s = cell.producer.cube_size_m;
-    for (bin, (_, certified)) in cell.bins.iter().zip(&plan.configs.bins) {
-        let unreachable = || SimError::Unreachable {
-            target: bin.id.clone(),
-        };
-        let certified = certified.ok_or_else(unreachable)?;
+    for bin in &cell.bins {
         let n = {
             let n_of = |w: f64| ((w / (1.2 * s)).floor() as usize).max(1);
             n_of(bin.inner_size_m[0]) * n_of(bin.inner_size_m[1])
@@ -227,21 +199,38 @@ fn reachable_drop_cells(
                 Translation3::from(base.translation.vector + bin.world_from_bin.rotation * offset),
                 base.rotation,
             );
-            // On the certified branch, near the certified drop (the controller's
-            // correction), and free of collision.
-            let ok = certified.branch.map_or(Some(certified.q), |b| {
-                ik.nearest_on_branch(&drop, b, &certified.q)
+            let ok = ik.solve(&drop, q_wait).is_some_and(|q| {
+                !collision.in_collision(&q, &mut scratch)
+                    && ik
+                        .solve(
+                            &Iso3::from_parts(
+                                Translation3::from(q_wait_point(cell)),
+                                base.rotation,
+                            ),
+                            &q,
+                        )
+                        .is_some()
             });
-            if ok.is_some_and(|q| !collision.in_collision(&q, &mut scratch)) {
+            if ok {
                 cells.push(offset);
             }
         }
         if cells.is_empty() {
+            if ik.solve(&base, q_wait).is_none() {
+                return Err(SimError::Unreachable {
+                    target: bin.id.clone(),
+                });
+            }
             cells.push(Vector3::zeros());
         }
         out.insert(bin.id.clone(), cells);
     }
     Ok(out)
+}
+
+/// The wait point over the pick point (world, m).
+fn q_wait_point(cell: &Cell) -> Vector3<f64> {
+    cell.pick_pose_world().translation.vector + Vector3::z() * cell.targets.approach_height_m
 }
 
 fn gcd(a: usize, b: usize) -> usize {
@@ -330,10 +319,8 @@ pub fn simulate_with(
             duration_s: opts.duration_s,
         });
     }
-    let ik = CellIk::new(cell).map_err(|_| SimError::UnsupportedRobot)?;
-    let mut scratch = crate::collision::Scratch::default();
-    let plan = CyclePlan::for_cell(&ik, &mut scratch);
-    Simulation::new(cell, opts, ik, plan)?.run(perception, progress)
+    let mut ik = AnalyticIk::new(cell).ok_or(SimError::UnsupportedRobot)?;
+    Simulation::new(cell, opts, &mut ik)?.run(perception, &mut ik, progress)
 }
 
 /// Runs the simulation with the default perception (the camera pipeline) and IK.
@@ -347,9 +334,6 @@ pub fn simulate(cell: &Cell, opts: &SimOptions) -> Result<SimRun, SimError> {
 
 struct Simulation<'c> {
     cell: &'c Cell,
-    ik: CellIk<'c>,
-    cycle_plan: CyclePlan,
-    trace: MotionTrace,
     opts: SimOptions,
     world: World,
     sensors: Sensors,
@@ -401,41 +385,30 @@ struct Simulation<'c> {
 }
 
 impl<'c> Simulation<'c> {
-    fn new(
-        cell: &'c Cell,
-        opts: &SimOptions,
-        ik: CellIk<'c>,
-        cycle_plan: CyclePlan,
-    ) -> Result<Self, SimError> {
-        let cfg = &cycle_plan.configs;
-        let unreachable = |target: &str| SimError::Unreachable {
-            target: target.into(),
-        };
-        let pa = cfg.pick_approach.ok_or_else(|| unreachable("wait"))?;
-        let pick = cfg.pick.ok_or_else(|| unreachable("pick"))?;
-        for (b, (_, d)) in cell.bins.iter().zip(&cfg.bins) {
-            d.ok_or_else(|| unreachable(&b.id))?;
+    fn new(cell: &'c Cell, opts: &SimOptions, ik: &mut dyn IkSolver) -> Result<Self, SimError> {
+        let home = cell.targets.home;
+        let wait_pose = Self::pose_at(
+            cell,
+            &(cell.pick_pose_world().translation.vector
+                + Vector3::z() * cell.targets.approach_height_m)
+                .into(),
+            0.0,
+        );
+        let q_wait = ik.solve(&wait_pose, &home).ok_or(SimError::Unreachable {
+            target: "wait".into(),
+        })?;
+        for b in &cell.bins {
+            ik.solve(&cell.drop_pose_world(b), &q_wait)
+                .ok_or_else(|| SimError::Unreachable {
+                    target: b.id.clone(),
+                })?;
         }
-        // The wait pose is the certified pick approach: the steady-state cycle starts
-        // and ends there, as `verify` times it.
-        let q_wait = pa.q;
-        let trace = MotionTrace {
-            branch: cfg.branch,
-            pick_approach: pa.q,
-            pick: pick.q,
-            pre_grasp: Vec::new(),
-            certified_moves: 0,
-            corrected_moves: 0,
-        };
         let collision = crate::collision::CollisionModel::new(cell)?;
-        let drop_cells = reachable_drop_cells(cell, &collision, &ik, &cycle_plan)?;
+        let drop_cells = reachable_drop_cells(cell, &collision, ik, &q_wait)?;
         let world = World::new(cell, &collision, opts.gripper, &q_wait);
         let delay_steps = (cell.faults.controller_latency_s / cell.sim.dt_s).round() as usize;
         Ok(Self {
             cell,
-            ik,
-            cycle_plan,
-            trace,
             opts: opts.clone(),
             world,
             sensors: Sensors::new(cell),
@@ -487,6 +460,7 @@ impl<'c> Simulation<'c> {
     fn run(
         mut self,
         perception: &mut dyn Perception,
+        ik: &mut dyn IkSolver,
         progress: &mut dyn FnMut(f64),
     ) -> Result<SimRun, SimError> {
         let wall = Instant::now();
@@ -497,7 +471,7 @@ impl<'c> Simulation<'c> {
         for step in 0..n_steps {
             self.produce();
             self.sense();
-            self.control(perception);
+            self.control(perception, ik);
             self.command();
             self.world.step();
             steps += 1;
@@ -611,13 +585,13 @@ impl<'c> Simulation<'c> {
             .collect()
     }
 
-    fn control(&mut self, perception: &mut dyn Perception) {
+    fn control(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
         let t = self.t();
         if self.mode == Mode::Idle {
             if t < self.detect_backoff_until_s || !self.cube_ready() {
                 return;
             }
-            self.start_cycle(perception);
+            self.start_cycle(perception, ik);
             return;
         }
         // The vacuum's pressure switch drops while carrying: the part is gone.
@@ -646,7 +620,7 @@ impl<'c> Simulation<'c> {
                     let s = m.sample(t - t0);
                     self.q_ref = s.q;
                     self.qd_ref = s.qd;
-                    t - t0 >= m.duration_s()
+                    t - t0 >= m.duration_s
                 }
                 Action::Dwell(d) => t - t0 >= *d,
                 Action::Grip => {
@@ -680,36 +654,9 @@ impl<'c> Simulation<'c> {
         }
     }
 
-    /// A direct move with the cell's profile (recovery moves outside the cycle).
-    fn move_to(&mut self, from: &Joints, to: &Joints) -> Action {
-        Action::Move(Arc::new(self.cycle_plan.timing.ptp(from, to)))
-    }
-
-    /// The certified move `from -> to` of the cycle, executed from `start` to `goal`:
-    /// the certified trajectory itself for its own endpoints, else the same method with
-    /// the corrected ends ([`CyclePlan::retarget`]).
-    fn cycle_move(&mut self, from: &str, to: &str, start: &Joints, goal: &Joints) -> Action {
-        let t = match self.cycle_plan.find(from, to) {
-            Some(mv) => {
-                let t = self.cycle_plan.retarget(mv, start, goal);
-                if t == mv.trajectory {
-                    self.trace.certified_moves += 1;
-                } else {
-                    self.trace.corrected_moves += 1;
-                }
-                t
-            }
-            None => self.cycle_plan.timing.ptp(start, goal),
-        };
-        Action::Move(Arc::new(t))
-    }
-
-    /// A pose's configuration on the certified branch of `certified`, nearest to it.
-    fn on_branch(&self, pose: &Iso3, certified: &Config) -> Option<Joints> {
-        match certified.branch {
-            Some(b) => self.ik.nearest_on_branch(pose, b, &certified.q),
-            None => Some(certified.q),
-        }
+    fn move_to(&mut self, from: &Joints, to: &Joints) -> QuinticMove {
+        let l = &self.cell.robot.limits;
+        QuinticMove::timed(*from, *to, &l.speed_rad_s, &l.accel_rad_s2, 0.05)
     }
 
     fn fail(&mut self, kind: &str) {
@@ -767,7 +714,7 @@ impl<'c> Simulation<'c> {
         self.ledger.rejected(self.world.time_s(), i, &at);
     }
 
-    fn start_cycle(&mut self, perception: &mut dyn Perception) {
+    fn start_cycle(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
         let t = self.t();
         if self.cycle.is_none() {
             let mut c = Cycle {
@@ -806,7 +753,7 @@ impl<'c> Simulation<'c> {
             c.log.bin = Some(bin.id.clone());
             c.step("target", t);
         }
-        let plan = self.plan(&target, bin.id.clone());
+        let plan = self.plan(&target, bin.id.clone(), ik);
         let Some(mut plan) = plan else {
             self.failures.ik_attempts += 1;
             self.fail("ik");
@@ -840,13 +787,12 @@ impl<'c> Simulation<'c> {
         self.mode = Mode::Busy;
     }
 
-    /// The cycle for one detected cube: the certified cycle, with the grasp (and the
-    /// retreat above it) moved to where vision saw the cube and the drop to the bin's
-    /// next free cell, each corrected on the certified branch nearest the certified
-    /// configuration ([`CellIk::nearest_on_branch`]). The vacuum cup descends from the
-    /// wait pose straight to the grasp, as the certified pick approach → pick move
-    /// does; the RG2 first turns to the cube's yaw above it.
-    fn plan(&mut self, target: &PickTarget, bin_id: String) -> Option<VecDeque<Action>> {
+    fn plan(
+        &mut self,
+        target: &PickTarget,
+        bin_id: String,
+        ik: &mut dyn IkSolver,
+    ) -> Option<VecDeque<Action>> {
         let cell = self.cell;
         let g = &cell.tool.gripper;
         let (yaw, grasp_depth_m) = match self.opts.gripper {
@@ -863,8 +809,7 @@ impl<'c> Simulation<'c> {
         let pre_p = target.top_world + Vector3::z() * cell.targets.approach_height_m;
         let grasp = Self::pose_at(cell, &grasp_p, yaw);
         let pre = Self::pose_at(cell, &pre_p, yaw);
-        let bi = cell.bins.iter().position(|b| b.id == bin_id)?;
-        let bin = &cell.bins[bi];
+        let bin = cell.bins.iter().find(|b| b.id == bin_id)?;
         let k = self.drops_per_bin.entry(bin.id.clone()).or_insert(0);
         let offset = self.drop_cells[&bin.id][*k % self.drop_cells[&bin.id].len()];
         *k += 1;
@@ -873,38 +818,37 @@ impl<'c> Simulation<'c> {
             Translation3::from(drop.translation.vector + bin.world_from_bin.rotation * offset),
             drop.rotation,
         );
-        let cfg = &self.cycle_plan.configs;
-        let (pa, p, d) = (cfg.pick_approach?, cfg.pick?, cfg.bins[bi].1?);
-        let q_pre = self.on_branch(&pre, &pa)?;
-        let q_grasp = self.on_branch(&grasp, &p)?;
-        let q_drop = self.on_branch(&drop, &d)?;
-        let q_wait = pa.q;
-        self.trace.pre_grasp.push((q_pre, q_grasp));
+        let q_pre = ik.solve(&pre, &self.q_ref)?;
+        let q_grasp = ik.solve(&grasp, &q_pre)?;
+        let q_drop = ik.solve(&drop, &q_pre)?;
+        let q_wait = ik.solve(
+            &Self::pose_at(
+                cell,
+                &(cell.pick_pose_world().translation.vector
+                    + Vector3::z() * cell.targets.approach_height_m)
+                    .into(),
+                0.0,
+            ),
+            &q_drop,
+        )?;
         self.grasp_pose = Some(grasp);
         let settle = cell.sim.settle_time_s;
         let act = g.actuation_time_s;
         let q0 = self.q_ref;
-        let drop_id = format!("bin:{}/drop", bin.id);
-        let (pa_id, p_id) = ("pick/approach", "pick");
         let mut a = VecDeque::new();
-        match self.opts.gripper {
-            GripperKind::Vacuum => a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_grasp)),
-            GripperKind::Rg2 => {
-                a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_pre));
-                a.push_back(self.cycle_move(pa_id, p_id, &q_pre, &q_grasp));
-            }
-        }
+        a.push_back(Action::Move(self.move_to(&q0, &q_pre)));
+        a.push_back(Action::Move(self.move_to(&q_pre, &q_grasp)));
         a.push_back(Action::Dwell(settle));
         a.push_back(Action::Grip);
         a.push_back(Action::Dwell(act));
         a.push_back(Action::HoldGrip);
-        a.push_back(self.cycle_move(p_id, pa_id, &q_grasp, &q_pre));
+        a.push_back(Action::Move(self.move_to(&q_grasp, &q_pre)));
         a.push_back(Action::Verify);
-        a.push_back(self.cycle_move(pa_id, &drop_id, &q_pre, &q_drop));
+        a.push_back(Action::Move(self.move_to(&q_pre, &q_drop)));
         a.push_back(Action::Dwell(settle));
         a.push_back(Action::Release);
         a.push_back(Action::Dwell(act));
-        a.push_back(self.cycle_move(&drop_id, pa_id, &q_drop, &q_wait));
+        a.push_back(Action::Move(self.move_to(&q_drop, &q_wait)));
         a.push_back(Action::Finish);
         self.q_wait = q_wait;
         Some(a)
@@ -1064,7 +1008,7 @@ impl<'c> Simulation<'c> {
         self.queue.push_back(Action::Release);
         self.queue
             .push_back(Action::Dwell(self.cell.tool.gripper.actuation_time_s));
-        self.queue.push_back(back);
+        self.queue.push_back(Action::Move(back));
         self.queue.push_back(Action::Finish);
     }
 
@@ -1367,7 +1311,6 @@ impl<'c> Simulation<'c> {
         SimRun {
             report,
             frames: self.frames,
-            motion: self.trace,
         }
     }
 }
