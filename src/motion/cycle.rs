@@ -1,5 +1,6 @@
 //! The certified cycle: the configurations ([`super::config`]), one timed, certified
-//! trajectory per move, and what `verify` reports and the simulation executes.
+//! trajectory per move: what `verify` reports (and, once its controller is switched
+//! over, what the simulation executes: [`CyclePlan::retarget`] is its interface).
 //!
 //! ## A move
 //! 1. **Direct** when the straight joint-space segment is clear: a point-to-point move
@@ -267,7 +268,7 @@ impl CyclePlan {
     }
 
     /// [`CyclePlan::new`] preferring the branch the cell's seeds agree on
-    /// ([`seed_branch`]): the plan `verify` certifies and the simulation executes.
+    /// ([`seed_branch`]): the plan `verify` certifies.
     pub fn for_cell(ik: &CellIk, scratch: &mut Scratch) -> Self {
         Self::new(ik, seed_branch(ik), scratch)
     }

@@ -6,7 +6,7 @@
 //! - [`config`]: the configuration of every cycle target, chosen jointly for the whole
 //!   cycle.
 //! - [`cycle`]: the certified cycle ([`CyclePlan`]): every move planned, timed and
-//!   certified on the path it follows; what `verify` reports and the simulation runs.
+//!   certified on the path it follows; what `verify` reports.
 //! - [`profile`]: time parametrisation (time-optimal synchronised profiles, blended
 //!   multi-waypoint paths, and the 3-4-5 quintic kept for comparison).
 //! - [`path`]: continuous collision certification of joint-space segments and paths

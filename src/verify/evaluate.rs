@@ -455,7 +455,7 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         ev.findings.extend(seed_findings);
     }
     let targets = cell_targets(cell);
-    // The certified cycle: the plan the simulation executes (seeds' branch preferred).
+    // The certified cycle (the seeds' branch preferred).
     let _ = shared;
     let cycle = CyclePlan::for_cell(&solver, &mut scratch);
     let plan = &cycle.configs;
