@@ -13,8 +13,8 @@
 //!    change by at most [`RECONFIG_MAX_RAD`] between pick and drop.
 //! 5. **motion** ([`motion`], from [`crate::motion::CyclePlan`]): every move of the
 //!    cycle (home → pick approach once; then per colour pick approach → pick → retreat →
-//!    drop → pick approach, the sequence the simulation's controller runs): direct when the straight
-//!    joint-space segment is clear, else planned around what blocks it (RRT-Connect within
+//!    drop → pick approach, the sequence the simulation's controller runs): direct when
+//!    the straight joint-space segment is clear, else planned around what blocks it (RRT-Connect within
 //!    `[motion] plan_budget_ms`), timed with the cell's profile (time-optimal by default,
 //!    or the 3-4-5 quintic) and certified on the path it follows at a step bounded by
 //!    `path_check_step_m` plus the allowance for blends (the bound is documented in
