@@ -96,6 +96,7 @@ mod seeds;
 mod simulation;
 mod targets;
 
+pub use crate::motion::path::{cartesian_bound_m, lever_arms_m};
 pub use baseline::{ABS_FLOOR, compare as compare_baseline};
 pub use camera_view::camera_view;
 pub use error::VerifyError;
