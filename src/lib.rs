@@ -17,6 +17,7 @@ pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod motion;
+pub mod optimize;
 pub mod report;
 pub mod sim;
 pub mod spec;

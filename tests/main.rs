@@ -6,6 +6,7 @@ mod kinematics;
 mod motion;
 mod motion_planner;
 mod motion_profile;
+mod optimize;
 mod sim;
 mod tolerance;
 mod verify;

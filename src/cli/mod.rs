@@ -10,6 +10,7 @@ mod common;
 mod fk;
 mod ik;
 mod merge;
+mod optimize;
 mod simulate;
 mod tolerance;
 mod verify;
@@ -65,6 +66,9 @@ pub enum Command {
     /// Certify cells: reach, margins, IK seeds, collision-free motions, cycle time,
     /// simulation; exit 0 pass, 1 a check failed, 2 invalid input.
     Verify(verify::VerifyArgs),
+    /// Search fixture placements for the shortest cycle with every static check passing;
+    /// write the edited cell file.
+    Optimize(optimize::OptimizeArgs),
     /// Combine `verify --tolerance --shard` outputs into the report of the whole run.
     Merge(merge::MergeArgs),
 }
@@ -96,6 +100,7 @@ pub fn main() -> ExitCode {
         Command::Vision(a) => vision::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::Optimize(a) => optimize::run(a),
         Command::Merge(a) => merge::run(a),
     });
     let result = match result {

@@ -11,9 +11,9 @@ use crate::math::Point3;
 use crate::workspace::{ReachClass, ReachMap, VoxelGrid};
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The bundled font is a valid TrueType file (checked by the tests); if it

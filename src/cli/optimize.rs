@@ -1,0 +1,364 @@
+//! `celldesign optimize CELL --out NEW.toml`: search placements of the chosen fixtures
+//! for the shortest mean cycle with every static check passing, write the edited cell
+//! file and a top view of both layouts; or `--evaluate CANDIDATES.jsonl` to score given
+//! placements as JSON lines. See [`crate::optimize`].
+
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::Status;
+use super::common::{Format, check_writable, write_atomic};
+use crate::optimize::{Budget, Placement, Problem, Region, Score, Vary, optimize, top_view};
+
+/// Arguments of `optimize`.
+#[derive(Debug, clap::Args)]
+pub struct OptimizeArgs {
+    /// The cell file (TOML).
+    pub cell: PathBuf,
+    /// What may move, comma-separated: `bins` (x, y, yaw each), `robot` (base x, y,
+    /// yaw), `camera` (x, y, with its mount).
+    #[arg(long, default_value = "bins", value_name = "LIST")]
+    pub vary: String,
+    /// Floor region the moved fixtures must stay in, `x0,y0,x1,y1` (m). Default: the
+    /// layout's bounding box grown by 0.5 m.
+    #[arg(long, value_name = "X0,Y0,X1,Y1", allow_hyphen_values = true)]
+    pub region: Option<String>,
+    /// Where to write the optimised cell file (only the changed keys are edited).
+    #[arg(long, value_name = "NEW.toml", required_unless_present = "evaluate")]
+    pub out: Option<PathBuf>,
+    /// The top view of both layouts (PNG). Default: `--out` with extension `.png`.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+    /// Nelder–Mead restarts (the first from the given layout).
+    #[arg(long, default_value_t = 4)]
+    pub restarts: usize,
+    /// Iterations per restart.
+    #[arg(long, default_value_t = 120)]
+    pub iterations: u64,
+    /// Score the placements in this JSON-lines file instead of searching; print one
+    /// JSON line per candidate.
+    #[arg(long, value_name = "CANDIDATES.jsonl", conflicts_with = "out")]
+    pub evaluate: Option<PathBuf>,
+    /// Output format of the search summary (text or json).
+    #[arg(long, value_enum, default_value_t = Format::Text)]
+    pub format: Format,
+}
+
+fn parse_vary(s: &str) -> anyhow::Result<Vec<Vary>> {
+    s.split(',')
+        .map(str::trim)
+        .filter(|x| !x.is_empty())
+        .map(|x| {
+            Vary::from_name(x).with_context(|| {
+                format!(
+                    "--vary: unknown fixture `{x}`; allowed: bins, robot, camera (comma-separated)"
+                )
+            })
+        })
+        .collect::<anyhow::Result<Vec<_>>>()
+        .and_then(|v| {
+            if v.is_empty() {
+                bail!("--vary: give at least one of bins, robot, camera")
+            }
+            Ok(v)
+        })
+}
+
+fn parse_region(s: &str) -> anyhow::Result<Region> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .with_context(|| format!("--region `{s}`: expected four numbers x0,y0,x1,y1 (m)"))?;
+    let [x0, y0, x1, y1] = v.as_slice() else {
+        bail!(
+            "--region `{s}`: expected four numbers x0,y0,x1,y1 (m), got {}",
+            v.len()
+        );
+    };
+    if !v.iter().all(|x| x.is_finite()) || x0 >= x1 || y0 >= y1 {
+        bail!("--region `{s}`: x0 < x1 and y0 < y1 required (finite numbers, m)");
+    }
+    Ok(Region {
+        min_m: [*x0, *y0],
+        max_m: [*x1, *y1],
+    })
+}
+
+/// One line of a candidates file.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Candidate {
+    id: Option<serde_json::Value>,
+    /// bin id → `[x_m, y_m, yaw_deg]`.
+    #[serde(default)]
+    bins: std::collections::BTreeMap<String, [f64; 3]>,
+    robot: Option<[f64; 3]>,
+    camera: Option<[f64; 2]>,
+}
+
+/// One line of `--evaluate`'s output.
+#[derive(Debug, Serialize)]
+struct Scored<'a> {
+    id: serde_json::Value,
+    line: usize,
+    placement: &'a Placement,
+    #[serde(flatten)]
+    score: &'a Score,
+}
+
+fn evaluate_file(args: &OptimizeArgs, problem: &Problem, path: &Path) -> anyhow::Result<Status> {
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot read the candidates `{}`", path.display()))?;
+    let mut cands = Vec::new();
+    for (k, line) in std::io::BufReader::new(file).lines().enumerate() {
+        let line = line?;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let c: Candidate = serde_json::from_str(&line).with_context(|| {
+            format!(
+                "`{}` line {}: expected {{\"id\": …, \"bins\": {{\"<id>\": [x, y, yaw_deg]}}, \"robot\": [x, y, yaw_deg], \"camera\": [x, y]}}",
+                path.display(),
+                k + 1
+            )
+        })?;
+        let mut p = Placement::of(&problem.cell, &[]);
+        for (id, v) in &c.bins {
+            if !problem.cell.bins.iter().any(|b| &b.id == id) {
+                bail!(
+                    "`{}` line {}: no bin `{id}` in `{}`",
+                    path.display(),
+                    k + 1,
+                    args.cell.display()
+                );
+            }
+            p.bins.push((id.clone(), *v));
+        }
+        p.robot = c.robot;
+        p.camera = c.camera;
+        cands.push((k + 1, c.id.unwrap_or(serde_json::Value::from(k + 1)), p));
+    }
+    let scores: Vec<Score> = cands.par_iter().map(|(_, _, p)| problem.score(p)).collect();
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    for ((line, id, p), s) in cands.iter().zip(&scores) {
+        let row = Scored {
+            id: id.clone(),
+            line: *line,
+            placement: p,
+            score: s,
+        };
+        writeln!(out, "{}", serde_json::to_string(&row)?)?;
+    }
+    out.flush()?;
+    Ok(Status::Ok)
+}
+
+fn fmt_opt(v: Option<f64>, scale: f64, unit: &str, digits: usize) -> String {
+    v.map_or_else(|| "—".into(), |x| format!("{:.*}{unit}", digits, x * scale))
+}
+
+fn table(problem: &Problem, before: &Score, after: &Score, p: &Placement) -> String {
+    let mut s = String::new();
+    let row = |s: &mut String, name: &str, a: String, b: String| {
+        *s += &format!("  {name:<14} {a:<26} {b}\n");
+    };
+    row(&mut s, "", "before".into(), "after".into());
+    let start = &problem.start;
+    for ((id, a), (_, b)) in start.bins.iter().zip(&p.bins) {
+        row(
+            &mut s,
+            &format!("bin {id}"),
+            format!("({:.3}, {:.3}) m {:.1}°", a[0], a[1], a[2]),
+            format!("({:.3}, {:.3}) m {:.1}°", b[0], b[1], b[2]),
+        );
+    }
+    if let (Some(a), Some(b)) = (start.robot, p.robot) {
+        row(
+            &mut s,
+            "robot base",
+            format!("({:.3}, {:.3}) m {:.1}°", a[0], a[1], a[2]),
+            format!("({:.3}, {:.3}) m {:.1}°", b[0], b[1], b[2]),
+        );
+    }
+    if let (Some(a), Some(b)) = (start.camera, p.camera) {
+        row(
+            &mut s,
+            "camera",
+            format!("({:.3}, {:.3}) m", a[0], a[1]),
+            format!("({:.3}, {:.3}) m", b[0], b[1]),
+        );
+    }
+    for (c, t) in &before.cycles_s {
+        let t2 = after
+            .cycles_s
+            .iter()
+            .find(|x| &x.0 == c)
+            .map(|x| format!("{:.2} s", x.1))
+            .unwrap_or_else(|| "—".into());
+        row(&mut s, &format!("cycle {c}"), format!("{t:.2} s"), t2);
+    }
+    row(
+        &mut s,
+        "mean cycle",
+        fmt_opt(before.mean_cycle_s, 1.0, " s", 2),
+        fmt_opt(after.mean_cycle_s, 1.0, " s", 2),
+    );
+    let ratio = match (before.arm_bound_per_min, after.arm_bound_per_min) {
+        (Some(a), Some(b)) if a > 0.0 => format!(" (×{:.2})", b / a),
+        _ => String::new(),
+    };
+    row(
+        &mut s,
+        "arm bound",
+        fmt_opt(before.arm_bound_per_min, 1.0, " cubes/min", 2),
+        fmt_opt(after.arm_bound_per_min, 1.0, " cubes/min", 2) + &ratio,
+    );
+    row(
+        &mut s,
+        "reach slack",
+        fmt_opt(before.worst.reach_slack_m, 1.0, " m", 3),
+        fmt_opt(after.worst.reach_slack_m, 1.0, " m", 3),
+    );
+    row(
+        &mut s,
+        "clearance",
+        fmt_opt(before.worst.clearance_m, 1.0, " m", 3),
+        fmt_opt(after.worst.clearance_m, 1.0, " m", 3),
+    );
+    row(
+        &mut s,
+        "path clearance",
+        fmt_opt(before.worst.path_clearance_m, 1.0, " m", 3),
+        fmt_opt(after.worst.path_clearance_m, 1.0, " m", 3),
+    );
+    row(
+        &mut s,
+        "joint slack",
+        fmt_opt(before.worst.joint_slack_rad, 1f64.to_degrees(), "°", 1),
+        fmt_opt(after.worst.joint_slack_rad, 1f64.to_degrees(), "°", 1),
+    );
+    let verdict = |x: &Score| {
+        if x.feasible {
+            "PASS".to_string()
+        } else {
+            format!("FAIL ({} failing)", x.failures.len().max(1))
+        }
+    };
+    row(&mut s, "static checks", verdict(before), verdict(after));
+    s
+}
+
+/// Runs `optimize`.
+pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
+    let vary = parse_vary(&args.vary)?;
+    let region = args.region.as_deref().map(parse_region).transpose()?;
+    if args.restarts == 0 || args.iterations == 0 {
+        bail!("--restarts and --iterations must be at least 1");
+    }
+    if args.format == Format::Csv {
+        bail!("optimize writes text or json, not csv");
+    }
+    let text = std::fs::read_to_string(&args.cell)
+        .with_context(|| format!("cannot read `{}`", args.cell.display()))?;
+    let file = args.cell.display().to_string();
+    let dir = args.cell.parent().map(Path::to_path_buf);
+    let problem = Problem::new(&text, &file, dir.as_deref(), &vary, region)
+        .with_context(|| format!("cannot optimise `{file}`"))?;
+    if let Some(c) = &args.evaluate {
+        return evaluate_file(args, &problem, c);
+    }
+    let out = args.out.clone().context("--out NEW.toml is required")?;
+    let plot = args
+        .plot
+        .clone()
+        .unwrap_or_else(|| out.with_extension("png"));
+    check_writable(&out)?;
+    check_writable(&plot)?;
+    let t0 = Instant::now();
+    let budget = Budget {
+        restarts: args.restarts,
+        iterations: args.iterations,
+    };
+    let best = optimize(&problem, budget);
+    let wall_s = t0.elapsed().as_secs_f64();
+    let names: Vec<&str> = problem.vary.iter().map(|v| v.name()).collect();
+    let r = &problem.region;
+    let mut status = Status::Ok;
+    let (new_text, new_cell) = problem.final_text(&best.placement)?;
+    let verified = crate::verify::evaluate(&new_cell, false)
+        .map(|ev| {
+            ev.findings
+                .iter()
+                .filter(|f| f.outcome == crate::verify::Outcome::Fail)
+                .map(|f| f.message.clone())
+                .collect::<Vec<_>>()
+        })
+        .unwrap_or_else(|e| vec![e.to_string()]);
+    if best.after.feasible && verified.is_empty() {
+        write_atomic(&out, new_text.as_bytes())?;
+        let png = top_view(
+            &problem.cell,
+            &new_cell,
+            &format!("{}: before (grey) and after (blue)", problem.cell.name),
+        )?;
+        write_atomic(&plot, &png)?;
+    } else {
+        status = Status::Problems;
+    }
+    if args.format == Format::Json {
+        let v = serde_json::json!({
+            "schema": "celldesign.optimize/1",
+            "cell": problem.cell.name,
+            "source": file,
+            "vary": names,
+            "region_m": [r.min_m[0], r.min_m[1], r.max_m[0], r.max_m[1]],
+            "evaluations": best.evaluations,
+            "wall_s": wall_s,
+            "before": { "placement": problem.start, "score": best.before },
+            "after": { "placement": best.placement, "score": best.after },
+            "written": (status == Status::Ok).then(|| out.display().to_string()),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(status);
+    }
+    println!(
+        "optimize {} ({file}): vary {}; region x [{:.2}, {:.2}] m, y [{:.2}, {:.2}] m",
+        problem.cell.name,
+        names.join(", "),
+        r.min_m[0],
+        r.max_m[0],
+        r.min_m[1],
+        r.max_m[1]
+    );
+    println!(
+        "  search         Nelder–Mead from {} starts + a polish: {} candidates scored in {wall_s:.1} s",
+        budget.restarts, best.evaluations
+    );
+    print!(
+        "{}",
+        table(&problem, &best.before, &best.after, &best.placement)
+    );
+    if status == Status::Ok {
+        let old: std::collections::HashSet<&str> = problem.text.lines().collect();
+        let changed = new_text.lines().filter(|l| !old.contains(l)).count();
+        println!(
+            "  wrote          {} ({changed} lines changed), top view {}",
+            out.display(),
+            plot.display()
+        );
+    } else {
+        println!(
+            "  result         no layout found where every static check passes; nothing written"
+        );
+        for f in best.after.failures.iter().chain(&verified).take(6) {
+            println!("    {f}");
+        }
+    }
+    Ok(status)
+}
