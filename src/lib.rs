@@ -18,6 +18,7 @@ pub mod math;
 pub mod model;
 pub mod motion;
 pub mod report;
+pub mod scene3d;
 pub mod sim;
 pub mod spec;
 pub mod verify;

@@ -7,4 +7,5 @@ mod motion;
 mod sim;
 mod verify;
 mod vision;
+mod visual;
 mod workspace;

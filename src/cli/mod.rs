@@ -11,6 +11,7 @@ mod fk;
 mod ik;
 mod simulate;
 mod verify;
+mod view;
 mod vision;
 mod workspace;
 
@@ -58,6 +59,9 @@ pub enum Command {
     Vision(vision::VisionArgs),
     /// Simulate the pick-and-place cell headless and report sorting metrics.
     Simulate(simulate::SimulateArgs),
+    /// Write the cell as a 3D scene (binary glTF): fixtures, camera frustum, targets,
+    /// the robot at home as a joint chain, optionally the reachable workspace.
+    View(view::ViewArgs),
     /// Certify cells: reach, margins, IK seeds, collision-free motions, cycle time,
     /// simulation; exit 0 pass, 1 a check failed, 2 invalid input.
     Verify(verify::VerifyArgs),
@@ -90,6 +94,7 @@ pub fn main() -> ExitCode {
         Command::Vision(a) => vision::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::View(a) => view::run(a),
     });
     let result = match result {
         Ok(r) => r,

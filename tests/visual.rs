@@ -1,0 +1,326 @@
+//! Seeing the cell: the glTF scene (`view`), its animations (`simulate --gltf`,
+//! `verify --gltf`), the video (`simulate --video`) and the HTML report.
+//!
+//! glTF files are read back with the `gltf` crate (an independent reader), node poses
+//! composed here from the file's numbers, and compared with the library's FK.
+
+use std::collections::BTreeMap;
+
+use celldesign::collision::{LinkId, cell_bodies};
+use celldesign::kinematics::{link_frames, world_from_tcp};
+use celldesign::math::{Iso3, Joints, Translation3, UnitQuaternion, Vector3};
+use celldesign::scene3d::srgb_to_linear;
+use nalgebra::Quaternion;
+
+use crate::cli::{run_in, stderr, stdout};
+
+/// A loaded `.glb`: the document, its binary chunk, and each node's parent.
+pub struct Loaded {
+    pub gltf: gltf::Gltf,
+    pub parent: BTreeMap<usize, usize>,
+}
+
+impl Loaded {
+    pub fn read(path: &std::path::Path) -> Self {
+        let bytes = std::fs::read(path).unwrap();
+        let gltf = gltf::Gltf::from_slice(&bytes).expect("a valid glTF the gltf crate loads");
+        let mut parent = BTreeMap::new();
+        for n in gltf.document.nodes() {
+            for c in n.children() {
+                assert!(
+                    parent.insert(c.index(), n.index()).is_none(),
+                    "node {} has two parents",
+                    c.index()
+                );
+            }
+        }
+        Self { gltf, parent }
+    }
+
+    pub fn node(&self, name: &str) -> gltf::Node<'_> {
+        let mut found = self
+            .gltf
+            .document
+            .nodes()
+            .filter(|n| n.name() == Some(name));
+        let n = found
+            .next()
+            .unwrap_or_else(|| panic!("no node named `{name}`"));
+        assert!(found.next().is_none(), "two nodes named `{name}`");
+        n
+    }
+
+    pub fn names(&self) -> Vec<String> {
+        self.gltf
+            .document
+            .nodes()
+            .filter_map(|n| n.name().map(String::from))
+            .collect()
+    }
+
+    pub fn parent_name(&self, name: &str) -> Option<String> {
+        let i = self.node(name).index();
+        let p = *self.parent.get(&i)?;
+        self.gltf
+            .document
+            .nodes()
+            .nth(p)
+            .and_then(|n| n.name().map(String::from))
+    }
+
+    pub fn blob(&self) -> &[u8] {
+        self.gltf.blob.as_deref().expect("a BIN chunk")
+    }
+
+    /// A node's own transform, with per-node overrides (animated values).
+    fn local(node: &gltf::Node<'_>, overrides: &BTreeMap<usize, Iso3>) -> Iso3 {
+        if let Some(x) = overrides.get(&node.index()) {
+            return *x;
+        }
+        let (t, r, s) = node.transform().decomposed();
+        assert_eq!(s, [1.0, 1.0, 1.0], "only cubes are scaled");
+        iso(t, r)
+    }
+
+    /// The pose of a node in glTF's root frame (y up), composed from the file's
+    /// numbers (in f64).
+    pub fn gltf_from_node(&self, name: &str, overrides: &BTreeMap<usize, Iso3>) -> Iso3 {
+        let nodes: Vec<gltf::Node<'_>> = self.gltf.document.nodes().collect();
+        let mut i = self.node(name).index();
+        let mut pose = Self::local(&nodes[i], overrides);
+        while let Some(&p) = self.parent.get(&i) {
+            pose = Self::local(&nodes[p], overrides) * pose;
+            i = p;
+        }
+        pose
+    }
+
+    /// The pose of a node in the cell's world (z up): the root's y-up conversion undone.
+    pub fn world_from_node(&self, name: &str, overrides: &BTreeMap<usize, Iso3>) -> Iso3 {
+        let root = self.node("world (z up)");
+        let (t, r, _) = root.transform().decomposed();
+        iso(t, r).inverse() * self.gltf_from_node(name, overrides)
+    }
+}
+
+pub fn iso(t: [f32; 3], r: [f32; 4]) -> Iso3 {
+    let q = UnitQuaternion::from_quaternion(Quaternion::new(
+        r[3] as f64,
+        r[0] as f64,
+        r[1] as f64,
+        r[2] as f64,
+    ));
+    Iso3::from_parts(Translation3::new(t[0] as f64, t[1] as f64, t[2] as f64), q)
+}
+
+/// Where each link primitive's frame is: (link node name, DH frame index).
+pub fn link_nodes() -> Vec<(&'static str, usize)> {
+    LinkId::ALL.iter().map(|l| (l.name(), l.frame())).collect()
+}
+
+/// Largest distance between the link nodes' origins and FK's frames (m), and between
+/// the `tcp` node and FK's TCP, for joints `q` with node overrides (animation).
+pub fn chain_error_m(
+    loaded: &Loaded,
+    cell: &celldesign::model::Cell,
+    q: &Joints,
+    overrides: &BTreeMap<usize, Iso3>,
+) -> f64 {
+    let frames = link_frames(&cell.robot, q);
+    let mut worst: f64 = 0.0;
+    for (name, frame) in link_nodes() {
+        let got = loaded.world_from_node(name, overrides);
+        let want = cell.robot.world_from_base * frames[frame];
+        // Compare the frame's origin and a point 1 m along each axis.
+        for p in [Vector3::zeros(), Vector3::x(), Vector3::y(), Vector3::z()] {
+            let e = (got * nalgebra::Point3::from(p) - want * nalgebra::Point3::from(p)).norm();
+            worst = worst.max(e);
+        }
+    }
+    let tcp = loaded.world_from_node("tcp", overrides);
+    let want = world_from_tcp(&cell.robot, q, &cell.tool.flange_from_tcp);
+    worst.max((tcp.translation.vector - want.translation.vector).norm())
+}
+
+fn write_cell_with_obstacles(dir: &std::path::Path) -> std::path::PathBuf {
+    // A tetrahedron STL (ASCII, millimetres) and a cylinder, away from the arm.
+    let stl = "solid t\n\
+        facet normal 0 0 -1\n outer loop\n vertex 0 0 0\n vertex 0 100 0\n vertex 100 0 0\n endloop\nendfacet\n\
+        facet normal 0 -1 0\n outer loop\n vertex 0 0 0\n vertex 100 0 0\n vertex 0 0 100\n endloop\nendfacet\n\
+        facet normal -1 0 0\n outer loop\n vertex 0 0 0\n vertex 0 0 100\n vertex 0 100 0\n endloop\nendfacet\n\
+        facet normal 1 1 1\n outer loop\n vertex 100 0 0\n vertex 0 100 0\n vertex 0 0 100\n endloop\nendfacet\n\
+        endsolid t\n";
+    std::fs::write(dir.join("tetra.stl"), stl).unwrap();
+    let mut toml = crate::cli::default_toml();
+    toml.push_str(
+        "\n[[obstacles]]\nid = \"guard\"\nshape = \"mesh\"\npath = \"tetra.stl\"\nscale = 0.001\nposition = [1.8, 1.8, 0.0]\n\
+         \n[[obstacles]]\nid = \"pillar\"\nshape = \"cylinder\"\nradius = 0.1\nheight = 1.0\nposition = [-1.8, 1.8, 0.5]\n",
+    );
+    let path = dir.join("cell.toml");
+    std::fs::write(&path, toml).unwrap();
+    path
+}
+
+#[test]
+fn view_writes_the_cell_and_the_robot_chain_as_gltf() {
+    let dir = tempfile::tempdir().unwrap();
+    let cell_path = write_cell_with_obstacles(dir.path());
+    let o = run_in(
+        dir.path(),
+        &["view", "--cell", "cell.toml", "--out", "out/cell.glb"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("out/cell.glb"), "{}", stdout(&o));
+    let loaded = Loaded::read(&dir.path().join("out/cell.glb"));
+    let cell = celldesign::spec::load_cell_file(&cell_path).unwrap();
+
+    // Every collision body is a node named by its id, with a mesh.
+    let bodies = cell_bodies(&cell).unwrap();
+    let names = loaded.names();
+    for b in &bodies {
+        let n = loaded.node(&b.id);
+        assert!(n.mesh().is_some(), "{} has no mesh", b.id);
+    }
+    for want in [
+        "conveyor/belt",
+        "conveyor/rail_left",
+        "conveyor/rail_right",
+        "camera/body",
+        "obstacle:guard",
+        "obstacle:pillar",
+        "view frustum",
+        "pick",
+        "robot base",
+        "flange",
+        "tcp",
+    ] {
+        assert!(
+            names.iter().any(|n| n == want),
+            "no node `{want}` in {names:?}"
+        );
+    }
+    for bin in &cell.bins {
+        loaded.node(&format!("bin:{}/floor", bin.id));
+        loaded.node(&format!("drop {}", bin.id));
+    }
+    // One mesh per body, per link, per marker, plus frustum and lens.
+    let meshes = loaded.gltf.document.meshes().count();
+    assert_eq!(
+        meshes,
+        bodies.len() + LinkId::ALL.len() + 1 + cell.bins.len() + 2
+    );
+    // The STL obstacle keeps its four triangles.
+    let guard = loaded.node("obstacle:guard").mesh().unwrap();
+    let prim = guard.primitives().next().unwrap();
+    assert_eq!(prim.indices().unwrap().count(), 12);
+
+    // The robot is a chain: joint i under frame i−1, frame i under joint i, each link
+    // under the frame it is fixed in.
+    for i in 1..=6 {
+        let prev = if i == 1 {
+            "robot base".to_string()
+        } else {
+            format!("frame {}", i - 1)
+        };
+        assert_eq!(loaded.parent_name(&format!("joint {i}")), Some(prev));
+        let frame = if i == 6 {
+            "flange".to_string()
+        } else {
+            format!("frame {i}")
+        };
+        assert_eq!(loaded.parent_name(&frame), Some(format!("joint {i}")));
+    }
+    for (name, frame) in link_nodes() {
+        let want = match frame {
+            0 => "robot base".to_string(),
+            6 => "flange".to_string(),
+            f => format!("frame {f}"),
+        };
+        assert_eq!(loaded.parent_name(name), Some(want), "{name}");
+    }
+    // At home, the chain composed from the file is FK (f32 storage: ≤ 1e-6 m).
+    let e = chain_error_m(&loaded, &cell, &cell.targets.home, &BTreeMap::new());
+    assert!(e < 1e-6, "chain vs FK at home: {e} m");
+    // A world point shows at glTF (x, z, −y): the stop point marker.
+    let pick = loaded.gltf_from_node("pick", &BTreeMap::new());
+    let p = cell.pick_pose_world().translation.vector;
+    let g = pick.translation.vector;
+    assert!(
+        (g - Vector3::new(p.x, p.z, -p.y)).norm() < 1e-6,
+        "{g} vs {p}"
+    );
+
+    // Materials: bins in their colour, belt dark grey, robot grey with blue joints.
+    let color_of = |node: &str| {
+        let m = loaded.node(node).mesh().unwrap();
+        let prim = m.primitives().next().unwrap();
+        let mat = prim.material();
+        (
+            mat.name().unwrap_or("").to_string(),
+            mat.pbr_metallic_roughness().base_color_factor(),
+        )
+    };
+    for bin in &cell.bins {
+        let (name, c) = color_of(&format!("bin:{}/wall+x", bin.id));
+        assert_eq!(name, format!("bin {}", bin.id));
+        let want = bin.color.rgb().map(srgb_to_linear);
+        assert_eq!([c[0], c[1], c[2]], want, "{name}");
+    }
+    let (name, belt) = color_of("conveyor/belt");
+    assert_eq!(name, "belt");
+    assert!(belt[..3].iter().all(|&c| c < 0.05), "belt {belt:?}");
+    let (name, grey) = color_of("upper arm");
+    assert_eq!(name, "robot grey");
+    assert!(grey[..3].iter().all(|&c| c > 0.5), "robot grey {grey:?}");
+    let (name, blue) = color_of("elbow");
+    assert_eq!(name, "robot joint blue");
+    assert!(blue[2] > blue[0] + 0.2, "joint blue {blue:?}");
+}
+
+#[test]
+fn view_workspace_adds_the_reachable_voxels_coloured_by_index() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_in(
+        dir.path(),
+        &[
+            "view",
+            "--workspace",
+            "--resolution",
+            "0.15",
+            "--directions",
+            "8",
+            "--out",
+            "ws.glb",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stdout(&o).contains("boundary voxels"), "{}", stdout(&o));
+    let loaded = Loaded::read(&dir.path().join("ws.glb"));
+    let cell = celldesign::spec::default_cell();
+    let mesh = loaded.node("reachability").mesh().unwrap();
+    let prim = mesh.primitives().next().unwrap();
+    let reader = prim.reader(|_| Some(loaded.blob()));
+    let positions: Vec<[f32; 3]> = reader.read_positions().unwrap().collect();
+    let colors: Vec<[f32; 3]> = reader.read_colors(0).unwrap().into_rgb_f32().collect();
+    assert!(positions.len() > 1000, "{} vertices", positions.len());
+    assert_eq!(colors.len(), positions.len());
+    // Voxel corners lie within the arm's reach of the shoulder (plus a voxel diagonal).
+    let shoulder = cell.robot.world_from_base
+        * nalgebra::Point3::from(Vector3::from(cell.robot.shoulder_base_m()));
+    let reach = celldesign::workspace::max_reach_m(&cell.robot, &cell.tool.flange_from_tcp);
+    for p in &positions {
+        let d = (nalgebra::Point3::new(p[0] as f64, p[1] as f64, p[2] as f64) - shoulder).norm();
+        assert!(
+            d <= reach + 0.15 * 3f64.sqrt(),
+            "vertex {p:?} {d} m from the shoulder"
+        );
+    }
+    // The colour varies with the index: not one colour for all.
+    let distinct: std::collections::BTreeSet<[u32; 3]> =
+        colors.iter().map(|c| c.map(f32::to_bits)).collect();
+    assert!(distinct.len() >= 3, "{} distinct colours", distinct.len());
+
+    let bad = run_in(dir.path(), &["view", "--workspace", "--resolution", "0"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(stderr(&bad).contains("--resolution"), "{}", stderr(&bad));
+}
