@@ -324,3 +324,280 @@ fn view_workspace_adds_the_reachable_voxels_coloured_by_index() {
     assert_eq!(bad.status.code(), Some(2));
     assert!(stderr(&bad).contains("--resolution"), "{}", stderr(&bad));
 }
+
+/// One animation channel as read back: node index, property, key times and values.
+pub struct ReadChannel {
+    pub node: usize,
+    pub property: gltf::animation::Property,
+    pub times: Vec<f32>,
+    pub values: Vec<Vec<f32>>,
+    pub step: bool,
+}
+
+pub fn channels(loaded: &Loaded, anim: &gltf::Animation<'_>) -> Vec<ReadChannel> {
+    use gltf::animation::util::ReadOutputs;
+    anim.channels()
+        .map(|ch| {
+            let reader = ch.reader(|_| Some(loaded.blob()));
+            let times: Vec<f32> = reader.read_inputs().unwrap().collect();
+            let values: Vec<Vec<f32>> = match reader.read_outputs().unwrap() {
+                ReadOutputs::Translations(t) => t.map(|v| v.to_vec()).collect(),
+                ReadOutputs::Rotations(r) => r.into_f32().map(|v| v.to_vec()).collect(),
+                ReadOutputs::Scales(s) => s.map(|v| v.to_vec()).collect(),
+                ReadOutputs::MorphTargetWeights(_) => panic!("no morph targets"),
+            };
+            assert_eq!(times.len(), values.len());
+            ReadChannel {
+                node: ch.target().node().index(),
+                property: ch.target().property(),
+                step: ch.sampler().interpolation() == gltf::animation::Interpolation::Step,
+                times,
+                values,
+            }
+        })
+        .collect()
+}
+
+/// The joint nodes' rotation channels, joint 1 first.
+fn joint_channels<'a>(loaded: &Loaded, chans: &'a [ReadChannel]) -> Vec<&'a ReadChannel> {
+    (1..=6)
+        .map(|i| {
+            let node = loaded.node(&format!("joint {i}")).index();
+            chans
+                .iter()
+                .find(|c| c.node == node && c.property == gltf::animation::Property::Rotation)
+                .unwrap_or_else(|| panic!("joint {i} has no rotation channel"))
+        })
+        .collect()
+}
+
+/// Node overrides for key `k` of the joint channels; with `mix` in (0, 1), slerp
+/// between keys `k` and `k + 1` (what glTF's LINEAR means for rotations).
+fn joint_overrides(
+    loaded: &Loaded,
+    joints: &[&ReadChannel],
+    k: usize,
+    mix: f64,
+) -> BTreeMap<usize, Iso3> {
+    let mut o = BTreeMap::new();
+    for (i, ch) in joints.iter().enumerate() {
+        let q = |k: usize| {
+            let v = &ch.values[k];
+            iso([0.0; 3], [v[0], v[1], v[2], v[3]]).rotation
+        };
+        let r = if mix > 0.0 {
+            q(k).slerp(&q(k + 1), mix)
+        } else {
+            q(k)
+        };
+        let node = loaded.node(&format!("joint {}", i + 1)).index();
+        o.insert(node, Iso3::from_parts(Translation3::identity(), r));
+    }
+    o
+}
+
+#[test]
+fn simulated_run_as_gltf_animation_is_fk_of_the_simulated_joints() {
+    use celldesign::scene3d::{CellScene, SceneMotion};
+    use celldesign::sim::{self, SimFrame, SimOptions, Watch};
+    let cell = celldesign::spec::default_cell();
+    let mut opts = SimOptions::for_cell(&cell);
+    opts.duration_s = 20.0;
+    let mut frames: Vec<SimFrame> = Vec::new();
+    let mut push = |f: &SimFrame| frames.push(f.clone());
+    let mut watch = Watch {
+        every_s: 1.0 / 30.0,
+        on_frame: &mut push,
+    };
+    let mut perception = sim::default_perception(&cell).unwrap();
+    let run = sim::simulate_watched(
+        &cell,
+        &opts,
+        perception.as_mut(),
+        &mut |_| {},
+        Some(&mut watch),
+    )
+    .unwrap();
+    assert!(frames.len() >= 590, "{} frames in 20 s", frames.len());
+    let last = frames.last().unwrap();
+    assert_eq!(last.produced, run.report.produced);
+    assert_eq!(last.sorted, run.report.sorted_correctly);
+    assert_eq!(last.in_gripper, run.report.in_gripper);
+    assert!(run.report.sorted_correctly >= 1, "{:?}", run.report);
+
+    let motion = SceneMotion::from_sim_frames("simulation", &frames);
+    let mut scene = CellScene::new(&cell, &cell.targets.home).unwrap();
+    scene.add_motion(&motion).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("run.glb");
+    std::fs::write(&path, scene.to_glb()).unwrap();
+    let loaded = Loaded::read(&path);
+    let anims: Vec<_> = loaded.gltf.document.animations().collect();
+    assert_eq!(anims.len(), 1);
+    let chans = channels(&loaded, &anims[0]);
+    assert_eq!(chans.len(), 6 + 3 * run.report.produced);
+    let joints = joint_channels(&loaded, &chans);
+    let times = &joints[0].times;
+    assert_eq!(times.len(), frames.len());
+    // ≥ 30 keys per second, over the whole run.
+    let span_s = (times[times.len() - 1] - times[0]) as f64;
+    assert!(
+        times.len() as f64 / span_s >= 29.9,
+        "{} keys over {span_s} s",
+        times.len()
+    );
+    // At every key, the chain composed from the file is FK of the simulated joints.
+    let mut worst: f64 = 0.0;
+    for (k, f) in frames.iter().enumerate() {
+        assert!((times[k] as f64 - f.time_s).abs() < 1e-5);
+        let o = joint_overrides(&loaded, &joints, k, 0.0);
+        worst = worst.max(chain_error_m(&loaded, &cell, &f.q, &o));
+    }
+    assert!(worst < 1e-6, "chain vs FK at the keys: {worst} m");
+    // Between keys, slerp of each joint rotation is FK of the linearly interpolated
+    // joints.
+    let mut worst_mid: f64 = 0.0;
+    for k in (0..frames.len() - 1).step_by(7) {
+        let o = joint_overrides(&loaded, &joints, k, 0.5);
+        let q: Joints = std::array::from_fn(|i| 0.5 * (frames[k].q[i] + frames[k + 1].q[i]));
+        worst_mid = worst_mid.max(chain_error_m(&loaded, &cell, &q, &o));
+    }
+    assert!(worst_mid < 1e-6, "chain vs FK between keys: {worst_mid} m");
+    // Cubes: hidden until produced, then shown; the last key is the last pose seen.
+    for (id, cube) in motion.cubes.iter().enumerate() {
+        let node = loaded.node(&cube.name).index();
+        let scale = chans
+            .iter()
+            .find(|c| c.node == node && c.property == gltf::animation::Property::Scale)
+            .unwrap();
+        assert!(scale.step);
+        if cube.produced_s > 0.0 {
+            assert_eq!(scale.values, vec![vec![0.0; 3], vec![1.0; 3]], "cube {id}");
+            assert!((scale.times[1] as f64 - cube.produced_s).abs() < 1e-5);
+        }
+        let tr = chans
+            .iter()
+            .find(|c| c.node == node && c.property == gltf::animation::Property::Translation)
+            .unwrap();
+        let want = frames.last().unwrap().cubes[id]
+            .world_from_cube
+            .translation
+            .vector;
+        let got = tr.values.last().unwrap();
+        let e = (Vector3::new(got[0] as f64, got[1] as f64, got[2] as f64) - want).norm();
+        assert!(e < 1e-6, "cube {id} last pose off by {e} m");
+    }
+}
+
+#[test]
+fn certified_cycle_as_gltf_animation_follows_the_reported_moves() {
+    use celldesign::scene3d::{CellScene, SceneMotion};
+    use celldesign::verify::{SimSetting, VerifyOptions, verify_cell};
+    let cell = celldesign::spec::default_cell();
+    let report = verify_cell(
+        &cell,
+        "default",
+        &VerifyOptions {
+            simulation: SimSetting::Skip,
+            suggest_fixes: false,
+        },
+    )
+    .unwrap();
+    assert_eq!(report.cycles.len(), cell.bins.len());
+    let motion =
+        SceneMotion::from_certified_cycles(&cell, &report.targets, &report.moves, &report.cycles)
+            .unwrap();
+    // The animation lasts the report's cycle times.
+    let total_s: f64 = report.cycles.iter().map(|c| c.cycle_s).sum();
+    let end_s = *motion.robot.times_s.last().unwrap();
+    assert!((end_s - total_s).abs() < 1e-9, "{end_s} s vs {total_s} s");
+    let mut scene = CellScene::new(&cell, &cell.targets.home).unwrap();
+    scene.add_motion(&motion).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("cycle.glb");
+    std::fs::write(&path, scene.to_glb()).unwrap();
+    let loaded = Loaded::read(&path);
+    let anims: Vec<_> = loaded.gltf.document.animations().collect();
+    assert_eq!(anims.len(), 1);
+    let chans = channels(&loaded, &anims[0]);
+    let joints = joint_channels(&loaded, &chans);
+    let mut worst: f64 = 0.0;
+    let mut at_pick = 0;
+    let pick = cell.pick_pose_world().translation.vector;
+    for (k, q) in motion.robot.q.iter().enumerate() {
+        let o = joint_overrides(&loaded, &joints, k, 0.0);
+        worst = worst.max(chain_error_m(&loaded, &cell, q, &o));
+        // The TCP from the file reaches the cell's pick pose (an independent number).
+        let tcp = loaded.world_from_node("tcp", &o).translation.vector;
+        if (tcp - pick).norm() < 1e-5 {
+            at_pick += 1;
+        }
+    }
+    assert!(worst < 1e-6, "chain vs FK: {worst} m");
+    // Each colour's cycle reaches the pick and dwells there (two keys per visit).
+    assert!(
+        at_pick >= 2 * report.cycles.len(),
+        "{at_pick} keys at the pick"
+    );
+    // Keys at ≥ 30 Hz inside every move.
+    let gaps = joints[0].times.windows(2).map(|w| w[1] - w[0]);
+    let act = cell.tool.gripper.actuation_time_s as f32;
+    assert!(
+        gaps.filter(|g| (g - act).abs() > 1e-4)
+            .all(|g| g <= 1.0 / 30.0 + 1e-5)
+    );
+    // One cube per colour, riding with the tool: at the end it rests in its bin.
+    assert_eq!(motion.cubes.len(), report.cycles.len());
+    for (cube, cycle) in motion.cubes.iter().zip(&report.cycles) {
+        let bin = cell.bins.iter().find(|b| b.id == cycle.bin).unwrap();
+        let end = cube.world_from_cube.last().unwrap();
+        let in_bin = bin.world_from_bin.inverse() * nalgebra::Point3::from(end.translation.vector);
+        assert!(
+            in_bin.x.abs() < 0.5 * bin.inner_size_m[0]
+                && in_bin.y.abs() < 0.5 * bin.inner_size_m[1]
+                && (in_bin.z - 0.5 * cell.producer.cube_size_m).abs() < 1e-9,
+            "{} ends at {in_bin} in bin {}",
+            cube.name,
+            bin.id
+        );
+    }
+}
+
+#[test]
+fn simulate_and_verify_write_gltf_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = run_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--duration",
+            "10",
+            "--quiet",
+            "--format",
+            "json",
+            "--gltf",
+            "out/run.glb",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("stdout stays JSON");
+    let produced = json["runs"][0]["produced"]
+        .as_u64()
+        .or(json["produced"].as_u64())
+        .unwrap();
+    assert!(stderr(&o).contains("out/run.glb"), "{}", stderr(&o));
+    let loaded = Loaded::read(&dir.path().join("out/run.glb"));
+    let anim = loaded.gltf.document.animations().next().unwrap();
+    assert_eq!(anim.channels().count(), 6 + 3 * produced as usize);
+
+    let o = run_in(dir.path(), &["verify", "--no-sim", "--gltf", "cycle.glb"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(stderr(&o).contains("certified cycle"), "{}", stderr(&o));
+    let loaded = Loaded::read(&dir.path().join("cycle.glb"));
+    assert_eq!(loaded.gltf.document.animations().count(), 1);
+
+    // More than one run cannot be recorded.
+    let o = run_in(dir.path(), &["simulate", "--runs", "2", "--gltf", "x.glb"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("--gltf"), "{}", stderr(&o));
+}

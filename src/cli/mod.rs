@@ -9,6 +9,7 @@ mod check;
 mod common;
 mod fk;
 mod ik;
+mod outputs;
 mod simulate;
 mod verify;
 mod view;

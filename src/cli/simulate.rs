@@ -66,6 +66,9 @@ pub struct SimulateArgs {
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
+    /// Visual outputs (glTF animation, video).
+    #[command(flatten)]
+    pub visual: super::outputs::SimOutputArgs,
 }
 
 /// The seed's published results (DIGEST.md, Tables 2–4): cubes/min per run, success %
@@ -120,6 +123,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         .iter()
         .flat_map(|g| (0..n_runs).map(move |k| (*g, args.seed + u64::from(k))))
         .collect();
+    let recorder = super::outputs::SimRecorder::new(&args.visual, jobs.len())?;
     let show = !args.quiet && std::io::stderr().is_terminal();
     let bar = if show {
         let b = indicatif::ProgressBar::new(jobs.len() as u64 * 1000);
@@ -164,7 +168,14 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
                     last = now;
                 }
             };
-            match sim::simulate_with(&cell, &opts, perception.as_mut(), &mut progress) {
+            let recorder = recorder.as_ref();
+            match super::outputs::SimRecorder::simulate(
+                recorder,
+                &cell,
+                &opts,
+                perception.as_mut(),
+                &mut progress,
+            ) {
                 Ok(r) => Some((*g, r)),
                 Err(e) => {
                     if let Ok(mut v) = errors.lock() {
@@ -186,6 +197,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         return Err(e);
     }
     let wall_s = wall.elapsed().as_secs_f64();
+    if let (Some(rec), Some((g, run))) = (recorder, runs.first()) {
+        rec.finish(&sim::cell_with_gripper(&base, *g), run)?;
+    }
     if let Some(dir) = &args.frames {
         save_frames(dir, &runs)?;
     }

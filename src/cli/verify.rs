@@ -38,6 +38,9 @@ pub struct VerifyArgs {
     /// Do not search for fixture moves that fix failing checks.
     #[arg(long)]
     pub no_fix: bool,
+    /// Visual outputs (glTF animation of the certified cycle).
+    #[command(flatten)]
+    pub visual: super::outputs::VerifyOutputArgs,
 }
 
 /// Runs `verify`.
@@ -86,7 +89,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
     } else {
         args.cells.iter().cloned().map(Some).collect()
     };
+    args.visual.check()?;
     let mut sections = Vec::new();
+    let mut models = Vec::new();
     let mut worst = 0u8;
     for input in &inputs {
         let source = input.as_ref().map_or_else(
@@ -114,6 +119,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
                     outcome: "error".into(),
                     error: text,
                 });
+                models.push(None);
                 continue;
             }
         };
@@ -129,6 +135,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             print!("{}", report.text());
         }
         sections.push(Section::Report(Box::new(report)));
+        models.push(Some(cell));
     }
     let all = VerifyReport {
         schema: SCHEMA.into(),
@@ -146,6 +153,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
     if let Some(p) = &args.junit {
         write_atomic(p, all.junit().as_bytes())?;
     }
+    args.visual.write(&all, &models)?;
     match worst {
         0 => Ok(Status::Ok),
         1 => Ok(Status::Problems),

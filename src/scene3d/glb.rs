@@ -365,6 +365,13 @@ impl Glb {
         i
     }
 
+    /// Sets a node's static scale (what a viewer shows when no animation plays).
+    pub fn set_scale(&mut self, node: json::Index<json::Node>, scale: [f32; 3]) {
+        if let Some(n) = self.root.nodes.get_mut(node.value()) {
+            n.scale = Some(scale);
+        }
+    }
+
     /// Adds an animation: one accessor per time list, one sampler and channel per track.
     /// Tracks with no keyframe are left out; an animation with no track is not added.
     pub fn animation(&mut self, anim: &Animation) {

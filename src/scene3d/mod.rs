@@ -31,6 +31,7 @@ mod cell;
 mod glb;
 mod mesh;
 mod motion;
+mod record;
 
 pub use cell::{
     CellScene, ROOT_NODE, RobotNodes, TCP_NODE, frame_node_name, gltf_from_world, joint_node_name,
@@ -39,6 +40,7 @@ pub use cell::{
 pub use glb::{Animation, Channel, Glb, Material, Track, quat_xyzw, srgb_to_linear};
 pub use mesh::{LineMesh, TriMesh};
 pub use motion::{CubeSamples, JointSamples, SceneMotion};
+pub use record::KEY_RATE_HZ;
 
 /// Why a scene could not be built.
 #[derive(Debug, thiserror::Error)]

@@ -25,9 +25,14 @@ pub struct JointSamples {
 }
 
 impl JointSamples {
-    /// Appends a sample; a time not after the last one is ignored.
+    /// Appends a sample; a time not after the last one (in f32) is ignored.
     pub fn push(&mut self, time_s: f64, q: Joints) {
-        if self.times_s.last().is_none_or(|&t| time_s > t) {
+        // Keys are stored as f32: a time that rounds to the last one is no new key.
+        if self
+            .times_s
+            .last()
+            .is_none_or(|&t| time_s as f32 > t as f32)
+        {
             self.times_s.push(time_s);
             self.q.push(q);
         }
@@ -61,9 +66,14 @@ impl CubeSamples {
         }
     }
 
-    /// Appends a sample; a time not after the last one is ignored.
+    /// Appends a sample; a time not after the last one (in f32) is ignored.
     pub fn push(&mut self, time_s: f64, world_from_cube: Iso3) {
-        if self.times_s.last().is_none_or(|&t| time_s > t) {
+        // Keys are stored as f32: a time that rounds to the last one is no new key.
+        if self
+            .times_s
+            .last()
+            .is_none_or(|&t| time_s as f32 > t as f32)
+        {
             self.times_s.push(time_s);
             self.world_from_cube.push(world_from_cube);
         }
@@ -151,7 +161,11 @@ impl CellScene {
                 .copied()
                 .unwrap_or_else(Iso3::identity);
             let node = self.add_cube(&cube.name, cube.color, &first);
-            // Scale: 0 until produced, then 1 (STEP).
+            // Scale: 0 until produced, then 1 (STEP). A cube produced after the start
+            // is hidden when no animation plays.
+            if cube.produced_s > 0.0 {
+                self.glb.set_scale(node, [0.0; 3]);
+            }
             let (t_scale, v_scale) = if cube.produced_s > 0.0 {
                 (
                     vec![0.0, cube.produced_s as f32],

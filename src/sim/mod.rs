@@ -15,6 +15,7 @@ mod report;
 mod run;
 mod topview;
 mod trajectory;
+mod watch;
 mod world;
 
 pub use certify::{CertResult, certify};
@@ -25,6 +26,7 @@ pub use report::*;
 pub use run::*;
 pub use topview::render_top_view;
 pub use trajectory::*;
+pub use watch::{CubeView, SimFrame, Watch};
 pub use world::*;
 
 use crate::model::Cell;

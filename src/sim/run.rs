@@ -319,8 +319,25 @@ pub fn simulate_with(
             duration_s: opts.duration_s,
         });
     }
+    simulate_watched(cell, opts, perception, progress, None)
+}
+
+/// [`simulate_with`], calling `watch` every `watch.every_s` of simulated time with the
+/// state of the run ([`super::SimFrame`]): for videos and animations.
+pub fn simulate_watched(
+    cell: &Cell,
+    opts: &SimOptions,
+    perception: &mut dyn Perception,
+    progress: &mut dyn FnMut(f64),
+    watch: Option<&mut super::Watch<'_>>,
+) -> Result<SimRun, SimError> {
+    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
+        return Err(SimError::BadDuration {
+            duration_s: opts.duration_s,
+        });
+    }
     let mut ik = AnalyticIk::new(cell).ok_or(SimError::UnsupportedRobot)?;
-    Simulation::new(cell, opts, &mut ik)?.run(perception, &mut ik, progress)
+    Simulation::new(cell, opts, &mut ik)?.run(perception, &mut ik, progress, watch)
 }
 
 /// Runs the simulation with the default perception (the camera pipeline) and IK.
@@ -462,11 +479,15 @@ impl<'c> Simulation<'c> {
         perception: &mut dyn Perception,
         ik: &mut dyn IkSolver,
         progress: &mut dyn FnMut(f64),
+        mut watch: Option<&mut super::Watch<'_>>,
     ) -> Result<SimRun, SimError> {
         let wall = Instant::now();
         let dt = self.cell.sim.dt_s;
         let n_steps = (self.opts.duration_s / dt).round() as u64;
         let report_every = ((1.0 / dt).round() as u64).max(1);
+        let watch_every = watch
+            .as_ref()
+            .map_or(1, |w| ((w.every_s / dt).round() as u64).max(1));
         let mut steps = 0;
         for step in 0..n_steps {
             self.produce();
@@ -477,6 +498,11 @@ impl<'c> Simulation<'c> {
             steps += 1;
             self.track();
             self.observe();
+            if let Some(w) = watch.as_deref_mut()
+                && (step + 1) % watch_every == 0
+            {
+                (w.on_frame)(&self.frame());
+            }
             if self.watchdog() {
                 break;
             }
@@ -491,6 +517,36 @@ impl<'c> Simulation<'c> {
 
     fn t(&self) -> f64 {
         self.world.time_s()
+    }
+
+    /// What a [`super::Watch`] sees now.
+    fn frame(&self) -> super::SimFrame {
+        let states = self.ledger.states();
+        let cubes: Vec<super::CubeView> = self
+            .world
+            .cubes()
+            .iter()
+            .enumerate()
+            .map(|(i, c)| super::CubeView {
+                id: i,
+                color: c.color,
+                world_from_cube: self.world.world_from_cube(i),
+                status: states
+                    .get(i)
+                    .copied()
+                    .unwrap_or(accounting::CubeStatus::Produced),
+            })
+            .collect();
+        let (sorted, in_gripper) =
+            super::SimFrame::count(&cubes, |b| self.cell.bins.get(b).map(|b| b.color));
+        super::SimFrame {
+            time_s: self.t(),
+            q: self.world.joint_positions(),
+            produced: cubes.len(),
+            cubes,
+            sorted,
+            in_gripper,
+        }
     }
 
     fn produce(&mut self) {
