@@ -67,6 +67,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
             OrientationSet {
                 directions: args.directions,
                 rolls: 2,
+                cone: None,
             },
             &|_| {},
         )?;
