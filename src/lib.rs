@@ -13,6 +13,7 @@
 
 pub mod cli;
 pub mod collision;
+pub mod fuzz;
 pub mod kinematics;
 pub mod math;
 pub mod model;

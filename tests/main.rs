@@ -3,6 +3,7 @@
 mod cli;
 mod collision;
 mod kinematics;
+mod robust;
 mod sim;
 mod verify;
 mod vision;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::{load_cell, write_atomic};
+use super::common::{check_outputs, f64_in, int_in, load_cell, write_atomic};
 use crate::math::{Point3, Vector3};
 use crate::model::{Cell, PartColor};
 use crate::vision::{CubePose, PinholeCamera, RenderOptions, Scene, render};
@@ -24,17 +24,21 @@ pub struct CameraArgs {
     /// Default: one cube of each colour at and just before the stop point.
     #[arg(long, allow_hyphen_values = true)]
     pub cubes: Option<String>,
-    /// Standard deviation of Gaussian pixel noise (grey levels).
-    #[arg(long, default_value_t = 0.0)]
+    /// Standard deviation of Gaussian pixel noise (grey levels, 0 … 255).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true,
+          value_parser = f64_in(0.0, false, 255.0, " grey levels"))]
     pub noise: f64,
-    /// Brightness factor (1 = nominal).
-    #[arg(long, default_value_t = 1.0)]
+    /// Brightness factor (1 = nominal; 0 … 10).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true,
+          value_parser = f64_in(0.0, false, 10.0, ""))]
     pub brightness: f64,
     /// Seed of the noise.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true,
+          value_parser = int_in(0u64, u64::MAX))]
     pub seed: u64,
-    /// Supersampling per pixel edge on edge pixels (1 = no anti-aliasing).
-    #[arg(long, default_value_t = 4)]
+    /// Supersampling per pixel edge on edge pixels (1 = no anti-aliasing; 1 … 16).
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true,
+          value_parser = int_in(1u32, 16))]
     pub supersample: u32,
 }
 
@@ -102,6 +106,12 @@ pub fn parse_cubes(cell: &Cell, text: &str) -> anyhow::Result<Vec<CubePose>> {
         if !(x_m.is_finite() && y_m.is_finite() && yaw_deg.is_finite()) {
             bail!("{}: values must be finite", what());
         }
+        if x_m.abs() > 100.0 || y_m.abs() > 100.0 || yaw_deg.abs() > 720.0 {
+            bail!(
+                "{}: out of range (allowed: x, y within ±100 m, yaw_deg within ±720)",
+                what()
+            );
+        }
         cubes.push(CubePose {
             color,
             center_world: resting_center(cell, x_m, y_m),
@@ -114,6 +124,7 @@ pub fn parse_cubes(cell: &Cell, text: &str) -> anyhow::Result<Vec<CubePose>> {
 /// Runs `camera`.
 pub fn run(args: &CameraArgs) -> anyhow::Result<Status> {
     let cell = load_cell(args.cell.as_deref())?;
+    check_outputs(&[("--out", &args.out)])?;
     let cubes = match &args.cubes {
         Some(text) => parse_cubes(&cell, text)?,
         None => default_cubes(&cell),
@@ -131,10 +142,6 @@ pub fn run(args: &CameraArgs) -> anyhow::Result<Status> {
     image
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .context("cannot encode the PNG")?;
-    if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create directory `{}`", dir.display()))?;
-    }
     write_atomic(&args.out, &png)?;
     println!(
         "wrote {} ({}×{} px, {} cube{})",

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use super::Status;
-use super::common::{Format, fmt_f, load_cell};
+use super::common::{Format, fmt_f, load_cell, text_or_json};
 use crate::model::Cell;
 
 /// Arguments of `check`.
@@ -12,7 +12,7 @@ pub struct CheckArgs {
     /// The cell file (TOML). Without it, the built-in default cell.
     pub cell: Option<PathBuf>,
     /// Output format (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
+    #[arg(long, default_value = "text", value_parser = text_or_json())]
     pub format: Format,
 }
 
@@ -30,6 +30,23 @@ fn p3(p: &nalgebra::Point3<f64>) -> String {
     format!("({}, {}, {})", fmt_f(p.x, 3), fmt_f(p.y, 3), fmt_f(p.z, 3))
 }
 
+/// The joint limits in degrees: `±360°` when every joint has the same symmetric range,
+/// else one `[lower, upper]` per joint.
+fn limits_text(lower_rad: &[f64; 6], upper_rad: &[f64; 6]) -> String {
+    let deg = |x: f64| fmt_f(x.to_degrees(), 0);
+    let same = (0..6).all(|i| {
+        (upper_rad[i] - upper_rad[0]).abs() < 1e-9 && (lower_rad[i] + upper_rad[0]).abs() < 1e-9
+    });
+    if same {
+        format!("±{}°", deg(upper_rad[0]))
+    } else {
+        let per: Vec<String> = (0..6)
+            .map(|i| format!("[{}, {}]", deg(lower_rad[i]), deg(upper_rad[i])))
+            .collect();
+        format!("{}°", per.join(" "))
+    }
+}
+
 /// The one-screen summary.
 pub fn summary_text(cell: &Cell) -> String {
     let mut s = String::new();
@@ -41,13 +58,13 @@ pub fn summary_text(cell: &Cell) -> String {
     let r = &cell.robot;
     let base = r.world_from_base.translation.vector;
     s += &format!(
-        "  robot     {} at ({}, {}, {}), reach {} m, limits ±{}°\n",
+        "  robot     {} at ({}, {}, {}), reach {} m, limits {}\n",
         r.preset.name(),
         fmt_f(base.x, 3),
         fmt_f(base.y, 3),
         fmt_f(base.z, 3),
         fmt_f(r.arm_reach_m(), 3),
-        fmt_f(r.limits.upper_rad[0].to_degrees(), 0)
+        limits_text(&r.limits.lower_rad, &r.limits.upper_rad)
     );
     let t = cell.tool.flange_from_tcp.translation.vector;
     s += &format!(

@@ -1,6 +1,8 @@
 //! Helpers shared by the subcommands: loading the cell, output formats, atomic writes.
 
 use std::io::{BufRead, Write};
+
+use clap::builder::TypedValueParser as _;
 use std::path::Path;
 
 use anyhow::{Context, bail};
@@ -27,6 +29,117 @@ pub fn load_cell(path: Option<&Path>) -> anyhow::Result<Cell> {
     }
 }
 
+/// clap parser for `--format` of commands that print text or JSON only (a per-command
+/// format: `--format csv` is refused by clap, naming the allowed values).
+pub fn text_or_json() -> impl clap::builder::TypedValueParser<Value = Format> {
+    clap::builder::PossibleValuesParser::new(["text", "json"]).map(|s| {
+        if s == "json" {
+            Format::Json
+        } else {
+            Format::Text
+        }
+    })
+}
+
+/// clap parser for a float option: finite and within `lo … hi` (`lo` excluded when
+/// `lo_open`). The message gives the allowed range; clap adds the option's name.
+pub fn f64_in(
+    lo: f64,
+    lo_open: bool,
+    hi: f64,
+    unit: &'static str,
+) -> impl Fn(&str) -> Result<f64, String> + Clone + Send + Sync + 'static {
+    move |s: &str| {
+        let range = if lo_open {
+            format!("> {lo} and <= {hi}{unit}")
+        } else {
+            format!("{lo} … {hi}{unit}")
+        };
+        let x: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("not a number (allowed: {range})"))?;
+        let ok = x.is_finite() && (if lo_open { x > lo } else { x >= lo }) && x <= hi;
+        if ok {
+            Ok(x)
+        } else {
+            Err(format!("out of range (allowed: {range})"))
+        }
+    }
+}
+
+/// clap parser for an integer option within `lo ..= hi`, with the range in the message
+/// (also for `-1`, which clap's own integer parsers call "invalid digit").
+pub fn int_in<T>(lo: T, hi: T) -> impl Fn(&str) -> Result<T, String> + Clone + Send + Sync + 'static
+where
+    T: std::str::FromStr + PartialOrd + std::fmt::Display + Copy + Send + Sync + 'static,
+{
+    move |s: &str| match s.trim().parse::<T>() {
+        Ok(x) if x >= lo && x <= hi => Ok(x),
+        Ok(_) => Err(format!("out of range (allowed: {lo} … {hi})")),
+        Err(_) => Err(format!("not a whole number in {lo} … {hi}")),
+    }
+}
+
+/// Prefix of every temporary file this program writes: `ls -a` shows what a killed run
+/// left behind, and it is safe to delete.
+pub const TEMP_PREFIX: &str = ".celldesign-tmp-";
+
+/// Temporary files not yet renamed into place, removed by the signal handler.
+static LIVE_TEMPS: std::sync::Mutex<Vec<std::path::PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Removes unfinished temporary outputs when the process is interrupted (ctrl-c,
+/// SIGTERM, SIGHUP) and exits with 128 + the signal number. `kill -9` cannot be caught:
+/// what it leaves is named `.celldesign-tmp-*`.
+pub fn install_cleanup_on_signal() {
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+            return;
+        };
+        let spawned = std::thread::Builder::new()
+            .name("cleanup-on-signal".into())
+            .spawn(move || {
+                if let Some(sig) = signals.forever().next() {
+                    remove_live_temps();
+                    std::process::exit(128 + sig);
+                }
+            });
+        // Without the thread, a signal kills the process as before: nothing is lost
+        // but the clean-up.
+        drop(spawned);
+    }
+}
+
+fn remove_live_temps() {
+    let paths = match LIVE_TEMPS.lock() {
+        Ok(mut v) => std::mem::take(&mut *v),
+        Err(poisoned) => std::mem::take(&mut *poisoned.into_inner()),
+    };
+    for p in paths {
+        let _ = std::fs::remove_file(p);
+    }
+}
+
+fn forget_temp(path: &Path) {
+    if let Ok(mut v) = LIVE_TEMPS.lock() {
+        v.retain(|p| p != path);
+    }
+}
+
+/// A temporary file in `dir`, named `.celldesign-tmp-*`, deleted when dropped and on
+/// ctrl-c; [`persist`] renames it into place.
+pub fn temp_in(dir: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let tmp = tempfile::Builder::new()
+        .prefix(TEMP_PREFIX)
+        .tempfile_in(dir)?;
+    if let Ok(mut v) = LIVE_TEMPS.lock() {
+        v.push(tmp.path().to_path_buf());
+    }
+    Ok(tmp)
+}
+
 /// The directory an output goes into, created when missing.
 pub fn output_dir(path: &Path) -> anyhow::Result<&Path> {
     let dir = match path.parent() {
@@ -43,11 +156,17 @@ pub fn output_dir(path: &Path) -> anyhow::Result<&Path> {
     Ok(dir)
 }
 
-/// Fails early, before a long computation, when `path` could not be written: its
-/// directory cannot be created or is not writable.
+/// Fails early, before a long computation, when `path` could not be written: it is an
+/// existing directory, or its directory cannot be created or is not writable.
 pub fn check_writable(path: &Path) -> anyhow::Result<()> {
+    if path.is_dir() {
+        bail!(
+            "cannot write `{}`: it is a directory (give a file name)",
+            path.display()
+        );
+    }
     let dir = output_dir(path)?;
-    tempfile::NamedTempFile::new_in(dir).with_context(|| {
+    temp_in(dir).with_context(|| {
         format!(
             "cannot write `{}`: directory `{}` is not writable",
             path.display(),
@@ -57,12 +176,73 @@ pub fn check_writable(path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes a file atomically: a temporary file in the same directory, then a rename, so
-/// an interrupted run never leaves a truncated output. Missing directories are created.
+/// [`check_writable`] for every output of a command, and no file given twice (e.g.
+/// `--out` = `--csv`, which would leave only the last one written). `outputs` are
+/// `(option, path)` pairs; the message names both options.
+pub fn check_outputs(outputs: &[(&str, &Path)]) -> anyhow::Result<()> {
+    for (i, (opt, p)) in outputs.iter().enumerate() {
+        for (other, q) in &outputs[..i] {
+            if same_file(p, q) {
+                bail!(
+                    "{other} and {opt} both name `{}`: give each output its own file",
+                    p.display()
+                );
+            }
+        }
+        check_writable(p).with_context(|| format!("{opt} `{}`", p.display()))?;
+    }
+    Ok(())
+}
+
+/// Fails early when `dir` (an output directory) is an existing file or cannot be
+/// created or written.
+pub fn check_writable_dir(opt: &str, dir: &Path) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        bail!("{opt} `{}` is a file, not a directory", dir.display());
+    }
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("{opt}: cannot create directory `{}`", dir.display()))?;
+    temp_in(dir)
+        .with_context(|| format!("{opt}: directory `{}` is not writable", dir.display()))?;
+    Ok(())
+}
+
+/// Whether two output paths are the same file (also `out/a.stl` and `./out/a.stl`).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let norm = |p: &Path| -> std::path::PathBuf {
+        let abs = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            std::env::current_dir().unwrap_or_default().join(p)
+        };
+        let mut out = std::path::PathBuf::new();
+        for c in abs.components() {
+            match c {
+                std::path::Component::CurDir => {}
+                std::path::Component::ParentDir => {
+                    out.pop();
+                }
+                other => out.push(other),
+            }
+        }
+        out
+    };
+    norm(a) == norm(b)
+}
+
+/// Writes a file atomically: a temporary file (`.celldesign-tmp-*`) in the same
+/// directory, then a rename, so an interrupted run never leaves a truncated output.
+/// Missing directories are created.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    if path.is_dir() {
+        bail!(
+            "cannot write `{}`: it is a directory (give a file name)",
+            path.display()
+        );
+    }
     let dir = output_dir(path)?;
-    let mut tmp = tempfile::NamedTempFile::new_in(dir)
-        .with_context(|| format!("cannot write to directory `{}`", dir.display()))?;
+    let mut tmp =
+        temp_in(dir).with_context(|| format!("cannot write to directory `{}`", dir.display()))?;
     tmp.write_all(bytes)
         .with_context(|| format!("cannot write `{}`", path.display()))?;
     persist(tmp, path)
@@ -72,6 +252,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 /// temporary files start private) and renames it over `path`.
 pub fn persist(tmp: tempfile::NamedTempFile, path: &Path) -> anyhow::Result<()> {
     let what = || format!("cannot write `{}`", path.display());
+    let tmp_path = tmp.path().to_path_buf();
     tmp.as_file().sync_all().with_context(what)?;
     #[cfg(unix)]
     {
@@ -80,7 +261,9 @@ pub fn persist(tmp: tempfile::NamedTempFile, path: &Path) -> anyhow::Result<()> 
             .set_permissions(std::fs::Permissions::from_mode(0o644))
             .with_context(what)?;
     }
-    tmp.persist(path).with_context(what)?;
+    let result = tmp.persist(path);
+    forget_temp(&tmp_path);
+    result.with_context(what)?;
     Ok(())
 }
 
@@ -92,8 +275,12 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// Formats a float for tables: fixed decimals, no negative zero.
+/// Formats a float for tables: fixed decimals, no negative zero; `n/a` for NaN or ±inf.
 pub fn fmt_f(x: f64, decimals: usize) -> String {
+    if !x.is_finite() {
+        // A rate over an empty denominator, or a value that could not be computed.
+        return "n/a".to_string();
+    }
     let s = format!("{x:.decimals$}");
     if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
         s[1..].to_string()
@@ -102,50 +289,40 @@ pub fn fmt_f(x: f64, decimals: usize) -> String {
     }
 }
 
-/// Reads numeric rows from a file or `-` (stdin) and calls `row(location, fields)` for
-/// every data line; blank lines, `#` comments and a header line (starting with a
-/// letter) are skipped. Fields are separated by commas or white space. `location` is
-/// `file:line` for messages.
+/// Reads the numeric rows of a batch file or `-` (stdin) and calls `row(location,
+/// values)` for each; `widths` are the row lengths allowed. The rules are
+/// [`super::rows::parse_line`]'s; `location` is `FILE:LINE` for messages.
 pub fn for_each_row(
     path: &Path,
-    mut row: impl FnMut(&str, &[&str]) -> anyhow::Result<()>,
+    widths: &[usize],
+    mut row: impl FnMut(&str, &[f64]) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let name = path.display().to_string();
-    let reader: Box<dyn BufRead> = if name == "-" {
+    let mut reader: Box<dyn BufRead> = if name == "-" {
         Box::new(std::io::stdin().lock())
     } else {
         let f = std::fs::File::open(path).with_context(|| format!("cannot open `{name}`"))?;
         Box::new(std::io::BufReader::new(f))
     };
-    for (n, line) in reader.lines().enumerate() {
-        let line = line.with_context(|| format!("cannot read `{name}`"))?;
-        let t = line.trim();
-        if t.is_empty() || t.starts_with('#') || t.starts_with(|c: char| c.is_alphabetic()) {
-            continue;
+    let mut buf = Vec::new();
+    let mut line_no = 0;
+    loop {
+        buf.clear();
+        let n = reader
+            .read_until(b'\n', &mut buf)
+            .with_context(|| format!("cannot read `{name}`"))?;
+        if n == 0 {
+            break;
         }
-        let fields: Vec<&str> = t
-            .split(|c: char| c == ',' || c.is_whitespace())
-            .filter(|s| !s.is_empty())
-            .collect();
-        row(&format!("{name}:{}", n + 1), &fields)?;
+        line_no += 1;
+        let Ok(line) = std::str::from_utf8(&buf) else {
+            bail!("{name}:{line_no}: not UTF-8 text");
+        };
+        match super::rows::parse_line(line_no, line, widths) {
+            Ok(Some(values)) => row(&format!("{name}:{line_no}"), &values)?,
+            Ok(None) => {}
+            Err(e) => bail!("{name}:{e}"),
+        }
     }
     Ok(())
-}
-
-/// Parses exactly `N` finite numbers; `what` names the source for errors.
-pub fn parse_numbers<const N: usize>(fields: &[&str], what: &str) -> anyhow::Result<[f64; N]> {
-    if fields.len() != N {
-        bail!("{what}: expected {N} numbers, found {}", fields.len());
-    }
-    let mut out = [0.0; N];
-    for (i, v) in fields.iter().enumerate() {
-        let x: f64 = v
-            .parse()
-            .with_context(|| format!("{what}: value {} `{v}` is not a number", i + 1))?;
-        if !x.is_finite() {
-            bail!("{what}: value {} is not finite", i + 1);
-        }
-        out[i] = x;
-    }
-    Ok(out)
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use anyhow::bail;
 
 use super::Status;
-use super::common::{Format, fmt_f, for_each_row, load_cell, parse_numbers};
+use super::common::{Format, fmt_f, for_each_row, load_cell};
 use crate::kinematics::{base_from_flange, pose_row12};
 use crate::math::{Iso3, Joints};
 use crate::model::Cell;
@@ -35,8 +35,10 @@ pub struct FkArgs {
     /// Express the pose in the cell's world frame instead of the robot base frame.
     #[arg(long)]
     pub world: bool,
-    /// Read rows of 6 joint values (comma or space separated) from FILE, or `-` for
-    /// stdin; write `q1..q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz` rows.
+    /// Read rows of 6 joint values (comma or space separated; or the 18 columns this
+    /// writes) from FILE, or `-` for stdin; write
+    /// `q1..q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz` rows. Only line 1 may be a
+    /// header; a bad row stops with FILE:LINE:COLUMN.
     #[arg(long, value_name = "FILE")]
     pub batch: Option<PathBuf>,
     /// Output format.
@@ -155,10 +157,10 @@ fn run_batch(cell: &Cell, args: &FkArgs, path: &Path, scale: f64) -> anyhow::Res
         out,
         "q1,q2,q3,q4,q5,q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz"
     )?;
-    for_each_row(path, |at, fields| {
-        // Accept the reference layout too: the first six numbers of longer rows.
-        let n = if fields.len() > 6 { 6 } else { fields.len() };
-        let q: Joints = parse_numbers::<6>(&fields[..n], at)?.map(|x| x * scale);
+    // 6 joint values, or the 18 columns `fk --batch` writes (q1..q6 then the pose, as
+    // in tests/data/ur10_fk_rtb.csv): the pose columns are recomputed, not read.
+    for_each_row(path, &[6, 18], |_at, values| {
+        let q: Joints = std::array::from_fn(|i| values[i] * scale);
         let m = pose_row12(&pose_of(cell, args, &q));
         writeln!(out, "{}", csv_row(&q, &m))?;
         Ok(())

@@ -12,8 +12,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::{Format, fmt_f, for_each_row, load_cell, parse_numbers};
+use super::common::{Format, fmt_f, for_each_row, load_cell};
 use super::fk::Frame;
+use super::rows::{POSITION_LIMIT_M, check_rotation};
 use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::{
     IkSolution, UrIk, base_from_flange, jacobian_tcp, manipulability, nearest_equivalent,
@@ -43,8 +44,9 @@ pub struct IkArgs {
     /// The pose is in the cell's world frame instead of the robot base frame.
     #[arg(long)]
     pub world: bool,
-    /// Rows of 12 pose numbers (r11 r12 r13 px … pz) from FILE or `-`; writes
-    /// `row,branch,q1..q6,pos_err_m,rot_err_rad,collision` per solution.
+    /// Rows of 12 pose numbers (r11 r12 r13 px … pz; or 18 with q1..q6 first) from FILE
+    /// or `-`; writes `row,branch,q1..q6,pos_err_m,rot_err_rad,collision` per solution.
+    /// The rotation must be orthonormal to 1e-6; a bad row stops with FILE:LINE:COLUMN.
     #[arg(long, value_name = "FILE")]
     pub batch: Option<PathBuf>,
     /// Output format (single pose).
@@ -116,8 +118,33 @@ impl Solver<'_> {
 }
 
 fn pose_from_args(v: &[f64], rpy: bool, deg: bool) -> anyhow::Result<Iso3> {
-    if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
-        bail!("--pose value {bad} is not finite");
+    let names = ["X", "Y", "Z", "RX", "RY", "RZ"];
+    let angle_max = if deg {
+        720.0
+    } else {
+        4.0 * std::f64::consts::PI
+    };
+    for (k, x) in v.iter().enumerate() {
+        let (max, unit) = if k < 3 {
+            (POSITION_LIMIT_M, "m")
+        } else if deg {
+            (angle_max, "°")
+        } else {
+            (angle_max, "rad")
+        };
+        if !(x.is_finite() && x.abs() <= max) {
+            let shown = if x.is_finite() && x.abs() >= 1e9 {
+                format!("{x:e}")
+            } else {
+                format!("{x}")
+            };
+            bail!(
+                "--pose {}: {shown} is out of range (allowed: -{} … {} {unit})",
+                names[k],
+                fmt_f(max, 3),
+                fmt_f(max, 3)
+            );
+        }
     }
     let s = if deg {
         std::f64::consts::PI / 180.0
@@ -277,14 +304,23 @@ fn run_batch(solver: &mut Solver<'_>, path: &Path) -> anyhow::Result<Status> {
     )?;
     let mut row = 0usize;
     let mut any_unsolved = false;
-    for_each_row(path, |at, fields| {
+    for_each_row(path, &[12, 18], |at, values| {
         // 12 pose numbers, or q1..q6 followed by them (the reference CSV layout).
-        let pose_fields = match fields.len() {
-            12 => fields,
-            18 => &fields[6..],
-            k => bail!("{at}: expected 12 pose numbers (or 18 with q1..q6 first), found {k}"),
+        let pose = if values.len() == 18 {
+            &values[6..]
+        } else {
+            values
         };
-        let v: [f64; 12] = parse_numbers(pose_fields, at)?;
+        let v: [f64; 12] = std::array::from_fn(|i| pose[i]);
+        check_rotation(&v).map_err(|e| anyhow::anyhow!("{at}: {e}"))?;
+        if let Some(p) = [v[3], v[7], v[11]]
+            .iter()
+            .find(|p| p.abs() > POSITION_LIMIT_M)
+        {
+            bail!(
+                "{at}: position {p} m is out of range (allowed: -{POSITION_LIMIT_M} … {POSITION_LIMIT_M} m)"
+            );
+        }
         let (sols, _) = solver.solve(&pose_from_row12(&v));
         let mut usable = 0;
         for c in sols.iter().filter(|c| c.within_limits) {

@@ -9,6 +9,7 @@ mod check;
 mod common;
 mod fk;
 mod ik;
+pub mod rows;
 mod simulate;
 mod verify;
 mod vision;
@@ -65,6 +66,7 @@ pub enum Command {
 
 /// Runs the CLI with the process arguments and returns the exit code.
 pub fn main() -> ExitCode {
+    common::install_cleanup_on_signal();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {

@@ -11,7 +11,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use super::Status;
-use super::common::{Format, fmt_f, load_cell, write_atomic};
+use super::common::{
+    Format, check_writable_dir, f64_in, fmt_f, int_in, load_cell, text_or_json, write_atomic,
+};
 use crate::model::{Cell, GripperKind};
 use crate::sim::{self, SimOptions, SimReport, SimRun};
 
@@ -39,31 +41,42 @@ pub struct SimulateArgs {
     /// Cell file (default: the built-in cell).
     #[arg(long)]
     pub cell: Option<PathBuf>,
-    /// Simulated duration (s); default: the cell's `sim.duration` (300 s).
-    #[arg(long)]
+    /// Simulated duration (s, 1 … 86400); default: the cell's `sim.duration` (300 s).
+    #[arg(long, allow_negative_numbers = true, value_parser = f64_in(1.0, false, 86_400.0, " s"))]
     pub duration: Option<f64>,
     /// Producer seed; with --runs, the first of N consecutive seeds.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true,
+          value_parser = int_in(0u64, u64::MAX))]
     pub seed: u64,
     /// Gripper; default: the cell's (one run) or both (with --runs).
     #[arg(long, value_enum)]
     pub gripper: Option<GripperArg>,
     /// Repeat with seeds N..N+runs−1 and print the seed's table layout (Tables 2–4).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(1u32, 1000))]
     pub runs: Option<u32>,
+    /// Refuse to start when the runs add up to more than this many simulation steps
+    /// (runs × grippers × duration / sim.time_step). The default, 2·10⁶, is about
+    /// 4.6 simulated hours at the default 120 Hz; raise it for longer campaigns.
+    #[arg(long, default_value_t = MAX_WORK_DEFAULT, allow_negative_numbers = true,
+          value_parser = int_in(1u64, u64::MAX))]
+    pub max_work: u64,
     /// Output format (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
+    #[arg(long, default_value = "text", value_parser = text_or_json())]
     pub format: Format,
     /// Save the camera frame and a top view of the cell at every pick into DIR.
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
     /// Error added to every detected yaw (degrees): fault injection for the RG2.
-    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true,
+          value_parser = f64_in(-180.0, false, 180.0, "°"))]
     pub yaw_error_deg: f64,
     /// No progress bar.
     #[arg(long, short)]
     pub quiet: bool,
 }
+
+/// Default of `--max-work` (simulation steps).
+pub const MAX_WORK_DEFAULT: u64 = 2_000_000;
 
 /// The seed's published results (DIGEST.md, Tables 2–4): cubes/min per run, success %
 /// per run.
@@ -112,6 +125,26 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         (None, None) => vec![base.tool.gripper.kind],
     };
     let n_runs = args.runs.unwrap_or(1).max(1);
+    if args.seed.checked_add(u64::from(n_runs) - 1).is_none() {
+        anyhow::bail!(
+            "--seed {} with --runs {n_runs} would go past the largest seed {}",
+            args.seed,
+            u64::MAX
+        );
+    }
+    let steps = grippers.len() as f64 * f64::from(n_runs) * (duration_s / base.sim.dt_s).ceil();
+    if steps > args.max_work as f64 {
+        anyhow::bail!(
+            "{} run(s) × {} gripper(s) × {duration_s} s at a {} s time step is {steps:.3e} simulation steps, more than --max-work {}; shorten --duration, use fewer --runs, or raise --max-work",
+            n_runs,
+            grippers.len(),
+            base.sim.dt_s,
+            args.max_work
+        );
+    }
+    if let Some(dir) = &args.frames {
+        check_writable_dir("--frames", dir)?;
+    }
     let jobs: Vec<(GripperKind, u64)> = grippers
         .iter()
         .flat_map(|g| (0..n_runs).map(move |k| (*g, args.seed + u64::from(k))))

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::Status;
-use super::common::{Format, write_atomic};
+use super::common::{Format, check_outputs, f64_in, text_or_json, write_atomic};
 use crate::verify::{SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell};
 
 /// Arguments of `verify`.
@@ -17,7 +17,7 @@ pub struct VerifyArgs {
     /// Cell files (TOML). Without any, the built-in default cell.
     pub cells: Vec<PathBuf>,
     /// Output format (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
+    #[arg(long, default_value = "text", value_parser = text_or_json())]
     pub format: Format,
     /// Also write a JUnit XML report (one testcase per check), atomically.
     #[arg(long, value_name = "FILE")]
@@ -27,13 +27,15 @@ pub struct VerifyArgs {
     pub baseline: Option<PathBuf>,
     /// Relative tolerance for `--baseline` (a margin may drop by this fraction, or by
     /// 0.005 in its unit, whichever is larger).
-    #[arg(long, default_value_t = 0.10)]
+    #[arg(long, default_value_t = 0.10, allow_negative_numbers = true,
+          value_parser = f64_in(0.0, false, 1.0, ""))]
     pub baseline_tol: f64,
     /// Skip certification by simulation (reported as `skipped`, not as a pass).
     #[arg(long)]
     pub no_sim: bool,
     /// Simulated time for the certification run (s).
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, allow_negative_numbers = true,
+          value_parser = f64_in(1.0, false, 3600.0, " s"))]
     pub sim_duration: f64,
     /// Do not search for fixture moves that fix failing checks.
     #[arg(long)]
@@ -53,6 +55,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             "--sim-duration must be positive and finite, got {} s",
             args.sim_duration
         );
+    }
+    if let Some(p) = &args.junit {
+        check_outputs(&[("--junit", p)])?;
     }
     let baseline: Option<serde_json::Value> = match &args.baseline {
         Some(p) => {

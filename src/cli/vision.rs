@@ -4,7 +4,7 @@
 use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::Context;
+use anyhow::{Context, bail};
 
 use super::Status;
 use super::common::{Format, fmt_f, load_cell};
@@ -71,7 +71,84 @@ fn json_of(path: &str, found: &[(LocatedCube, bool)], world: bool) -> serde_json
     serde_json::json!({ "image": path, "detections": detections })
 }
 
-/// Runs `vision`. Exit status: problems when some image has no cube.
+/// One CSV row (the `csv` crate quotes paths with commas or quotes in them).
+#[derive(serde::Serialize)]
+struct CsvRow<'a> {
+    image: &'a str,
+    color: &'a str,
+    u_px: String,
+    v_px: String,
+    yaw_deg: String,
+    area_px: String,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    x_m: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    y_m: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    z_m: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    yaw_world_deg: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pick: Option<bool>,
+}
+
+/// Fixed decimals; empty (CSV for "no value") when the value could not be computed.
+fn fixed(x: f64, decimals: usize) -> String {
+    if x.is_finite() {
+        format!("{x:.decimals$}")
+    } else {
+        String::new()
+    }
+}
+
+/// Reads one image and finds its cubes; with a cell, the image must have the camera's
+/// size (the world positions come from the camera's intrinsics).
+fn analyse(
+    path: &std::path::Path,
+    detector: &mut Detector,
+    locator: &CubeLocator,
+    colors: &[PartColor],
+    expect_px: Option<(u32, u32)>,
+) -> anyhow::Result<Vec<(LocatedCube, bool)>> {
+    let name = path.display().to_string();
+    let image = image::ImageReader::open(path)
+        .with_context(|| format!("cannot read image `{name}`"))?
+        .with_guessed_format()
+        .with_context(|| format!("cannot read image `{name}`"))?
+        .decode()
+        .with_context(|| format!("`{name}` is not a readable PNG image"))?
+        .to_rgb8();
+    if let Some((w, h)) = expect_px
+        && (image.width(), image.height()) != (w, h)
+    {
+        bail!(
+            "`{name}` is {}×{} px but the cell's camera is {w}×{h} px: world positions would be wrong (allowed: images of the camera's size, see `camera.width`/`camera.height`)",
+            image.width(),
+            image.height()
+        );
+    }
+    let detections = detector
+        .detect(&image, colors)
+        .with_context(|| format!("cannot analyse `{name}`"))?;
+    let located: Vec<LocatedCube> = detections
+        .iter()
+        .map(|d| {
+            locator.locate(d).unwrap_or(LocatedCube {
+                detection: *d,
+                center_world: crate::math::Point3::new(f64::NAN, f64::NAN, f64::NAN),
+                yaw_world_rad: f64::NAN,
+            })
+        })
+        .collect();
+    let chosen = locator.select(&located).map(|c| c.detection.centroid_px);
+    Ok(located
+        .into_iter()
+        .map(|c| (c, Some(c.detection.centroid_px) == chosen))
+        .collect())
+}
+
+/// Runs `vision`. Every image is processed; exit status: problems when some image has
+/// no cube, an error (exit 2) after all images when some could not be analysed.
 pub fn run(args: &VisionArgs) -> anyhow::Result<Status> {
     let world = args.cell.is_some();
     let cell = load_cell(args.cell.as_deref())?;
@@ -84,73 +161,62 @@ pub fn run(args: &VisionArgs) -> anyhow::Result<Status> {
         ColorArg::Blue => vec![PartColor::Blue],
         ColorArg::All => Vec::new(),
     };
+    let expect_px = world.then_some((cell.camera.width_px, cell.camera.height_px));
     let stdout = std::io::stdout();
     let mut out = stdout.lock();
-    if args.format == Format::Csv {
-        let extra = if world {
-            ",x_m,y_m,z_m,yaw_world_deg,pick"
-        } else {
-            ""
-        };
-        writeln!(out, "image,color,u_px,v_px,yaw_deg,area_px{extra}")?;
+    let mut csv = (args.format == Format::Csv).then(|| {
+        csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(std::io::stdout())
+    });
+    if let Some(w) = csv.as_mut() {
+        let mut header = vec!["image", "color", "u_px", "v_px", "yaw_deg", "area_px"];
+        if world {
+            header.extend(["x_m", "y_m", "z_m", "yaw_world_deg", "pick"]);
+        }
+        w.write_record(&header)?;
+        w.flush()?;
     }
     let mut status = Status::Ok;
+    let mut failed = 0usize;
     for path in &args.images {
         let name = path.display().to_string();
-        let image = image::ImageReader::open(path)
-            .with_context(|| format!("cannot read image `{name}`"))?
-            .with_guessed_format()
-            .with_context(|| format!("cannot read image `{name}`"))?
-            .decode()
-            .with_context(|| format!("`{name}` is not a readable PNG image"))?
-            .to_rgb8();
-        let detections = detector
-            .detect(&image, &colors)
-            .with_context(|| format!("cannot analyse `{name}`"))?;
-        let located: Vec<LocatedCube> = detections
-            .iter()
-            .map(|d| {
-                locator.locate(d).unwrap_or(LocatedCube {
-                    detection: *d,
-                    center_world: crate::math::Point3::new(f64::NAN, f64::NAN, f64::NAN),
-                    yaw_world_rad: f64::NAN,
-                })
-            })
-            .collect();
-        let chosen = locator.select(&located).map(|c| c.detection.centroid_px);
-        let found: Vec<(LocatedCube, bool)> = located
-            .into_iter()
-            .map(|c| (c, Some(c.detection.centroid_px) == chosen))
-            .collect();
+        let found = match analyse(path, &mut detector, &locator, &colors, expect_px) {
+            Ok(f) => f,
+            Err(e) => {
+                // Report it and go on with the next image; the exit code says it.
+                eprintln!("error: {e}");
+                for cause in e.chain().skip(1) {
+                    eprintln!("  caused by: {cause}");
+                }
+                failed += 1;
+                continue;
+            }
+        };
         if found.is_empty() {
             status = Status::Problems;
         }
         match args.format {
             Format::Json => writeln!(out, "{}", json_of(&name, &found, world))?,
             Format::Csv => {
+                let w = csv.as_mut().context("the CSV writer")?;
                 for (c, pick) in &found {
                     let d = &c.detection;
-                    write!(
-                        out,
-                        "{name},{},{:.3},{:.3},{:.2},{:.0}",
-                        d.color.name(),
-                        d.centroid_px[0],
-                        d.centroid_px[1],
-                        d.yaw_rad.to_degrees(),
-                        d.area_px
-                    )?;
-                    if world {
-                        write!(
-                            out,
-                            ",{:.5},{:.5},{:.5},{:.2},{pick}",
-                            c.center_world.x,
-                            c.center_world.y,
-                            c.center_world.z,
-                            c.yaw_world_rad.to_degrees()
-                        )?;
-                    }
-                    writeln!(out)?;
+                    w.serialize(CsvRow {
+                        image: &name,
+                        color: d.color.name(),
+                        u_px: format!("{:.3}", d.centroid_px[0]),
+                        v_px: format!("{:.3}", d.centroid_px[1]),
+                        yaw_deg: format!("{:.2}", d.yaw_rad.to_degrees()),
+                        area_px: format!("{:.0}", d.area_px),
+                        x_m: world.then(|| fixed(c.center_world.x, 5)),
+                        y_m: world.then(|| fixed(c.center_world.y, 5)),
+                        z_m: world.then(|| fixed(c.center_world.z, 5)),
+                        yaw_world_deg: world.then(|| fixed(c.yaw_world_rad.to_degrees(), 2)),
+                        pick: world.then_some(*pick),
+                    })?;
                 }
+                w.flush()?;
             }
             Format::Text => {
                 if found.is_empty() {
@@ -182,6 +248,16 @@ pub fn run(args: &VisionArgs) -> anyhow::Result<Status> {
                 }
             }
         }
+        out.flush()?;
+    }
+    if let Some(w) = csv.as_mut() {
+        w.flush()?;
+    }
+    if failed > 0 {
+        bail!(
+            "{failed} of {} image(s) could not be analysed",
+            args.images.len()
+        );
     }
     Ok(status)
 }

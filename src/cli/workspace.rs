@@ -10,7 +10,10 @@ use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Status;
-use super::common::{Format, check_writable, fmt_f, load_cell, output_dir, persist, write_atomic};
+use super::common::{
+    Format, check_outputs, check_writable_dir, f64_in, fmt_f, int_in, load_cell, output_dir,
+    persist, temp_in, text_or_json, write_atomic,
+};
 use crate::collision::{BodyKind, CellBody, CollisionModel, robot_links};
 use crate::kinematics::Branch;
 use crate::model::Cell;
@@ -49,27 +52,32 @@ pub struct WorkspaceArgs {
     #[arg(long, value_name = "DIR")]
     pub plots: Option<PathBuf>,
     /// Voxel edge length (m) of the map and of the STL's occupancy grid.
-    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.05, allow_negative_numbers = true,
+          value_parser = f64_in(0.005, false, 1.0, " m"))]
     pub resolution: f64,
     /// Map: approach directions per voxel (spread evenly over the sphere).
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = 50, allow_negative_numbers = true,
+          value_parser = int_in(1usize, 100_000))]
     pub directions: usize,
     /// Map: roll angles about each approach direction.
-    #[arg(long, default_value_t = 2)]
+    #[arg(long, default_value_t = 2, allow_negative_numbers = true,
+          value_parser = int_in(1usize, 3600))]
     pub rolls: usize,
     /// Sweep: a swept joint as JOINT:START_DEG:END_DEG:STEPS (joint 1–6), repeatable.
     /// Example (the seed's planar sweep): --sweep 2:-180:176.4:100 --sweep 3:-180:176.4:100
     #[arg(long, value_name = "J:START:END:STEPS")]
     pub sweep: Vec<String>,
     /// Sweep: sweep joints 1–5 over a full turn each at this step (degrees).
-    #[arg(long, value_name = "DEG")]
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true,
+          value_parser = f64_in(0.01, false, 360.0, "°"))]
     pub full_step_deg: Option<f64>,
     /// Sweep: values of the joints that are not swept, degrees (default: home).
     #[arg(
         long,
         value_delimiter = ',',
         allow_negative_numbers = true,
-        num_args = 6
+        num_args = 6,
+        value_parser = f64_in(-720.0, false, 720.0, "°")
     )]
     pub hold_deg: Option<Vec<f64>>,
     /// Map: also write one STL per IK branch (`<out stem>_<branch>.stl`).
@@ -79,23 +87,46 @@ pub struct WorkspaceArgs {
     #[arg(long, value_name = "FILE")]
     pub tool_down_stl: Option<PathBuf>,
     /// Taubin smoothing iterations on the STL (0: the exact voxel surface).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_negative_numbers = true,
+          value_parser = int_in(0usize, 1000))]
     pub smooth: usize,
     /// Ignore the cell's fixtures: the robot alone on its floor.
     #[arg(long)]
     pub robot_only: bool,
     /// Worker threads (default: all cores). Output is identical for any count.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = int_in(1usize, 256))]
     pub threads: Option<usize>,
     /// Refuse to start when the estimated memory exceeds this (MB).
-    #[arg(long, default_value_t = 1024)]
+    #[arg(long, default_value_t = 1024, allow_negative_numbers = true,
+          value_parser = int_in(1u64, 1 << 20))]
     pub max_memory_mb: u64,
-    /// Summary format.
-    #[arg(long, value_enum, default_value_t = Format::Text)]
+    /// Refuse to start when the run would take more than this many evaluations (map:
+    /// voxels × orientations; sweep: configurations). The default, 2·10⁹, is a few
+    /// minutes on 2 cores; raise it for bigger runs.
+    #[arg(long, default_value_t = MAX_WORK_DEFAULT, allow_negative_numbers = true,
+          value_parser = int_in(1u64, u64::MAX))]
+    pub max_work: u64,
+    /// Summary format (text or json).
+    #[arg(long, default_value = "text", value_parser = text_or_json())]
     pub format: Format,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Default of `--max-work`.
+pub const MAX_WORK_DEFAULT: u64 = 2_000_000_000;
+
+/// Refuses a run whose `work` (evaluations, as a float so products cannot overflow)
+/// exceeds `--max-work`.
+fn refuse_if_too_much_work(args: &WorkspaceArgs, work: f64, what: &str) -> anyhow::Result<()> {
+    if work > args.max_work as f64 {
+        bail!(
+            "{what} needs about {work:.2e} evaluations, more than --max-work {}; make it smaller, or raise --max-work",
+            args.max_work
+        );
+    }
+    Ok(())
 }
 
 impl WorkspaceArgs {
@@ -134,11 +165,11 @@ fn parse_sweep(s: &str) -> anyhow::Result<JointSweep> {
     let start: f64 = parts[1].parse().with_context(what)?;
     let end: f64 = parts[2].parse().with_context(what)?;
     let steps: usize = parts[3].parse().with_context(what)?;
-    if !start.is_finite() || !end.is_finite() {
-        bail!("--sweep `{s}`: start and end must be finite");
+    if !(start.is_finite() && end.is_finite() && start.abs() <= 720.0 && end.abs() <= 720.0) {
+        bail!("--sweep `{s}`: start and end must be within -720 … 720 degrees");
     }
-    if steps == 0 {
-        bail!("--sweep `{s}`: steps must be at least 1");
+    if !(1..=1_000_000).contains(&steps) {
+        bail!("--sweep `{s}`: steps must be 1 … 1000000");
     }
     Ok(JointSweep {
         joint: joint - 1,
@@ -254,15 +285,29 @@ pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
         out: Some(out),
         ..args.clone()
     };
-    let mut outputs = vec![args.out_path().to_path_buf()];
-    outputs.extend(args.csv.clone());
-    outputs.extend(args.tool_down_stl.clone());
-    for p in &outputs {
-        check_writable(p)?;
+    // Every output is checked before the work starts.
+    let mut outputs: Vec<(String, PathBuf)> = vec![("--out".into(), args.out_path().to_path_buf())];
+    if args.per_branch {
+        for b in Branch::ALL {
+            outputs.push((
+                format!("--per-branch ({})", b.label()),
+                sibling(args.out_path(), b.label()),
+            ));
+        }
     }
+    outputs.extend(args.csv.clone().map(|p| ("--csv".into(), p)));
+    outputs.extend(
+        args.tool_down_stl
+            .clone()
+            .map(|p| ("--tool-down-stl".into(), p)),
+    );
+    let named: Vec<(&str, &Path)> = outputs
+        .iter()
+        .map(|(o, p)| (o.as_str(), p.as_path()))
+        .collect();
+    check_outputs(&named)?;
     if let Some(dir) = &args.plots {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create the plot directory `{}`", dir.display()))?;
+        check_writable_dir("--plots", dir)?;
     }
     if args.mode == Mode::Sweep && (args.per_branch || args.tool_down_stl.is_some()) {
         bail!("--per-branch and --tool-down-stl need --mode map (a sweep has no orientation set)");
@@ -309,17 +354,23 @@ struct Summary {
     plots: Vec<PathBuf>,
 }
 
-fn estimate_memory_mb(grid: &VoxelGrid, per_voxel_bytes: u64) -> u64 {
-    // Map results + occupancy + the padded grid and lattice index of the mesher.
-    (grid.len() as u64 * (per_voxel_bytes + 1 + 1 + 4)) / (1 << 20) + 16
+fn estimate_memory_mb(grid: &VoxelGrid, per_voxel_bytes: u64, extra_bytes: u64) -> u64 {
+    // Map results + occupancy + the padded grid and lattice index of the mesher, plus
+    // what does not scale with the grid (the orientation list).
+    (grid.len() as u64)
+        .saturating_mul(per_voxel_bytes + 1 + 1 + 4)
+        .saturating_add(extra_bytes)
+        / (1 << 20)
+        + 16
 }
 
 fn refuse_if_too_big(
     args: &WorkspaceArgs,
     grid: &VoxelGrid,
     per_voxel_bytes: u64,
+    extra_bytes: u64,
 ) -> anyhow::Result<()> {
-    let mb = estimate_memory_mb(grid, per_voxel_bytes);
+    let mb = estimate_memory_mb(grid, per_voxel_bytes, extra_bytes);
     if mb > args.max_memory_mb {
         bail!(
             "a {}×{}×{} grid at {} m needs about {mb} MB, more than --max-memory-mb {}; use a coarser --resolution (memory grows with 1/resolution³)",
@@ -377,10 +428,24 @@ fn run_map(
     if args.directions == 0 || args.rolls == 0 {
         bail!("--directions and --rolls must be at least 1");
     }
+    let n_orientations = args.directions as f64 * args.rolls as f64;
+    refuse_if_too_much_work(
+        args,
+        grid.len() as f64 * n_orientations,
+        &format!(
+            "a map of {} voxels × {} directions × {} rolls",
+            grid.len(),
+            args.directions,
+            args.rolls
+        ),
+    )?;
     refuse_if_too_big(
         args,
         &grid,
         std::mem::size_of::<crate::workspace::VoxelReach>() as u64,
+        // The orientation list (one rotation each, twice for the tool-down set).
+        (n_orientations * 2.0 * std::mem::size_of::<crate::math::UnitQuaternion<f64>>() as f64)
+            as u64,
     )?;
     let orientations = OrientationSet {
         directions: args.directions,
@@ -397,6 +462,14 @@ fn run_map(
     )?;
     pb.finish_and_clear();
     let occ = map.reachable();
+    if !occ.iter().any(|&o| o) {
+        bail!(
+            "no voxel of the {}×{}×{} grid is reachable: nothing to mesh (a coarser --resolution than the arm's reach?)",
+            grid.dims[0],
+            grid.dims[1],
+            grid.dims[2]
+        );
+    }
     let mut meshes = vec![write_mesh(args.out_path(), &grid, &occ, args.smooth)?];
     if args.per_branch {
         for b in Branch::ALL {
@@ -511,15 +584,26 @@ fn run_sweep_mode(
             "--mode sweep needs --sweep J:START:END:STEPS (repeatable) or --full-step-deg DEG"
         ),
     };
-    refuse_if_too_big(args, &grid, 0)?;
+    refuse_if_too_much_work(
+        args,
+        spec.joints.iter().map(|j| j.steps as f64).product(),
+        &format!(
+            "a sweep of {}",
+            spec.joints
+                .iter()
+                .map(|j| format!("{} steps of joint {}", j.steps, j.joint + 1))
+                .collect::<Vec<_>>()
+                .join(" × ")
+        ),
+    )?;
+    refuse_if_too_big(args, &grid, 0, 0)?;
     let total = spec.count();
     let pb = progress_bar(total, args.quiet, "joint sweep");
     let mut occ = vec![false; grid.len()];
     let mut csv = match &args.csv {
         Some(p) => {
             let dir = output_dir(p)?;
-            let tmp = tempfile::NamedTempFile::new_in(dir)
-                .with_context(|| format!("cannot write `{}`", p.display()))?;
+            let tmp = temp_in(dir).with_context(|| format!("cannot write `{}`", p.display()))?;
             let mut w = std::io::BufWriter::new(tmp);
             writeln!(w, "x,y,z,angle_rad,q1,q2,q3,q4,q5,q6")?;
             Some(w)

@@ -3,6 +3,8 @@
 use std::collections::{BTreeSet, HashSet};
 use std::path::{Path, PathBuf};
 
+use toml::de::{DeTable, DeValue};
+
 use super::error::{CellError, InvalidKey, line_col};
 use super::raw::*;
 use crate::math::{
@@ -28,31 +30,123 @@ pub fn default_cell() -> Cell {
 /// Reads and validates a cell file. Mesh paths are relative to the file's directory.
 pub fn load_cell_file(path: &Path) -> Result<Cell, CellError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| CellError::Io {
+    let bytes = std::fs::read(path).map_err(|source| CellError::Io {
         file: file.clone(),
         source,
     })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut cell = parse_cell(&text, &file, Some(&dir))?;
+    let mut cell = parse_cell_bytes(&bytes, &file, Some(&dir))?;
     cell.source = Some(path.to_path_buf());
     Ok(cell)
+}
+
+/// Like [`parse_cell`], for raw bytes: text that is not UTF-8 is a syntax error at the
+/// line and column of the first bad byte.
+pub fn parse_cell_bytes(bytes: &[u8], file: &str, dir: Option<&Path>) -> Result<Cell, CellError> {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => parse_cell(text, file, dir),
+        Err(e) => {
+            let good = e.valid_up_to();
+            // The prefix up to `good` is valid UTF-8 by definition.
+            let before = std::str::from_utf8(&bytes[..good]).unwrap_or("");
+            let (line, column) = line_col(before, good);
+            Err(CellError::Syntax {
+                file: file.to_string(),
+                line,
+                column,
+                message: format!(
+                    "invalid UTF-8 (byte 0x{:02x}); a cell file must be UTF-8 text",
+                    bytes[good]
+                ),
+            })
+        }
+    }
 }
 
 /// Parses and validates cell TOML text. `file` names it in errors; `dir` is where
 /// relative mesh paths start (`None`: the current directory).
 pub fn parse_cell(text: &str, file: &str, dir: Option<&Path>) -> Result<Cell, CellError> {
-    let de = toml::Deserializer::parse(text).map_err(|e| syntax_error(text, file, &e))?;
+    let root = DeTable::parse(text).map_err(|e| syntax_error(text, file, &e))?;
+    let spans = Spans {
+        text,
+        root: root.clone(),
+    };
+    let de = toml::de::Deserializer::from(root);
     let raw: RawCell = serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
         let inner = e.into_inner();
-        structure_error(text, file, &path, &inner)
+        structure_error(&spans, file, &path, &inner)
     })?;
     let v = Validator {
         file: file.to_string(),
-        text,
+        spans,
         dir: dir.map(Path::to_path_buf).unwrap_or_default(),
     };
     v.cell(raw)
+}
+
+/// The parsed TOML tree with the span of every key and value: where a key path like
+/// `vision.hsv.green.h` or `bins[1].inner_size` is in the file.
+struct Spans<'t> {
+    text: &'t str,
+    root: toml::Spanned<DeTable<'t>>,
+}
+
+impl Spans<'_> {
+    /// 1-based line and column of `key` (element `elem` of its array, when given). A
+    /// key that is not in the file (a default) is located at its nearest ancestor that
+    /// is, e.g. the `[conveyor]` header for a missing `conveyor.stop_at`.
+    fn locate(&self, key: &str, elem: Option<usize>) -> Option<(usize, usize)> {
+        let mut best: Option<std::ops::Range<usize>> = None;
+        let mut table: Option<&DeTable<'_>> = Some(self.root.get_ref());
+        let mut value: Option<&toml::Spanned<DeValue<'_>>> = None;
+        for segment in key.split('.') {
+            let (name, indices) = split_indices(segment);
+            let Some(t) = table else { break };
+            let Some((k, v)) = t.iter().find(|(k, _)| k.get_ref().as_ref() == name) else {
+                break;
+            };
+            best = Some(k.span());
+            value = Some(v);
+            let mut complete = true;
+            for i in indices {
+                let item = value
+                    .and_then(|v| v.get_ref().as_array())
+                    .and_then(|a| a.get(i));
+                match item {
+                    Some(item) => {
+                        best = Some(item.span());
+                        value = Some(item);
+                    }
+                    None => {
+                        complete = false;
+                        break;
+                    }
+                }
+            }
+            if !complete {
+                value = None;
+                break;
+            }
+            table = value.and_then(|v| v.get_ref().as_table());
+        }
+        if let (Some(i), Some(v)) = (elem, value)
+            && let Some(item) = v.get_ref().as_array().and_then(|a| a.get(i))
+        {
+            best = Some(item.span());
+        }
+        best.map(|r| line_col(self.text, r.start))
+    }
+}
+
+/// `bins[1]` → (`bins`, [1]); `a` → (`a`, []).
+fn split_indices(segment: &str) -> (&str, Vec<usize>) {
+    let mut parts = segment.split('[');
+    let name = parts.next().unwrap_or("");
+    let indices = parts
+        .filter_map(|p| p.strip_suffix(']').and_then(|n| n.parse().ok()))
+        .collect();
+    (name, indices)
 }
 
 fn syntax_error(text: &str, file: &str, e: &toml::de::Error) -> CellError {
@@ -65,8 +159,11 @@ fn syntax_error(text: &str, file: &str, e: &toml::de::Error) -> CellError {
     }
 }
 
-fn structure_error(text: &str, file: &str, path: &str, e: &toml::de::Error) -> CellError {
-    let location = e.span().map(|s| line_col(text, s.start));
+fn structure_error(spans: &Spans<'_>, file: &str, path: &str, e: &toml::de::Error) -> CellError {
+    let location = e
+        .span()
+        .map(|s| line_col(spans.text, s.start))
+        .or_else(|| spans.locate(path, None));
     let msg = e.message().trim().to_string();
     // serde's unknown-field message: "unknown field `x`, expected one of `a`, `b`".
     if let Some(rest) = msg.strip_prefix("unknown field `") {
@@ -88,7 +185,12 @@ fn structure_error(text: &str, file: &str, path: &str, e: &toml::de::Error) -> C
     } else {
         path.to_string()
     };
-    let allowed = if msg.contains("invalid type") || msg.contains("invalid length") {
+    let allowed = if let Some((_, want)) = msg
+        .split_once("invalid length")
+        .and_then(|(_, rest)| rest.split_once("expected an array of "))
+    {
+        want.to_string()
+    } else if msg.contains("invalid type") {
         "see the cell-file reference in README.md".to_string()
     } else {
         String::new()
@@ -133,9 +235,115 @@ fn invalid_at(
     }))
 }
 
+/// The physical range a number may take: `lo … hi` in `unit`, `lo` excluded when
+/// `lo_open`. Every bound keeps the geometry, the time step counts and the collision
+/// library's arithmetic far from overflow: a cell is metres, not 1e308 m.
+#[derive(Clone, Copy, Debug)]
+struct Bound {
+    lo: f64,
+    lo_open: bool,
+    hi: f64,
+    unit: &'static str,
+}
+
+impl Bound {
+    /// `lo ≤ x ≤ hi`.
+    const fn closed(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo,
+            lo_open: false,
+            hi,
+            unit,
+        }
+    }
+
+    /// `lo < x ≤ hi`.
+    const fn above(lo: f64, hi: f64, unit: &'static str) -> Self {
+        Self {
+            lo,
+            lo_open: true,
+            hi,
+            unit,
+        }
+    }
+
+    fn contains(&self, x: f64) -> bool {
+        // A relative slack of 1e-12 so that 720° passes a ±4π bound after conversion.
+        let tol = 1e-12 * self.lo.abs().max(self.hi.abs());
+        let above_lo = if self.lo_open {
+            x > self.lo
+        } else {
+            x >= self.lo - tol
+        };
+        above_lo && x <= self.hi + tol
+    }
+
+    fn describe(&self) -> String {
+        let unit = unit_suffix(self.unit);
+        if self.lo_open {
+            format!("> {} and <= {}{unit}", show(self.lo), show(self.hi))
+        } else {
+            format!("{} … {}{unit}", show(self.lo), show(self.hi))
+        }
+    }
+
+    /// The same range in another unit (`factor` per unit of `self`).
+    fn scaled(&self, factor: f64, unit: &'static str) -> Self {
+        Self {
+            lo: self.lo * factor,
+            lo_open: self.lo_open,
+            hi: self.hi * factor,
+            unit,
+        }
+    }
+}
+
+/// A bound for a message: at most 6 decimals, no trailing zeros.
+fn show(x: f64) -> String {
+    let r = (x * 1e6).round() / 1e6;
+    if r == 0.0 { "0".into() } else { format!("{r}") }
+}
+
+/// A value from the file for a message: as written for ordinary magnitudes, in
+/// exponent form for huge or tiny ones (`1e308`, not 309 digits).
+fn show_value(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e9).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// ` m`, `°` (no space before a degree sign), or nothing.
+fn unit_suffix(unit: &str) -> String {
+    if unit.is_empty() {
+        String::new()
+    } else if unit.starts_with('°') {
+        unit.to_string()
+    } else {
+        format!(" {unit}")
+    }
+}
+
+/// Positions in the world frame (m): a cell fits in a 200 m cube around the robot.
+const POSITION_M: Bound = Bound::closed(-100.0, 100.0, "m");
+/// Sizes and lengths of fixtures (m).
+const SIZE_M: Bound = Bound::above(0.0, 100.0, "m");
+/// Every angle (rad): joint limits, orientations, yaws: within ±4π (±720°).
+const ANGLE_RAD: Bound = Bound::closed(
+    -4.0 * std::f64::consts::PI,
+    4.0 * std::f64::consts::PI,
+    "rad",
+);
+/// Joint speeds (rad/s): 0.01 rad/s … 4π rad/s (0.57 … 720 °/s).
+const JOINT_SPEED_RAD_S: Bound = Bound::closed(0.01, 4.0 * std::f64::consts::PI, "rad/s");
+/// Joint accelerations (rad/s²): 0.01 … 40π rad/s² (0.57 … 7200 °/s²).
+const JOINT_ACCEL_RAD_S2: Bound = Bound::closed(0.01, 40.0 * std::f64::consts::PI, "rad/s²");
+
 struct Validator<'t> {
     file: String,
-    text: &'t str,
+    spans: Spans<'t>,
     dir: PathBuf,
 }
 
@@ -143,101 +351,80 @@ type R<T> = Result<T, CellError>;
 
 impl Validator<'_> {
     fn err<T>(&self, key: &str, message: impl Into<String>, allowed: impl Into<String>) -> R<T> {
+        self.err_at(key, None, message, allowed)
+    }
+
+    /// An error about element `elem` of the array at `key` (located at the element).
+    fn err_at<T>(
+        &self,
+        key: &str,
+        elem: Option<usize>,
+        message: impl Into<String>,
+        allowed: impl Into<String>,
+    ) -> R<T> {
         Err(invalid_at(
             &self.file,
-            self.locate(key),
+            self.spans.locate(key, elem),
             key.to_string(),
             message.into(),
             allowed.into(),
         ))
     }
 
-    /// Best-effort line of a key: the last path segment at the start of a line.
-    fn locate(&self, key: &str) -> Option<(usize, usize)> {
-        let last = key.rsplit('.').next()?.split('[').next()?;
-        if last.is_empty() {
-            return None;
-        }
-        // Count which occurrence to take for array-of-tables paths like `bins[2].x`.
-        let index: usize = key
-            .split('[')
-            .nth(1)
-            .and_then(|s| s.split(']').next())
-            .and_then(|s| s.parse().ok())
-            .unwrap_or(0);
-        let table = key.split('[').next().unwrap_or("");
-        let mut offset = 0;
-        if key.contains('[') {
-            let header = format!("[[{table}]]");
-            let pos = self.text.match_indices(&header).nth(index).map(|(i, _)| i);
-            offset = pos?;
-        }
-        let mut line_start = offset;
-        for line in self.text[offset..].split_inclusive('\n') {
-            let t = line.trim_start();
-            if t.starts_with(last) && t[last.len()..].trim_start().starts_with('=') {
-                let col_off = line.len() - t.len();
-                return Some(line_col(self.text, line_start + col_off));
-            }
-            line_start += line.len();
-        }
-        None
+    /// A number within `b`.
+    fn num(&self, key: &str, x: f64, b: Bound) -> R<f64> {
+        self.num_at(key, None, x, b)
     }
 
-    fn finite(&self, key: &str, x: f64) -> R<f64> {
-        if x.is_finite() {
-            Ok(x)
-        } else {
-            self.err(
+    fn num_at(&self, key: &str, elem: Option<usize>, x: f64, b: Bound) -> R<f64> {
+        let what = match elem {
+            Some(i) => format!("element {i} "),
+            None => String::new(),
+        };
+        if !x.is_finite() {
+            return self.err_at(
                 key,
-                format!("must be a finite number, got {x}"),
-                "a finite number",
-            )
+                elem,
+                format!("{what}must be a finite number, got {x}"),
+                b.describe(),
+            );
         }
+        if !b.contains(x) {
+            let unit = unit_suffix(b.unit);
+            return self.err_at(
+                key,
+                elem,
+                format!("{what}{}{unit} is out of range", show_value(x)),
+                b.describe(),
+            );
+        }
+        Ok(x)
     }
 
-    fn finite_n<const N: usize>(&self, key: &str, xs: [f64; N]) -> R<[f64; N]> {
+    /// Every element within `b`.
+    fn num_n<const N: usize>(&self, key: &str, xs: [f64; N], b: Bound) -> R<[f64; N]> {
         for (i, x) in xs.iter().enumerate() {
-            if !x.is_finite() {
-                return self.err(
-                    key,
-                    format!("element {i} must be a finite number, got {x}"),
-                    "finite numbers",
-                );
-            }
+            self.num_at(key, Some(i), *x, b)?;
         }
         Ok(xs)
     }
 
-    fn positive(&self, key: &str, x: f64) -> R<f64> {
-        let x = self.finite(key, x)?;
-        if x > 0.0 {
-            Ok(x)
+    /// An angle given in the key's unit (`deg`: degrees) checked against `b` (radians).
+    fn angle_in(&self, key: &str, elem: Option<usize>, x: f64, deg: bool, b: Bound) -> R<f64> {
+        if deg {
+            let unit = match b.unit {
+                "rad/s" => "°/s",
+                "rad/s²" => "°/s²",
+                _ => "°",
+            };
+            let d = self.num_at(key, elem, x, b.scaled(180.0 / std::f64::consts::PI, unit))?;
+            Ok(d.to_radians())
         } else {
-            self.err(key, format!("must be positive, got {x}"), "> 0")
+            self.num_at(key, elem, x, b)
         }
     }
 
-    fn non_negative(&self, key: &str, x: f64) -> R<f64> {
-        let x = self.finite(key, x)?;
-        if x >= 0.0 {
-            Ok(x)
-        } else {
-            self.err(key, format!("must not be negative, got {x}"), ">= 0")
-        }
-    }
-
-    fn positive_n<const N: usize>(&self, key: &str, xs: [f64; N]) -> R<[f64; N]> {
-        let xs = self.finite_n(key, xs)?;
-        for (i, x) in xs.iter().enumerate() {
-            if *x <= 0.0 {
-                return self.err(key, format!("element {i} must be positive, got {x}"), "> 0");
-            }
-        }
-        Ok(xs)
-    }
-
-    /// A scalar angle given as `key` (rad) or `key_deg`.
+    /// A scalar angle given as `key` (rad) or `key_deg`, within ±4π.
     fn angle(
         &self,
         prefix: &str,
@@ -252,14 +439,17 @@ impl Validator<'_> {
                 format!("both `{name}` and `{name}_deg` are given"),
                 format!("one of `{name}` (rad) or `{name}_deg` (degrees)"),
             ),
-            (Some(r), None) => self.finite(&format!("{prefix}{name}"), r),
-            (None, Some(d)) => Ok(self.finite(&format!("{prefix}{name}_deg"), d)?.to_radians()),
+            (Some(r), None) => self.angle_in(&format!("{prefix}{name}"), None, r, false, ANGLE_RAD),
+            (None, Some(d)) => {
+                self.angle_in(&format!("{prefix}{name}_deg"), None, d, true, ANGLE_RAD)
+            }
             (None, None) => Ok(default),
         }
     }
 
     /// An angle array given as `key` (rad) or `key_deg` (the `_deg_s`, `_deg_s2` forms
-    /// use `deg_suffix`).
+    /// use `deg_suffix`), every element within `b` (in radians).
+    #[allow(clippy::too_many_arguments)]
     fn angles<const N: usize>(
         &self,
         prefix: &str,
@@ -268,19 +458,25 @@ impl Validator<'_> {
         rad: Option<[f64; N]>,
         deg: Option<[f64; N]>,
         default: [f64; N],
+        b: Bound,
     ) -> R<[f64; N]> {
-        match (rad, deg) {
-            (Some(_), Some(_)) => self.err(
-                &format!("{prefix}{name}{deg_suffix}"),
-                format!("both `{name}` and `{name}{deg_suffix}` are given"),
-                format!("one of `{name}` (radians) or `{name}{deg_suffix}` (degrees)"),
-            ),
-            (Some(r), None) => self.finite_n(&format!("{prefix}{name}"), r),
-            (None, Some(d)) => Ok(self
-                .finite_n(&format!("{prefix}{name}{deg_suffix}"), d)?
-                .map(f64::to_radians)),
-            (None, None) => Ok(default),
+        let (key, xs, is_deg) = match (rad, deg) {
+            (Some(_), Some(_)) => {
+                return self.err(
+                    &format!("{prefix}{name}{deg_suffix}"),
+                    format!("both `{name}` and `{name}{deg_suffix}` are given"),
+                    format!("one of `{name}` (radians) or `{name}{deg_suffix}` (degrees)"),
+                );
+            }
+            (Some(r), None) => (format!("{prefix}{name}"), r, false),
+            (None, Some(d)) => (format!("{prefix}{name}{deg_suffix}"), d, true),
+            (None, None) => return Ok(default),
+        };
+        let mut out = [0.0; N];
+        for (i, x) in xs.iter().enumerate() {
+            out[i] = self.angle_in(&key, Some(i), *x, is_deg, b)?;
         }
+        Ok(out)
     }
 
     fn color(&self, key: &str, s: &str) -> R<PartColor> {
@@ -317,7 +513,7 @@ impl Validator<'_> {
         let robot = self.robot(raw.robot)?;
         let tool = self.tool(raw.tool)?;
         let floor_z_m = match (raw.floor.enabled.unwrap_or(true), raw.floor.z) {
-            (true, z) => Some(self.finite("floor.z", z.unwrap_or(0.0))?),
+            (true, z) => Some(self.num("floor.z", z.unwrap_or(0.0), POSITION_M)?),
             (false, _) => None,
         };
         let conveyor = self.conveyor(raw.conveyor, floor_z_m.unwrap_or(0.0))?;
@@ -374,8 +570,10 @@ impl Validator<'_> {
             );
         };
         let mut m = RobotModel::from_preset(preset);
-        let pos = self.finite_n("robot.position", r.position.unwrap_or([0.0; 3]))?;
-        let rpy = self.angles("robot.", "rpy", "_deg", r.rpy, r.rpy_deg, [0.0; 3])?;
+        let pos = self.num_n("robot.position", r.position.unwrap_or([0.0; 3]), POSITION_M)?;
+        let rpy = self.angles(
+            "robot.", "rpy", "_deg", r.rpy, r.rpy_deg, [0.0; 3], ANGLE_RAD,
+        )?;
         m.world_from_base = iso_from_xyz_rpy(pos, rpy);
         let lower = self.angles(
             "robot.",
@@ -384,6 +582,7 @@ impl Validator<'_> {
             r.lower,
             r.lower_deg,
             m.limits.lower_rad,
+            ANGLE_RAD,
         )?;
         let upper = self.angles(
             "robot.",
@@ -392,6 +591,7 @@ impl Validator<'_> {
             r.upper,
             r.upper_deg,
             m.limits.upper_rad,
+            ANGLE_RAD,
         )?;
         for i in 0..6 {
             if lower[i] >= upper[i] {
@@ -420,13 +620,15 @@ impl Validator<'_> {
             r.max_speed,
             r.max_speed_deg_s,
             m.limits.speed_rad_s,
+            JOINT_SPEED_RAD_S,
         )?;
         let key = if r.max_speed_deg_s.is_some() {
             "robot.max_speed_deg_s"
         } else {
             "robot.max_speed"
         };
-        m.limits.speed_rad_s = self.positive_n(key, speed)?;
+        let _ = key;
+        m.limits.speed_rad_s = speed;
         let accel = self.angles(
             "robot.",
             "max_accel",
@@ -434,13 +636,15 @@ impl Validator<'_> {
             r.max_accel,
             r.max_accel_deg_s2,
             m.limits.accel_rad_s2,
+            JOINT_ACCEL_RAD_S2,
         )?;
         let key = if r.max_accel_deg_s2.is_some() {
             "robot.max_accel_deg_s2"
         } else {
             "robot.max_accel"
         };
-        m.limits.accel_rad_s2 = self.positive_n(key, accel)?;
+        let _ = key;
+        m.limits.accel_rad_s2 = accel;
         let l = &mut m.links;
         let links = r.links;
         for (key, val, dst) in [
@@ -471,7 +675,7 @@ impl Validator<'_> {
             ),
         ] {
             if let Some(v) = val {
-                *dst = self.positive(key, v)?;
+                *dst = self.num(key, v, Bound::above(0.0, 1.0, "m"))?;
             }
         }
         Ok(m)
@@ -495,7 +699,11 @@ impl Validator<'_> {
             GripperKind::Vacuum => (0.09, 0.03, 0.10, 0.2),
             GripperKind::Rg2 => (0.18, 0.045, 0.20, 0.5),
         };
-        let offset = self.finite_n("tool.tcp_offset", t.tcp_offset.unwrap_or([0.0, 0.0, d_tcp]))?;
+        let offset = self.num_n(
+            "tool.tcp_offset",
+            t.tcp_offset.unwrap_or([0.0, 0.0, d_tcp]),
+            Bound::closed(-2.0, 2.0, "m"),
+        )?;
         let rpy = self.angles(
             "tool.",
             "tcp_rpy",
@@ -503,17 +711,40 @@ impl Validator<'_> {
             t.tcp_rpy,
             t.tcp_rpy_deg,
             [0.0; 3],
+            ANGLE_RAD,
         )?;
         let gripper = Gripper {
             kind,
-            body_radius_m: self.positive("tool.body_radius", t.body_radius.unwrap_or(d_rad))?,
-            body_length_m: self.positive("tool.body_length", t.body_length.unwrap_or(d_len))?,
-            cup_tolerance_m: self
-                .positive("tool.cup_tolerance", t.cup_tolerance.unwrap_or(0.01))?,
-            stroke_m: self.positive("tool.stroke", t.stroke.unwrap_or(0.11))?,
-            force_n: self.positive("tool.force", t.force.unwrap_or(40.0))?,
-            actuation_time_s: self
-                .non_negative("tool.actuation_time", t.actuation_time.unwrap_or(d_act))?,
+            body_radius_m: self.num(
+                "tool.body_radius",
+                t.body_radius.unwrap_or(d_rad),
+                Bound::above(0.0, 1.0, "m"),
+            )?,
+            body_length_m: self.num(
+                "tool.body_length",
+                t.body_length.unwrap_or(d_len),
+                Bound::above(0.0, 2.0, "m"),
+            )?,
+            cup_tolerance_m: self.num(
+                "tool.cup_tolerance",
+                t.cup_tolerance.unwrap_or(0.01),
+                Bound::above(0.0, 0.5, "m"),
+            )?,
+            stroke_m: self.num(
+                "tool.stroke",
+                t.stroke.unwrap_or(0.11),
+                Bound::above(0.0, 1.0, "m"),
+            )?,
+            force_n: self.num(
+                "tool.force",
+                t.force.unwrap_or(40.0),
+                Bound::above(0.0, 10_000.0, "N"),
+            )?,
+            actuation_time_s: self.num(
+                "tool.actuation_time",
+                t.actuation_time.unwrap_or(d_act),
+                Bound::closed(0.0, 60.0, "s"),
+            )?,
         };
         Ok(Tool {
             flange_from_tcp: iso_from_xyz_rpy(offset, rpy),
@@ -522,7 +753,7 @@ impl Validator<'_> {
     }
 
     fn conveyor(&self, c: RawConveyor, floor_z_m: f64) -> R<Conveyor> {
-        let start = self.finite_n("conveyor.start", c.start.unwrap_or([0.0, -2.6]))?;
+        let start = self.num_n("conveyor.start", c.start.unwrap_or([0.0, -2.6]), POSITION_M)?;
         let yaw = self.angle(
             "conveyor.",
             "yaw",
@@ -530,10 +761,17 @@ impl Validator<'_> {
             c.yaw_deg,
             std::f64::consts::FRAC_PI_2,
         )?;
-        let length_m = self.positive("conveyor.length", c.length.unwrap_or(2.0))?;
-        let width_m = self.positive("conveyor.width", c.width.unwrap_or(0.3))?;
-        let belt_height_m =
-            self.positive("conveyor.belt_height", c.belt_height.unwrap_or(0.345))?;
+        let length_m = self.num("conveyor.length", c.length.unwrap_or(2.0), SIZE_M)?;
+        let width_m = self.num(
+            "conveyor.width",
+            c.width.unwrap_or(0.3),
+            Bound::above(0.0, 10.0, "m"),
+        )?;
+        let belt_height_m = self.num(
+            "conveyor.belt_height",
+            c.belt_height.unwrap_or(0.345),
+            Bound::above(0.0, 10.0, "m"),
+        )?;
         if belt_height_m <= floor_z_m {
             return self.err(
                 "conveyor.belt_height",
@@ -541,8 +779,12 @@ impl Validator<'_> {
                 "above floor.z",
             );
         }
-        let speed_m_s = self.positive("conveyor.speed", c.speed.unwrap_or(0.25))?;
-        let stop_x_m = self.positive("conveyor.stop_at", c.stop_at.unwrap_or(1.8))?;
+        let speed_m_s = self.num(
+            "conveyor.speed",
+            c.speed.unwrap_or(0.25),
+            Bound::above(0.0, 10.0, "m/s"),
+        )?;
+        let stop_x_m = self.num("conveyor.stop_at", c.stop_at.unwrap_or(1.8), SIZE_M)?;
         if stop_x_m >= length_m {
             return self.err(
                 "conveyor.stop_at",
@@ -550,8 +792,11 @@ impl Validator<'_> {
                 format!("0 < stop_at < length ({length_m})"),
             );
         }
-        let rail_height_m =
-            self.non_negative("conveyor.rail_height", c.rail_height.unwrap_or(0.03))?;
+        let rail_height_m = self.num(
+            "conveyor.rail_height",
+            c.rail_height.unwrap_or(0.03),
+            Bound::closed(0.0, 1.0, "m"),
+        )?;
         Ok(Conveyor {
             world_from_conveyor: iso_from_xyz_rpy(
                 [start[0], start[1], belt_height_m],
@@ -612,9 +857,16 @@ impl Validator<'_> {
                 }
             }
         };
-        let cube_size_m = self.positive("producer.cube_size", p.cube_size.unwrap_or(0.06))?;
-        let lateral_spread_m =
-            self.non_negative("producer.lateral_spread", p.lateral_spread.unwrap_or(0.05))?;
+        let cube_size_m = self.num(
+            "producer.cube_size",
+            p.cube_size.unwrap_or(0.06),
+            Bound::closed(0.005, 1.0, "m"),
+        )?;
+        let lateral_spread_m = self.num(
+            "producer.lateral_spread",
+            p.lateral_spread.unwrap_or(0.05),
+            Bound::closed(0.0, 10.0, "m"),
+        )?;
         if lateral_spread_m + 0.5 * cube_size_m > 0.5 * conveyor.width_m {
             return self.err(
                 "producer.lateral_spread",
@@ -628,7 +880,11 @@ impl Validator<'_> {
                 ),
             );
         }
-        let drop_x_m = self.non_negative("producer.drop_at", p.drop_at.unwrap_or(0.15))?;
+        let drop_x_m = self.num(
+            "producer.drop_at",
+            p.drop_at.unwrap_or(0.15),
+            Bound::closed(0.0, 100.0, "m"),
+        )?;
         if drop_x_m >= conveyor.stop_x_m {
             return self.err(
                 "producer.drop_at",
@@ -640,12 +896,19 @@ impl Validator<'_> {
             );
         }
         Ok(Producer {
-            interval_s: self.positive("producer.interval", p.interval.unwrap_or(4.5))?,
+            interval_s: self.num(
+                "producer.interval",
+                p.interval.unwrap_or(4.5),
+                Bound::closed(0.5, 3600.0, "s"),
+            )?,
             colors,
             max_same_in_row,
             drop_x_m,
-            drop_height_m: self
-                .non_negative("producer.drop_height", p.drop_height.unwrap_or(0.05))?,
+            drop_height_m: self.num(
+                "producer.drop_height",
+                p.drop_height.unwrap_or(0.05),
+                Bound::closed(0.0, 5.0, "m"),
+            )?,
             lateral_spread_m,
             yaw_spread_rad: self.angle(
                 "producer.",
@@ -655,24 +918,31 @@ impl Validator<'_> {
                 45f64.to_radians(),
             )?,
             cube_size_m,
-            cube_mass_kg: self.positive("producer.cube_mass", p.cube_mass.unwrap_or(0.1))?,
+            cube_mass_kg: self.num(
+                "producer.cube_mass",
+                p.cube_mass.unwrap_or(0.1),
+                Bound::above(0.0, 100.0, "kg"),
+            )?,
         })
     }
 
     fn camera(&self, c: RawCamera, conveyor: &Conveyor) -> R<Camera> {
         let stop = conveyor.stop_point_world();
-        let position = self.finite_n(
+        let position = self.num_n(
             "camera.position",
             c.position.unwrap_or([stop.x, stop.y, 1.2]),
+            POSITION_M,
         )?;
-        let look_at = self.finite_n(
+        let look_at = self.num_n(
             "camera.look_at",
             c.look_at.unwrap_or([stop.x, stop.y, stop.z]),
+            POSITION_M,
         )?;
         let travel = conveyor.travel_dir_world();
-        let right = self.finite_n(
+        let right = self.num_n(
             "camera.image_right",
             c.image_right.unwrap_or([travel.x, travel.y, travel.z]),
+            Bound::closed(-100.0, 100.0, ""),
         )?;
         let eye = Point3::from(position);
         let z = Point3::from(look_at) - eye;
@@ -717,8 +987,12 @@ impl Validator<'_> {
         let mount = c
             .mount
             .map(|m| -> R<BoxFixture> {
-                let p = self.finite_n("camera.mount.position", m.position.unwrap_or(position))?;
-                let s = self.positive_n("camera.mount.size", m.size.unwrap_or([0.05; 3]))?;
+                let p = self.num_n(
+                    "camera.mount.position",
+                    m.position.unwrap_or(position),
+                    POSITION_M,
+                )?;
+                let s = self.num_n("camera.mount.size", m.size.unwrap_or([0.05; 3]), SIZE_M)?;
                 Ok(BoxFixture {
                     world_from_box: Iso3::translation(p[0], p[1], p[2]),
                     half_extents_m: Vector3::from(s) * 0.5,
@@ -765,10 +1039,18 @@ impl Validator<'_> {
                     "[x, y, z] of the inner floor centre, metres",
                 );
             };
-            let pos = self.finite_n(&k("position"), pos)?;
+            let pos = self.num_n(&k("position"), pos, POSITION_M)?;
             let yaw = self.angle(&format!("bins[{i}]."), "yaw", b.yaw, b.yaw_deg, 0.0)?;
-            let wall_height_m = self.positive(&k("wall_height"), b.wall_height.unwrap_or(0.25))?;
-            let drop_height_m = self.positive(&k("drop_height"), b.drop_height.unwrap_or(0.65))?;
+            let wall_height_m = self.num(
+                &k("wall_height"),
+                b.wall_height.unwrap_or(0.25),
+                Bound::above(0.0, 5.0, "m"),
+            )?;
+            let drop_height_m = self.num(
+                &k("drop_height"),
+                b.drop_height.unwrap_or(0.65),
+                Bound::above(0.0, 10.0, "m"),
+            )?;
             if drop_height_m <= wall_height_m {
                 return self.err(
                     &k("drop_height"),
@@ -782,11 +1064,17 @@ impl Validator<'_> {
                 id,
                 color,
                 world_from_bin: iso_from_xyz_rpy(pos, [0.0, 0.0, yaw]),
-                inner_size_m: self
-                    .positive_n(&k("inner_size"), b.inner_size.unwrap_or([0.3, 0.3]))?,
+                inner_size_m: self.num_n(
+                    &k("inner_size"),
+                    b.inner_size.unwrap_or([0.3, 0.3]),
+                    Bound::above(0.0, 10.0, "m"),
+                )?,
                 wall_height_m,
-                wall_thickness_m: self
-                    .positive(&k("wall_thickness"), b.wall_thickness.unwrap_or(0.01))?,
+                wall_thickness_m: self.num(
+                    &k("wall_thickness"),
+                    b.wall_thickness.unwrap_or(0.01),
+                    Bound::above(0.0, 1.0, "m"),
+                )?,
                 drop_height_m,
             });
         }
@@ -806,7 +1094,7 @@ impl Validator<'_> {
                     "[x, y, z] of the obstacle frame, metres",
                 );
             };
-            let pos = self.finite_n(&k("position"), pos)?;
+            let pos = self.num_n(&k("position"), pos, POSITION_M)?;
             let rpy = self.angles(
                 &format!("obstacles[{i}]."),
                 "rpy",
@@ -814,6 +1102,7 @@ impl Validator<'_> {
                 o.rpy,
                 o.rpy_deg,
                 [0.0; 3],
+                ANGLE_RAD,
             )?;
             let unused = |name: &str, given: bool, shape: &str| -> R<()> {
                 if given {
@@ -838,7 +1127,7 @@ impl Validator<'_> {
                         );
                     };
                     ObstacleShape::Box {
-                        half_extents_m: Vector3::from(self.positive_n(&k("size"), size)?) * 0.5,
+                        half_extents_m: Vector3::from(self.num_n(&k("size"), size, SIZE_M)?) * 0.5,
                     }
                 }
                 Some("cylinder") => {
@@ -857,8 +1146,8 @@ impl Validator<'_> {
                         );
                     };
                     ObstacleShape::Cylinder {
-                        radius_m: self.positive(&k("radius"), r)?,
-                        half_height_m: 0.5 * self.positive(&k("height"), h)?,
+                        radius_m: self.num(&k("radius"), r, Bound::above(0.0, 50.0, "m"))?,
+                        half_height_m: 0.5 * self.num(&k("height"), h, SIZE_M)?,
                     }
                 }
                 Some("mesh") => {
@@ -871,7 +1160,11 @@ impl Validator<'_> {
                             "an STL file path, relative to the cell file",
                         );
                     };
-                    let scale = self.positive(&k("scale"), o.scale.unwrap_or(1.0))?;
+                    let scale = self.num(
+                        &k("scale"),
+                        o.scale.unwrap_or(1.0),
+                        Bound::above(0.0, 1000.0, ""),
+                    )?;
                     self.mesh(&k("path"), rel, scale)?
                 }
                 Some(other) => {
@@ -928,12 +1221,16 @@ impl Validator<'_> {
             .collect();
         if vertices_m
             .iter()
-            .any(|p| !p.coords.iter().all(|c| c.is_finite()))
+            .any(|p| !p.coords.iter().all(|c| c.is_finite() && c.abs() <= 100.0))
         {
             return self.err(
                 key,
-                format!("`{}` has non-finite vertices", path.display()),
-                "finite coordinates",
+                format!(
+                    "`{}` has vertices that are not finite or lie more than 100 m from \
+                     the obstacle's origin (after `scale`)",
+                    path.display()
+                ),
+                "finite coordinates within ±100 m",
             );
         }
         let triangles = mesh
@@ -956,6 +1253,7 @@ impl Validator<'_> {
             t.home,
             t.home_deg,
             DEFAULT_HOME_RAD,
+            ANGLE_RAD,
         )?;
         if !robot.limits.contains(&home) {
             let (slack, j) = robot.limits.slack_rad(&home);
@@ -976,6 +1274,7 @@ impl Validator<'_> {
             t.tool_down_zyx,
             t.tool_down_zyx_deg,
             TOOL_DOWN_ZYX_RAD,
+            ANGLE_RAD,
         )?;
         let rot = UnitQuaternion::from_euler_angles(zyx[2], zyx[1], zyx[0]);
         let mut seeds = Vec::new();
@@ -999,13 +1298,19 @@ impl Validator<'_> {
             if !known.contains(&name) {
                 return self.err(&k, format!("no target named `{name}`"), known.join(", "));
             }
-            let q = self.finite_n(&k, q)?;
-            seeds.push((name, if deg { q.map(f64::to_radians) } else { q }));
+            let mut q_rad = [0.0; 6];
+            for (j, x) in q.iter().enumerate() {
+                q_rad[j] = self.angle_in(&k, Some(j), *x, deg, ANGLE_RAD)?;
+            }
+            seeds.push((name, q_rad));
         }
         Ok(Targets {
             home,
-            approach_height_m: self
-                .positive("targets.approach_height", t.approach_height.unwrap_or(0.1))?,
+            approach_height_m: self.num(
+                "targets.approach_height",
+                t.approach_height.unwrap_or(0.1),
+                Bound::above(0.0, 2.0, "m"),
+            )?,
             world_from_tcp_down: rot,
             seeds,
         })
@@ -1060,17 +1365,11 @@ impl Validator<'_> {
                 v_max,
             };
         }
-        let min_area_fraction = self.positive(
+        let min_area_fraction = self.num(
             "vision.min_area_fraction",
             v.min_area_fraction.unwrap_or(0.3),
+            Bound::above(0.0, 1.0, ""),
         )?;
-        if min_area_fraction > 1.0 {
-            return self.err(
-                "vision.min_area_fraction",
-                format!("{min_area_fraction} would reject whole cubes"),
-                "0 < fraction <= 1",
-            );
-        }
         Ok(VisionParams {
             bright_threshold: bright as u8,
             hsv,
@@ -1079,48 +1378,82 @@ impl Validator<'_> {
     }
 
     fn thresholds(&self, t: RawThresholds) -> R<Thresholds> {
-        let frac = |key: &str, v: Option<f64>, d: f64| -> R<f64> {
-            let x = self.non_negative(key, v.unwrap_or(d))?;
-            if x > 1.0 {
-                return self.err(key, format!("{x} is more than 1"), "0 … 1");
+        let n = |key: &str, v: Option<f64>, d: f64, b: Bound| self.num(key, v.unwrap_or(d), b);
+        let joint_slack_rad = match (t.joint_slack, t.joint_slack_deg) {
+            (Some(_), Some(_)) => {
+                return self.err(
+                    "thresholds.joint_slack_deg",
+                    "both `joint_slack` and `joint_slack_deg` are given",
+                    "one of `joint_slack` (rad) or `joint_slack_deg` (degrees)",
+                );
             }
-            Ok(x)
+            (Some(r), None) => self.num(
+                "thresholds.joint_slack",
+                r,
+                Bound::closed(0.0, std::f64::consts::PI, "rad"),
+            )?,
+            (None, Some(d)) => self
+                .num(
+                    "thresholds.joint_slack_deg",
+                    d,
+                    Bound::closed(0.0, 180.0, "°"),
+                )?
+                .to_radians(),
+            (None, None) => 5f64.to_radians(),
         };
         Ok(Thresholds {
-            reach_slack_m: self
-                .non_negative("thresholds.reach_slack", t.reach_slack.unwrap_or(0.02))?,
-            joint_slack_rad: {
-                let a = self.angle(
-                    "thresholds.",
-                    "joint_slack",
-                    t.joint_slack,
-                    t.joint_slack_deg,
-                    5f64.to_radians(),
-                )?;
-                self.non_negative("thresholds.joint_slack", a)?
-            },
-            clearance_m: self.non_negative("thresholds.clearance", t.clearance.unwrap_or(0.01))?,
-            self_clearance_m: self.non_negative(
+            reach_slack_m: n(
+                "thresholds.reach_slack",
+                t.reach_slack,
+                0.02,
+                Bound::closed(0.0, 1.0, "m"),
+            )?,
+            joint_slack_rad,
+            clearance_m: n(
+                "thresholds.clearance",
+                t.clearance,
+                0.01,
+                Bound::closed(0.0, 1.0, "m"),
+            )?,
+            self_clearance_m: n(
                 "thresholds.self_clearance",
-                t.self_clearance.unwrap_or(0.005),
+                t.self_clearance,
+                0.005,
+                Bound::closed(0.0, 1.0, "m"),
             )?,
-            manipulability_min: self.non_negative(
+            manipulability_min: n(
                 "thresholds.manipulability_min",
-                t.manipulability_min.unwrap_or(0.01),
+                t.manipulability_min,
+                0.01,
+                Bound::closed(0.0, 10.0, ""),
             )?,
-            singularity_min: self.non_negative(
+            singularity_min: n(
                 "thresholds.singularity_min",
-                t.singularity_min.unwrap_or(0.05),
+                t.singularity_min,
+                0.05,
+                Bound::closed(0.0, 1.0, ""),
             )?,
-            path_check_step_m: self.positive(
+            // The motion check takes ⌈lever-arm travel / step⌉ collision queries per
+            // motion: `verify --no-sim` on the default cell took 10.4 s of CPU at
+            // 0.01 mm and about 1 s at 0.1 mm, so 0.1 mm is the finest step allowed.
+            path_check_step_m: n(
                 "thresholds.path_check_step",
-                t.path_check_step.unwrap_or(0.01),
+                t.path_check_step,
+                0.01,
+                Bound::closed(1e-4, 1.0, "m"),
             )?,
-            throughput_min_per_min: self.non_negative(
+            throughput_min_per_min: n(
                 "thresholds.throughput_min",
-                t.throughput_min.unwrap_or(10.0),
+                t.throughput_min,
+                10.0,
+                Bound::closed(0.0, 1000.0, "per minute"),
             )?,
-            accuracy_min: frac("thresholds.accuracy_min", t.accuracy_min, 1.0)?,
+            accuracy_min: n(
+                "thresholds.accuracy_min",
+                t.accuracy_min,
+                1.0,
+                Bound::closed(0.0, 1.0, ""),
+            )?,
         })
     }
 }
@@ -1128,14 +1461,12 @@ impl Validator<'_> {
 impl Validator<'_> {
     fn sim(&self, s: RawSim) -> R<SimParams> {
         let d = SimParams::default();
-        let dt_s = self.positive("sim.time_step", s.time_step.unwrap_or(d.dt_s))?;
-        if dt_s > 0.02 {
-            return self.err(
-                "sim.time_step",
-                format!("{dt_s} s is too coarse for the arm's joint motors"),
-                "0 < time_step <= 0.02 s",
-            );
-        }
+        // The step count is duration / time_step: 0.1 ms keeps it bounded.
+        let dt_s = self.num(
+            "sim.time_step",
+            s.time_step.unwrap_or(d.dt_s),
+            Bound::closed(1e-4, 0.02, "s"),
+        )?;
         let iters = s.solver_iterations.unwrap_or(d.solver_iterations as i64);
         if !(1..=64).contains(&iters) {
             return self.err(
@@ -1153,33 +1484,37 @@ impl Validator<'_> {
             );
         }
         let frac = |key: &str, v: Option<f64>, dflt: f64| -> R<f64> {
-            let x = self.non_negative(key, v.unwrap_or(dflt))?;
-            if x > 5.0 {
-                return self.err(key, format!("friction {x} is implausible"), "0 … 5");
-            }
-            Ok(x)
+            self.num(key, v.unwrap_or(dflt), Bound::closed(0.0, 5.0, ""))
         };
         Ok(SimParams {
             dt_s,
             solver_iterations: iters as usize,
-            duration_s: self.positive("sim.duration", s.duration.unwrap_or(d.duration_s))?,
-            kp_nm_rad: self.positive_n("sim.kp", s.kp.unwrap_or(d.kp_nm_rad))?,
-            kd_nm_s_rad: {
-                let kd = self.finite_n("sim.kd", s.kd.unwrap_or(d.kd_nm_s_rad))?;
-                if let Some(i) = kd.iter().position(|x| *x < 0.0) {
-                    return self.err(
-                        "sim.kd",
-                        format!("element {i} must not be negative, got {}", kd[i]),
-                        ">= 0 (0 = P control, as the seed used)",
-                    );
-                }
-                kd
-            },
-            max_torque_nm: self
-                .positive_n("sim.max_torque", s.max_torque.unwrap_or(d.max_torque_nm))?,
+            duration_s: self.num(
+                "sim.duration",
+                s.duration.unwrap_or(d.duration_s),
+                Bound::above(0.0, 86_400.0, "s"),
+            )?,
+            kp_nm_rad: self.num_n(
+                "sim.kp",
+                s.kp.unwrap_or(d.kp_nm_rad),
+                Bound::above(0.0, 1e7, "N·m/rad"),
+            )?,
+            kd_nm_s_rad: self.num_n(
+                "sim.kd",
+                s.kd.unwrap_or(d.kd_nm_s_rad),
+                Bound::closed(0.0, 1e6, "N·m·s/rad"),
+            )?,
+            max_torque_nm: self.num_n(
+                "sim.max_torque",
+                s.max_torque.unwrap_or(d.max_torque_nm),
+                Bound::above(0.0, 1e5, "N·m"),
+            )?,
             retries: retries as u32,
-            settle_time_s: self
-                .non_negative("sim.settle_time", s.settle_time.unwrap_or(d.settle_time_s))?,
+            settle_time_s: self.num(
+                "sim.settle_time",
+                s.settle_time.unwrap_or(d.settle_time_s),
+                Bound::closed(0.0, 60.0, "s"),
+            )?,
             belt_friction: frac("sim.belt_friction", s.belt_friction, d.belt_friction)?,
             finger_friction: frac("sim.finger_friction", s.finger_friction, d.finger_friction)?,
         })

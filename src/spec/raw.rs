@@ -45,16 +45,27 @@ pub struct RawCell {
 #[serde(deny_unknown_fields)]
 pub struct RawRobot {
     pub model: Option<String>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub position: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub rpy: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub rpy_deg: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub lower: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub lower_deg: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub upper: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub upper_deg: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub max_speed: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub max_speed_deg_s: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub max_accel: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub max_accel_deg_s2: Option<[f64; 6]>,
     #[serde(default)]
     pub links: RawLinks,
@@ -74,8 +85,11 @@ pub struct RawLinks {
 #[serde(deny_unknown_fields)]
 pub struct RawTool {
     pub gripper: Option<String>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub tcp_offset: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub tcp_rpy: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub tcp_rpy_deg: Option<[f64; 3]>,
     pub body_radius: Option<f64>,
     pub body_length: Option<f64>,
@@ -95,6 +109,7 @@ pub struct RawFloor {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawConveyor {
+    #[serde(default, deserialize_with = "exact::opt")]
     pub start: Option<[f64; 2]>,
     pub yaw: Option<f64>,
     pub yaw_deg: Option<f64>,
@@ -124,8 +139,11 @@ pub struct RawProducer {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawCamera {
+    #[serde(default, deserialize_with = "exact::opt")]
     pub position: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub look_at: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub image_right: Option<[f64; 3]>,
     pub width: Option<i64>,
     pub height: Option<i64>,
@@ -137,7 +155,9 @@ pub struct RawCamera {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawBox {
+    #[serde(default, deserialize_with = "exact::opt")]
     pub position: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub size: Option<[f64; 3]>,
 }
 
@@ -146,9 +166,11 @@ pub struct RawBox {
 pub struct RawBin {
     pub id: Option<String>,
     pub color: Option<String>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub position: Option<[f64; 3]>,
     pub yaw: Option<f64>,
     pub yaw_deg: Option<f64>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub inner_size: Option<[f64; 2]>,
     pub wall_height: Option<f64>,
     pub wall_thickness: Option<f64>,
@@ -160,9 +182,13 @@ pub struct RawBin {
 pub struct RawObstacle {
     pub id: Option<String>,
     pub shape: Option<String>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub position: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub rpy: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub rpy_deg: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub size: Option<[f64; 3]>,
     pub radius: Option<f64>,
     pub height: Option<f64>,
@@ -173,12 +199,18 @@ pub struct RawObstacle {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawTargets {
+    #[serde(default, deserialize_with = "exact::opt")]
     pub home: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub home_deg: Option<[f64; 6]>,
     pub approach_height: Option<f64>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub tool_down_zyx: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub tool_down_zyx_deg: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt_map")]
     pub seeds: Option<BTreeMap<String, [f64; 6]>>,
+    #[serde(default, deserialize_with = "exact::opt_map")]
     pub seeds_deg: Option<BTreeMap<String, [f64; 6]>>,
 }
 
@@ -193,8 +225,11 @@ pub struct RawVision {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawHsv {
+    #[serde(default, deserialize_with = "exact::opt")]
     pub h: Option<[i64; 2]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub s: Option<[i64; 2]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub v: Option<[i64; 2]>,
 }
 
@@ -219,11 +254,114 @@ pub struct RawSim {
     pub time_step: Option<f64>,
     pub solver_iterations: Option<i64>,
     pub duration: Option<f64>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub kp: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub kd: Option<[f64; 6]>,
+    #[serde(default, deserialize_with = "exact::opt")]
     pub max_torque: Option<[f64; 6]>,
     pub retries: Option<i64>,
     pub settle_time: Option<f64>,
     pub belt_friction: Option<f64>,
     pub finger_friction: Option<f64>,
+}
+
+/// Fixed-length arrays that refuse any other length. Serde's own `[T; N]` reads the
+/// first `N` elements and leaves the rest unread, and the TOML deserializer does not
+/// complain, so `tcp_offset = [0, 0, 0.1, 0.5]` would silently lose its last value.
+mod exact {
+    use std::collections::BTreeMap;
+    use std::fmt;
+    use std::marker::PhantomData;
+
+    use serde::de::{self, Deserialize, DeserializeSeed, Deserializer, MapAccess, SeqAccess};
+
+    struct ArrayVisitor<T, const N: usize>(PhantomData<T>);
+
+    impl<'de, T: Deserialize<'de>, const N: usize> de::Visitor<'de> for ArrayVisitor<T, N> {
+        type Value = [T; N];
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "an array of exactly {N} numbers")
+        }
+
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<[T; N], A::Error> {
+            let mut items = Vec::with_capacity(N);
+            while let Some(x) = seq.next_element::<T>()? {
+                if items.len() == N {
+                    // Count the rest without keeping them, for the message.
+                    let mut n = N + 1;
+                    while seq.next_element::<de::IgnoredAny>()?.is_some() {
+                        n += 1;
+                    }
+                    return Err(de::Error::invalid_length(n, &self));
+                }
+                items.push(x);
+            }
+            let n = items.len();
+            items
+                .try_into()
+                .map_err(|_| de::Error::invalid_length(n, &self))
+        }
+    }
+
+    /// One exact array (the map values below).
+    struct Exact<T, const N: usize>([T; N]);
+
+    impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for Exact<T, N> {
+        fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+            d.deserialize_seq(ArrayVisitor::<T, N>(PhantomData))
+                .map(Exact)
+        }
+    }
+
+    /// `Option<[T; N]>` for a key that may be absent (use with `#[serde(default)]`).
+    pub fn opt<'de, D, T, const N: usize>(d: D) -> Result<Option<[T; N]>, D::Error>
+    where
+        D: Deserializer<'de>,
+        T: Deserialize<'de>,
+    {
+        d.deserialize_seq(ArrayVisitor::<T, N>(PhantomData))
+            .map(Some)
+    }
+
+    struct MapVisitor<T, const N: usize>(PhantomData<T>);
+
+    impl<'de, T: Deserialize<'de>, const N: usize> de::Visitor<'de> for MapVisitor<T, N> {
+        type Value = BTreeMap<String, [T; N]>;
+
+        fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            write!(f, "a table of arrays of exactly {N} numbers")
+        }
+
+        fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some(k) = map.next_key::<String>()? {
+                let v = map.next_value_seed(ExactSeed::<T, N>(PhantomData))?;
+                out.insert(k, v);
+            }
+            Ok(out)
+        }
+    }
+
+    struct ExactSeed<T, const N: usize>(PhantomData<T>);
+
+    impl<'de, T: Deserialize<'de>, const N: usize> DeserializeSeed<'de> for ExactSeed<T, N> {
+        type Value = [T; N];
+
+        fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<[T; N], D::Error> {
+            Exact::<T, N>::deserialize(d).map(|e| e.0)
+        }
+    }
+
+    /// `Option<BTreeMap<String, [T; N]>>`: a table whose values are exact arrays.
+    pub fn opt_map<'de, D, T, const N: usize>(
+        d: D,
+    ) -> Result<Option<BTreeMap<String, [T; N]>>, D::Error>
+    where
+        D: Deserializer<'de>,
+        T: Deserialize<'de>,
+    {
+        d.deserialize_map(MapVisitor::<T, N>(PhantomData)).map(Some)
+    }
 }
