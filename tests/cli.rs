@@ -127,7 +127,11 @@ fn negative_sizes_are_rejected_with_what_is_allowed() {
     let text = default_toml().replacen("inner_size = [0.3, 0.3]", "inner_size = [0.3, -0.3]", 2);
     assert_bad(
         &text,
-        &["bins[0].inner_size", "-0.3 m is out of range", "> 0 and <= 10 m"],
+        &[
+            "bins[0].inner_size",
+            "-0.3 m is out of range",
+            "> 0 and <= 10 m",
+        ],
     );
     let text = default_toml().replace("width = 0.3", "width = -0.3");
     assert_bad(&text, &["conveyor.width", "is out of range", "> 0"]);

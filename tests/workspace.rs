@@ -329,7 +329,13 @@ fn cli_rejects_bad_workspace_options_with_exit_2() {
             "cannot create directory `afile`",
         ),
         (
-            vec!["workspace", "--resolution", "0.005", "--max-memory-mb", "16"],
+            vec![
+                "workspace",
+                "--resolution",
+                "0.005",
+                "--max-work",
+                "18446744073709551615",
+            ],
             "--max-memory-mb",
         ),
         (vec!["workspace", "--mode", "sweep"], "needs --sweep"),

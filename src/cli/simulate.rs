@@ -135,7 +135,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
     let steps = grippers.len() as f64 * f64::from(n_runs) * (duration_s / base.sim.dt_s).ceil();
     if steps > args.max_work as f64 {
         anyhow::bail!(
-            "{} run(s) × {} gripper(s) × {duration_s} s at a {} s time step is {steps:.3e} simulation steps, more than --max-work {}; shorten --duration, use fewer --runs, or raise --max-work",
+            "{} run(s) × {} gripper(s) × {duration_s} s at a {:.5} s time step is {steps:.3e} simulation steps, more than --max-work {}; shorten --duration, use fewer --runs, or raise --max-work",
             n_runs,
             grippers.len(),
             base.sim.dt_s,
