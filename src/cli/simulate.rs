@@ -66,6 +66,9 @@ pub struct SimulateArgs {
     /// Save the camera frame and a top view of the cell at every pick into DIR.
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
+    /// Write a cycle-time histogram per run (PNG and SVG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub plots: Option<PathBuf>,
     /// Error added to every detected yaw (degrees): fault injection for the RG2.
     #[arg(long, default_value_t = 0.0, allow_negative_numbers = true,
           value_parser = f64_in(-180.0, false, 180.0, "°"))]
@@ -92,7 +95,8 @@ struct GripperSummary {
     gripper: String,
     runs: usize,
     mean_cubes_per_min: f64,
-    mean_success_rate: f64,
+    /// Mean over the runs whose rate is defined; `None` when none is.
+    mean_success_rate: Option<f64>,
     seed_mean_cubes_per_min: f64,
     seed_mean_success_rate: f64,
 }
@@ -218,6 +222,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
     if let Some(dir) = &args.frames {
         save_frames(dir, &runs)?;
     }
+    if let Some(dir) = &args.plots {
+        save_plots(dir, &base, &runs)?;
+    }
     let reports: Vec<&SimReport> = runs.iter().map(|(_, r)| &r.report).collect();
     let summary: Vec<GripperSummary> = grippers
         .iter()
@@ -233,7 +240,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
                 gripper: g.name().into(),
                 runs: rs.len(),
                 mean_cubes_per_min: rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n,
-                mean_success_rate: rs.iter().map(|r| r.success_rate).sum::<f64>() / n,
+                mean_success_rate: mean_rate(&rs),
                 seed_mean_cubes_per_min: sc.iter().sum::<f64>() / 5.0,
                 seed_mean_success_rate: ss.iter().sum::<f64>() / 500.0,
             }
@@ -254,12 +261,52 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
     }
     let problems = reports
         .iter()
-        .any(|r| !r.accounted() || !r.failures.given_up.is_empty());
+        .any(|r| !r.accounted() || !r.failures.given_up.is_empty() || !r.problems().is_empty());
     Ok(if problems {
         Status::Problems
     } else {
         Status::Ok
     })
+}
+
+/// Mean of the defined success rates; `None` when no run has one.
+fn mean_rate(rs: &[&SimReport]) -> Option<f64> {
+    let v: Vec<f64> = rs.iter().filter_map(|r| r.success_rate).collect();
+    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+}
+
+/// A rate in per cent, or `n/a`.
+fn pct(rate: Option<f64>) -> String {
+    rate.map_or("n/a".to_string(), |r| fmt_f(100.0 * r, 1))
+}
+
+fn save_plots(dir: &Path, cell: &Cell, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create plots directory `{}`", dir.display()))?;
+    for (g, run) in runs {
+        let r = &run.report;
+        let h = &r.cycle_histogram;
+        let stem = format!("cycle_times_{}_seed{}", g.name(), r.seed);
+        let title = format!(
+            "{}: {} gripper, seed {}, {} cycles in {:.0} s",
+            cell.name,
+            g.name(),
+            r.seed,
+            h.counts.iter().sum::<usize>(),
+            r.sim_time_s
+        );
+        let p = crate::report::cycle_time_histogram(
+            &stem,
+            &title,
+            h.start_s,
+            h.bin_width_s,
+            &h.counts,
+            r.mean_cycle_s,
+        )?;
+        write_atomic(&dir.join(format!("{stem}.png")), &p.png)?;
+        write_atomic(&dir.join(format!("{stem}.svg")), p.svg.as_bytes())?;
+    }
+    Ok(())
 }
 
 fn save_frames(dir: &Path, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {
@@ -300,6 +347,7 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
     s += &format!("  dropped           {}\n", r.dropped);
     s += &format!("  still on belt     {}\n", r.on_belt);
     s += &format!("  in the gripper    {}\n", r.in_gripper);
+    s += &format!("  in flight         {}\n", r.in_flight);
     s += &format!("  rejected          {}\n", r.rejected);
     s += &format!(
         "  accounted         {}\n",
@@ -308,8 +356,9 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
     s += &format!("  cubes per minute  {}\n", fmt_f(r.cubes_per_min, 2));
     s += &format!("  mean cycle        {} s\n", fmt_f(r.mean_cycle_s, 2));
     s += &format!(
-        "  success rate      {} %\n",
-        fmt_f(100.0 * r.success_rate, 1)
+        "  success rate      {}{}\n",
+        pct(r.success_rate),
+        if r.success_rate.is_some() { " %" } else { "" }
     );
     for b in &r.bins {
         s += &format!(
@@ -325,6 +374,52 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
         f.ik_attempts,
         f.given_up.len()
     );
+    let c = &r.contacts;
+    s += &format!(
+        "  contacts          {} (cell {} steps, self {} steps, other cubes {} steps; deepest {} mm)\n",
+        c.events_total,
+        c.cell_steps,
+        c.self_steps,
+        c.cube_steps,
+        fmt_f(1e3 * c.max_depth_m, 1)
+    );
+    for e in c.events.iter().take(10) {
+        s += &format!(
+            "    {:>8} s … {:>8} s  {} touches {} ({} mm deep, {} steps)\n",
+            fmt_f(e.start_s, 2),
+            fmt_f(e.end_s, 2),
+            e.link,
+            e.body,
+            fmt_f(1e3 * e.max_depth_m, 1),
+            e.steps
+        );
+    }
+    if c.events_total > 10 {
+        s += &format!("    … {} more\n", c.events_total - 10);
+    }
+    for e in r.accounting_errors.iter().take(10) {
+        s += &format!(
+            "  ACCOUNTING ERROR  {} s: {}\n",
+            fmt_f(e.time_s, 2),
+            e.message
+        );
+    }
+    if let Some(st) = &r.stall {
+        s += &format!(
+            "  STALLED           at {} s, nothing progressed for {} s: {}\n",
+            fmt_f(st.time_s, 1),
+            fmt_f(st.idle_s, 1),
+            st.waiting
+        );
+    }
+    let g = &r.grasp_offsets;
+    s += &format!(
+        "  grasp offsets     {} grasps, rms {} mm, max {} mm, max yaw error {}°\n",
+        g.n,
+        fmt_f(1e3 * g.rms_m, 2),
+        fmt_f(1e3 * g.max_m, 2),
+        fmt_f(g.max_yaw_rad.to_degrees(), 1)
+    );
     let t = &r.tracking;
     s += &format!(
         "  tracking error    joints rms {} mrad, max {} mrad; TCP rms {} mm, max {} mm, carrying {} mm, at grasp {} mm\n",
@@ -336,10 +431,11 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
         fmt_f(1e3 * t.tcp_max_at_grasp_m, 2),
     );
     s += &format!(
-        "  simulated time    {} s\n  wall time         {} s ({}× real time)\n",
+        "  simulated time    {} s\n  wall time         {} s ({}× real time; contact checks {} s)\n",
         fmt_f(r.sim_time_s, 1),
         fmt_f(r.timing.wall_s, 3),
-        fmt_f(r.timing.speedup, 0)
+        fmt_f(r.timing.speedup, 0),
+        fmt_f(r.timing.contact_check_s, 3)
     );
     s
 }
@@ -363,7 +459,7 @@ pub fn tables_text(reports: &[&SimReport], grippers: &[GripperKind], wall_s: f64
                 k + 1,
                 r.seed,
                 fmt_f(r.cubes_per_min, 2),
-                fmt_f(100.0 * r.success_rate, 1),
+                pct(r.success_rate),
                 a,
                 b
             );
@@ -372,10 +468,7 @@ pub fn tables_text(reports: &[&SimReport], grippers: &[GripperKind], wall_s: f64
         s += &format!(
             "  mean        {:>9}  {:>9}  | {:>23}  {:>9}\n",
             fmt_f(rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n, 2),
-            fmt_f(
-                100.0 * rs.iter().map(|r| r.success_rate).sum::<f64>() / n,
-                1
-            ),
+            pct(mean_rate(&rs.iter().map(|r| **r).collect::<Vec<_>>())),
             fmt_f(sc.iter().sum::<f64>() / 5.0, 2),
             fmt_f(ss.iter().sum::<f64>() / 5.0, 0),
         );

@@ -40,6 +40,8 @@ pub struct RawCell {
     #[serde(default)]
     pub sim: RawSim,
     #[serde(default)]
+    pub faults: RawFaults,
+    #[serde(default)]
     pub motion: RawMotion,
 }
 
@@ -111,6 +113,8 @@ pub struct RawTool {
     pub stroke: Option<f64>,
     pub force: Option<f64>,
     pub actuation_time: Option<f64>,
+    pub cup_diameter: Option<f64>,
+    pub vacuum_kpa: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -278,6 +282,26 @@ pub struct RawSim {
     pub settle_time: Option<f64>,
     pub belt_friction: Option<f64>,
     pub finger_friction: Option<f64>,
+    pub stall_timeout: Option<f64>,
+}
+
+/// `[faults]`: injected sensor and controller faults for the simulation, all off by
+/// default.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawFaults {
+    pub pixel_noise: Option<f64>,
+    pub exposure: Option<f64>,
+    #[serde(default, deserialize_with = "exact::opt")]
+    pub camera_position_error: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
+    pub camera_rotation_error: Option<[f64; 3]>,
+    #[serde(default, deserialize_with = "exact::opt")]
+    pub camera_rotation_error_deg: Option<[f64; 3]>,
+    pub perception_latency: Option<f64>,
+    pub controller_latency: Option<f64>,
+    pub rg2_yaw_error: Option<f64>,
+    pub rg2_yaw_error_deg: Option<f64>,
 }
 
 /// Fixed-length arrays that refuse any other length. Serde's own `[T; N]` reads the
@@ -377,5 +401,31 @@ mod exact {
         T: Deserialize<'de>,
     {
         d.deserialize_map(MapVisitor::<T, N>(PhantomData)).map(Some)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every fixed-length array key goes through `exact`: serde's own `[T; N]` would
+    /// silently drop extra elements. (A new key added without it fails here.)
+    #[test]
+    fn every_array_key_refuses_other_lengths() {
+        let src = include_str!("raw.rs");
+        let lines: Vec<&str> = src.lines().collect();
+        let mut keys = 0;
+        for (i, line) in lines.iter().enumerate() {
+            let t = line.trim_start();
+            let is_key = t.starts_with("pub ")
+                && (t.contains(": Option<[") || t.contains(": Option<BTreeMap<String, ["));
+            if is_key {
+                keys += 1;
+                assert!(
+                    lines[i - 1].contains("deserialize_with = \"exact::"),
+                    "line {}: `{t}` needs #[serde(default, deserialize_with = \"exact::opt\")]",
+                    i + 1
+                );
+            }
+        }
+        assert!(keys >= 40, "{keys} array keys");
     }
 }
