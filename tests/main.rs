@@ -8,6 +8,7 @@ mod motion_planner;
 mod motion_profile;
 mod robust;
 mod sim;
+mod tolerance;
 mod verify;
 mod vision;
 mod workspace;

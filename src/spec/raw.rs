@@ -40,6 +40,8 @@ pub struct RawCell {
     #[serde(default)]
     pub sim: RawSim,
     #[serde(default)]
+    pub tolerance: RawTolerance,
+    #[serde(default)]
     pub faults: RawFaults,
     #[serde(default)]
     pub motion: RawMotion,
@@ -264,6 +266,7 @@ pub struct RawThresholds {
     pub path_check_step: Option<f64>,
     pub throughput_min: Option<f64>,
     pub accuracy_min: Option<f64>,
+    pub pass_probability_min: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -302,6 +305,25 @@ pub struct RawFaults {
     pub controller_latency: Option<f64>,
     pub rg2_yaw_error: Option<f64>,
     pub rg2_yaw_error_deg: Option<f64>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawTolerance {
+    pub robot: Option<RawSigma>,
+    pub tcp: Option<RawSigma>,
+    pub conveyor: Option<RawSigma>,
+    pub camera: Option<RawSigma>,
+    pub bins: Option<BTreeMap<String, RawSigma>>,
+    pub obstacles: Option<BTreeMap<String, RawSigma>>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSigma {
+    pub position: Option<f64>,
+    pub angle: Option<f64>,
+    pub angle_deg: Option<f64>,
 }
 
 /// Fixed-length arrays that refuse any other length. Serde's own `[T; N]` reads the
