@@ -13,6 +13,7 @@
 
 pub mod cli;
 pub mod collision;
+pub mod fuzz;
 pub mod kinematics;
 pub mod math;
 pub mod model;
@@ -21,6 +22,7 @@ pub mod report;
 pub mod scene3d;
 pub mod sim;
 pub mod spec;
+pub mod tolerance;
 pub mod verify;
 pub mod vision;
 pub mod workspace;

@@ -326,18 +326,24 @@ fn cli_rejects_bad_workspace_options_with_exit_2() {
     for (args, phrase) in [
         (
             vec!["workspace", "--resolution", "0"],
-            "--resolution must be a positive",
+            "'--resolution <RESOLUTION>': out of range (allowed: 0.005 … 1 m)",
         ),
         (
             vec!["workspace", "--resolution=-0.1"],
-            "--resolution must be a positive",
+            "'--resolution <RESOLUTION>': out of range (allowed: 0.005 … 1 m)",
         ),
         (
             vec!["workspace", "--out", "afile/ws.stl"],
             "cannot create directory `afile`",
         ),
         (
-            vec!["workspace", "--resolution", "0.002"],
+            vec![
+                "workspace",
+                "--resolution",
+                "0.005",
+                "--max-work",
+                "18446744073709551615",
+            ],
             "--max-memory-mb",
         ),
         (vec!["workspace", "--mode", "sweep"], "needs --sweep"),

@@ -9,8 +9,11 @@ mod check;
 mod common;
 mod fk;
 mod ik;
+mod merge;
 mod outputs;
+pub mod rows;
 mod simulate;
+mod tolerance;
 mod verify;
 mod view;
 mod vision;
@@ -68,10 +71,13 @@ pub enum Command {
     /// Certify cells: reach, margins, IK seeds, collision-free motions, cycle time,
     /// simulation; exit 0 pass, 1 a check failed, 2 invalid input.
     Verify(verify::VerifyArgs),
+    /// Combine `verify --tolerance --shard` outputs into the report of the whole run.
+    Merge(merge::MergeArgs),
 }
 
 /// Runs the CLI with the process arguments and returns the exit code.
 pub fn main() -> ExitCode {
+    common::install_cleanup_on_signal();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -98,6 +104,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Verify(a) => verify::run(a),
         Command::View(a) => view::run(a),
+        Command::Merge(a) => merge::run(a),
     });
     let result = match result {
         Ok(r) => r,

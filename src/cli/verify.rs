@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::Status;
-use super::common::{Format, write_atomic};
+use super::common::{Format, check_outputs, f64_in, text_or_json, write_atomic};
 use crate::verify::{SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell};
 
 /// Arguments of `verify`.
@@ -17,7 +17,7 @@ pub struct VerifyArgs {
     /// Cell files (TOML). Without any, the built-in default cell.
     pub cells: Vec<PathBuf>,
     /// Output format (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
+    #[arg(long, default_value = "text", value_parser = text_or_json())]
     pub format: Format,
     /// Also write a JUnit XML report (one testcase per check), atomically.
     #[arg(long, value_name = "FILE")]
@@ -27,13 +27,15 @@ pub struct VerifyArgs {
     pub baseline: Option<PathBuf>,
     /// Relative tolerance for `--baseline` (a margin may drop by this fraction, or by
     /// 0.005 in its unit, whichever is larger).
-    #[arg(long, default_value_t = 0.10)]
+    #[arg(long, default_value_t = 0.10, allow_negative_numbers = true,
+          value_parser = f64_in(0.0, false, 1.0, ""))]
     pub baseline_tol: f64,
     /// Skip certification by simulation (reported as `skipped`, not as a pass).
     #[arg(long)]
     pub no_sim: bool,
     /// Simulated time for the certification run (s).
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, allow_negative_numbers = true,
+          value_parser = f64_in(1.0, false, 3600.0, " s"))]
     pub sim_duration: f64,
     /// Do not search for fixture moves that fix failing checks.
     #[arg(long)]
@@ -41,10 +43,28 @@ pub struct VerifyArgs {
     /// Visual outputs (glTF animation of the certified cycle).
     #[command(flatten)]
     pub visual: super::outputs::VerifyOutputArgs,
+    /// Monte-Carlo over installation errors instead of one verification: σ of every
+    /// fixture's planar offset per axis (m) and of its yaw (°), e.g. `0.005,1` (see
+    /// `[tolerance]` for per-fixture values).
+    #[arg(long, value_name = "POS_M,ANGLE_DEG")]
+    pub tolerance: Option<String>,
+    /// `--tolerance`: number of samples.
+    #[arg(long, default_value_t = 1000, requires = "tolerance")]
+    pub samples: u64,
+    /// `--tolerance`: the seed; a sample is a pure function of (cell, seed, index).
+    #[arg(long, default_value_t = 1, requires = "tolerance")]
+    pub seed: u64,
+    /// `--tolerance`: evaluate only the samples i ≡ I (mod N), I in 0..N, and write them
+    /// as JSON lines for `celldesign merge`.
+    #[arg(long, value_name = "I/N", requires = "tolerance")]
+    pub shard: Option<String>,
 }
 
 /// Runs `verify`.
 pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
+    if let Some(spec) = &args.tolerance {
+        return super::tolerance::run(args, spec);
+    }
     if !(args.baseline_tol.is_finite() && args.baseline_tol >= 0.0) {
         anyhow::bail!(
             "--baseline-tol must be a non-negative fraction, got {}",
@@ -56,6 +76,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             "--sim-duration must be positive and finite, got {} s",
             args.sim_duration
         );
+    }
+    if let Some(p) = &args.junit {
+        check_outputs(&[("--junit", p)])?;
     }
     let baseline: Option<serde_json::Value> = match &args.baseline {
         Some(p) => {

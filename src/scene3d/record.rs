@@ -7,7 +7,8 @@ use super::motion::{CubeSamples, JointSamples, SceneMotion};
 use crate::kinematics::world_from_tcp;
 use crate::math::{Iso3, Joints, Translation3, UnitQuaternion};
 use crate::model::{Cell, PartColor};
-use crate::sim::{QuinticMove, SimFrame};
+use crate::motion::{Timing, Trajectory};
+use crate::sim::SimFrame;
 use crate::verify::{CycleTime, MoveCheck, TargetRow};
 
 /// Key rate of sampled moves (Hz): above the 30 Hz a viewer needs, and fine enough that
@@ -45,9 +46,9 @@ impl SceneMotion {
     /// The certified cycle of a verify report, one colour after the other in the order
     /// of `cycles`: for each, the moves `pick/approach → pick`, a gripper actuation
     /// dwell, `pick → pick/approach → bin drop`, a dwell, `drop → pick/approach`, each
-    /// sampled at [`KEY_RATE_HZ`] from the same 3-4-5 quintic verify timed
-    /// ([`QuinticMove::timed`] on the cell's limits, between the configurations the
-    /// report gives its targets). A cube of the colour waits at the pick, rides with
+    /// sampled at [`KEY_RATE_HZ`] from the trajectory verify timed (the cell's
+    /// profile, [`Timing`], through the move's planned path or between the
+    /// configurations the report gives its targets). A cube of the colour waits at the pick, rides with
     /// the tool from the grasp and falls into the bin at the release.
     ///
     /// Fails when a move the cycle names is missing, a target has no configuration,
@@ -67,7 +68,7 @@ impl SceneMotion {
                 .and_then(|t| t.q_rad)
                 .ok_or_else(|| bad(format!("target `{id}` has no configuration in the report")))
         };
-        let l = &cell.robot.limits;
+        let timing = Timing::of_cell(cell);
         let act_s = cell.tool.gripper.actuation_time_s.max(0.0);
         let mut out = Self {
             name: "certified cycle".into(),
@@ -94,16 +95,26 @@ impl SceneMotion {
                     .find(|m| &m.id() == id)
                     .ok_or_else(|| bad(format!("move `{id}` is not in the report")))?;
                 let (a, b) = (q_of(&m.from)?, q_of(&m.to)?);
-                let mv = QuinticMove::timed(a, b, &l.speed_rad_s, &l.accel_rad_s2, 0.0);
-                if (mv.duration_s - m.duration_s).abs() > 1e-9 * (1.0 + m.duration_s) {
+                // The trajectory verify timed: its planned path (blended or with
+                // stops), else the point-to-point move, or its straight-line variant
+                // when the certification needed it.
+                let candidates = if m.path_rad.len() >= 2 {
+                    vec![timing.path(&m.path_rad, m.blended)]
+                } else {
+                    vec![timing.ptp(&a, &b), timing.straight(&a, &b)]
+                };
+                let close = |t: &Trajectory| {
+                    (t.duration_s() - m.duration_s).abs() <= 1e-9 * (1.0 + m.duration_s)
+                };
+                let Some(mv) = candidates.into_iter().find(close) else {
                     return Err(bad(format!(
-                        "move `{id}`: the report says {} s, the quintic between its targets takes {} s",
-                        m.duration_s, mv.duration_s
+                        "move `{id}`: the report says {} s, and no trajectory of the cell's profile between its targets takes that long",
+                        m.duration_s
                     )));
-                }
-                let n = ((mv.duration_s * KEY_RATE_HZ).ceil() as usize).max(1);
+                };
+                let n = ((mv.duration_s() * KEY_RATE_HZ).ceil() as usize).max(1);
                 for k in 0..=n {
-                    let t = mv.duration_s * k as f64 / n as f64;
+                    let t = mv.duration_s() * k as f64 / n as f64;
                     let q = mv.sample(t).q;
                     out.robot.push(t0 + t, q);
                     if let Some(tc) = tcp_from_cube {
@@ -111,7 +122,7 @@ impl SceneMotion {
                         cube.push(t0 + t, w * tc);
                     }
                 }
-                t0 += mv.duration_s;
+                t0 += mv.duration_s();
                 let is_drop = m.to.starts_with("bin:");
                 if m.to == "pick" || is_drop {
                     // The gripper acts at rest: hold the pose for the actuation time.
