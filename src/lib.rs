@@ -13,12 +13,14 @@
 
 pub mod cli;
 pub mod collision;
+pub mod fuzz;
 pub mod kinematics;
 pub mod math;
 pub mod model;
 pub mod motion;
 pub mod optimize;
 pub mod report;
+pub mod scene3d;
 pub mod sim;
 pub mod spec;
 pub mod tolerance;

@@ -11,9 +11,12 @@ mod fk;
 mod ik;
 mod merge;
 mod optimize;
+mod outputs;
+pub mod rows;
 mod simulate;
 mod tolerance;
 mod verify;
+mod view;
 mod vision;
 mod workspace;
 
@@ -63,6 +66,9 @@ pub enum Command {
     Vision(vision::VisionArgs),
     /// Simulate the pick-and-place cell headless and report sorting metrics.
     Simulate(simulate::SimulateArgs),
+    /// Write the cell as a 3D scene (binary glTF): fixtures, camera frustum, targets,
+    /// the robot at home as a joint chain, optionally the reachable workspace.
+    View(view::ViewArgs),
     /// Certify cells: reach, margins, IK seeds, collision-free motions, cycle time,
     /// simulation; exit 0 pass, 1 a check failed, 2 invalid input.
     Verify(verify::VerifyArgs),
@@ -75,6 +81,7 @@ pub enum Command {
 
 /// Runs the CLI with the process arguments and returns the exit code.
 pub fn main() -> ExitCode {
+    common::install_cleanup_on_signal();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -101,6 +108,7 @@ pub fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Verify(a) => verify::run(a),
         Command::Optimize(a) => optimize::run(a),
+        Command::View(a) => view::run(a),
         Command::Merge(a) => merge::run(a),
     });
     let result = match result {

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::Status;
-use super::common::{Format, write_atomic};
+use super::common::{Format, check_outputs, f64_in, text_or_json, write_atomic};
 use crate::verify::{SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell};
 
 /// Arguments of `verify`.
@@ -17,7 +17,7 @@ pub struct VerifyArgs {
     /// Cell files (TOML). Without any, the built-in default cell.
     pub cells: Vec<PathBuf>,
     /// Output format (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
+    #[arg(long, default_value = "text", value_parser = text_or_json())]
     pub format: Format,
     /// Also write a JUnit XML report (one testcase per check), atomically.
     #[arg(long, value_name = "FILE")]
@@ -27,17 +27,22 @@ pub struct VerifyArgs {
     pub baseline: Option<PathBuf>,
     /// Relative tolerance for `--baseline` (a margin may drop by this fraction, or by
     /// 0.005 in its unit, whichever is larger).
-    #[arg(long, default_value_t = 0.10)]
+    #[arg(long, default_value_t = 0.10, allow_negative_numbers = true,
+          value_parser = f64_in(0.0, false, 1.0, ""))]
     pub baseline_tol: f64,
     /// Skip certification by simulation (reported as `skipped`, not as a pass).
     #[arg(long)]
     pub no_sim: bool,
     /// Simulated time for the certification run (s).
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, allow_negative_numbers = true,
+          value_parser = f64_in(1.0, false, 3600.0, " s"))]
     pub sim_duration: f64,
     /// Do not search for fixture moves that fix failing checks.
     #[arg(long)]
     pub no_fix: bool,
+    /// Visual outputs (glTF animation of the certified cycle).
+    #[command(flatten)]
+    pub visual: super::outputs::VerifyOutputArgs,
     /// Monte-Carlo over installation errors instead of one verification: σ of every
     /// fixture's planar offset per axis (m) and of its yaw (°), e.g. `0.005,1` (see
     /// `[tolerance]` for per-fixture values).
@@ -72,6 +77,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             args.sim_duration
         );
     }
+    if let Some(p) = &args.junit {
+        check_outputs(&[("--junit", p)])?;
+    }
     let baseline: Option<serde_json::Value> = match &args.baseline {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -104,7 +112,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
     } else {
         args.cells.iter().cloned().map(Some).collect()
     };
+    args.visual.check()?;
     let mut sections = Vec::new();
+    let mut models = Vec::new();
     let mut worst = 0u8;
     for input in &inputs {
         let source = input.as_ref().map_or_else(
@@ -132,6 +142,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
                     outcome: "error".into(),
                     error: text,
                 });
+                models.push(None);
                 continue;
             }
         };
@@ -147,6 +158,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             print!("{}", report.text());
         }
         sections.push(Section::Report(Box::new(report)));
+        models.push(Some(cell));
     }
     let all = VerifyReport {
         schema: SCHEMA.into(),
@@ -164,6 +176,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
     if let Some(p) = &args.junit {
         write_atomic(p, all.junit().as_bytes())?;
     }
+    args.visual.write(&all, &models)?;
     match worst {
         0 => Ok(Status::Ok),
         1 => Ok(Status::Problems),

@@ -154,7 +154,7 @@ impl Timing {
     }
 
     /// The straight-line variant of a point-to-point move (zero deviation).
-    fn straight(&self, a: &Joints, b: &Joints) -> Trajectory {
+    pub fn straight(&self, a: &Joints, b: &Joints) -> Trajectory {
         match self.kind {
             ProfileKind::TimeOptimal => Trajectory::Ptp(PtpMove::with_sync(
                 *a,
