@@ -62,7 +62,8 @@ fn round_m(x: f64) -> f64 {
     (x * 1e4).round() / 1e4
 }
 fn round_deg(x: f64) -> f64 {
-    (x * 100.0).round() / 100.0
+    // `+ 0.0` turns −0.0 into 0.0, so an unchanged zero angle is written as `0.0`.
+    (x * 100.0).round() / 100.0 + 0.0
 }
 
 impl Placement {
@@ -331,13 +332,16 @@ mod tests {
         assert!(text.contains("position = [0.7, -0.3, 0.0]"), "{text}");
         assert!(text.contains("yaw_deg = 30.0"));
         assert!(text.contains("drop_height = 0.65       # drop TCP at (0.9, 0, 0.65)"));
-        assert!(text.contains("rpy_deg = [0.0, 0.0, 5.0]"));
-        // Unchanged bins keep their lines (no yaw key added for yaw 0).
-        assert_eq!(
-            text.matches("yaw_deg = ").count(),
-            3,
-            "conveyor, producer, red"
+        assert!(
+            text.contains("rpy_deg = [0.0, 0.0, 5.0]"),
+            "{}",
+            text.lines()
+                .filter(|l| l.contains("rpy"))
+                .collect::<Vec<_>>()
+                .join("\n")
         );
+        // Unchanged bins keep their lines (no yaw key added for yaw 0).
+        assert_eq!(text.matches("yaw_deg = ").count(), 2, "conveyor, red");
         let old: Vec<&str> = DEFAULT_CELL_TOML.lines().collect();
         let new: Vec<&str> = text.lines().collect();
         let changed = new.iter().filter(|l| !old.contains(l)).count();
