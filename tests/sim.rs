@@ -206,6 +206,15 @@ fn sim_a_post_inside_a_bin_is_a_named_contact() {
     );
     assert!(post.iter().any(|e| e.max_depth_m > 0.005), "{post:#?}");
     assert!(r.contact_summary().is_some());
+    // The drop above the post has no collision-free configuration: the run still goes
+    // on, and says which target it executed without a certificate.
+    assert!(
+        r.uncertified_motion
+            .iter()
+            .any(|u| u.what == "bin:red/drop"),
+        "{:?}",
+        r.uncertified_motion
+    );
     // Cubes released onto the post do not count as sorted by magic: every cube still
     // has one state.
     assert!(r.accounted(), "{:?}", r.accounting_errors);
@@ -361,4 +370,62 @@ fn sim_same_seed_gives_the_same_json_with_one_or_two_threads() {
         .unwrap()
         .install(|| run(&cell, GripperKind::Rg2, 30.0, 5, 0.0));
     assert_eq!(without_timing(&one), without_timing(&two));
+}
+
+#[test]
+fn sim_every_pre_grasp_configuration_is_on_the_certified_branch() {
+    // Issue 9 item 7: the simulation executes the motion `verify` certified. Before,
+    // its controller solved IK nearest the current joints and hopped between branches
+    // (seven shoulder angles at the pre-grasp in one run). Each commanded pre-grasp and
+    // grasp configuration is checked here against the analytic IK of its own FK pose:
+    // exactly the certified branch, and the equivalent nearest the certified pick
+    // approach (no 2π hop).
+    use celldesign::motion::{CellIk, CyclePlan, joint_dist_rad};
+    for gripper in [GripperKind::Vacuum, GripperKind::Rg2] {
+        let cell = celldesign::sim::cell_with_gripper(&default_cell(), gripper);
+        let ik = CellIk::new(&cell).unwrap();
+        let mut scratch = celldesign::collision::Scratch::default();
+        let plan = CyclePlan::for_cell(&ik, &mut scratch);
+        let pa = plan.configs.pick_approach.unwrap();
+        let pick = plan.configs.pick.unwrap();
+        let mut o = SimOptions::for_cell(&cell);
+        o.gripper = gripper;
+        o.duration_s = 40.0;
+        o.seed = 2;
+        let run = simulate(&cell, &o).expect("the default cell simulates");
+        assert_eq!(run.motion.branch, plan.configs.branch);
+        assert!(run.motion.pre_grasp.len() >= 4, "{}", brief(&run.report));
+        for (pre, grasp) in &run.motion.pre_grasp {
+            for (q, certified) in [(pre, pa), (grasp, pick)] {
+                let branch = certified
+                    .branch
+                    .expect("a certified configuration has a branch");
+                let pose = celldesign::kinematics::world_from_tcp(
+                    &cell.robot,
+                    q,
+                    &cell.tool.flange_from_tcp,
+                );
+                let on: Vec<_> = ik
+                    .solve(&pose, q[5])
+                    .iter()
+                    .filter(|s| {
+                        (0..6).all(|i| celldesign::math::wrap_pi(s.q[i] - q[i]).abs() < 1e-6)
+                    })
+                    .map(|s| s.branch)
+                    .collect();
+                assert_eq!(on, vec![branch], "{gripper:?} {q:?}");
+                assert!(
+                    joint_dist_rad(q, &certified.q) < 1.0,
+                    "{gripper:?} {q:?} vs {:?}",
+                    certified.q
+                );
+            }
+        }
+        assert!(
+            run.report.uncertified_motion.is_empty(),
+            "{:?}",
+            run.report.uncertified_motion
+        );
+        assert!(run.motion.certified_moves + run.motion.corrected_moves > 0);
+    }
 }

@@ -323,20 +323,34 @@ impl Ledger {
         }
     }
 
-    /// Closes the books: each bin's sensor count against the cubes that reached it.
+    /// Closes the books: each bin's sensor count (arrivals: a cube is counted by the
+    /// first bin it enters) against the cubes the books saw arrive there first. A cube
+    /// that arrived and then left (bounced over a wall) is an arrival on both sides and
+    /// ends `fell`: a loss the counts show, not a disagreement of the books.
     pub fn check_bins(&mut self, t_s: f64, sensor_counts: &[usize]) {
+        let mut first_bin: Vec<Option<&str>> = vec![None; self.states.len()];
+        for e in &self.events {
+            if e.event == "landed"
+                && let Some(slot) = first_bin.get_mut(e.cube)
+                && slot.is_none()
+            {
+                *slot = e.bin.as_deref();
+            }
+        }
+        let mut arrived = vec![0usize; self.bin_names.len()];
+        for b in first_bin.into_iter().flatten() {
+            if let Some(k) = self.bin_names.iter().position(|n| n == b) {
+                arrived[k] += 1;
+            }
+        }
         for (b, &n) in sensor_counts.iter().enumerate() {
-            let got = self
-                .states
-                .iter()
-                .filter(|s| **s == CubeStatus::InBin(b))
-                .count();
+            let got = arrived.get(b).copied().unwrap_or(0);
             if got != n {
                 self.error(
                     t_s,
                     None,
                     format!(
-                        "bin '{}': its sensor counted {n} cubes, {got} are in it",
+                        "bin '{}': its sensor counted {n} arrivals, the books {got}",
                         self.bin_names[b]
                     ),
                 );
@@ -383,6 +397,26 @@ mod tests {
             ["produced", "on_belt", "grasped", "released", "landed"]
         );
         assert!(err.is_empty(), "{err:?}");
+    }
+
+    #[test]
+    fn a_cube_that_bounces_out_of_a_bin_is_an_arrival_and_a_fall() {
+        let mut l = Ledger::new(vec!["red".into()]);
+        let i = l.produced(0.0, &Point3::origin());
+        l.observe(0.1, i, &obs(true, None, false, true));
+        l.observe(0.2, i, &obs(false, None, true, false));
+        l.released(1.0, i, &Point3::origin(), false);
+        l.observe(1.1, i, &obs(false, Some(0), false, false));
+        for k in 0..2 * LOST_STEPS {
+            l.observe(2.0 + 0.01 * k as f64, i, &obs(false, None, false, true));
+        }
+        assert_eq!(l.states()[i], CubeStatus::Fell);
+        // The bin's sensor saw it arrive: the books agree.
+        l.check_bins(3.0, &[1]);
+        assert!(l.errors().is_empty(), "{:?}", l.errors());
+        // A sensor that saw two arrivals does not.
+        l.check_bins(3.0, &[2]);
+        assert_eq!(l.errors().len(), 1);
     }
 
     #[test]

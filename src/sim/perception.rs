@@ -1,7 +1,7 @@
-//! The controller's plug-in steps: perception (camera → pick target) and IK.
+//! The controller's plug-in step: perception (camera → pick target). The IK is the
+//! motion layer's ([`crate::motion::CellIk`]).
 
-use crate::kinematics::{QpRefiner, RefineSettings, UrIk, nearest_solution};
-use crate::math::{Iso3, Joints, Point3, Vector3};
+use crate::math::{Iso3, Point3, Vector3};
 use crate::model::{Cell, HsvRange, PartColor, VisionParams};
 use crate::vision::{
     CubeLocator, Detector, DetectorConfig, PartPose, PinholeCamera, RenderOptions, Scene,
@@ -36,13 +36,6 @@ pub struct PickTarget {
 pub trait Perception {
     /// `None` when nothing is detected.
     fn perceive(&mut self, cell: &Cell, cubes: &[CubeState]) -> Option<PickTarget>;
-}
-
-/// The IK step: a joint configuration for a TCP pose.
-pub trait IkSolver {
-    /// `world_from_tcp` target; `seed` is the current configuration. `None` when
-    /// unreachable within the limits.
-    fn solve(&mut self, world_from_tcp: &Iso3, seed: &Joints) -> Option<Joints>;
 }
 
 /// Folds a cube yaw into (−π/4, π/4]: a cube looks the same every quarter turn.
@@ -228,49 +221,6 @@ impl Perception for CameraPerception {
     }
 }
 
-/// Analytic UR IK: every branch, the one nearest the seed, then QP refinement.
-pub struct AnalyticIk {
-    ik: UrIk,
-    refiner: QpRefiner,
-    model: crate::model::RobotModel,
-    flange_from_tcp: Iso3,
-}
-
-impl AnalyticIk {
-    /// For the cell's robot and tool. `None` if the robot is not a UR-type DH table.
-    pub fn new(cell: &Cell) -> Option<Self> {
-        Some(Self {
-            ik: UrIk::new(&cell.robot).ok()?,
-            refiner: QpRefiner::new(RefineSettings {
-                tol_m: 1e-9,
-                tol_rad: 1e-9,
-                max_iter: 20,
-                ..RefineSettings::default()
-            })
-            .ok()?,
-            model: cell.robot.clone(),
-            flange_from_tcp: cell.tool.flange_from_tcp,
-        })
-    }
-}
-
-impl IkSolver for AnalyticIk {
-    fn solve(&mut self, world_from_tcp: &Iso3, seed: &Joints) -> Option<Joints> {
-        let base_from_tcp = self.model.world_from_base.inverse() * world_from_tcp;
-        let sols = self
-            .ik
-            .solve_tcp(&base_from_tcp, &self.flange_from_tcp, seed[5]);
-        let near = nearest_solution(&sols, &self.model.limits, seed, &[1.0; 6])?;
-        let base_from_flange = base_from_tcp * self.flange_from_tcp.inverse();
-        let r = self.refiner.refine(&self.model, &base_from_flange, &near.q);
-        if r.pos_err_m < 1e-6 && r.rot_err_rad < 1e-6 {
-            Some(r.q)
-        } else {
-            Some(near.q)
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -292,22 +242,5 @@ mod tests {
         assert!((f - (1.2 - std::f64::consts::FRAC_PI_2)).abs() < 1e-12);
         assert!(fold_quarter_turn(0.3) == 0.3);
         assert!(fold_quarter_turn(-0.9) > -0.79);
-    }
-
-    #[test]
-    fn analytic_ik_reaches_the_pick_and_drop_poses() {
-        let cell = default_cell();
-        let mut ik = AnalyticIk::new(&cell).expect("UR10 is a UR arm");
-        let mut seed = cell.targets.home;
-        let mut targets = vec![cell.pick_pose_world()];
-        targets.extend(cell.bins.iter().map(|b| cell.drop_pose_world(b)));
-        for t in targets {
-            let q = ik.solve(&t, &seed).expect("reachable");
-            let got =
-                crate::kinematics::world_from_tcp(&cell.robot, &q, &cell.tool.flange_from_tcp);
-            let (p, r) = crate::math::pose_error(&got, &t);
-            assert!(p < 1e-6 && r < 1e-6, "{p} {r}");
-            seed = q;
-        }
     }
 }

@@ -102,6 +102,15 @@ pub struct GraspOffsets {
     pub max_yaw_rad: f64,
 }
 
+/// A target or move the simulation executed without a certificate.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct UncertifiedMotion {
+    /// The target (`bin:red/drop`) or move (`pick/approach -> bin:red/drop`).
+    pub what: String,
+    /// Why it has no certificate, and what was executed instead.
+    pub why: String,
+}
+
 /// One timed step of a cycle.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct CycleStep {
@@ -245,6 +254,10 @@ pub struct SimReport {
     pub cycle_histogram: Histogram,
     /// The watchdog's finding, when the run stalled (the run stops there).
     pub stall: Option<Stall>,
+    /// Targets and moves the controller executed without a certificate from the
+    /// certified cycle (a target with no collision-free configuration, a move `verify`
+    /// could not certify). Empty when the run executed the certified motion only.
+    pub uncertified_motion: Vec<UncertifiedMotion>,
     /// Wall-clock fields.
     pub timing: Timing,
 }
@@ -298,6 +311,14 @@ impl SimReport {
     /// issue): its own controller's IK still hops branches and collides.
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
+        if let Some(u) = self.uncertified_motion.first() {
+            out.push(format!(
+                "{} targets or moves executed without a certificate; first: {}: {}",
+                self.uncertified_motion.len(),
+                u.what,
+                u.why
+            ));
+        }
         if !self.accounting_errors.is_empty() {
             out.push(format!(
                 "{} accounting errors; first: {}",

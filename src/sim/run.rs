@@ -10,15 +10,24 @@ use crate::kinematics::world_from_tcp;
 use crate::math::{Iso3, Joints, Point3, Translation3, UnitQuaternion, Vector3};
 use crate::model::{Cell, GripperKind, PartColor};
 
+use std::sync::Arc;
+
 use super::accounting::{self, Ledger, Observation};
 use super::observer::ContactObserver;
-use super::perception::{
-    AnalyticIk, CubeState, IkSolver, Perception, PickTarget, fold_quarter_turn, top_face_axes,
-};
+use super::perception::{CubeState, Perception, PickTarget, fold_quarter_turn, top_face_axes};
 use super::producer::PartSequence;
 use super::report::*;
-use super::trajectory::QuinticMove;
 use super::world::World;
+use crate::kinematics::Branch;
+use crate::motion::profile::Trajectory;
+use crate::motion::{CellIk, Config, CyclePlan};
+
+/// RG2: the fingers' closing speed (sum of both, m/s) below which they have stopped
+/// on a part. Free-closing at 0.3 N against the servo damping reads 10 mm/s.
+const FINGERS_STOPPED_M_S: f64 = 0.002;
+
+/// RG2: how long the grasp check after the lift waits for the fingers to stop (s).
+const GRIP_SETTLE_S: f64 = 0.5;
 
 /// Why a simulation cannot run.
 #[derive(Debug, thiserror::Error)]
@@ -114,11 +123,45 @@ pub struct SimRun {
     pub report: SimReport,
     /// Images per pick, when asked for.
     pub frames: Vec<PickFrames>,
+    /// The motion the controller executed, against the certified cycle.
+    pub motion: MotionTrace,
+}
+
+/// What the controller commanded, for comparison with the certified cycle
+/// ([`crate::motion::CyclePlan`], the plan `verify` certifies).
+#[derive(Clone, Debug, PartialEq)]
+pub struct MotionTrace {
+    /// The certified cycle's branch (`None` when no single branch serves every target).
+    pub branch: Option<Branch>,
+    /// The certified pick approach (rad).
+    pub pick_approach: Joints,
+    /// The certified pick (rad).
+    pub pick: Joints,
+    /// Per pick cycle: the pre-grasp (above the detected cube) and grasp
+    /// configurations commanded (rad).
+    pub pre_grasp: Vec<(Joints, Joints)>,
+    /// Moves executed with the certified trajectory itself (nominal endpoints).
+    pub certified_moves: usize,
+    /// Moves re-timed for corrected endpoints (the same method, shifted ends).
+    pub corrected_moves: usize,
+    /// Targets and moves executed without a certificate (also in
+    /// [`SimReport::uncertified_motion`]).
+    pub uncertified: Vec<UncertifiedMotion>,
+}
+
+/// The configurations one cycle runs through: the certified pick approach (the wait
+/// pose), pick and per-bin drop (the cell's bin order).
+#[derive(Clone, Debug)]
+struct Targets {
+    pa: Config,
+    pick: Config,
+    drops: Vec<Config>,
 }
 
 #[derive(Clone, Debug)]
 enum Action {
-    Move(QuinticMove),
+    /// A trajectory (shared: the queue is cloned as it runs).
+    Move(Arc<Trajectory>),
     Dwell(f64),
     Grip,
     /// RG2: the fingers have closed; hold the part ([`World::hold_fingers`]).
@@ -171,22 +214,21 @@ pub fn drop_offset_m(inner_size_m: [f64; 2], cube_size_m: f64, k: usize) -> Vect
 }
 
 /// Per bin, the cells of the release grid ([`drop_offset_m`], one layer, in its visiting
-/// order) whose drop pose has an IK solution from the wait configuration that is
-/// collision-free, and from which the wait pose is reachable again. A bin with no such
-/// cell but its centre keeps the centre; one where even the centre fails is
-/// [`SimError::Unreachable`].
+/// order) whose drop pose has a solution on the drop configuration's branch, near it
+/// (the controller's correction), that is collision-free. A bin with no such cell keeps
+/// its centre (the drop configuration itself).
 ///
 /// The RG2 run lost 14 picks per 300 s to IK failures at the far row of the grid before.
 fn reachable_drop_cells(
     cell: &Cell,
     collision: &crate::collision::CollisionModel,
-    ik: &mut dyn IkSolver,
-    q_wait: &Joints,
-) -> Result<std::collections::BTreeMap<String, Vec<Vector3<f64>>>, SimError> {
+    ik: &CellIk,
+    drops: &[Config],
+) -> std::collections::BTreeMap<String, Vec<Vector3<f64>>> {
     let mut scratch = crate::collision::Scratch::default();
     let mut out = std::collections::BTreeMap::new();
     let s = cell.producer.cube_size_m;
-    for bin in &cell.bins {
+    for (bin, certified) in cell.bins.iter().zip(drops) {
         let n = {
             let n_of = |w: f64| ((w / (1.2 * s)).floor() as usize).max(1);
             n_of(bin.inner_size_m[0]) * n_of(bin.inner_size_m[1])
@@ -199,38 +241,21 @@ fn reachable_drop_cells(
                 Translation3::from(base.translation.vector + bin.world_from_bin.rotation * offset),
                 base.rotation,
             );
-            let ok = ik.solve(&drop, q_wait).is_some_and(|q| {
-                !collision.in_collision(&q, &mut scratch)
-                    && ik
-                        .solve(
-                            &Iso3::from_parts(
-                                Translation3::from(q_wait_point(cell)),
-                                base.rotation,
-                            ),
-                            &q,
-                        )
-                        .is_some()
+            // On the certified branch, near the certified drop (the controller's
+            // correction), and free of collision.
+            let ok = certified.branch.map_or(Some(certified.q), |b| {
+                ik.nearest_on_branch(&drop, b, &certified.q)
             });
-            if ok {
+            if ok.is_some_and(|q| !collision.in_collision(&q, &mut scratch)) {
                 cells.push(offset);
             }
         }
         if cells.is_empty() {
-            if ik.solve(&base, q_wait).is_none() {
-                return Err(SimError::Unreachable {
-                    target: bin.id.clone(),
-                });
-            }
             cells.push(Vector3::zeros());
         }
         out.insert(bin.id.clone(), cells);
     }
-    Ok(out)
-}
-
-/// The wait point over the pick point (world, m).
-fn q_wait_point(cell: &Cell) -> Vector3<f64> {
-    cell.pick_pose_world().translation.vector + Vector3::z() * cell.targets.approach_height_m
+    out
 }
 
 fn gcd(a: usize, b: usize) -> usize {
@@ -336,8 +361,10 @@ pub fn simulate_watched(
             duration_s: opts.duration_s,
         });
     }
-    let mut ik = AnalyticIk::new(cell).ok_or(SimError::UnsupportedRobot)?;
-    Simulation::new(cell, opts, &mut ik)?.run(perception, &mut ik, progress, watch)
+    let ik = CellIk::new(cell).map_err(|_| SimError::UnsupportedRobot)?;
+    let mut scratch = crate::collision::Scratch::default();
+    let plan = CyclePlan::for_cell(&ik, &mut scratch);
+    Simulation::new(cell, opts, ik, plan)?.run(perception, progress, watch)
 }
 
 /// Runs the simulation with the default perception (the camera pipeline) and IK.
@@ -351,6 +378,11 @@ pub fn simulate(cell: &Cell, opts: &SimOptions) -> Result<SimRun, SimError> {
 
 struct Simulation<'c> {
     cell: &'c Cell,
+    ik: CellIk<'c>,
+    cycle_plan: CyclePlan,
+    /// The configurations the cycle runs through (certified, or recorded as not).
+    targets: Targets,
+    trace: MotionTrace,
     opts: SimOptions,
     world: World,
     sensors: Sensors,
@@ -402,30 +434,68 @@ struct Simulation<'c> {
 }
 
 impl<'c> Simulation<'c> {
-    fn new(cell: &'c Cell, opts: &SimOptions, ik: &mut dyn IkSolver) -> Result<Self, SimError> {
-        let home = cell.targets.home;
-        let wait_pose = Self::pose_at(
-            cell,
-            &(cell.pick_pose_world().translation.vector
-                + Vector3::z() * cell.targets.approach_height_m)
-                .into(),
-            0.0,
-        );
-        let q_wait = ik.solve(&wait_pose, &home).ok_or(SimError::Unreachable {
-            target: "wait".into(),
-        })?;
-        for b in &cell.bins {
-            ik.solve(&cell.drop_pose_world(b), &q_wait)
-                .ok_or_else(|| SimError::Unreachable {
-                    target: b.id.clone(),
-                })?;
+    fn new(
+        cell: &'c Cell,
+        opts: &SimOptions,
+        ik: CellIk<'c>,
+        cycle_plan: CyclePlan,
+    ) -> Result<Self, SimError> {
+        let cfg = &cycle_plan.configs;
+        let nominal = crate::motion::CycleTargets::of_cell(cell);
+        let mut uncertified = Vec::new();
+        // Each target's certified configuration; where the cycle plan has none (no
+        // collision-free solution: a post in a bin), the IK solution nearest the
+        // configuration it follows, uncertified and recorded: the run goes on and its
+        // contacts fail it.
+        let mut resolve = |id: &str, certified: Option<Config>, pose: &Iso3, near: &Config| {
+            if let Some(c) = certified {
+                return Ok(c);
+            }
+            let sols = ik.solve(pose, near.q[5]);
+            let cands = ik.nearest_per_branch(&sols, &near.q);
+            let c = cands
+                .iter()
+                .find(|c| near.branch.is_some() && c.branch == near.branch)
+                .or(cands.first())
+                .copied()
+                .ok_or_else(|| SimError::Unreachable { target: id.into() })?;
+            uncertified.push(UncertifiedMotion {
+                what: id.to_string(),
+                why: "no collision-free configuration; the IK solution nearest the \
+                      previous target was executed"
+                    .into(),
+            });
+            Ok::<Config, SimError>(c)
+        };
+        let pa = resolve("wait", cfg.pick_approach, &nominal.pick_approach, &cfg.home)?;
+        let pick = resolve("pick", cfg.pick, &nominal.pick, &pa)?;
+        let mut drops = Vec::new();
+        for ((b, (_, d)), (_, pose)) in cell.bins.iter().zip(&cfg.bins).zip(&nominal.bins) {
+            drops.push(resolve(&format!("bin:{}/drop", b.id), *d, pose, &pa)?);
         }
+        let targets = Targets { pa, pick, drops };
+        // The wait pose is the certified pick approach: the steady-state cycle starts
+        // and ends there, as `verify` times it.
+        let q_wait = pa.q;
+        let trace = MotionTrace {
+            branch: cfg.branch,
+            pick_approach: pa.q,
+            pick: pick.q,
+            pre_grasp: Vec::new(),
+            certified_moves: 0,
+            corrected_moves: 0,
+            uncertified,
+        };
         let collision = crate::collision::CollisionModel::new(cell)?;
-        let drop_cells = reachable_drop_cells(cell, &collision, ik, &q_wait)?;
+        let drop_cells = reachable_drop_cells(cell, &collision, &ik, &targets.drops);
         let world = World::new(cell, &collision, opts.gripper, &q_wait);
         let delay_steps = (cell.faults.controller_latency_s / cell.sim.dt_s).round() as usize;
         Ok(Self {
             cell,
+            ik,
+            cycle_plan,
+            targets,
+            trace,
             opts: opts.clone(),
             world,
             sensors: Sensors::new(cell),
@@ -477,7 +547,6 @@ impl<'c> Simulation<'c> {
     fn run(
         mut self,
         perception: &mut dyn Perception,
-        ik: &mut dyn IkSolver,
         progress: &mut dyn FnMut(f64),
         mut watch: Option<&mut super::Watch<'_>>,
     ) -> Result<SimRun, SimError> {
@@ -492,7 +561,7 @@ impl<'c> Simulation<'c> {
         for step in 0..n_steps {
             self.produce();
             self.sense();
-            self.control(perception, ik);
+            self.control(perception);
             self.command();
             self.world.step();
             steps += 1;
@@ -641,13 +710,13 @@ impl<'c> Simulation<'c> {
             .collect()
     }
 
-    fn control(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
+    fn control(&mut self, perception: &mut dyn Perception) {
         let t = self.t();
         if self.mode == Mode::Idle {
             if t < self.detect_backoff_until_s || !self.cube_ready() {
                 return;
             }
-            self.start_cycle(perception, ik);
+            self.start_cycle(perception);
             return;
         }
         // The vacuum's pressure switch drops while carrying: the part is gone.
@@ -676,7 +745,7 @@ impl<'c> Simulation<'c> {
                     let s = m.sample(t - t0);
                     self.q_ref = s.q;
                     self.qd_ref = s.qd;
-                    t - t0 >= m.duration_s
+                    t - t0 >= m.duration_s()
                 }
                 Action::Dwell(d) => t - t0 >= *d,
                 Action::Grip => {
@@ -692,8 +761,20 @@ impl<'c> Simulation<'c> {
                     true
                 }
                 Action::Verify => {
-                    self.verify();
-                    true
+                    // The RG2 reports a grip once its fingers have stopped: wait for
+                    // that, at most `GRIP_SETTLE_S` (a cube turning into the pads stops
+                    // within it; fingers closing on nothing do not).
+                    let closing = self.opts.gripper == GripperKind::Rg2
+                        && self
+                            .world
+                            .finger_closing_speed_m_s()
+                            .is_some_and(|v| v.abs() >= FINGERS_STOPPED_M_S);
+                    if closing && t - t0 < GRIP_SETTLE_S {
+                        false
+                    } else {
+                        self.verify();
+                        true
+                    }
                 }
                 Action::Finish => {
                     self.queue.clear();
@@ -710,9 +791,54 @@ impl<'c> Simulation<'c> {
         }
     }
 
-    fn move_to(&mut self, from: &Joints, to: &Joints) -> QuinticMove {
-        let l = &self.cell.robot.limits;
-        QuinticMove::timed(*from, *to, &l.speed_rad_s, &l.accel_rad_s2, 0.05)
+    /// A direct move with the cell's profile (recovery moves outside the cycle).
+    fn move_to(&mut self, from: &Joints, to: &Joints) -> Action {
+        Action::Move(Arc::new(self.cycle_plan.timing.ptp(from, to)))
+    }
+
+    /// The certified move `from -> to` of the cycle, executed from `start` to `goal`:
+    /// the certified trajectory itself for its own endpoints, else the same method with
+    /// the corrected ends ([`CyclePlan::retarget`]).
+    fn cycle_move(&mut self, from: &str, to: &str, start: &Joints, goal: &Joints) -> Action {
+        let t = match self.cycle_plan.find(from, to) {
+            Some(mv) if mv.certified() => {
+                let t = self.cycle_plan.retarget(mv, start, goal);
+                if t == mv.trajectory {
+                    self.trace.certified_moves += 1;
+                } else {
+                    self.trace.corrected_moves += 1;
+                }
+                t
+            }
+            found => {
+                // No certificate: the move as planned (blocked), or a direct move where
+                // the plan has none (a target without a collision-free configuration).
+                let (t, why) = match found {
+                    Some(mv) => (
+                        self.cycle_plan.retarget(mv, start, goal),
+                        format!("not certified ({}); executed as planned", mv.method.name()),
+                    ),
+                    None => (
+                        self.cycle_plan.timing.ptp(start, goal),
+                        "not in the certified cycle; executed as a direct move".to_string(),
+                    ),
+                };
+                let what = format!("{from} -> {to}");
+                if !self.trace.uncertified.iter().any(|u| u.what == what) {
+                    self.trace.uncertified.push(UncertifiedMotion { what, why });
+                }
+                t
+            }
+        };
+        Action::Move(Arc::new(t))
+    }
+
+    /// A pose's configuration on the certified branch of `certified`, nearest to it.
+    fn on_branch(&self, pose: &Iso3, certified: &Config) -> Option<Joints> {
+        match certified.branch {
+            Some(b) => self.ik.nearest_on_branch(pose, b, &certified.q),
+            None => Some(certified.q),
+        }
     }
 
     fn fail(&mut self, kind: &str) {
@@ -770,7 +896,7 @@ impl<'c> Simulation<'c> {
         self.ledger.rejected(self.world.time_s(), i, &at);
     }
 
-    fn start_cycle(&mut self, perception: &mut dyn Perception, ik: &mut dyn IkSolver) {
+    fn start_cycle(&mut self, perception: &mut dyn Perception) {
         let t = self.t();
         if self.cycle.is_none() {
             let mut c = Cycle {
@@ -809,7 +935,7 @@ impl<'c> Simulation<'c> {
             c.log.bin = Some(bin.id.clone());
             c.step("target", t);
         }
-        let plan = self.plan(&target, bin.id.clone(), ik);
+        let plan = self.plan(&target, bin.id.clone());
         let Some(mut plan) = plan else {
             self.failures.ik_attempts += 1;
             self.fail("ik");
@@ -843,12 +969,13 @@ impl<'c> Simulation<'c> {
         self.mode = Mode::Busy;
     }
 
-    fn plan(
-        &mut self,
-        target: &PickTarget,
-        bin_id: String,
-        ik: &mut dyn IkSolver,
-    ) -> Option<VecDeque<Action>> {
+    /// The cycle for one detected cube: the certified cycle, with the grasp (and the
+    /// retreat above it) moved to where vision saw the cube and the drop to the bin's
+    /// next free cell, each corrected on the certified branch nearest the certified
+    /// configuration ([`CellIk::nearest_on_branch`]). The vacuum cup descends from the
+    /// wait pose straight to the grasp, as the certified pick approach → pick move
+    /// does; the RG2 first turns to the cube's yaw above it.
+    fn plan(&mut self, target: &PickTarget, bin_id: String) -> Option<VecDeque<Action>> {
         let cell = self.cell;
         let g = &cell.tool.gripper;
         let (yaw, grasp_depth_m) = match self.opts.gripper {
@@ -865,46 +992,57 @@ impl<'c> Simulation<'c> {
         let pre_p = target.top_world + Vector3::z() * cell.targets.approach_height_m;
         let grasp = Self::pose_at(cell, &grasp_p, yaw);
         let pre = Self::pose_at(cell, &pre_p, yaw);
-        let bin = cell.bins.iter().find(|b| b.id == bin_id)?;
+        let bi = cell.bins.iter().position(|b| b.id == bin_id)?;
+        let bin = &cell.bins[bi];
         let k = self.drops_per_bin.entry(bin.id.clone()).or_insert(0);
         let offset = self.drop_cells[&bin.id][*k % self.drop_cells[&bin.id].len()];
         *k += 1;
         let drop = cell.drop_pose_world(bin);
+        // The cup holds the cube at the yaw it had on the belt (up to ±45°): turned
+        // back by that yaw at the drop, the cube lands square to the world axes, inside
+        // its grid cell. Released at its belt yaw, a cube in a corner cell reached
+        // √2·s/2 from its centre and landed on the wall top (slow belt, seed 1: the
+        // first cube tipped out of the green bin). The RG2 already squares the cube to
+        // its fingers at the grasp.
+        let land_yaw_rad = match self.opts.gripper {
+            GripperKind::Vacuum => -target.yaw_rad,
+            GripperKind::Rg2 => 0.0,
+        };
         let drop = Iso3::from_parts(
             Translation3::from(drop.translation.vector + bin.world_from_bin.rotation * offset),
-            drop.rotation,
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), land_yaw_rad) * drop.rotation,
         );
-        let q_pre = ik.solve(&pre, &self.q_ref)?;
-        let q_grasp = ik.solve(&grasp, &q_pre)?;
-        let q_drop = ik.solve(&drop, &q_pre)?;
-        let q_wait = ik.solve(
-            &Self::pose_at(
-                cell,
-                &(cell.pick_pose_world().translation.vector
-                    + Vector3::z() * cell.targets.approach_height_m)
-                    .into(),
-                0.0,
-            ),
-            &q_drop,
-        )?;
+        let (pa, p, d) = (self.targets.pa, self.targets.pick, self.targets.drops[bi]);
+        let q_pre = self.on_branch(&pre, &pa)?;
+        let q_grasp = self.on_branch(&grasp, &p)?;
+        let q_drop = self.on_branch(&drop, &d)?;
+        let q_wait = pa.q;
+        self.trace.pre_grasp.push((q_pre, q_grasp));
         self.grasp_pose = Some(grasp);
         let settle = cell.sim.settle_time_s;
         let act = g.actuation_time_s;
         let q0 = self.q_ref;
+        let drop_id = format!("bin:{}/drop", bin.id);
+        let (pa_id, p_id) = ("pick/approach", "pick");
         let mut a = VecDeque::new();
-        a.push_back(Action::Move(self.move_to(&q0, &q_pre)));
-        a.push_back(Action::Move(self.move_to(&q_pre, &q_grasp)));
+        match self.opts.gripper {
+            GripperKind::Vacuum => a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_grasp)),
+            GripperKind::Rg2 => {
+                a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_pre));
+                a.push_back(self.cycle_move(pa_id, p_id, &q_pre, &q_grasp));
+            }
+        }
         a.push_back(Action::Dwell(settle));
         a.push_back(Action::Grip);
         a.push_back(Action::Dwell(act));
         a.push_back(Action::HoldGrip);
-        a.push_back(Action::Move(self.move_to(&q_grasp, &q_pre)));
+        a.push_back(self.cycle_move(p_id, pa_id, &q_grasp, &q_pre));
         a.push_back(Action::Verify);
-        a.push_back(Action::Move(self.move_to(&q_pre, &q_drop)));
+        a.push_back(self.cycle_move(pa_id, &drop_id, &q_pre, &q_drop));
         a.push_back(Action::Dwell(settle));
         a.push_back(Action::Release);
         a.push_back(Action::Dwell(act));
-        a.push_back(Action::Move(self.move_to(&q_drop, &q_wait)));
+        a.push_back(self.cycle_move(&drop_id, pa_id, &q_drop, &q_wait));
         a.push_back(Action::Finish);
         self.q_wait = q_wait;
         Some(a)
@@ -1018,14 +1156,24 @@ impl<'c> Simulation<'c> {
     }
 
     /// RG2: what the gripper's sensing says: both fingers still squeeze (servo force
-    /// at least half the grip force) and they stopped on something as wide as a cube
-    /// (from face to face up to corner to corner, √2·s).
+    /// at least half the grip force) and they stopped ([`FINGERS_STOPPED_M_S`]) on
+    /// something as wide as a cube (from face to face up to corner to corner, √2·s).
+    ///
+    /// The stop matters for a weak grip: at 0.3 N per pad the cube slips out during
+    /// the lift and the fingers, against their servo damping, close at only 5 mm/s each;
+    /// at the end of a 0.5 s time-optimal lift they were still about a cube's width
+    /// apart and pressing, and the width alone read "held" (one failed grasp in 60 s
+    /// instead of one per attempt).
     fn rg2_width_fits_a_cube(&self) -> bool {
         let s = self.cell.producer.cube_size_m;
         let f = self.cell.tool.gripper.force_n;
         self.world
             .finger_positions_m()
             .is_some_and(|x| (0.8 * s..=1.45 * s).contains(&(x[0] + x[1])))
+            && self
+                .world
+                .finger_closing_speed_m_s()
+                .is_some_and(|v| v.abs() < FINGERS_STOPPED_M_S)
             && self
                 .world
                 .finger_forces_n()
@@ -1064,7 +1212,7 @@ impl<'c> Simulation<'c> {
         self.queue.push_back(Action::Release);
         self.queue
             .push_back(Action::Dwell(self.cell.tool.gripper.actuation_time_s));
-        self.queue.push_back(Action::Move(back));
+        self.queue.push_back(back);
         self.queue.push_back(Action::Finish);
     }
 
@@ -1363,10 +1511,12 @@ impl<'c> Simulation<'c> {
             cycle_histogram: Histogram::of(&self.cycle_times, 0.25),
             cycles: self.cycles,
             stall: self.stall,
+            uncertified_motion: self.trace.uncertified.clone(),
         };
         SimRun {
             report,
             frames: self.frames,
+            motion: self.trace,
         }
     }
 }

@@ -157,6 +157,8 @@ pub struct World {
     finger_goal_m: [f64; 2],
     /// Each finger's servo reference now (half-opening, m).
     finger_ref_m: [f64; 2],
+    /// RG2: the opening (sum of both half-openings, m) before the last step.
+    finger_width_before_m: Option<f64>,
     /// The finger servos' force cap (N).
     finger_cap_n: f64,
     kp: [f64; 6],
@@ -465,6 +467,7 @@ impl World {
             finger_mode: FingerMode::Open,
             finger_goal_m: [0.5 * cell.tool.gripper.stroke_m; 2],
             finger_ref_m: [0.5 * cell.tool.gripper.stroke_m; 2],
+            finger_width_before_m: None,
             finger_cap_n: cell.tool.gripper.force_n,
             kp: sim.kp_nm_rad,
             kd: sim.kd_nm_s_rad,
@@ -503,6 +506,7 @@ impl World {
             PVec::ZERO
         };
         self.ramp_fingers();
+        self.finger_width_before_m = self.finger_positions_m().map(|x| x[0] + x[1]);
         let hooks = BeltHooks {
             belt: self.belt,
             velocity,
@@ -848,6 +852,17 @@ impl World {
             out[k] = self.finger_zero_m + mb.link(link)?.joint().coords()[0];
         }
         Some(out)
+    }
+
+    /// RG2: how fast the two fingers closed together over the last step (m/s): the
+    /// change of the opening (sum of both half-openings), so a sideways shift of the
+    /// pair reads 0. A linkage still closing has not stopped on a part (the gripper's
+    /// grip detection waits for the stop). Measured from positions: rapier's joint
+    /// velocity of a finger pressed on a cube reads 2.3 mm/s with the finger at rest.
+    pub fn finger_closing_speed_m_s(&self) -> Option<f64> {
+        let before = self.finger_width_before_m?;
+        let x = self.finger_positions_m()?;
+        Some((before - (x[0] + x[1])) / self.pw.integration_parameters.dt)
     }
 
     /// RG2: the squeeze each finger's servo reports (N): `kp·(x − x_ref)` capped at
