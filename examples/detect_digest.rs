@@ -2,8 +2,15 @@
 use celldesign::math::Vector3;
 use celldesign::model::PartColor;
 use celldesign::vision::*;
+use std::fmt::Write;
 
 fn main() {
+    print!("{}", digest());
+}
+
+/// One line per detection on 60 seeded frames.
+pub fn digest() -> String {
+    let mut out = String::new();
     let cell = celldesign::spec::default_cell();
     let stop = cell.conveyor.stop_point_world();
     let half_m = 0.5 * cell.producer.cube_size_m;
@@ -40,10 +47,13 @@ fn main() {
             &[]
         };
         for d in detector.detect(&image, colors).unwrap() {
-            println!(
+            writeln!(
+                out,
                 "{frame} {:?} {:.12} {:.12} {} yaw {:.9}",
                 d.color, d.centroid_px[0], d.centroid_px[1], d.area_px, d.yaw_rad
-            );
+            )
+            .unwrap();
         }
     }
+    out
 }

@@ -3,9 +3,30 @@ use celldesign::math::{Iso3, Vector3};
 use celldesign::model::PartColor;
 use celldesign::vision::*;
 use parry3d_f64::shape::SharedShape;
-use std::hash::{Hash, Hasher};
+use std::fmt::Write;
+
+/// FNV-1a, 64 bit: a hash that is the same on every platform and Rust version (std's
+/// `DefaultHasher` is not), so the digest can be a snapshot (tests/snapshot.rs).
+struct Fnv(u64);
+
+impl Fnv {
+    fn new() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    }
+}
 
 fn main() {
+    print!("{}", digest());
+}
+
+/// One line per rendered frame with its hash, then the hash of all frames.
+pub fn digest() -> String {
+    let mut out = String::new();
     let cell = celldesign::spec::default_cell();
     let stop = cell.conveyor.stop_point_world();
     let cubes = CubePose::near_stop(
@@ -48,7 +69,7 @@ fn main() {
         Vector3::new(0.01, 0.01, 0.01),
         [10, 200, 10],
     );
-    let mut total = std::collections::hash_map::DefaultHasher::new();
+    let mut total = Fnv::new();
     for (name, sc) in [("base", &base), ("extra", &scene), ("inside", &inside)] {
         for (ss, noise) in [(4, 0.0), (4, 4.0), (1, 0.0), (3, 2.0)] {
             let o = RenderOptions {
@@ -58,14 +79,12 @@ fn main() {
                 ..RenderOptions::default()
             };
             let img = render(sc, &camera, &o).unwrap();
-            let mut h = std::collections::hash_map::DefaultHasher::new();
-            img.as_raw().hash(&mut h);
-            img.as_raw().hash(&mut total);
-            println!("{name} ss{ss} noise{noise}: {:016x}", h.finish());
-            if name == "extra" && ss == 4 && noise == 0.0 {
-                img.save("/tmp/extra.png").unwrap();
-            }
+            let mut h = Fnv::new();
+            h.write(img.as_raw());
+            total.write(img.as_raw());
+            writeln!(out, "{name} ss{ss} noise{noise}: {:016x}", h.0).unwrap();
         }
     }
-    println!("total {:016x}", total.finish());
+    writeln!(out, "total {:016x}", total.0).unwrap();
+    out
 }
