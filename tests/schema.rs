@@ -97,7 +97,10 @@ fn check(s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
     if let (Some(Value::Array(req)), Some(obj)) = (s.get("required"), v.as_object()) {
         for r in req {
             if !obj.contains_key(r.as_str().unwrap()) {
-                errs.push(format!("{path}: required key `{}` is missing", r.as_str().unwrap()));
+                errs.push(format!(
+                    "{path}: required key `{}` is missing",
+                    r.as_str().unwrap()
+                ));
             }
         }
     }
@@ -138,14 +141,22 @@ fn violations(schema: &Value, v: &Value) -> Vec<String> {
 fn json_of(args: &[&str]) -> Value {
     let o = run(args);
     assert!(matches!(o.status.code(), Some(0..=2)), "{args:?}");
-    serde_json::from_slice(&o.stdout)
-        .unwrap_or_else(|e| panic!("{args:?}: not JSON ({e}): {}", String::from_utf8_lossy(&o.stdout)))
+    serde_json::from_slice(&o.stdout).unwrap_or_else(|e| {
+        panic!(
+            "{args:?}: not JSON ({e}): {}",
+            String::from_utf8_lossy(&o.stdout)
+        )
+    })
 }
 
 #[test]
 fn verify_json_follows_its_published_schema() {
     let s = schema("verify-report");
-    assert_eq!(s["$id"], celldesign::verify::SCHEMA, "the schema file's id is the code's");
+    assert_eq!(
+        s["$id"],
+        celldesign::verify::SCHEMA,
+        "the schema file's id is the code's"
+    );
     // A passing cell, failing cells (unreachable bin, obstacle in the path, seeds on
     // the wrong branch) and an invalid file, in one document.
     let mut args = vec!["verify", "--no-sim", "--format", "json"];
@@ -156,7 +167,11 @@ fn verify_json_follows_its_published_schema() {
         "invalid_toml",
     ]
     .iter()
-    .map(|f| repo(&format!("tests/data/verify/{f}.toml")).display().to_string())
+    .map(|f| {
+        repo(&format!("tests/data/verify/{f}.toml"))
+            .display()
+            .to_string()
+    })
     .collect();
     args.extend(files.iter().map(String::as_str));
     let report = json_of(&args);
@@ -177,7 +192,11 @@ fn verify_json_follows_its_published_schema() {
     // vector or an outcome the schema does not know are each refused.
     let mut broken = report.clone();
     broken.as_object_mut().unwrap().remove("outcome");
-    assert!(violations(&s, &broken).iter().any(|e| e.contains("`outcome`")));
+    assert!(
+        violations(&s, &broken)
+            .iter()
+            .any(|e| e.contains("`outcome`"))
+    );
     let mut broken = default.clone();
     broken["cells"][0]["thresholds"]["clearance_m"] = Value::from("1 cm");
     assert!(!violations(&s, &broken).is_empty());
@@ -203,17 +222,37 @@ fn simulate_json_follows_its_published_schema() {
             "json",
             "--quiet",
         ]);
-        assert!(report["picked"].as_u64().unwrap() > 0, "{gripper}: nothing picked in 30 s");
+        assert!(
+            report["picked"].as_u64().unwrap() > 0,
+            "{gripper}: nothing picked in 30 s"
+        );
         assert_eq!(violations(&s, &report), Vec::<String>::new(), "{gripper}");
         let mut broken = report.clone();
         broken["produced"] = Value::from(-0.5);
-        assert!(violations(&s, &broken).iter().any(|e| e.contains("$.produced")));
+        assert!(
+            violations(&s, &broken)
+                .iter()
+                .any(|e| e.contains("$.produced"))
+        );
         let mut broken = report.clone();
         broken["cubes_per_min"] = Value::Null;
-        assert!(violations(&s, &broken).iter().any(|e| e.contains("$.cubes_per_min")));
+        assert!(
+            violations(&s, &broken)
+                .iter()
+                .any(|e| e.contains("$.cubes_per_min"))
+        );
     }
     // --runs N: every run follows the one-run schema (2 seeds × both grippers).
-    let runs = json_of(&["simulate", "--duration", "5", "--runs", "2", "--format", "json", "--quiet"]);
+    let runs = json_of(&[
+        "simulate",
+        "--duration",
+        "5",
+        "--runs",
+        "2",
+        "--format",
+        "json",
+        "--quiet",
+    ]);
     let list = runs["runs"].as_array().unwrap();
     assert_eq!(list.len(), 4);
     for r in list {

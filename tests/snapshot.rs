@@ -15,7 +15,10 @@ use crate::cli::{default_toml, repo, run_in};
 
 /// Exit code, stdout and stderr of a run, with temp paths and timings redacted.
 fn transcript(o: &Output, dir: &Path) -> String {
-    let mut s = format!("exit: {}\n", o.status.code().map_or("signal".into(), |c| c.to_string()));
+    let mut s = format!(
+        "exit: {}\n",
+        o.status.code().map_or("signal".into(), |c| c.to_string())
+    );
     let out = String::from_utf8_lossy(&o.stdout);
     let err = String::from_utf8_lossy(&o.stderr);
     if !out.is_empty() {
@@ -34,9 +37,13 @@ fn redact(s: &str, dir: &Path) -> String {
     // JSON timing values vary run to run.
     let mut out = String::with_capacity(s.len());
     for line in s.split_inclusive('\n') {
-        let key = ["\"wall_s\": ", "\"configurations_per_s\": ", "\"contact_check_s\": "]
-            .into_iter()
-            .find_map(|k| line.find(k).map(|i| i + k.len()));
+        let key = [
+            "\"wall_s\": ",
+            "\"configurations_per_s\": ",
+            "\"contact_check_s\": ",
+        ]
+        .into_iter()
+        .find_map(|k| line.find(k).map(|i| i + k.len()));
         match key {
             Some(at) => {
                 let end = line[at..].find([',', '\n']).map_or(line.len(), |e| at + e);
@@ -60,7 +67,10 @@ fn in_dir(args: &[&str]) -> String {
 #[test]
 fn check_default_text_and_json() {
     insta::assert_snapshot!("check_text", in_dir(&["check", "cell.toml"]));
-    insta::assert_snapshot!("check_json", in_dir(&["check", "--format", "json", "cell.toml"]));
+    insta::assert_snapshot!(
+        "check_json",
+        in_dir(&["check", "--format", "json", "cell.toml"])
+    );
 }
 
 /// Every kind of bad input `check` refuses, one message each.
@@ -70,10 +80,18 @@ fn check_bad_messages() {
         ("unknown key", "belt_height = 0.345", "belt_hieght = 0.345"),
         ("syntax error", "[camera.mount]", "[camera.mount"),
         ("wrong type", "width = 256", "width = \"wide\""),
-        ("too long", "tcp_offset = [0.0, 0.0, 0.10]", "tcp_offset = [0.0, 0.0, 0.10, 0.5]"),
+        (
+            "too long",
+            "tcp_offset = [0.0, 0.0, 0.10]",
+            "tcp_offset = [0.0, 0.0, 0.10, 0.5]",
+        ),
         ("too short", "inner_size = [0.3, 0.3]", "inner_size = [0.3]"),
         ("out of range", "belt_height = 0.345", "belt_height = 1e308"),
-        ("element out of range", "size = [0.05, 0.05, 1.25]", "size = [0.05, -0.05, 1.25]"),
+        (
+            "element out of range",
+            "size = [0.05, 0.05, 1.25]",
+            "size = [0.05, -0.05, 1.25]",
+        ),
         ("angle out of range", "yaw_deg = 90.0", "yaw_deg = 1000.0"),
         ("not finite", "speed = 0.5", "speed = nan"),
         ("key of another table", "width = 256", "width = 4"),
@@ -81,16 +99,31 @@ fn check_bad_messages() {
         ("both forms", "yaw_deg = 90.0", "yaw_deg = 90.0\nyaw = 1.0"),
         ("duplicate id", "id = \"blue\"", "id = \"red\""),
         ("unknown colour", "color = \"green\"", "color = \"purple\""),
-        ("limits inverted", "upper_deg = [360.0,", "upper_deg = [-400.0,"),
-        ("home outside limits", "home_deg = [90.0,", "home_deg = [700.0,"),
+        (
+            "limits inverted",
+            "upper_deg = [360.0,",
+            "upper_deg = [-400.0,",
+        ),
+        (
+            "home outside limits",
+            "home_deg = [90.0,",
+            "home_deg = [700.0,",
+        ),
         ("path step", "path_check_step = 0.01", "path_check_step = 0"),
-        ("duplicate key", "cube_mass = 0.1", "cube_mass = 0.1\ncube_mass = 0.2"),
+        (
+            "duplicate key",
+            "cube_mass = 0.1",
+            "cube_mass = 0.1\ncube_mass = 0.2",
+        ),
     ];
     let mut all = String::new();
     let dir = tempfile::tempdir().unwrap();
     for (what, old, new) in cases {
         let text = default_toml();
-        assert!(text.contains(old), "{what}: `{old}` not in the default cell");
+        assert!(
+            text.contains(old),
+            "{what}: `{old}` not in the default cell"
+        );
         std::fs::write(dir.path().join("cell.toml"), text.replacen(old, new, 1)).unwrap();
         let o = run_in(dir.path(), &["check", "cell.toml"]);
         assert_eq!(o.status.code(), Some(2), "{what}");
@@ -117,7 +150,10 @@ fn fk_text_json_csv() {
 
 #[test]
 fn ik_text_json_csv() {
-    let pose = ["--frame", "tcp", "--world", "--rpy", "--deg", "--pose", "0", "-0.8", "0.405", "180", "0", "90"];
+    let pose = [
+        "--frame", "tcp", "--world", "--rpy", "--deg", "--pose", "0", "-0.8", "0.405", "180", "0",
+        "90",
+    ];
     for (name, format) in [("ik_text", "text"), ("ik_json", "json"), ("ik_csv", "csv")] {
         let mut args = vec!["ik", "--format", format];
         args.extend(pose);
@@ -134,8 +170,20 @@ fn workspace_json_small_grid() {
     insta::assert_snapshot!(
         "workspace_json",
         in_dir(&[
-            "workspace", "--resolution", "0.25", "--directions", "6", "--rolls", "1",
-            "--format", "json", "--quiet", "--threads", "2", "--out", "ws.stl",
+            "workspace",
+            "--resolution",
+            "0.25",
+            "--directions",
+            "6",
+            "--rolls",
+            "1",
+            "--format",
+            "json",
+            "--quiet",
+            "--threads",
+            "2",
+            "--out",
+            "ws.stl",
         ])
     );
 }
@@ -144,7 +192,10 @@ fn workspace_json_small_grid() {
 /// of reach (fails, with its diagnosis and fix).
 #[test]
 fn verify_no_sim_text_and_json() {
-    insta::assert_snapshot!("verify_default_text", in_dir(&["verify", "--no-sim", "cell.toml"]));
+    insta::assert_snapshot!(
+        "verify_default_text",
+        in_dir(&["verify", "--no-sim", "cell.toml"])
+    );
     insta::assert_snapshot!(
         "verify_default_json",
         in_dir(&["verify", "--no-sim", "--format", "json", "cell.toml"])
@@ -155,10 +206,19 @@ fn verify_no_sim_text_and_json() {
         dir.path().join("bin_out_of_reach.toml"),
     )
     .unwrap();
-    for (name, format) in [("verify_bin_out_of_reach_text", "text"), ("verify_bin_out_of_reach_json", "json")] {
+    for (name, format) in [
+        ("verify_bin_out_of_reach_text", "text"),
+        ("verify_bin_out_of_reach_json", "json"),
+    ] {
         let o = run_in(
             dir.path(),
-            &["verify", "--no-sim", "--format", format, "bin_out_of_reach.toml"],
+            &[
+                "verify",
+                "--no-sim",
+                "--format",
+                format,
+                "bin_out_of_reach.toml",
+            ],
         );
         assert_eq!(o.status.code(), Some(1), "{name}");
         insta::assert_snapshot!(name, transcript(&o, dir.path()));
@@ -219,10 +279,13 @@ fn console_blocks(readme: &str) -> Vec<Block> {
         if line.trim_start().starts_with("```") {
             if line.trim() == "```console" {
                 let not_checked = previous.strip_prefix(NOT_CHECKED).map(|r| {
-                    let why = r.strip_suffix(") -->").unwrap_or_else(|| {
-                        panic!("README.md:{i}: the marker ends with `) -->`")
-                    });
-                    assert!(!why.trim().is_empty(), "README.md:{i}: say why it is not checked");
+                    let why = r
+                        .strip_suffix(") -->")
+                        .unwrap_or_else(|| panic!("README.md:{i}: the marker ends with `) -->`"));
+                    assert!(
+                        !why.trim().is_empty(),
+                        "README.md:{i}: say why it is not checked"
+                    );
                     why.to_string()
                 });
                 current = Some(Block {
@@ -237,7 +300,9 @@ fn console_blocks(readme: &str) -> Vec<Block> {
             continue;
         }
         previous = line;
-        let Some(block) = current.as_mut() else { continue };
+        let Some(block) = current.as_mut() else {
+            continue;
+        };
         if let Some(cmd) = line.strip_prefix("$ ") {
             block.steps.push(Step {
                 line: i + 1,
@@ -251,7 +316,10 @@ fn console_blocks(readme: &str) -> Vec<Block> {
             panic!("README.md:{}: output before the first `$ ` command", i + 1);
         }
     }
-    assert!(current.is_none(), "README.md: a ```console block is not closed");
+    assert!(
+        current.is_none(),
+        "README.md: a ```console block is not closed"
+    );
     blocks
 }
 
@@ -274,13 +342,20 @@ fn make_input(dir: &Path, name: &str, comment: Option<&str>, line: usize) {
         panic!("README.md:{line}: `{name}` is not in the repository and has no `# key = value`")
     });
     if let Some((old, new)) = c.split_once(" → ") {
-        assert!(text.contains(old), "README.md:{line}: `{old}` is not in the default cell");
+        assert!(
+            text.contains(old),
+            "README.md:{line}: `{old}` is not in the default cell"
+        );
         std::fs::write(dir.join(name), text.replacen(old, new, 1)).unwrap();
         return;
     }
     let (key, value) = c.split_once(" = ").expect("`# key = value`");
     let (table, leaf) = key.rsplit_once('.').unwrap_or(("", key));
-    let header = if table.is_empty() { String::new() } else { format!("[{table}]") };
+    let header = if table.is_empty() {
+        String::new()
+    } else {
+        format!("[{table}]")
+    };
     let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
     let start = lines
         .iter()
@@ -305,9 +380,11 @@ fn readme_console_blocks_match_the_binary() {
     let mut checked_blocks = 0;
     let mut failures = Vec::new();
     for block in &blocks {
-        assert!(!block.steps.is_empty() || block.not_checked.is_some(),
+        assert!(
+            !block.steps.is_empty() || block.not_checked.is_some(),
             "README.md:{}: a console block without a `$ ` command must be marked {NOT_CHECKED}…) -->",
-            block.line);
+            block.line
+        );
         if block.not_checked.is_some() {
             continue;
         }
@@ -353,5 +430,8 @@ fn readme_console_blocks_match_the_binary() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
-    assert!(checked_blocks >= 6 && ran >= 10, "only {ran} README commands in {checked_blocks} blocks ran");
+    assert!(
+        checked_blocks >= 6 && ran >= 10,
+        "only {ran} README commands in {checked_blocks} blocks ran"
+    );
 }
