@@ -24,7 +24,7 @@ pub use cell_bodies::{
     body_clearance_m, cell_bodies, obstacle_body, segment_hit,
 };
 pub use error::CollisionError;
-pub use model::{CollisionModel, Scratch};
+pub use model::{AlongNeed, CollisionModel, PathMemo, Scratch};
 pub use report::{CellPair, CollisionReport, LinkPair};
 pub use robot_links::{
     BASE_LIFT_M, LinkId, LinkPrimitive, N_LINKS, RobotLink, TIP_RADIUS_M, adjacent, robot_links,

@@ -74,6 +74,16 @@ pub struct CollisionModel {
     /// Cell bodies in collision with the static base column (never the floor).
     base_contacts: Vec<CellPair>,
     base_clearance: Option<CellPair>,
+    /// Per link, per joint: the lever arm `rᵢ` (m), a bound on the distance from joint
+    /// `i`'s axis to any point of the link (0 for the joints that do not move it); the
+    /// bound of `crate::motion::path`, link by link.
+    lever_m: [[f64; 6]; N_LINKS],
+    /// The same for the link's height above a floor: joint 0 turns about the vertical
+    /// when the base stands upright, which changes no height.
+    floor_lever_m: [[f64; 6]; N_LINKS],
+    /// Per self pair: the lever arms of the joints between the two links (only they
+    /// move one link relative to the other), on the distal link.
+    pair_lever_m: Vec<[f64; 6]>,
 }
 
 impl CollisionModel {
@@ -130,7 +140,38 @@ impl CollisionModel {
                 }
             }
         }
+        let step_m: Vec<f64> = robot.dh.iter().map(|r| r.a_m.abs() + r.d_m.abs()).collect();
+        let lever_m: [[f64; 6]; N_LINKS] = links.each_ref().map(|l| {
+            let f = l.id.frame();
+            std::array::from_fn(|i| {
+                if i < f {
+                    step_m[i..f].iter().sum::<f64>() + l.primitive.extent_from_origin_m()
+                } else {
+                    0.0
+                }
+            })
+        });
+        let z_world = robot.world_from_base.rotation * Vector3::z();
+        let upright = z_world.x == 0.0 && z_world.y == 0.0;
+        let floor_lever_m = lever_m.map(|mut r| {
+            if upright {
+                r[0] = 0.0;
+            }
+            r
+        });
+        let pair_lever_m = self_pairs
+            .iter()
+            .map(|&(i, j)| {
+                let (fi, fj) = (links[i as usize].id.frame(), links[j as usize].id.frame());
+                let (lo, hi, distal) = if fi <= fj { (fi, fj, j) } else { (fj, fi, i) };
+                let r = &lever_m[distal as usize];
+                std::array::from_fn(|k| if (lo..hi).contains(&k) { r[k] } else { 0.0 })
+            })
+            .collect();
         let mut model = Self {
+            lever_m,
+            floor_lever_m,
+            pair_lever_m,
             robot: robot.clone(),
             links,
             local,
@@ -221,6 +262,14 @@ impl CollisionModel {
     /// The robot model the links were built for.
     pub fn robot(&self) -> &RobotModel {
         &self.robot
+    }
+
+    /// Per link ([`LinkId::index`] order), per joint: the lever arm (m), a bound on the
+    /// distance from the joint's axis to any point of the link, tool included (0 for
+    /// the joints that do not move it): `rᵢ = Σ_{k=i}^{f−1} (|a_k| + |d_k|) + extent`
+    /// for a link in DH frame `f > i`.
+    pub fn link_lever_arms_m(&self) -> &[[f64; 6]; N_LINKS] {
+        &self.lever_m
     }
 
     /// The robot's collision links (shapes and primitives in their DH frames).
@@ -426,6 +475,186 @@ impl CollisionModel {
                 };
                 record(pair, &mut out.cell_contacts, &mut out.min_clearance);
             }
+        }
+        out.cell_contacts.sort_by_key(|c| (c.link, c.body));
+        out.in_collision = !out.cell_contacts.is_empty() || !out.self_contacts.is_empty();
+        out
+    }
+}
+
+/// Slack (m) taken off every bound a [`PathMemo`] derives, for the rounding of the
+/// distance queries (parry's GJK and the analytic distances agree with the exact
+/// distance to far better than a micrometre).
+const MEMO_SLACK_M: f64 = 1e-6;
+
+/// What [`CollisionModel::report_along`] remembers between the checks of one path:
+/// per checked pair (self pairs, then each moving link against each body), a lower
+/// bound on its clearance, stored as `clearance + travel` at the check it was measured
+/// (or bounded by its boxes), so that at travel `T` the pair's clearance is at least
+/// `stored − T`. One memo per path; [`PathMemo::default`] knows nothing.
+#[derive(Clone, Debug)]
+pub struct PathMemo {
+    keys: Vec<f64>,
+    /// Per moving link, the smallest key of its pairs with the floors and with the
+    /// other bodies (their keys follow different motions).
+    rows: [[f64; 2]; N_LINKS],
+    /// Pairs measured exactly, over the memo's life (for benchmarks and tests).
+    measured: usize,
+}
+
+impl Default for PathMemo {
+    fn default() -> Self {
+        Self {
+            keys: Vec::new(),
+            rows: [[f64::NEG_INFINITY; 2]; N_LINKS],
+            measured: 0,
+        }
+    }
+}
+
+impl PathMemo {
+    /// Pairs whose exact distance was computed since the memo was made.
+    pub fn measured(&self) -> usize {
+        self.measured
+    }
+}
+
+/// The smallest clearances a [`CollisionModel::report_along`] caller still cares about:
+/// pairs certainly at or above them need not be measured.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlongNeed {
+    /// Robot–cell pairs at or above this clearance (m) may be left out of the minimum.
+    pub cell_below_m: f64,
+    /// Link pairs at or above this clearance (m) may be left out of the minimum.
+    pub self_below_m: f64,
+}
+
+impl CollisionModel {
+    /// [`CollisionModel::report`] for one check of a path, measuring only the pairs that
+    /// can matter. `joint_travel_rad` bounds, per joint, the total turn since the path's
+    /// first check (`Σ |δqᵢ|` over the steps, never decreasing along one memo's path).
+    /// A pair's clearance changes by at most its lever arms times that travel (the
+    /// relative motion: for two links, only the joints between them), so a pair is
+    /// skipped when a lower bound on its clearance (from `memo`: its last measurement
+    /// minus the motion since, or its bounding boxes now) is positive and at or above
+    /// `need` or the smallest clearance of its kind already measured at this check.
+    ///
+    /// What the result holds, against [`CollisionModel::report`] at `q`: the same
+    /// contacts (every pair with clearance ≤ 0 is measured); `min_clearance` the same
+    /// pair and value whenever the true minimum is below `need.cell_below_m` (otherwise
+    /// some pair at or above it, or `None`), and likewise `min_self_clearance`.
+    pub fn report_along(
+        &self,
+        q: &Joints,
+        joint_travel_rad: &Joints,
+        need: AlongNeed,
+        memo: &mut PathMemo,
+        scratch: &mut Scratch,
+    ) -> CollisionReport {
+        let ns = self.self_pairs.len();
+        let nb = self.bodies.len();
+        let total = ns + (N_LINKS - 1) * nb;
+        if memo.keys.len() != total {
+            memo.keys.clear();
+            memo.keys.resize(total, f64::NEG_INFINITY);
+            memo.rows = [[f64::NEG_INFINITY; 2]; N_LINKS];
+        }
+        let travel = |r: &[f64; 6]| -> f64 { (0..6).map(|i| r[i] * joint_travel_rad[i]).sum() };
+        let mut out = CollisionReport {
+            cell_contacts: self.base_contacts.clone(),
+            ..Default::default()
+        };
+        let mut placed = false;
+        // A positive lower bound at or above what is still wanted: the pair cannot be a
+        // contact, cannot be the minimum that matters.
+        let skip = |lb: f64, below: f64, min: Option<f64>| {
+            lb > 0.0 && (lb >= below || min.is_some_and(|m| m <= lb))
+        };
+        for (p, &(i, j)) in self.self_pairs.iter().enumerate() {
+            let moved_m = travel(&self.pair_lever_m[p]);
+            let key = &mut memo.keys[p];
+            let min = out.min_self_clearance.map(|p| p.clearance_m);
+            if skip(*key - moved_m - MEMO_SLACK_M, need.self_below_m, min) {
+                continue;
+            }
+            if !placed {
+                self.place(q, scratch);
+                placed = true;
+            }
+            let links = &scratch.links;
+            let (l1, l2) = (&links[i as usize], &links[j as usize]);
+            let gap_m = aabb_gap_m(&l1.lo, &l1.hi, &l2.lo, &l2.hi);
+            if skip(gap_m, need.self_below_m, min) {
+                *key = key.max(gap_m + moved_m);
+                continue;
+            }
+            let (s1, s2) = (
+                &*self.links[i as usize].shape,
+                &*self.links[j as usize].shape,
+            );
+            let c = link_link_m(l1, s1, l2, s2, Need::Exact);
+            memo.measured += 1;
+            *key = c + moved_m;
+            let pair = LinkPair {
+                a: LinkId::ALL[i as usize],
+                b: LinkId::ALL[j as usize],
+                clearance_m: c,
+            };
+            record(pair, &mut out.self_contacts, &mut out.min_self_clearance);
+        }
+        for k in 1..N_LINKS {
+            let moved_m = travel(&self.lever_m[k]);
+            let floor_moved_m = travel(&self.floor_lever_m[k]);
+            // The whole row first: every key is at least the row's smallest, and no pair
+            // of the link moved more than `moved_m`.
+            let min = out.min_clearance.map(|p| p.clearance_m);
+            let [floor_key, other_key] = memo.rows[k];
+            let row_lb = (floor_key - floor_moved_m).min(other_key - moved_m) - MEMO_SLACK_M;
+            if skip(row_lb, need.cell_below_m, min) {
+                continue;
+            }
+            let shape: &dyn Shape = &*self.links[k].shape;
+            let row = ns + (k - 1) * nb..ns + k * nb;
+            for (b, body) in self.bodies.iter().enumerate() {
+                let moved_m = if body.floor_z_m.is_some() {
+                    floor_moved_m
+                } else {
+                    moved_m
+                };
+                let key = &mut memo.keys[row.start + b];
+                let min = out.min_clearance.map(|p| p.clearance_m);
+                if skip(*key - moved_m - MEMO_SLACK_M, need.cell_below_m, min) {
+                    continue;
+                }
+                if !placed {
+                    self.place(q, scratch);
+                    placed = true;
+                }
+                let l = &scratch.links[k];
+                if body.floor_z_m.is_none() {
+                    let bounds = &self.bounds[b];
+                    let gap_m = aabb_gap_m(&l.lo, &l.hi, &bounds.lo, &bounds.hi);
+                    if skip(gap_m, need.cell_below_m, min) {
+                        *key = key.max(gap_m + moved_m);
+                        continue;
+                    }
+                }
+                let c = link_body_m(l, shape, body, Need::Exact);
+                memo.measured += 1;
+                *key = c + moved_m;
+                let pair = CellPair {
+                    link: LinkId::ALL[k],
+                    body: b,
+                    clearance_m: c,
+                };
+                record(pair, &mut out.cell_contacts, &mut out.min_clearance);
+            }
+            let mut mins = [f64::INFINITY; 2];
+            for (body, key) in self.bodies.iter().zip(&memo.keys[row]) {
+                let m = &mut mins[usize::from(body.floor_z_m.is_none())];
+                *m = m.min(*key);
+            }
+            memo.rows[k] = mins;
         }
         out.cell_contacts.sort_by_key(|c| (c.link, c.body));
         out.in_collision = !out.cell_contacts.is_empty() || !out.self_contacts.is_empty();

@@ -32,7 +32,8 @@ use crate::model::Cell;
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::ik::CellIk;
 use super::path::{
-    SegmentCheck, certify_polyline_within, certify_timed, lever_arms_m, segment_free,
+    SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail, certify_timed_or_fail,
+    lever_arms_m, segment_free,
 };
 use super::planner::{NoPathReason, PlanBudget, PlanOutcome, PlanRequest, plan};
 use super::profile::{
@@ -337,12 +338,25 @@ fn certify_trajectory(
     scratch: &mut Scratch,
 ) -> SegmentCheck {
     let dev = tr.max_deviation_rad();
-    let cert = certify(ik, lever_m, waypoints, &dev, scratch);
-    if cert.passes() || dev.iter().all(|d| *d == 0.0) {
+    if dev.iter().all(|d| *d == 0.0) {
+        return certify(ik, lever_m, waypoints, &dev, scratch);
+    }
+    // Verdicts first (each stops at its first failing check); the full failing
+    // certificate of the polyline only when both fail.
+    let t = &ik.cell().thresholds;
+    if let Some(cert) = certify_polyline_within_or_fail(
+        ik.col(),
+        lever_m,
+        waypoints,
+        &dev,
+        t.clearance_m,
+        t.self_clearance_m,
+        t.path_check_step_m,
+        scratch,
+    ) {
         return cert;
     }
-    let t = &ik.cell().thresholds;
-    let timed = certify_timed(
+    certify_timed_or_fail(
         ik.col(),
         lever_m,
         |t_s| tr.sample(t_s).q,
@@ -352,8 +366,8 @@ fn certify_trajectory(
         t.self_clearance_m,
         t.path_check_step_m,
         scratch,
-    );
-    if timed.passes() { timed } else { cert }
+    )
+    .unwrap_or_else(|| certify(ik, lever_m, waypoints, &dev, scratch))
 }
 
 /// A timed, certified point-to-point move on the straight segment `a → b`: the

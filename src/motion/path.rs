@@ -55,23 +55,15 @@
 //! (as in [`CollisionModel::report`]), but not of the minimum clearance, which the
 //! layout check reports once ([`CollisionModel::base_clearance`]).
 
-use crate::collision::{CellPair, CollisionModel, LinkPair, Scratch};
+use crate::collision::{AlongNeed, CellPair, CollisionModel, LinkPair, PathMemo, Scratch};
 use crate::math::Joints;
 
 /// Lever arms `rᵢ` (m) of the six joints, see the module docs.
 pub fn lever_arms_m(col: &CollisionModel) -> [f64; 6] {
-    let robot = col.robot();
-    let step: Vec<f64> = robot.dh.iter().map(|r| r.a_m.abs() + r.d_m.abs()).collect();
     let mut out = [0.0f64; 6];
-    for (i, r) in out.iter_mut().enumerate() {
-        for link in col.links() {
-            let f = link.id.frame();
-            if f <= i {
-                continue;
-            }
-            let reach_m: f64 =
-                step[i..f].iter().sum::<f64>() + link.primitive.extent_from_origin_m();
-            *r = (*r).max(reach_m);
+    for link in col.link_lever_arms_m() {
+        for (r, l) in out.iter_mut().zip(link) {
+            *r = r.max(*l);
         }
     }
     out
@@ -302,10 +294,36 @@ impl SegmentCheck {
                 .is_none_or(|c| c.pair.clearance_m >= self.required_self_clearance_m)
     }
 
-    /// Checks one configuration and files what it finds.
-    fn check(&mut self, col: &CollisionModel, q: &Joints, at: PathAt, scratch: &mut Scratch) {
+    /// Checks one configuration and files what it finds. `joint_travel_rad` bounds each
+    /// joint's total turn since the path's first check; the pairs that cannot
+    /// change the certificate (clear of both the requirement and the smallest clearance
+    /// found so far by more than that motion) are not measured again
+    /// ([`CollisionModel::report_along`]), which leaves every field the same as
+    /// measuring all of them.
+    fn check(
+        &mut self,
+        col: &CollisionModel,
+        q: &Joints,
+        at: PathAt,
+        joint_travel_rad: &Joints,
+        memo: &mut PathMemo,
+        scratch: &mut Scratch,
+    ) {
         self.checks += 1;
-        let rep = col.report(q, scratch);
+        // A pair at or above both the requirement and the minimum so far can neither
+        // be blocking at this check nor become the new (strictly smaller) minimum.
+        let below = |req: f64, min: Option<f64>| min.map_or(f64::INFINITY, |m| m.max(req));
+        let need = AlongNeed {
+            cell_below_m: below(
+                self.required_clearance_m,
+                self.min_clearance.map(|c| c.pair.clearance_m),
+            ),
+            self_below_m: below(
+                self.required_self_clearance_m,
+                self.min_self_clearance.map(|c| c.pair.clearance_m),
+            ),
+        };
+        let rep = col.report_along(q, joint_travel_rad, need, memo, scratch);
         if let Some(p) = rep.min_clearance {
             if self
                 .min_clearance
@@ -455,6 +473,58 @@ pub fn certify_polyline_within(
     step_m: f64,
     scratch: &mut Scratch,
 ) -> SegmentCheck {
+    let r = (clearance_m, self_clearance_m);
+    polyline(
+        col,
+        lever_m,
+        waypoints,
+        deviation_rad,
+        r,
+        step_m,
+        false,
+        scratch,
+    )
+}
+
+/// [`certify_polyline_within`] that stops at the first check that fails the
+/// certificate: `None` then (the caller wants a verdict, and re-runs the full
+/// certificate if it needs the failing one), else the full certificate.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn certify_polyline_within_or_fail(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    waypoints: &[Joints],
+    deviation_rad: &Joints,
+    clearance_m: f64,
+    self_clearance_m: f64,
+    step_m: f64,
+    scratch: &mut Scratch,
+) -> Option<SegmentCheck> {
+    let r = (clearance_m, self_clearance_m);
+    let c = polyline(
+        col,
+        lever_m,
+        waypoints,
+        deviation_rad,
+        r,
+        step_m,
+        true,
+        scratch,
+    );
+    c.passes().then_some(c)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn polyline(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    waypoints: &[Joints],
+    deviation_rad: &Joints,
+    (clearance_m, self_clearance_m): (f64, f64),
+    step_m: f64,
+    stop_at_fail: bool,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
     let intervals: Vec<(usize, f64)> = waypoints
         .windows(2)
         .map(|w| {
@@ -471,18 +541,33 @@ pub fn certify_polyline_within(
         clearance_m,
         self_clearance_m,
     );
+    let mut memo = PathMemo::default();
+    let mut travel_rad = [0.0; 6];
     if let Some(q0) = waypoints.first() {
-        out.check(col, q0, PathAt::Segment { index: 0, s: 0.0 }, scratch);
+        let at = PathAt::Segment { index: 0, s: 0.0 };
+        out.check(col, q0, at, &travel_rad, &mut memo, scratch);
+        if stop_at_fail && !out.passes() {
+            return out;
+        }
     }
     for (index, (w, &(n, _))) in waypoints.windows(2).zip(&intervals).enumerate() {
+        let step_rad: Joints = std::array::from_fn(|i| (w[1][i] - w[0][i]).abs() / n as f64);
         for k in 1..=n {
             let s = k as f64 / n as f64;
+            for (t, d) in travel_rad.iter_mut().zip(&step_rad) {
+                *t += d;
+            }
             out.check(
                 col,
                 &segment_sample(&w[0], &w[1], k, n),
                 PathAt::Segment { index, s },
+                &travel_rad,
+                &mut memo,
                 scratch,
             );
+            if stop_at_fail && !out.passes() {
+                return out;
+            }
         }
     }
     out.tidy();
@@ -496,7 +581,7 @@ pub fn certify_polyline_within(
 pub fn certify_timed(
     col: &CollisionModel,
     lever_m: &[f64; 6],
-    mut q_at: impl FnMut(f64) -> Joints,
+    q_at: impl FnMut(f64) -> Joints,
     duration_s: f64,
     speed_bound_rad_s: &Joints,
     clearance_m: f64,
@@ -504,14 +589,59 @@ pub fn certify_timed(
     step_m: f64,
     scratch: &mut Scratch,
 ) -> SegmentCheck {
+    let r = (clearance_m, self_clearance_m);
+    let v = speed_bound_rad_s;
+    timed(col, lever_m, q_at, duration_s, v, r, step_m, false, scratch)
+}
+
+/// [`certify_timed`] that stops at the first check that fails the certificate
+/// (`None`), as [`certify_polyline_within_or_fail`].
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn certify_timed_or_fail(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    q_at: impl FnMut(f64) -> Joints,
+    duration_s: f64,
+    speed_bound_rad_s: &Joints,
+    clearance_m: f64,
+    self_clearance_m: f64,
+    step_m: f64,
+    scratch: &mut Scratch,
+) -> Option<SegmentCheck> {
+    let r = (clearance_m, self_clearance_m);
+    let v = speed_bound_rad_s;
+    let c = timed(col, lever_m, q_at, duration_s, v, r, step_m, true, scratch);
+    c.passes().then_some(c)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn timed(
+    col: &CollisionModel,
+    lever_m: &[f64; 6],
+    mut q_at: impl FnMut(f64) -> Joints,
+    duration_s: f64,
+    speed_bound_rad_s: &Joints,
+    (clearance_m, self_clearance_m): (f64, f64),
+    step_m: f64,
+    stop_at_fail: bool,
+    scratch: &mut Scratch,
+) -> SegmentCheck {
     let speed_m_s = cartesian_bound_m(lever_m, speed_bound_rad_s);
     let duration_s = duration_s.max(0.0);
     let n = ((duration_s * speed_m_s / step_m).ceil() as usize).max(1);
     let dt_s = duration_s / n as f64;
-    let mut out = SegmentCheck::new(speed_m_s * dt_s, 0.0, clearance_m, self_clearance_m);
+    let h_m = speed_m_s * dt_s;
+    let mut out = SegmentCheck::new(h_m, 0.0, clearance_m, self_clearance_m);
+    let mut memo = PathMemo::default();
     for k in 0..=n {
         let t_s = if k == n { duration_s } else { k as f64 * dt_s };
-        out.check(col, &q_at(t_s), PathAt::Time { t_s }, scratch);
+        let at = PathAt::Time { t_s };
+        // No joint turns faster than its bound: at most vᵢ·t since the start.
+        let travel_rad: Joints = std::array::from_fn(|i| speed_bound_rad_s[i].abs() * t_s);
+        out.check(col, &q_at(t_s), at, &travel_rad, &mut memo, scratch);
+        if stop_at_fail && !out.passes() {
+            return out;
+        }
     }
     out.tidy();
     out
@@ -562,6 +692,139 @@ mod tests {
         }
         // A bound, not a wild over-estimate.
         assert!(tightest > 0.3, "{tightest}");
+    }
+
+    /// The certificate measuring every pair at every check ([`CollisionModel::report`]):
+    /// what `SegmentCheck::check` computed before it skipped pairs.
+    fn certify_every_pair(
+        col: &CollisionModel,
+        lever: &[f64; 6],
+        waypoints: &[Joints],
+        clearance_m: f64,
+        step_m: f64,
+        scratch: &mut Scratch,
+    ) -> SegmentCheck {
+        let h = waypoints
+            .windows(2)
+            .map(|w| {
+                let n = segment_intervals(lever, &w[0], &w[1], step_m);
+                let d: Joints = std::array::from_fn(|i| w[1][i] - w[0][i]);
+                cartesian_bound_m(lever, &d) / n as f64
+            })
+            .fold(0.0, f64::max);
+        let mut out = SegmentCheck::new(h, 0.0, clearance_m, clearance_m);
+        let mut qs = vec![(waypoints[0], PathAt::Segment { index: 0, s: 0.0 })];
+        for (index, w) in waypoints.windows(2).enumerate() {
+            let n = segment_intervals(lever, &w[0], &w[1], step_m);
+            for k in 1..=n {
+                let s = k as f64 / n as f64;
+                qs.push((
+                    segment_sample(&w[0], &w[1], k, n),
+                    PathAt::Segment { index, s },
+                ));
+            }
+        }
+        for (q, at) in qs {
+            out.checks += 1;
+            let rep = col.report(&q, scratch);
+            if let Some(p) = rep.min_clearance {
+                if out
+                    .min_clearance
+                    .is_none_or(|c| p.clearance_m < c.pair.clearance_m)
+                {
+                    out.min_clearance = Some(Located { pair: p, at });
+                }
+                if p.clearance_m < out.required_clearance_m {
+                    out.blocking.push(p.body);
+                }
+            }
+            if let Some(p) = rep.min_self_clearance {
+                if out
+                    .min_self_clearance
+                    .is_none_or(|c| p.clearance_m < c.pair.clearance_m)
+                {
+                    out.min_self_clearance = Some(Located { pair: p, at });
+                }
+                if p.clearance_m < out.required_self_clearance_m {
+                    out.self_blocked = true;
+                }
+            }
+            out.blocking
+                .extend(rep.cell_contacts.iter().map(|c| c.body));
+            if out.first_contact.is_none() {
+                let pair = rep
+                    .cell_contacts
+                    .first()
+                    .map(|c| ContactPair::Cell(*c))
+                    .or_else(|| rep.self_contacts.first().map(|p| ContactPair::Links(*p)));
+                out.first_contact = pair.map(|pair| Located { pair, at });
+            }
+        }
+        out.tidy();
+        out
+    }
+
+    #[test]
+    fn skipping_pairs_gives_the_certificate_of_measuring_every_pair() {
+        // Random polylines through the default cell and the guard-wall cell (contacts,
+        // near misses, self-collisions among them): the certificate with the memo is
+        // the one that measures every pair at every check, field for field.
+        let mut cells = vec![crate::spec::default_cell()];
+        let wall = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/motion/guard_wall.toml");
+        cells.push(crate::spec::load_cell_file(&wall).unwrap());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut passed, mut failed, mut skipped, mut all) = (0, 0, 0usize, 0usize);
+        for cell in &cells {
+            let col = CollisionModel::new(cell).unwrap();
+            let lever = lever_arms_m(&col);
+            let mut scratch = Scratch::default();
+            let home = cell.targets.home;
+            for _ in 0..60 {
+                let n = rng.random_range(2..5);
+                let w: Vec<Joints> = (0..n)
+                    .map(|_| std::array::from_fn(|i| home[i] + rng.random_range(-1.2..1.2)))
+                    .collect();
+                let clearance_m = rng.random_range(0.0..0.08);
+                let fast = certify_polyline(
+                    &col,
+                    &lever,
+                    &w,
+                    clearance_m,
+                    clearance_m,
+                    0.01,
+                    &mut scratch,
+                );
+                let full = certify_every_pair(&col, &lever, &w, clearance_m, 0.01, &mut scratch);
+                assert_eq!(fast, full);
+                if fast.passes() {
+                    passed += 1;
+                } else {
+                    failed += 1;
+                }
+                let pairs =
+                    col.self_pairs().count() + (crate::collision::N_LINKS - 1) * col.bodies().len();
+                all += 21 * pairs;
+                let mut memo = PathMemo::default();
+                let need = AlongNeed {
+                    cell_below_m: clearance_m,
+                    self_below_m: clearance_m,
+                };
+                let mut t = [0.0; 6];
+                for k in 0..=20 {
+                    let q = segment_sample(&w[0], &w[1], k, 20);
+                    for (ti, (a, b)) in t.iter_mut().zip(w[0].iter().zip(&w[1])) {
+                        *ti = (b - a).abs() * k as f64 / 20.0;
+                    }
+                    let _ = col.report_along(&q, &t, need, &mut memo, &mut scratch);
+                }
+                skipped += memo.measured();
+            }
+        }
+        // Both verdicts occur, and along a 20-step segment the memo measures a
+        // fraction of the pairs.
+        assert!(passed > 5 && failed > 5, "{passed} passed, {failed} failed");
+        assert!(skipped > 0 && skipped < all, "{skipped} of {all}");
     }
 
     #[test]
