@@ -2,6 +2,10 @@
 //! cubes near the stop point (alone, and with the robot's tool 15 cm over the stop
 //! point, filling much of the frame), and detect all three colours in it.
 //! Targets: render ≤ 5 ms (with or without the robot), detect ≤ 100 µs.
+//!
+//! And one frame of `simulate --video` at its default 640×360: the whole cell from the
+//! video camera, the robot over the stop point, three cubes, the caption bar, without
+//! GIF encoding. Target ≤ 20 ms on 2 cores.
 
 use std::hint::black_box;
 
@@ -59,6 +63,27 @@ fn bench_vision(c: &mut Criterion) {
     with_robot.push_robot(&robot, &q);
     c.bench_function("render_256x128_aa4_robot", |b| {
         b.iter(|| render(black_box(&with_robot), &camera, &RenderOptions::default()).unwrap())
+    });
+    let video = celldesign::report::VideoRenderer::new(&cell, 640, 360).unwrap();
+    let frame = celldesign::sim::SimFrame {
+        time_s: 12.0,
+        q,
+        cubes: cubes
+            .iter()
+            .enumerate()
+            .map(|(id, c)| celldesign::sim::CubeView {
+                id,
+                color: c.color,
+                world_from_cube: c.world_from_part(),
+                status: celldesign::sim::CubeStatus::OnBelt,
+            })
+            .collect(),
+        produced: 3,
+        sorted: 0,
+        in_gripper: 0,
+    };
+    c.bench_function("video_frame_640x360", |b| {
+        b.iter(|| video.render(black_box(&frame)).unwrap())
     });
     let image = render(&scene, &camera, &noisy).unwrap();
     let locator = CubeLocator::from_cell(&cell).unwrap();

@@ -601,3 +601,298 @@ fn simulate_and_verify_write_gltf_from_the_command_line() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("--gltf"), "{}", stderr(&o));
 }
+
+/// Decodes every frame of a GIF: (delay in ms, RGB picture).
+fn gif_frames(path: &std::path::Path) -> Vec<(u32, image::RgbImage)> {
+    use image::AnimationDecoder;
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let dec = image::codecs::gif::GifDecoder::new(file).expect("a GIF image decodes");
+    dec.into_frames()
+        .map(|f| {
+            let f = f.unwrap();
+            let (n, d) = f.delay().numer_denom_ms();
+            let rgb = image::DynamicImage::ImageRgba8(f.into_buffer()).into_rgb8();
+            (n / d.max(1), rgb)
+        })
+        .collect()
+}
+
+/// Mean absolute difference of two pictures over a pixel rectangle (grey levels).
+fn mean_diff(a: &image::RgbImage, b: &image::RgbImage, r: [u32; 4]) -> f64 {
+    let mut sum = 0u64;
+    let mut n = 0u64;
+    for y in r[1]..r[3] {
+        for x in r[0]..r[2] {
+            for (ca, cb) in a.get_pixel(x, y).0.iter().zip(b.get_pixel(x, y).0) {
+                sum += u64::from(ca.abs_diff(cb));
+                n += 1;
+            }
+        }
+    }
+    sum as f64 / n.max(1) as f64
+}
+
+#[test]
+fn simulate_video_shows_the_robot_moving_and_the_reported_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let (w, h, fps, duration) = (320u32, 180u32, 4u32, 30u32);
+    let o = run_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--duration",
+            &duration.to_string(),
+            "--quiet",
+            "--format",
+            "json",
+            "--video",
+            "run.gif",
+            "--video-size",
+            &format!("{w}x{h}"),
+            "--video-fps",
+            &fps.to_string(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let report: serde_json::Value = serde_json::from_str(&stdout(&o)).expect("stdout stays JSON");
+    let frames = gif_frames(&dir.path().join("run.gif"));
+    assert_eq!(frames.len(), (duration * fps) as usize);
+    assert!(frames.len() >= 20);
+    for (delay_ms, img) in &frames {
+        assert_eq!(*delay_ms, 1000 / fps);
+        assert_eq!(img.dimensions(), (w, h));
+    }
+    // The last frame's caption is the report's end state.
+    let count = |k: &str| report[k].as_u64().unwrap();
+    let expected = format!(
+        "t = {duration}.0 s    produced {}    sorted {}    in gripper {}",
+        count("produced"),
+        count("sorted_correctly"),
+        count("in_gripper")
+    );
+    assert!(count("sorted_correctly") >= 3, "{report}");
+    assert!(
+        stderr(&o).contains(&format!("last caption `{expected}`")),
+        "{}\nexpected `{expected}`",
+        stderr(&o)
+    );
+    // The robot moves: in the picture region of its links at home, some frame differs
+    // a lot from the first; the sky in the top left corner stays as it was.
+    let cell = celldesign::spec::default_cell();
+    let renderer = celldesign::report::VideoRenderer::new(&cell, w, h).unwrap();
+    let r = celldesign::report::robot_rect_px(&cell, renderer.camera(), &cell.targets.home)
+        .expect("the robot is in view");
+    let arm = [
+        (r[0] - 5.0).max(0.0) as u32,
+        (r[1] - 5.0).max(0.0) as u32,
+        ((r[2] + 5.0) as u32).min(w),
+        ((r[3] + 5.0) as u32).min(h - renderer.caption_px()),
+    ];
+    assert!(arm[2] > arm[0] + 5 && arm[3] > arm[1] + 5, "{arm:?}");
+    let first = &frames[0].1;
+    let moved = frames
+        .iter()
+        .map(|(_, f)| mean_diff(first, f, arm))
+        .fold(0.0, f64::max);
+    let sky = frames
+        .iter()
+        .map(|(_, f)| mean_diff(first, f, [0, 0, 12, 12]))
+        .fold(0.0, f64::max);
+    assert!(
+        moved > 8.0,
+        "arm region changes by {moved:.1} grey levels at most"
+    );
+    assert!(sky < 2.0, "the sky changes by {sky:.1} grey levels");
+    // The caption bar changes as time passes (text is drawn).
+    let bar = [0, h - renderer.caption_px(), w, h];
+    assert!(mean_diff(first, &frames.last().unwrap().1, bar) > 0.5);
+}
+
+#[test]
+fn simulate_video_bad_input_is_refused_with_the_allowed_values() {
+    let dir = tempfile::tempdir().unwrap();
+    for (args, says) in [
+        (
+            &["--video", "v.gif", "--video-size", "0x360"][..],
+            "16 … 4096",
+        ),
+        (
+            &["--video", "v.gif", "--video-size", "100000x100"][..],
+            "16 … 4096",
+        ),
+        (
+            &["--video", "v.gif", "--video-size", "640"][..],
+            "WIDTHxHEIGHT",
+        ),
+        (&["--video", "v.gif", "--video-fps", "0"][..], "1 … 50"),
+        (&["--video", "v.gif", "--video-fps", "51"][..], "1 … 50"),
+        (&["--video", "v.mp4"][..], ".gif"),
+        (&["--video-fps", "5"][..], "--video"),
+        (
+            &[
+                "--video",
+                "v.gif",
+                "--duration",
+                "86400",
+                "--video-size",
+                "4096x4096",
+            ][..],
+            "shorten --duration",
+        ),
+        (
+            &["--video", "v.gif", "--runs", "2"][..],
+            "--video records one run",
+        ),
+    ] {
+        let mut all = vec!["simulate", "--quiet"];
+        all.extend_from_slice(args);
+        let o = run_in(dir.path(), &all);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{args:?}: {}", stderr(&o));
+        assert!(!dir.path().join("v.gif").exists());
+    }
+}
+
+/// Parses an XHTML-compatible document with quick-xml (unbalanced or unclosed tags,
+/// bad entities and bad attributes are errors) and returns, for each `<tr>` of the
+/// given class, the unescaped text of its cells.
+fn html_rows(html: &str, class: &str) -> Vec<Vec<String>> {
+    use quick_xml::events::Event;
+    let mut reader = quick_xml::Reader::from_str(html);
+    reader.config_mut().check_end_names = true;
+    let mut rows = Vec::new();
+    let mut row: Option<Vec<String>> = None;
+    let mut cell: Option<String> = None;
+    let mut depth = 0i64;
+    loop {
+        match reader.read_event().expect("well-formed XHTML") {
+            Event::Start(e) => {
+                depth += 1;
+                let name = e.name().as_ref().to_vec();
+                if name == b"tr" {
+                    let is = e.attributes().any(|a| {
+                        let a = a.expect("a well-formed attribute");
+                        a.key.as_ref() == b"class" && a.value.as_ref() == class.as_bytes()
+                    });
+                    row = is.then(Vec::new);
+                } else if name == b"td" && row.is_some() {
+                    cell = Some(String::new());
+                }
+            }
+            Event::End(e) => {
+                depth -= 1;
+                if e.name().as_ref() == b"td"
+                    && let (Some(r), Some(c)) = (row.as_mut(), cell.take())
+                {
+                    r.push(c);
+                } else if e.name().as_ref() == b"tr"
+                    && let Some(r) = row.take()
+                {
+                    rows.push(r);
+                }
+            }
+            Event::Text(t) => {
+                if let Some(c) = cell.as_mut() {
+                    c.push_str(&t.xml_content().expect("valid text"));
+                }
+            }
+            Event::GeneralRef(r) => {
+                if let Some(c) = cell.as_mut() {
+                    let name = r.decode().unwrap().into_owned();
+                    let ch = match name.as_str() {
+                        "amp" => "&",
+                        "lt" => "<",
+                        "gt" => ">",
+                        "quot" => "\"",
+                        "#39" => "'",
+                        other => panic!("unexpected entity &{other};"),
+                    };
+                    c.push_str(ch);
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    assert_eq!(depth, 0, "every element is closed");
+    rows
+}
+
+#[test]
+fn verify_html_is_well_formed_and_holds_every_finding() {
+    let dir = tempfile::tempdir().unwrap();
+    // A failing cell whose name needs escaping.
+    let src = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/verify/obstacle_in_path.toml"),
+    )
+    .unwrap();
+    let name_line = src
+        .lines()
+        .find(|l| l.trim_start().starts_with("name"))
+        .expect("the cell file has a name");
+    let src = src.replacen(name_line, "name = \"pillar <b>&amp; 'wall'\"", 1);
+    std::fs::write(dir.path().join("cell.toml"), src).unwrap();
+    let o = run_in(
+        dir.path(),
+        &[
+            "verify",
+            "cell.toml",
+            "--no-sim",
+            "--format",
+            "json",
+            "--html",
+            "out/report.html",
+            "--gltf",
+            "out/cycle.glb",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let html = std::fs::read_to_string(dir.path().join("out/report.html")).unwrap();
+    assert!(html.starts_with("<!DOCTYPE html>"));
+    assert!(!html.contains("<script"), "no scripts");
+    assert!(!html.contains("src=\"http"), "nothing fetched");
+    let findings = json["cells"][0]["findings"].as_array().unwrap();
+    assert!(findings.iter().any(|f| f["outcome"] == "fail"));
+    let rows = html_rows(&html, "finding");
+    assert_eq!(rows.len(), findings.len());
+    for f in findings {
+        let s = |k: &str| f[k].as_str().unwrap_or("").to_string();
+        let found = rows.iter().any(|r| {
+            r[0] == s("outcome").to_uppercase().replace("SKIPPED", "SKIP")
+                && r[1] == s("check")
+                && r[2] == s("subject")
+                && r[3] == s("message")
+                && r[4] == s("binding")
+                && r[5] == s("fix")
+        });
+        assert!(found, "finding {f} not in the HTML table");
+    }
+    // The failing motion finding carries its fix.
+    assert!(
+        rows.iter()
+            .any(|r| r[0] == "FAIL" && r[5].contains("moving obstacle 'pillar'"))
+    );
+    // One margins row per target, one cycle row per colour.
+    assert_eq!(
+        html_rows(&html, "target").len(),
+        json["cells"][0]["targets"].as_array().unwrap().len()
+    );
+    assert_eq!(
+        html_rows(&html, "cycle").len(),
+        json["cells"][0]["cycles"].as_array().unwrap().len()
+    );
+    // The name is escaped, the verdict is FAIL, plots and pictures are inline, the
+    // glTF is linked relative to the report.
+    assert!(html.contains("pillar &lt;b&gt;&amp;amp; &#39;wall&#39;"));
+    assert!(html.contains("id=\"verdict\">FAIL<"));
+    assert_eq!(html.matches("<svg ").count(), 2);
+    assert_eq!(html.matches("src=\"data:image/png;base64,").count(), 2);
+    assert!(html.contains("href=\"cycle.glb\""));
+
+    // Not an .html name: refused before any work.
+    let o = run_in(dir.path(), &["verify", "--no-sim", "--html", "report.pdf"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains(".html"), "{}", stderr(&o));
+}

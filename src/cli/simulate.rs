@@ -156,7 +156,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         .iter()
         .flat_map(|g| (0..n_runs).map(move |k| (*g, args.seed + u64::from(k))))
         .collect();
-    let recorder = super::outputs::SimRecorder::new(&args.visual, jobs.len())?;
+    let recorder = super::outputs::SimRecorder::new(&args.visual, jobs.len(), duration_s)?;
     let show = !args.quiet && std::io::stderr().is_terminal();
     let bar = if show {
         let b = indicatif::ProgressBar::new(jobs.len() as u64 * 1000);

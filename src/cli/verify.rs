@@ -40,7 +40,7 @@ pub struct VerifyArgs {
     /// Do not search for fixture moves that fix failing checks.
     #[arg(long)]
     pub no_fix: bool,
-    /// Visual outputs (glTF animation of the certified cycle).
+    /// Visual outputs (glTF animation of the certified cycle, HTML report).
     #[command(flatten)]
     pub visual: super::outputs::VerifyOutputArgs,
     /// Monte-Carlo over installation errors instead of one verification: σ of every

@@ -26,7 +26,7 @@ pub use report::*;
 pub use run::*;
 pub use topview::render_top_view;
 pub use trajectory::*;
-pub use watch::{CubeView, SimFrame, Watch};
+pub use watch::{CubeStatus, CubeView, SimFrame, Watch};
 pub use world::*;
 
 use crate::model::Cell;

@@ -5,7 +5,7 @@
 use crate::math::{Iso3, Joints};
 use crate::model::PartColor;
 
-use super::accounting::CubeStatus;
+pub use super::accounting::CubeStatus;
 
 /// One cube as the watcher sees it.
 #[derive(Clone, Copy, Debug, PartialEq)]
