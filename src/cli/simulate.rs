@@ -418,6 +418,9 @@ pub fn report_text(cell: &Cell, r: &SimReport) -> String {
             e.message
         );
     }
+    for u in &r.uncertified_motion {
+        s += &format!("  UNCERTIFIED       {}: {}\n", u.what, u.why);
+    }
     if let Some(st) = &r.stall {
         s += &format!(
             "  STALLED           at {} s, nothing progressed for {} s: {}\n",

@@ -304,13 +304,15 @@ impl SimReport {
     }
 
     /// Every reason this run is not a clean pass of the cell, in words (empty when
-    /// clean): accounting errors, a stall. Thresholds are judged by
-    /// [`crate::sim::certify`]. Contacts are counted and reported
-    /// ([`SimReport::contacts`], [`SimReport::contact_summary`]) but do not fail a run
-    /// until the simulation executes the motion `verify` certifies (the motion-layer
-    /// issue): its own controller's IK still hops branches and collides.
+    /// clean): any contact of the arm or tool with the cell, itself or a cube it was
+    /// not handling ([`SimReport::contact_summary`]), motion executed without a
+    /// certificate, accounting errors, a stall. Thresholds are judged by
+    /// [`crate::sim::certify`].
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
+        if let Some(c) = self.contact_summary() {
+            out.push(c);
+        }
         if let Some(u) = self.uncertified_motion.first() {
             out.push(format!(
                 "{} targets or moves executed without a certificate; first: {}: {}",

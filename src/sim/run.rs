@@ -22,6 +22,12 @@ use crate::kinematics::Branch;
 use crate::motion::profile::Trajectory;
 use crate::motion::{CellIk, Config, CyclePlan};
 
+/// The TCP speed (m/s, simulated links, over the last step) below which the arm has
+/// come to rest at a grasp or release pose. A fixed `sim.settle_time` dwell (0.05 s)
+/// at both cost 0.1 s a cycle, 0.3 cubes/min in a 300 s vacuum run; the arm usually
+/// is at rest when its move ends.
+const ARM_AT_REST_M_S: f64 = 0.005;
+
 /// RG2: the fingers' closing speed (sum of both, m/s) below which they have stopped
 /// on a part. Free-closing at 0.3 N against the servo damping reads 10 mm/s.
 const FINGERS_STOPPED_M_S: f64 = 0.002;
@@ -163,6 +169,9 @@ enum Action {
     /// A trajectory (shared: the queue is cloned as it runs).
     Move(Arc<Trajectory>),
     Dwell(f64),
+    /// Wait until the arm has come to rest (TCP slower than [`ARM_AT_REST_M_S`]), at
+    /// most this long (s): the `sim.settle_time` before a grasp or a release.
+    Settle(f64),
     Grip,
     /// RG2: the fingers have closed; hold the part ([`World::hold_fingers`]).
     HoldGrip,
@@ -431,6 +440,10 @@ struct Simulation<'c> {
     seal_broke_seen: Option<(f64, f64)>,
     stall: Option<Stall>,
     last_cycle_progress_s: f64,
+    /// The simulated TCP position after the previous step (world, m).
+    tcp_before_m: Option<Vector3<f64>>,
+    /// The simulated TCP speed over the last step (m/s).
+    tcp_speed_m_s: f64,
 }
 
 impl<'c> Simulation<'c> {
@@ -532,6 +545,8 @@ impl<'c> Simulation<'c> {
             seal_broke_seen: None,
             stall: None,
             last_cycle_progress_s: 0.0,
+            tcp_before_m: None,
+            tcp_speed_m_s: f64::INFINITY,
         })
     }
 
@@ -748,6 +763,9 @@ impl<'c> Simulation<'c> {
                     t - t0 >= m.duration_s()
                 }
                 Action::Dwell(d) => t - t0 >= *d,
+                Action::Settle(d) => {
+                    t - t0 >= *d || (t > t0 && self.tcp_speed_m_s < ARM_AT_REST_M_S)
+                }
                 Action::Grip => {
                     self.grip();
                     true
@@ -1032,14 +1050,14 @@ impl<'c> Simulation<'c> {
                 a.push_back(self.cycle_move(pa_id, p_id, &q_pre, &q_grasp));
             }
         }
-        a.push_back(Action::Dwell(settle));
+        a.push_back(Action::Settle(settle));
         a.push_back(Action::Grip);
         a.push_back(Action::Dwell(act));
         a.push_back(Action::HoldGrip);
         a.push_back(self.cycle_move(p_id, pa_id, &q_grasp, &q_pre));
         a.push_back(Action::Verify);
         a.push_back(self.cycle_move(pa_id, &drop_id, &q_pre, &q_drop));
-        a.push_back(Action::Dwell(settle));
+        a.push_back(Action::Settle(settle));
         a.push_back(Action::Release);
         a.push_back(Action::Dwell(act));
         a.push_back(self.cycle_move(&drop_id, pa_id, &q_drop, &q_wait));
@@ -1388,6 +1406,11 @@ impl<'c> Simulation<'c> {
         );
         let got = self.world.world_from_tcp();
         let et = (want.translation.vector - got.translation.vector).norm();
+        let p = got.translation.vector;
+        self.tcp_speed_m_s = self
+            .tcp_before_m
+            .map_or(f64::INFINITY, |b| (p - b).norm() / self.cell.sim.dt_s);
+        self.tcp_before_m = Some(p);
         let a = &mut self.tracking;
         a.n += 1;
         a.joint_sq += e * e;
@@ -1525,6 +1548,7 @@ fn action_name(a: &Action) -> &'static str {
     match a {
         Action::Move(_) => "a move",
         Action::Dwell(_) => "a dwell",
+        Action::Settle(_) => "the settle before a grasp or release",
         Action::Grip => "a grip",
         Action::HoldGrip => "a hold",
         Action::Release => "a release",
