@@ -136,6 +136,111 @@ fn default_cell_moves_are_time_optimal_and_the_arm_bound_is_at_least_14_per_min(
     assert_eq!(bound, arm.min(producer));
 }
 
+/// The fastest rest-to-rest time of one joint under speed, acceleration and jerk limits
+/// (the seven-phase S-curve in closed form): the peak speed `v ≤ V` covers `d` in
+/// `v·Tₐ(v)` while speeding up and slowing down, with `Tₐ(v) = v/A + A/J` when the
+/// acceleration reaches `A` (`v ≥ A²/J`), else `2√(v/J)`; plus a cruise `d/V − Tₐ(V)`
+/// when `V` is reached.
+fn s_curve_s(d_rad: f64, v_max: f64, a_max: f64, j_max: f64) -> f64 {
+    let t_acc = |v: f64| {
+        if v >= a_max * a_max / j_max {
+            v / a_max + a_max / j_max
+        } else {
+            2.0 * (v / j_max).sqrt()
+        }
+    };
+    if d_rad >= v_max * t_acc(v_max) {
+        return d_rad / v_max + t_acc(v_max);
+    }
+    let v_a = a_max * a_max / j_max;
+    let v = if d_rad >= v_a * t_acc(v_a) {
+        // v²/A + v·A/J = d
+        0.5 * a_max * (-(a_max / j_max) + ((a_max / j_max).powi(2) + 4.0 * d_rad / a_max).sqrt())
+    } else {
+        // 2·v^(3/2)/√J = d
+        (0.5 * d_rad * j_max.sqrt()).powf(2.0 / 3.0)
+    };
+    2.0 * t_acc(v)
+}
+
+/// Issue 9: with `[robot] max_jerk` set, every direct move of the default cell lasts
+/// (within 2 %) the slowest joint's S-curve, computed here in closed form from the
+/// configurations `verify --format json` reports; and the jerk limit makes the cycle
+/// slower than the acceleration-limited one.
+#[test]
+fn jerk_limited_moves_match_the_closed_form_s_curve() {
+    let jerk_rad_s3 = 40.0;
+    let text = default_toml().replace(
+        "max_accel_deg_s2 = [229.0, 229.0, 229.0, 229.0, 229.0, 229.0]",
+        "max_accel_deg_s2 = [229.0, 229.0, 229.0, 229.0, 229.0, 229.0]\nmax_jerk = [40.0, 40.0, 40.0, 40.0, 40.0, 40.0]",
+    );
+    assert!(
+        text.contains("max_jerk = "),
+        "the default cell's limits line moved"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("jerk.toml");
+    std::fs::write(&path, text).unwrap();
+    let o = run(&[
+        "verify",
+        "--no-sim",
+        "--format",
+        "json",
+        path.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let c = &v["cells"][0];
+    let q_of = |id: &str| -> [f64; 6] {
+        let t = c["targets"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["id"] == id)
+            .unwrap_or_else(|| panic!("no target {id}"));
+        let q: Vec<f64> = t["q_rad"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        q.try_into().unwrap()
+    };
+    let speed = [120.0f64, 120.0, 180.0, 180.0, 180.0, 180.0].map(f64::to_radians);
+    let accel = 229.0f64.to_radians();
+    let moves = c["moves"].as_array().unwrap();
+    assert_eq!(moves.len(), 9);
+    let (mut worst, mut slower): (f64, usize) = (0.0, 0);
+    for m in moves {
+        assert_eq!(m["method"], "direct", "{m}");
+        let a = q_of(m["from"].as_str().unwrap());
+        let b = q_of(m["to"].as_str().unwrap());
+        let expect = (0..6)
+            .map(|i| s_curve_s((b[i] - a[i]).abs(), speed[i], accel, jerk_rad_s3))
+            .fold(0.0, f64::max);
+        let trapezoid = (0..6)
+            .map(|i| trapezoid_s((b[i] - a[i]).abs(), speed[i], accel))
+            .fold(0.0, f64::max);
+        let got = m["duration_s"].as_f64().unwrap();
+        let rel = (got - expect).abs() / expect;
+        worst = worst.max(rel);
+        assert!(
+            rel <= 0.02,
+            "{} -> {}: {got} s vs S-curve {expect} s",
+            m["from"],
+            m["to"]
+        );
+        if got > trapezoid * 1.01 {
+            slower += 1;
+        }
+    }
+    eprintln!("worst relative difference to the S-curve: {worst:.2e}");
+    assert_eq!(
+        slower,
+        moves.len(),
+        "every move is slower than its trapezoid"
+    );
+}
+
 /// The findings of `verify --no-sim` on a test cell, and its exit code.
 fn verify_cell(rel: &str) -> (i32, String) {
     let o = run(&["verify", "--no-sim", repo(rel).to_str().unwrap()]);

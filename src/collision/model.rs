@@ -67,6 +67,8 @@ pub struct CollisionModel {
     candidates: [Vec<u32>; N_LINKS],
     /// Heights of the floor bodies (m), tested first and analytically.
     floors_z_m: Vec<f64>,
+    /// Per body: whether it is a floor (kept apart from the bodies for the hot loops).
+    is_floor: Vec<bool>,
     /// Non-adjacent link pairs, in (a, b) order.
     self_pairs: Vec<(u8, u8)>,
     /// The base column's world primitive (static).
@@ -179,6 +181,7 @@ impl CollisionModel {
             bounds: Vec::new(),
             candidates: Default::default(),
             floors_z_m: Vec::new(),
+            is_floor: Vec::new(),
             self_pairs,
             base_world: WorldLink::default(),
             base_contacts: Vec::new(),
@@ -255,6 +258,7 @@ impl CollisionModel {
             };
             record(pair, &mut self.base_contacts, &mut self.base_clearance);
         }
+        self.is_floor.push(body.floor_z_m.is_some());
         self.bodies.push(body);
         self.bounds.push(bounds);
     }
@@ -615,12 +619,8 @@ impl CollisionModel {
             }
             let shape: &dyn Shape = &*self.links[k].shape;
             let row = ns + (k - 1) * nb..ns + k * nb;
-            for (b, body) in self.bodies.iter().enumerate() {
-                let moved_m = if body.floor_z_m.is_some() {
-                    floor_moved_m
-                } else {
-                    moved_m
-                };
+            for (b, &is_floor) in self.is_floor.iter().enumerate() {
+                let moved_m = if is_floor { floor_moved_m } else { moved_m };
                 let key = &mut memo.keys[row.start + b];
                 let min = out.min_clearance.map(|p| p.clearance_m);
                 if skip(*key - moved_m - MEMO_SLACK_M, need.cell_below_m, min) {
@@ -631,7 +631,7 @@ impl CollisionModel {
                     placed = true;
                 }
                 let l = &scratch.links[k];
-                if body.floor_z_m.is_none() {
+                if !is_floor {
                     let bounds = &self.bounds[b];
                     let gap_m = aabb_gap_m(&l.lo, &l.hi, &bounds.lo, &bounds.hi);
                     if skip(gap_m, need.cell_below_m, min) {
@@ -639,7 +639,7 @@ impl CollisionModel {
                         continue;
                     }
                 }
-                let c = link_body_m(l, shape, body, Need::Exact);
+                let c = link_body_m(l, shape, &self.bodies[b], Need::Exact);
                 memo.measured += 1;
                 *key = c + moved_m;
                 let pair = CellPair {
@@ -650,8 +650,8 @@ impl CollisionModel {
                 record(pair, &mut out.cell_contacts, &mut out.min_clearance);
             }
             let mut mins = [f64::INFINITY; 2];
-            for (body, key) in self.bodies.iter().zip(&memo.keys[row]) {
-                let m = &mut mins[usize::from(body.floor_z_m.is_none())];
+            for (&is_floor, key) in self.is_floor.iter().zip(&memo.keys[row]) {
+                let m = &mut mins[usize::from(!is_floor)];
                 *m = m.min(*key);
             }
             memo.rows[k] = mins;

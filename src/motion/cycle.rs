@@ -32,8 +32,8 @@ use crate::model::Cell;
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::ik::CellIk;
 use super::path::{
-    SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail, certify_timed_or_fail,
-    lever_arms_m, segment_free,
+    PathAt, SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail,
+    certify_timed_or_fail, lever_arms_m, segment_free,
 };
 use super::planner::{NoPathReason, PlanBudget, PlanOutcome, PlanRequest, plan};
 use super::profile::{
@@ -361,7 +361,10 @@ fn certify_trajectory(
         lever_m,
         |t_s| tr.sample(t_s).q,
         tr.duration_s(),
-        &timing.limits.speed_rad_s,
+        // The move's own peak speeds (rounding allowance 1e-9): a synchronised move's
+        // slower joints need fewer checks than their limits would ask.
+        &tr.speed_bound_rad_s(&timing.limits)
+            .map(|v| v * (1.0 + 1e-9)),
         t.clearance_m,
         t.self_clearance_m,
         t.path_check_step_m,
@@ -480,6 +483,46 @@ fn timed_path(
     (tr, cert, false)
 }
 
+/// The certificate of the reverse of a passing direct move, from the forward one: the
+/// same straight segment checked at the same density with the same allowance, so the
+/// same continuous path is certified; locations mirrored (`s → 1 − s`). `None` unless
+/// the forward certificate passes on the segment (not the timed fallback) and the
+/// reverse profile leaves the segment by exactly as much (so `direct` would keep it
+/// too). A passing certificate has no contacts and no blocking bodies to reorder; where
+/// the minimum clearance is reached over a stretch, the location given is the forward
+/// first one, mirrored.
+fn mirrored(
+    cert: &SegmentCheck,
+    forward: &Trajectory,
+    reverse: &Trajectory,
+) -> Option<SegmentCheck> {
+    let on_segment = |at: &PathAt| matches!(at, PathAt::Segment { index: 0, .. });
+    let same_profile = matches!(
+        (forward, reverse),
+        (Trajectory::Ptp(_), Trajectory::Ptp(_)) | (Trajectory::Quintic(_), Trajectory::Quintic(_))
+    );
+    if !cert.passes()
+        || !same_profile
+        || forward.max_deviation_rad() != reverse.max_deviation_rad()
+        || cert.min_clearance.is_some_and(|c| !on_segment(&c.at))
+        || cert.min_self_clearance.is_some_and(|c| !on_segment(&c.at))
+    {
+        return None;
+    }
+    let flip = |at: PathAt| match at {
+        PathAt::Segment { index, s } => PathAt::Segment { index, s: 1.0 - s },
+        t => t,
+    };
+    let mut out = cert.clone();
+    if let Some(c) = &mut out.min_clearance {
+        c.at = flip(c.at);
+    }
+    if let Some(c) = &mut out.min_self_clearance {
+        c.at = flip(c.at);
+    }
+    Some(out)
+}
+
 /// The reverse of a move: the same geometry backwards, re-timed (rest-to-rest profiles
 /// are symmetric, so the certificate is the same path's).
 fn reversed(
@@ -504,8 +547,14 @@ fn reversed(
             )
         }
         other => {
-            let (tr, cert) = direct(ik, lever_m, timing, &a, &b, scratch);
-            (other.clone(), tr, cert)
+            let tr = timing.ptp(&a, &b);
+            match mirrored(&m.cert, &m.trajectory, &tr) {
+                Some(cert) => (other.clone(), tr, cert),
+                None => {
+                    let (tr, cert) = direct(ik, lever_m, timing, &a, &b, scratch);
+                    (other.clone(), tr, cert)
+                }
+            }
         }
     };
     CycleMove {
@@ -516,5 +565,74 @@ fn reversed(
         trajectory,
         cert,
         avoided: m.avoided.clone(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn close(a: &Joints, b: &Joints) -> bool {
+        (0..6).all(|i| (a[i] - b[i]).abs() <= 1e-12)
+    }
+
+    #[test]
+    fn retarget_keeps_the_certified_trajectory_and_moves_only_the_ends() {
+        let cell = crate::spec::default_cell();
+        let ik = CellIk::new(&cell).unwrap();
+        let mut scratch = Scratch::default();
+        let plan = CyclePlan::for_cell(&ik, &mut scratch);
+        let mv = plan.find("pick/approach", "bin:red/drop").unwrap();
+        let (a, b) = (mv.trajectory.start(), mv.trajectory.goal());
+        // Its own endpoints: the certified trajectory itself, bit for bit.
+        assert_eq!(plan.retarget(mv, &a, &b), mv.trajectory);
+        // A vision correction of a few millimetres: the same profile between the new
+        // ends, as fast as the limits allow.
+        let b2: Joints = std::array::from_fn(|i| b[i] + if i == 0 { 0.004 } else { -0.002 });
+        let tr = plan.retarget(mv, &a, &b2);
+        assert!(close(&tr.start(), &a) && close(&tr.goal(), &b2));
+        assert!(close(&tr.sample(tr.duration_s()).q, &b2));
+        let expect = match &mv.trajectory {
+            Trajectory::Ptp(p) if p.is_straight() => plan.timing.straight(&a, &b2),
+            _ => plan.timing.ptp(&a, &b2),
+        };
+        assert_eq!(tr, expect);
+        // 4 mm of base turn at the end changes the 1.3 s transfer by well under 0.05 s.
+        assert!(tr != mv.trajectory);
+        assert!((tr.duration_s() - mv.duration_s()).abs() < 0.05);
+    }
+
+    #[test]
+    fn retarget_of_a_planned_move_keeps_its_interior_waypoints() {
+        let wall = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/motion/guard_wall.toml");
+        let cell = crate::spec::load_cell_file(&wall).unwrap();
+        let ik = CellIk::new(&cell).unwrap();
+        let mut scratch = Scratch::default();
+        let plan = CyclePlan::for_cell(&ik, &mut scratch);
+        let mv = plan
+            .moves
+            .iter()
+            .find(|m| matches!(m.method, MoveMethod::Planned { .. }))
+            .expect("the guard wall makes one move planned");
+        let MoveMethod::Planned { waypoints, .. } = &mv.method else {
+            unreachable!()
+        };
+        let start: Joints = std::array::from_fn(|i| waypoints[0][i] + 0.003);
+        let goal: Joints = std::array::from_fn(|i| waypoints[waypoints.len() - 1][i] - 0.003);
+        let tr = plan.retarget(mv, &start, &goal);
+        let Trajectory::Path(p) = &tr else {
+            panic!("a planned move stays a path: {tr:?}")
+        };
+        let w = p.waypoints();
+        assert_eq!(w.len(), waypoints.len());
+        assert!(close(&w[0], &start) && close(&w[w.len() - 1], &goal));
+        for (x, y) in w[1..w.len() - 1]
+            .iter()
+            .zip(&waypoints[1..waypoints.len() - 1])
+        {
+            assert_eq!(x, y, "interior waypoints are the certified ones");
+        }
+        assert!(close(&tr.sample(tr.duration_s()).q, &goal));
     }
 }

@@ -838,6 +838,13 @@ impl PtpMove {
         (v, a)
     }
 
+    /// Per joint, the peak `|qd|` (rad/s) of the move: its profile's cruise (or top)
+    /// speed, at most the speed limit, lower for the joints re-timed to finish with the
+    /// slowest one.
+    pub fn peak_speed_rad_s(&self) -> Joints {
+        std::array::from_fn(|i| self.axes[i].vel)
+    }
+
     /// Peak `|qddd| / jerk limit` over the joints (`None` without jerk limits).
     pub fn peak_jerk_ratio(&self) -> Option<f64> {
         let j = self.limits.jerk_rad_s3?;
@@ -1469,6 +1476,20 @@ impl Trajectory {
             Self::Ptp(m) => m.peak_ratios(),
             Self::Quintic(m) => m.peak_ratios(&limits.speed_rad_s, &limits.accel_rad_s2),
             Self::Path(p) => p.peak_ratios(),
+        }
+    }
+
+    /// Per joint, a bound (rad/s) on `|qd|` over the whole trajectory: the closed-form
+    /// peak of a point-to-point move (`15/8·|d|/T` for the quintic), the speed limit
+    /// for a path.
+    pub fn speed_bound_rad_s(&self, limits: &MotionLimits) -> Joints {
+        match self {
+            Self::Ptp(m) => m.peak_speed_rad_s(),
+            Self::Quintic(m) => std::array::from_fn(|i| {
+                PEAK_VEL_FACTOR * (m.goal[i] - m.start[i]).abs()
+                    / m.duration_s.max(f64::MIN_POSITIVE)
+            }),
+            Self::Path(_) => limits.speed_rad_s,
         }
     }
 
