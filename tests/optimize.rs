@@ -80,6 +80,31 @@ fn a_robot_moved_back_gets_a_base_pose_where_every_check_passes() {
     assert_eq!(cell.conveyor, p.cell.conveyor);
     let r = best.placement.robot.unwrap();
     assert!(r[1] < 0.4, "{r:?}");
+    // `verify` with its simulation passes on the written file.
+    let (new_text, _) = p.final_text(&best.placement).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("new.toml"), &new_text).unwrap();
+    let o = run_in(dir.path(), &["verify", "new.toml"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    // The simulated throughput follows the producer up to the arm: a slow producer
+    // (7.5/min) sets it, a fast one (30/min) lets the arm's bound through.
+    let interval = "interval = 4.0           # s between drops (tuned for throughput)";
+    assert!(new_text.contains(interval));
+    let sim = |interval_s: &str| {
+        let text = new_text.replace(interval, &format!("interval = {interval_s}"));
+        let c = parse_cell(&text, "new.toml", None).unwrap();
+        let mut o = SimOptions::for_cell(&c);
+        o.duration_s = 60.0;
+        o.seed = 1;
+        simulate(&c, &o).unwrap().report.cubes_per_min
+    };
+    let (slow, fast) = (sim("8.0"), sim("2.0"));
+    let arm = best.after.arm_bound_per_min.unwrap();
+    assert!(slow <= 7.5 + 1.0, "slow producer: {slow} cubes/min");
+    assert!(
+        fast > slow + 3.0 && fast >= 0.75 * arm.min(30.0),
+        "fast producer: {fast} cubes/min (slow {slow}, arm bound {arm:.1})"
+    );
 }
 
 #[test]
