@@ -71,6 +71,23 @@ fn a_slow_producer_fails_the_static_throughput_bound() {
     assert_eq!(bound, arm.min(ev.producer_rate_per_min));
 }
 
+/// The configuration (rad) `verify --format json` reports for target `id` of a cell.
+fn target_q(c: &serde_json::Value, id: &str) -> [f64; 6] {
+    let t = c["targets"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["id"] == id)
+        .unwrap_or_else(|| panic!("no target {id}"));
+    let q: Vec<f64> = t["q_rad"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    q.try_into().unwrap()
+}
+
 /// The fastest rest-to-rest time of one joint under a speed and an acceleration limit:
 /// a trapezoid when it reaches `V` (`d/V + V/A`), else a triangle (`2√(d/A)`).
 fn trapezoid_s(d_rad: f64, v_rad_s: f64, a_rad_s2: f64) -> f64 {
@@ -90,21 +107,7 @@ fn default_cell_moves_are_time_optimal_and_the_arm_bound_is_at_least_14_per_min(
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let c = &v["cells"][0];
     assert_eq!(v["schema"], "celldesign.verify/2");
-    let q_of = |id: &str| -> [f64; 6] {
-        let t = c["targets"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|t| t["id"] == id)
-            .unwrap_or_else(|| panic!("no target {id}"));
-        let q: Vec<f64> = t["q_rad"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
-        q.try_into().unwrap()
-    };
+    let q_of = |id: &str| target_q(c, id);
     // cells/default.toml: 120, 120, 180, 180, 180, 180 °/s; 229 °/s² for every joint.
     let speed = [120.0f64, 120.0, 180.0, 180.0, 180.0, 180.0].map(f64::to_radians);
     let accel = 229.0f64.to_radians();
@@ -190,21 +193,7 @@ fn jerk_limited_moves_match_the_closed_form_s_curve() {
     ]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let c = &v["cells"][0];
-    let q_of = |id: &str| -> [f64; 6] {
-        let t = c["targets"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|t| t["id"] == id)
-            .unwrap_or_else(|| panic!("no target {id}"));
-        let q: Vec<f64> = t["q_rad"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
-        q.try_into().unwrap()
-    };
+    let q_of = |id: &str| target_q(c, id);
     let speed = [120.0f64, 120.0, 180.0, 180.0, 180.0, 180.0].map(f64::to_radians);
     let accel = 229.0f64.to_radians();
     let moves = c["moves"].as_array().unwrap();
