@@ -429,3 +429,28 @@ fn sim_every_pre_grasp_configuration_is_on_the_certified_branch() {
         assert!(run.motion.certified_moves + run.motion.corrected_moves > 0);
     }
 }
+
+#[test]
+fn sim_pictures_are_taken_only_with_the_arm_out_of_the_cameras_view() {
+    // The arm waits at the certified pick approach, 0.1 m over the pick point under the
+    // camera: its wrist hides the cube there. The controller moves out of view along a
+    // certified segment (or takes the picture on its way back from a bin) and never
+    // processes a frame with the arm over the pick point.
+    let cell = default_cell();
+    let r = run(&cell, GripperKind::Vacuum, 40.0, 1, 0.0);
+    assert!(r.failures.occluded_views >= 1, "{}", brief(&r));
+    assert!(r.failures.occluded_pictures.is_empty(), "{}", brief(&r));
+    assert!(r.sorted_correctly >= 5, "{}", brief(&r));
+    assert_eq!(r.contacts.events_total, 0, "{}", brief(&r));
+    assert!(
+        r.uncertified_motion.is_empty(),
+        "{:?}",
+        r.uncertified_motion
+    );
+    assert!(
+        r.cycles
+            .iter()
+            .any(|c| c.steps.iter().any(|s| s.what == "occluded")),
+        "no cycle logs the occlusion"
+    );
+}

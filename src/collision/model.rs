@@ -315,6 +315,30 @@ impl CollisionModel {
         })
     }
 
+    /// The first robot link (in kinematic order) at joints `q` (rad) that the segment
+    /// `from → to` (world) passes through: a line of sight the arm blocks.
+    pub fn robot_blocks_segment(
+        &self,
+        q: &Joints,
+        from: &Point3<f64>,
+        to: &Point3<f64>,
+    ) -> Option<LinkId> {
+        use parry3d_f64::query::Ray;
+        let dir = to - from;
+        let ray = Ray::new(
+            crate::math::point_to_parry(from),
+            crate::math::vec_to_parry(&dir),
+        );
+        self.robot_shapes(q)
+            .into_iter()
+            .find(|(_, shape, world_from_shape)| {
+                shape
+                    .cast_ray(&crate::math::to_parry(world_from_shape), &ray, 1.0, true)
+                    .is_some()
+            })
+            .map(|(id, _, _)| id)
+    }
+
     /// A one-line description of a robot–cell pair: "forearm hits bin 'red'
     /// (bin:red/wall+x), clearance −0.012 m".
     pub fn describe(&self, pair: &CellPair) -> String {

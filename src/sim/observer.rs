@@ -105,6 +105,11 @@ impl ContactObserver {
         }
     }
 
+    /// The collision model it checks with.
+    pub fn model(&self) -> &CollisionModel {
+        &self.model
+    }
+
     /// Observes one step at time `t_s`: the simulated joints `q` (rad) against the
     /// cell and themselves, and the arm–cube touches `cube_touches`
     /// (`(part, cube, depth m)`) minus those with the cube being handled.

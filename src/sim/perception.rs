@@ -36,6 +36,19 @@ pub struct PickTarget {
 pub trait Perception {
     /// `None` when nothing is detected.
     fn perceive(&mut self, cell: &Cell, cubes: &[CubeState]) -> Option<PickTarget>;
+
+    /// [`Perception::perceive`] with the arm at joints `q_arm` (rad), for a perception
+    /// that sees the arm (the camera draws it in the frame). Default: the arm is not
+    /// seen.
+    fn perceive_with_arm(
+        &mut self,
+        cell: &Cell,
+        cubes: &[CubeState],
+        q_arm: &crate::math::Joints,
+    ) -> Option<PickTarget> {
+        let _ = q_arm;
+        self.perceive(cell, cubes)
+    }
 }
 
 /// Folds a cube yaw into (−π/4, π/4]: a cube looks the same every quarter turn.
@@ -147,6 +160,8 @@ impl Perception for TruthPerception {
 /// plane one edge above the belt), so such a cube's target is off and the grasp may
 /// fail — the controller then rejects it ([`crate::sim::SimReport::rejected`]).
 pub struct CameraPerception {
+    /// The arm, drawn into every frame at its joints ([`Scene::push_robot`]).
+    robot: crate::collision::CollisionModel,
     camera: PinholeCamera,
     detector: Detector,
     locator: CubeLocator,
@@ -166,6 +181,12 @@ impl CameraPerception {
             });
         }
         let camera = PinholeCamera::from_camera(&cell.camera)?;
+        let robot = crate::collision::CollisionModel::new(cell).map_err(|e| {
+            VisionError::UnrenderableItem {
+                name: "robot".into(),
+                reason: e.to_string(),
+            }
+        })?;
         let f = &cell.faults;
         let mut believed = cell.clone();
         believed.camera.world_from_camera = cell.camera.world_from_camera * f.camera_error();
@@ -175,6 +196,7 @@ impl CameraPerception {
             locator.expected_top_area_px(),
         ))?;
         Ok(Self {
+            robot,
             camera,
             detector,
             locator,
@@ -191,6 +213,27 @@ impl CameraPerception {
 
 impl Perception for CameraPerception {
     fn perceive(&mut self, cell: &Cell, cubes: &[CubeState]) -> Option<PickTarget> {
+        self.frame(cell, cubes, None)
+    }
+
+    fn perceive_with_arm(
+        &mut self,
+        cell: &Cell,
+        cubes: &[CubeState],
+        q_arm: &crate::math::Joints,
+    ) -> Option<PickTarget> {
+        self.frame(cell, cubes, Some(q_arm))
+    }
+}
+
+impl CameraPerception {
+    /// Renders, detects, locates and selects; the arm drawn at `q_arm` when given.
+    fn frame(
+        &mut self,
+        cell: &Cell,
+        cubes: &[CubeState],
+        q_arm: Option<&crate::math::Joints>,
+    ) -> Option<PickTarget> {
         let stop = cell.conveyor.stop_point_world();
         let view_m = cell.conveyor.length_m.min(1.0);
         let poses: Vec<PartPose> = cubes
@@ -201,7 +244,10 @@ impl Perception for CameraPerception {
                 world_from_part: c.world_from_cube,
             })
             .collect();
-        let scene = Scene::from_cell_with_parts(cell, &poses);
+        let mut scene = Scene::from_cell_with_parts(cell, &poses);
+        if let Some(q) = q_arm {
+            scene.push_robot(&self.robot, q);
+        }
         self.options.seed = self.frames;
         self.frames += 1;
         // Cannot fail: the constructor checked that every cell item renders, and parts

@@ -41,6 +41,21 @@ pub struct Failures {
     pub ik_attempts: usize,
     /// Cycles given up after all retries.
     pub given_up: Vec<FailureEvent>,
+    /// Times the arm hid the pick point from the camera when a cube was ready (the
+    /// controller then moved out of view before taking the picture).
+    pub occluded_views: usize,
+    /// Pictures taken with the arm in view because no certified way out of view was
+    /// found: the controller says it could not take a clear one.
+    pub occluded_pictures: Vec<OccludedPicture>,
+}
+
+/// A picture taken with the arm in the camera's view.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OccludedPicture {
+    /// Simulated time (s).
+    pub time_s: f64,
+    /// The link that hid the pick point.
+    pub link: String,
 }
 
 /// Joint-servo tracking: commanded trajectory vs simulated joints.

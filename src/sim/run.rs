@@ -267,6 +267,89 @@ fn reachable_drop_cells(
     out
 }
 
+/// Lines of sight from the camera's optical centre to where a cube's top face can be
+/// at the pick point: a 3 × 3 grid over the stop point ± 0.75 cube along the belt and
+/// ± (the producer's lateral spread + 0.75 cube) across it, at the top-face height
+/// (each line ending 1 mm short of the face).
+fn sight_lines(cell: &Cell) -> Vec<(Point3<f64>, Point3<f64>)> {
+    let conv = &cell.conveyor;
+    let s = cell.producer.cube_size_m;
+    let across_m = cell.producer.lateral_spread_m + 0.75 * s;
+    let eye = Point3::from(cell.camera.world_from_camera.translation.vector);
+    let mut out = Vec::new();
+    for u in [-1.0, 0.0, 1.0] {
+        for v in [-1.0, 0.0, 1.0] {
+            let p = conv.world_from_conveyor
+                * Point3::new(conv.stop_x_m + 0.75 * s * u, across_m * v, s);
+            let d = p - eye;
+            out.push((eye, eye + d * (1.0 - 0.001 / d.norm().max(1e-9))));
+        }
+    }
+    out
+}
+
+/// Where the arm waits out of the camera's view when the wait pose (the certified
+/// pick approach) hides the pick point: the wait point moved horizontally toward the
+/// robot base, then also raised, in 5 cm steps up to 0.8 m, on the wait
+/// configuration's branch, collision-free, and reached from the wait configuration by
+/// a straight joint-space move certified with the cell's clearances (the checker
+/// `verify` uses). `None` when the wait configuration is out of view already or no
+/// such place was found.
+fn clear_view_configuration(
+    cell: &Cell,
+    ik: &CellIk,
+    lever_m: &[f64; 6],
+    wait: &Config,
+    lines: &[(Point3<f64>, Point3<f64>)],
+) -> Option<Joints> {
+    let collision = ik.col();
+    let blocked = |q: &Joints| {
+        lines
+            .iter()
+            .any(|(a, b)| collision.robot_blocks_segment(q, a, b).is_some())
+    };
+    if !blocked(&wait.q) {
+        return None;
+    }
+    let branch = wait.branch?;
+    let mut scratch = crate::collision::Scratch::default();
+    let at = world_from_tcp(&cell.robot, &wait.q, &cell.tool.flange_from_tcp);
+    let w = at.translation.vector;
+    let base = cell.robot.world_from_base.translation.vector;
+    let mut toward = Vector3::new(base.x - w.x, base.y - w.y, 0.0);
+    if toward.norm() < 1e-6 {
+        toward = Vector3::x();
+    }
+    let toward = toward.normalize();
+    let t = &cell.thresholds;
+    for k in 1..=16 {
+        for lift in [0.0, 0.1, 0.2] {
+            let p = w + toward * (0.05 * f64::from(k)) + Vector3::z() * lift;
+            let pose = Iso3::from_parts(Translation3::from(p), at.rotation);
+            let Some(q) = ik.nearest_on_branch(&pose, branch, &wait.q) else {
+                continue;
+            };
+            if !ik.free(&q, &mut scratch) || blocked(&q) {
+                continue;
+            }
+            let cert = crate::motion::certify_segment(
+                collision,
+                lever_m,
+                &wait.q,
+                &q,
+                t.clearance_m,
+                t.self_clearance_m,
+                t.path_check_step_m,
+                &mut scratch,
+            );
+            if cert.passes() {
+                return Some(q);
+            }
+        }
+    }
+    None
+}
+
 fn gcd(a: usize, b: usize) -> usize {
     if b == 0 { a } else { gcd(b, a % b) }
 }
@@ -440,6 +523,14 @@ struct Simulation<'c> {
     seal_broke_seen: Option<(f64, f64)>,
     stall: Option<Stall>,
     last_cycle_progress_s: f64,
+    /// The lines of sight from the camera to the top face of a cube at the pick
+    /// point: the controller takes a picture only when the arm blocks none.
+    sight_lines: Vec<(Point3<f64>, Point3<f64>)>,
+    /// Where the arm waits out of the camera's view ([`clear_view_configuration`]).
+    q_clear: Option<Joints>,
+    /// A picture taken while the arm was out of view on its way back: its target and
+    /// time, for the next cycle.
+    early: Option<(PickTarget, f64)>,
     /// The simulated TCP position after the previous step (world, m).
     tcp_before_m: Option<Vector3<f64>>,
     /// The simulated TCP speed over the last step (m/s).
@@ -502,6 +593,9 @@ impl<'c> Simulation<'c> {
         let collision = crate::collision::CollisionModel::new(cell)?;
         let drop_cells = reachable_drop_cells(cell, &collision, &ik, &targets.drops);
         let world = World::new(cell, &collision, opts.gripper, &q_wait);
+        let sight_lines = sight_lines(cell);
+        let q_clear =
+            clear_view_configuration(cell, &ik, &cycle_plan.lever_m, &targets.pa, &sight_lines);
         let delay_steps = (cell.faults.controller_latency_s / cell.sim.dt_s).round() as usize;
         Ok(Self {
             cell,
@@ -547,6 +641,9 @@ impl<'c> Simulation<'c> {
             last_cycle_progress_s: 0.0,
             tcp_before_m: None,
             tcp_speed_m_s: f64::INFINITY,
+            sight_lines,
+            q_clear,
+            early: None,
         })
     }
 
@@ -731,8 +828,49 @@ impl<'c> Simulation<'c> {
             if t < self.detect_backoff_until_s || !self.cube_ready() {
                 return;
             }
+            if self.early.is_none()
+                && let Some(link) = self.arm_in_view()
+            {
+                // The arm hides the pick point: no picture. Move out of view first.
+                self.ensure_cycle(t);
+                self.failures.occluded_views += 1;
+                if let Some(c) = self.cycle.as_mut() {
+                    c.step("occluded", t);
+                }
+                match self.q_clear {
+                    Some(q) if q != self.q_ref => {
+                        let from = self.q_ref;
+                        let m = self.cycle_plan.timing.straight(&from, &q);
+                        self.queue.push_back(Action::Move(Arc::new(m)));
+                        self.queue.push_back(Action::Finish);
+                        self.mode = Mode::Busy;
+                        return;
+                    }
+                    _ => {
+                        // Nowhere out of view: take it anyway, and say so.
+                        self.failures.occluded_pictures.push(OccludedPicture {
+                            time_s: t,
+                            link: link.to_string(),
+                        });
+                    }
+                }
+            }
             self.start_cycle(perception);
             return;
+        }
+        // On the way back from a release, with a cube waiting: take the picture as soon
+        // as the arm has left the camera's view.
+        if self.cycle.is_none()
+            && self.early.is_none()
+            && t >= self.detect_backoff_until_s
+            && self.cube_ready()
+            && self.arm_in_view().is_none()
+        {
+            let cubes = self.cube_states();
+            let q = self.world.joint_positions();
+            if let Some(target) = perception.perceive_with_arm(self.cell, &cubes, &q) {
+                self.early = Some((target, t));
+            }
         }
         // The vacuum's pressure switch drops while carrying: the part is gone.
         if self.holding && self.opts.gripper == GripperKind::Vacuum && !self.world.vacuum_sealed() {
@@ -914,8 +1052,8 @@ impl<'c> Simulation<'c> {
         self.ledger.rejected(self.world.time_s(), i, &at);
     }
 
-    fn start_cycle(&mut self, perception: &mut dyn Perception) {
-        let t = self.t();
+    /// Opens the cycle for the cube now ready at the stop point (once per cube).
+    fn ensure_cycle(&mut self, t: f64) {
         if self.cycle.is_none() {
             let mut c = Cycle {
                 ready_t_s: t,
@@ -933,11 +1071,22 @@ impl<'c> Simulation<'c> {
             c.step("ready", t);
             self.cycle = Some(c);
         }
+    }
+
+    fn start_cycle(&mut self, perception: &mut dyn Perception) {
+        let t = self.t();
+        self.ensure_cycle(t);
         let cubes = self.cube_states();
+        let early = self.early.take();
         if let Some(c) = self.cycle.as_mut() {
-            c.step("picture", t);
+            c.step("picture", early.as_ref().map_or(t, |e| e.1));
         }
-        let Some(target) = perception.perceive(self.cell, &cubes) else {
+        let q_arm = self.world.joint_positions();
+        let target = match early {
+            Some((target, _)) => Some(target),
+            None => perception.perceive_with_arm(self.cell, &cubes, &q_arm),
+        };
+        let Some(target) = target else {
             self.failures.detection_attempts += 1;
             self.fail("detection");
             return;
@@ -1039,10 +1188,17 @@ impl<'c> Simulation<'c> {
         self.grasp_pose = Some(grasp);
         let settle = cell.sim.settle_time_s;
         let act = g.actuation_time_s;
-        let q0 = self.q_ref;
+        let mut a = VecDeque::new();
+        let mut q0 = self.q_ref;
+        if Some(q0) == self.q_clear {
+            // Out of view, beside the wait pose: back along the certified segment.
+            a.push_back(Action::Move(Arc::new(
+                self.cycle_plan.timing.straight(&q0, &pa.q),
+            )));
+            q0 = pa.q;
+        }
         let drop_id = format!("bin:{}/drop", bin.id);
         let (pa_id, p_id) = ("pick/approach", "pick");
-        let mut a = VecDeque::new();
         match self.opts.gripper {
             GripperKind::Vacuum => a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_grasp)),
             GripperKind::Rg2 => {
@@ -1064,6 +1220,17 @@ impl<'c> Simulation<'c> {
         a.push_back(Action::Finish);
         self.q_wait = q_wait;
         Some(a)
+    }
+
+    /// The first arm link that blocks a line of sight from the camera to the pick
+    /// point, at the measured joints.
+    fn arm_in_view(&self) -> Option<&'static str> {
+        let q = self.world.joint_positions();
+        let model = self.observer.model();
+        self.sight_lines
+            .iter()
+            .find_map(|(a, b)| model.robot_blocks_segment(&q, a, b))
+            .map(|l| l.name())
     }
 
     /// The injected RG2 yaw error: the option's plus the cell's `[faults]` (rad).
@@ -1220,7 +1387,10 @@ impl<'c> Simulation<'c> {
     fn abort_cycle(&mut self, what: &str) {
         let t = self.t();
         self.failures.grasp_attempts += 1;
-        if let Some(c) = self.cycle.as_mut() {
+        // `grasp_failed` is logged by [`Self::fail`]; a lost grip is logged here.
+        if what != "grasp_failed"
+            && let Some(c) = self.cycle.as_mut()
+        {
             c.step(what, t);
         }
         self.queue.clear();
