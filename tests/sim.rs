@@ -454,3 +454,23 @@ fn sim_pictures_are_taken_only_with_the_arm_out_of_the_cameras_view() {
         "no cycle logs the occlusion"
     );
 }
+
+#[test]
+fn sim_a_forced_stall_exits_1_with_the_cause() {
+    // The binary, not only the report: a belt blocked before the stop point stalls the
+    // run, `simulate` prints what waits and exits 1 (ran fine, found a problem).
+    let dir = tempfile::tempdir().unwrap();
+    let text = format!(
+        "{}\n[[obstacles]]\nid = \"block\"\nshape = \"box\"\nposition = [0.0, -1.9, 0.395]\nsize = [0.6, 0.05, 0.1]\n\n[sim]\nstall_timeout = 10.0\n",
+        crate::cli::default_toml()
+    );
+    std::fs::write(dir.path().join("cell.toml"), text).unwrap();
+    let o = crate::cli::run_in(
+        dir.path(),
+        &["simulate", "--cell", "cell.toml", "--duration", "60"],
+    );
+    let out = crate::cli::stdout(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}{}", crate::cli::stderr(&o));
+    assert!(out.contains("STALLED"), "{out}");
+    assert!(out.contains("waits for a cube at the stop sensor"), "{out}");
+}
