@@ -348,7 +348,7 @@ fn bar_svg(
     unit: &str,
     marker: Option<(f64, String)>,
 ) -> String {
-    let (w, row_h, left, top) = (520.0f64, 26.0f64, 130.0f64, 10.0f64);
+    let (w, row_h, left, top) = (600.0f64, 26.0f64, 130.0f64, 10.0f64);
     let right = 20.0;
     let legend_h = 24.0;
     let h = top + row_h * rows.len().max(1) as f64 + 30.0 + legend_h;
@@ -396,14 +396,17 @@ fn bar_svg(
         "<line x1=\"{left}\" y1=\"{axis_y}\" x2=\"{:.1}\" y2=\"{axis_y}\" stroke=\"#444\"/>",
         w - right
     );
+    // Tick labels with enough decimals for three significant digits of the largest.
+    let decimals = (2.0 - (vmax / 1.1).log10().floor()).clamp(0.0, 5.0) as usize;
     for k in 0..=4 {
         let v = vmax / 1.1 * k as f64 / 4.0;
         let _ = write!(
             s,
-            "<line x1=\"{0:.1}\" y1=\"{axis_y}\" x2=\"{0:.1}\" y2=\"{1:.1}\" stroke=\"#444\"/><text x=\"{0:.1}\" y=\"{2:.1}\" text-anchor=\"middle\">{v:.2}</text>",
+            "<line x1=\"{0:.1}\" y1=\"{axis_y}\" x2=\"{0:.1}\" y2=\"{1:.1}\" stroke=\"#444\"/><text x=\"{0:.1}\" y=\"{2:.1}\" text-anchor=\"middle\">{v:.3$}</text>",
             x(v),
             axis_y + 4.0,
-            axis_y + 17.0
+            axis_y + 17.0,
+            decimals
         );
     }
     let _ = write!(
@@ -429,8 +432,11 @@ fn bar_svg(
             html_escape(label)
         );
     }
-    // Legend below the axis, outside the data.
-    let mut lx = left + 240.0;
+    // Legend below the axis, outside the data, after the marker's label.
+    let mut lx = left
+        + marker
+            .as_ref()
+            .map_or(0.0, |(_, l)| 46.0 + 7.0 * l.chars().count() as f64);
     for (name, colour) in legend {
         let _ = write!(
             s,

@@ -6,8 +6,8 @@
 //! The view: a pinhole camera ([`VIDEO_HFOV_DEG`] horizontal field of view) looking at
 //! the centre of the cell's content (every item but the floor, the robot at home, the
 //! pick and drop targets and the space over the robot base up to its reach) from the
-//! front left ([`VIEW_AZIMUTH_DEG`]) and above ([`VIEW_ELEVATION_DEG`]), pulled back
-//! until that content fits the picture with a margin. It is a pure function of the
+//! robot's left ([`VIEW_AZIMUTH_DEG`]) and above ([`VIEW_ELEVATION_DEG`]), pulled back
+//! until that content fits the picture with a margin, and aimed so it is centred. It is a pure function of the
 //! cell and the picture size, so every frame of a video and every run sees the same
 //! view.
 //!
@@ -31,8 +31,10 @@ use crate::vision::{PartPose, PinholeCamera, RenderOptions, Scene, VisionError, 
 /// Horizontal field of view of the video camera (degrees).
 pub const VIDEO_HFOV_DEG: f64 = 45.0;
 /// Direction the video camera looks from, about the world z axis from +x (degrees):
-/// front left of the robot, so the conveyor (in front) and the bins (around) show.
-pub const VIEW_AZIMUTH_DEG: f64 = -120.0;
+/// from the robot's left (−x), a little behind: the cell's long axis (the conveyor,
+/// along y) runs across the picture, and the gantry posts beside the belt do not
+/// stand between the camera and the robot.
+pub const VIEW_AZIMUTH_DEG: f64 = 160.0;
 /// Height of the video camera's viewpoint above the horizontal (degrees).
 pub const VIEW_ELEVATION_DEG: f64 = 35.0;
 /// Smallest and largest picture side (px). 16 px leaves room for a readable caption;
@@ -194,16 +196,7 @@ pub fn video_camera(
     let rot = Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[right, down, forward]));
     let rotation = UnitQuaternion::from_rotation_matrix(&rot);
     let margin_px = 0.04 * width_px.min(height_px) as f64;
-    let at = |dist_m: f64| -> Result<PinholeCamera, VideoError> {
-        let eye = centre + towards_eye * dist_m;
-        Ok(PinholeCamera::new(
-            Iso3::from_parts(eye.coords.into(), rotation),
-            width_px,
-            height_px,
-            hfov_rad,
-        )?)
-    };
-    let fits = |cam: &PinholeCamera| {
+    let fits = |cam: &PinholeCamera| -> bool {
         pts.iter().all(|p| {
             cam.project(p).is_some_and(|[u, v]| {
                 u >= margin_px
@@ -213,17 +206,44 @@ pub fn video_camera(
             })
         })
     };
-    // Bisection on the distance: near enough to fill the picture, far enough to fit.
-    let (mut near_m, mut far_m) = (0.1, 200.0);
-    for _ in 0..50 {
-        let mid = 0.5 * (near_m + far_m);
-        if fits(&at(mid)?) {
-            far_m = mid;
-        } else {
-            near_m = mid;
+    // Bisection on the distance: near enough to fill the picture, far enough to fit;
+    // then the aim is moved so the content's picture is centred, and fitted again.
+    let fit = |centre: Point3<f64>| -> Result<(PinholeCamera, f64), VideoError> {
+        let at = |dist_m: f64| -> Result<PinholeCamera, VideoError> {
+            let eye = centre + towards_eye * dist_m;
+            Ok(PinholeCamera::new(
+                Iso3::from_parts(eye.coords.into(), rotation),
+                width_px,
+                height_px,
+                hfov_rad,
+            )?)
+        };
+        let (mut near_m, mut far_m) = (0.1, 200.0);
+        for _ in 0..50 {
+            let mid = 0.5 * (near_m + far_m);
+            if fits(&at(mid)?) {
+                far_m = mid;
+            } else {
+                near_m = mid;
+            }
         }
+        Ok((at(far_m)?, far_m))
+    };
+    let mut centre = centre;
+    let (mut cam, mut dist_m) = fit(centre)?;
+    for _ in 0..3 {
+        let (mut u0, mut v0, mut u1, mut v1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for p in &pts {
+            if let Some([u, v]) = cam.project(p) {
+                (u0, v0, u1, v1) = (u0.min(u), v0.min(v), u1.max(u), v1.max(v));
+            }
+        }
+        let du_px = 0.5 * (u0 + u1) - cam.cx_px;
+        let dv_px = 0.5 * (v0 + v1) - cam.cy_px;
+        centre += (right * du_px + down * dv_px) * (dist_m / cam.focal_px);
+        (cam, dist_m) = fit(centre)?;
     }
-    at(far_m)
+    Ok(cam)
 }
 
 impl VideoRenderer {
