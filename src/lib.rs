@@ -8,8 +8,6 @@
 //! Frames follow the `a_from_b` convention (see [`math`]); units are SI with suffixes
 //! on bare scalars (`tol_m`, `speed_rad_s`).
 #![warn(missing_docs)]
-// Kinematics indexes several parallel 6-arrays by joint; index loops read best there.
-#![allow(clippy::needless_range_loop)]
 
 pub mod cli;
 pub mod collision;

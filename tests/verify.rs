@@ -312,6 +312,9 @@ fn verify_junit_is_valid_xml_with_one_testcase_per_check() {
     assert!(fails >= 1);
     assert!(xml.contains(&format!("failures=\"{fails}\"")), "{xml}");
     assert!(xml.contains("hits obstacle &apos;pillar&apos;"), "{xml}");
+    // Each case's classname is the cell file, so two copies of a cell do not collide.
+    let classname = format!("classname=\"{}\"", cell.display());
+    assert_eq!(xml.matches(&classname).count(), findings.len(), "{xml}");
 }
 
 #[test]

@@ -105,8 +105,9 @@ pub fn run(args: &FkArgs) -> anyhow::Result<Status> {
             println!("{}", serde_json::to_string_pretty(&v)?);
         }
         Format::Csv => {
-            println!("q1,q2,q3,q4,q5,q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz");
-            println!("{}", csv_row(&q, &m));
+            let mut w = csv_writer(std::io::stdout().lock())?;
+            w.serialize(FkRow { q_rad: q, pose: m })?;
+            w.flush()?;
         }
         Format::Text => {
             println!("{parent}_from_{frame}:");
@@ -141,28 +142,33 @@ pub fn run(args: &FkArgs) -> anyhow::Result<Status> {
     Ok(Status::Ok)
 }
 
-fn csv_row(q: &Joints, m: &[f64; 12]) -> String {
-    // `{}` prints the shortest representation that parses back to the same f64.
-    q.iter()
-        .chain(m.iter())
-        .map(|x| format!("{x}"))
-        .collect::<Vec<_>>()
-        .join(",")
+/// One CSV row of `fk --format csv` and `fk --batch`: the joints (rad, or degrees with
+/// `--deg` in a batch) then the 3×4 pose row-major, as `tests/data/ur10_fk_rtb.csv`.
+#[derive(serde::Serialize)]
+struct FkRow {
+    q_rad: Joints,
+    pose: [f64; 12],
+}
+
+/// A CSV writer whose first record is the header.
+fn csv_writer<W: Write>(out: W) -> csv::Result<csv::Writer<W>> {
+    let mut w = csv::WriterBuilder::new().has_headers(false).from_writer(out);
+    w.write_record([
+        "q1", "q2", "q3", "q4", "q5", "q6", "r11", "r12", "r13", "px", "r21", "r22", "r23",
+        "py", "r31", "r32", "r33", "pz",
+    ])?;
+    Ok(w)
 }
 
 fn run_batch(cell: &Cell, args: &FkArgs, path: &Path, scale: f64) -> anyhow::Result<Status> {
     let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    writeln!(
-        out,
-        "q1,q2,q3,q4,q5,q6,r11,r12,r13,px,r21,r22,r23,py,r31,r32,r33,pz"
-    )?;
+    let mut out = csv_writer(std::io::BufWriter::new(stdout.lock()))?;
     // 6 joint values, or the 18 columns `fk --batch` writes (q1..q6 then the pose, as
     // in tests/data/ur10_fk_rtb.csv): the pose columns are recomputed, not read.
     for_each_row(path, &[6, 18], |_at, values| {
         let q: Joints = std::array::from_fn(|i| values[i] * scale);
         let m = pose_row12(&pose_of(cell, args, &q));
-        writeln!(out, "{}", csv_row(&q, &m))?;
+        out.serialize(FkRow { q_rad: q, pose: m })?;
         Ok(())
     })?;
     out.flush()?;

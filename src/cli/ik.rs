@@ -6,7 +6,6 @@
 //! roll-pitch-yaw instead. Batch rows are the 12 numbers `r11 r12 r13 px r21 … pz` of
 //! `fk --batch` (optionally preceded by `q1..q6`, as in the reference CSV).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -219,22 +218,35 @@ fn print_single(
             println!("{}", serde_json::to_string_pretty(&v)?);
         }
         Format::Csv => {
-            println!(
-                "branch,q1,q2,q3,q4,q5,q6,within_limits,pos_err_m,rot_err_rad,manipulability,collision"
-            );
+            let mut w = csv::WriterBuilder::new()
+                .has_headers(false)
+                .from_writer(std::io::stdout().lock());
+            w.write_record([
+                "branch",
+                "q1",
+                "q2",
+                "q3",
+                "q4",
+                "q5",
+                "q6",
+                "within_limits",
+                "pos_err_m",
+                "rot_err_rad",
+                "manipulability",
+                "collision",
+            ])?;
             for c in sols {
-                let q: Vec<String> = c.q.iter().map(|x| format!("{}", x * u)).collect();
-                println!(
-                    "{},{},{},{},{},{},{}",
-                    c.sol.branch.label(),
-                    q.join(","),
-                    c.within_limits,
-                    c.pos_err_m,
-                    c.rot_err_rad,
-                    c.manipulability,
-                    c.collision
-                );
+                w.serialize(IkRow {
+                    branch: c.sol.branch.label(),
+                    q: c.q.map(|x| x * u),
+                    within_limits: c.within_limits,
+                    pos_err_m: c.pos_err_m,
+                    rot_err_rad: c.rot_err_rad,
+                    manipulability: c.manipulability,
+                    collision: c.collision,
+                })?;
             }
+            w.flush()?;
         }
         Format::Text => {
             if sols.is_empty() {
@@ -295,11 +307,22 @@ fn print_single(
 
 fn run_batch(solver: &mut Solver<'_>, path: &Path) -> anyhow::Result<Status> {
     let stdout = std::io::stdout();
-    let mut out = std::io::BufWriter::new(stdout.lock());
-    writeln!(
-        out,
-        "row,branch,q1,q2,q3,q4,q5,q6,pos_err_m,rot_err_rad,collision"
-    )?;
+    let mut out = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(std::io::BufWriter::new(stdout.lock()));
+    out.write_record([
+        "row",
+        "branch",
+        "q1",
+        "q2",
+        "q3",
+        "q4",
+        "q5",
+        "q6",
+        "pos_err_m",
+        "rot_err_rad",
+        "collision",
+    ])?;
     let mut row = 0usize;
     let mut any_unsolved = false;
     for_each_row(path, &[12, 18], |at, values| {
@@ -323,16 +346,14 @@ fn run_batch(solver: &mut Solver<'_>, path: &Path) -> anyhow::Result<Status> {
         let mut usable = 0;
         for c in sols.iter().filter(|c| c.within_limits) {
             usable += usize::from(!c.collision);
-            let q: Vec<String> = c.q.iter().map(|x| format!("{x}")).collect();
-            writeln!(
-                out,
-                "{row},{},{},{},{},{}",
-                c.sol.branch.label(),
-                q.join(","),
-                c.pos_err_m,
-                c.rot_err_rad,
-                c.collision
-            )?;
+            out.serialize(IkBatchRow {
+                row,
+                branch: c.sol.branch.label(),
+                q_rad: c.q,
+                pos_err_m: c.pos_err_m,
+                rot_err_rad: c.rot_err_rad,
+                collision: c.collision,
+            })?;
         }
         any_unsolved |= usable == 0;
         row += 1;
@@ -344,4 +365,27 @@ fn run_batch(solver: &mut Solver<'_>, path: &Path) -> anyhow::Result<Status> {
     } else {
         Status::Ok
     })
+}
+
+/// One CSV row of `ik --format csv`: a solution (joints in the output unit).
+#[derive(serde::Serialize)]
+struct IkRow {
+    branch: &'static str,
+    q: [f64; 6],
+    within_limits: bool,
+    pos_err_m: f64,
+    rot_err_rad: f64,
+    manipulability: f64,
+    collision: bool,
+}
+
+/// One CSV row of `ik --batch`: a solution within the limits of input row `row` (rad).
+#[derive(serde::Serialize)]
+struct IkBatchRow {
+    row: usize,
+    branch: &'static str,
+    q_rad: [f64; 6],
+    pos_err_m: f64,
+    rot_err_rad: f64,
+    collision: bool,
 }

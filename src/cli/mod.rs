@@ -49,7 +49,6 @@ pub struct Cli {
 
 /// The subcommands.
 // Parsed once per run: the size of the largest variant (workspace's flags) costs nothing.
-#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Validate a cell file and print a one-screen summary.

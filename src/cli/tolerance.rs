@@ -58,7 +58,7 @@ pub fn emit(
         }
     }
     if let Some(p) = junit {
-        write_atomic(p, run.junit().as_bytes())?;
+        write_atomic(p, run.junit()?.as_bytes())?;
     }
     Ok(if run.outcome == crate::verify::Outcome::Fail {
         Status::Problems

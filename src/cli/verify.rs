@@ -174,7 +174,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
         println!("{}", serde_json::to_string_pretty(&all)?);
     }
     if let Some(p) = &args.junit {
-        write_atomic(p, all.junit().as_bytes())?;
+        write_atomic(p, all.junit()?.as_bytes())?;
     }
     args.visual.write(&all, &models)?;
     match worst {

@@ -654,7 +654,7 @@ fn run_map(
         meshes.push(write_mesh(p, &grid, &down, args.smooth)?);
     }
     if let Some(p) = &args.csv {
-        write_atomic(p, map_csv(&map).as_bytes())?;
+        write_atomic(p, &map.csv()?)?;
     }
     let mut ply_written = None;
     if let (Some(p), None) = (&args.ply, &other) {
@@ -762,7 +762,6 @@ fn named_targets(cell: &Cell) -> Vec<(String, nalgebra::Point3<f64>)> {
     out
 }
 
-#[allow(clippy::too_many_arguments)]
 fn write_compare(
     args: &WorkspaceArgs,
     cell: &Cell,
@@ -973,56 +972,25 @@ fn compare_lines(c: &CompareSummary) -> String {
     out
 }
 
-/// One CSV row per voxel:
-/// `x,y,z,reach_index,tool_down,manipulability,branches,best_branch,q1,…,q6`; the last
-/// seven give the valid configuration with the best manipulability (rad) and its IK
-/// branch, empty for an unreachable voxel.
-pub fn map_csv(map: &ReachMap) -> String {
-    let mut s = String::from(
-        "x,y,z,reach_index,tool_down,manipulability,branches,best_branch,q1,q2,q3,q4,q5,q6\n",
-    );
-    for (idx, v) in map.voxels.iter().enumerate() {
-        let [i, j, k] = map.grid.coords(idx);
-        let c = map.grid.center(i, j, k);
-        let branches: Vec<&str> = Branch::ALL
-            .iter()
-            .filter(|b| v.branches & (1 << b.index()) != 0)
-            .map(|b| b.label())
-            .collect();
-        s += &format!(
-            "{},{},{},{},{},{},{}",
-            c.x,
-            c.y,
-            c.z,
-            v.reach_index,
-            u8::from(v.tool_down),
-            v.manipulability,
-            branches.join("|")
-        );
-        match Branch::from_index(usize::from(v.best_branch)) {
-            Some(b) => {
-                s += &format!(",{}", b.label());
-                for q in v.best_q {
-                    s += &format!(",{q}");
-                }
-                s.push('\n');
-            }
-            None => s += ",,,,,,,\n",
-        }
-    }
-    s
+/// One CSV row of the joint sweep: the TCP (world, m), the sampled angle (rad) and the
+/// configuration (rad).
+#[derive(serde::Serialize)]
+struct SweepRow {
+    x: f64,
+    y: f64,
+    z: f64,
+    angle_rad: f64,
+    q: [f64; 6],
 }
 
-fn sample_row(out: &mut impl Write, s: &SweepSample) -> std::io::Result<()> {
-    write!(
-        out,
-        "{},{},{},{}",
-        s.p_world.x, s.p_world.y, s.p_world.z, s.angle_rad
-    )?;
-    for q in s.q {
-        write!(out, ",{q}")?;
-    }
-    writeln!(out)
+fn sample_row<W: Write>(out: &mut csv::Writer<W>, s: &SweepSample) -> csv::Result<()> {
+    out.serialize(SweepRow {
+        x: s.p_world.x,
+        y: s.p_world.y,
+        z: s.p_world.z,
+        angle_rad: s.angle_rad,
+        q: s.q,
+    })
 }
 
 fn run_sweep_mode(
@@ -1087,13 +1055,15 @@ fn run_sweep_mode(
         Some(p) => {
             let dir = output_dir(p)?;
             let tmp = temp_in(dir).with_context(|| format!("cannot write `{}`", p.display()))?;
-            let mut w = std::io::BufWriter::new(tmp);
-            writeln!(w, "x,y,z,angle_rad,q1,q2,q3,q4,q5,q6")?;
+            let mut w = csv::WriterBuilder::new()
+                .has_headers(false)
+                .from_writer(std::io::BufWriter::new(tmp));
+            w.write_record(["x", "y", "z", "angle_rad", "q1", "q2", "q3", "q4", "q5", "q6"])?;
             Some(w)
         }
         None => None,
     };
-    let mut io_err: Option<std::io::Error> = None;
+    let mut io_err: Option<csv::Error> = None;
     let max_gap_m = (!args.no_densify).then_some(0.5 * grid.voxel_m);
     let cov = sweep_coverage(
         collision,
@@ -1120,6 +1090,9 @@ fn run_sweep_mode(
     }
     if let (Some(w), Some(p)) = (csv, &args.csv) {
         let tmp = w
+            .into_inner()
+            .map_err(|e| e.into_error())
+            .context("cannot write the CSV")?
             .into_inner()
             .map_err(|e| e.into_error())
             .context("cannot write the CSV")?;

@@ -4,7 +4,6 @@
 //!
 //! Loops run `for i in 0..6` over joints because several same-length arrays (DH rows,
 //! limits, joint values, Jacobian columns) are indexed together.
-#![allow(clippy::needless_range_loop)]
 
 mod error;
 mod fk;

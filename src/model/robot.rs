@@ -166,7 +166,6 @@ impl JointLimits {
 
     /// Smallest distance to a position limit (rad) and which joint (0-based) binds.
     /// Negative when outside.
-    #[allow(clippy::needless_range_loop)]
     pub fn slack_rad(&self, q: &[f64; 6]) -> (f64, usize) {
         let mut best = (f64::INFINITY, 0);
         for i in 0..6 {

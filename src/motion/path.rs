@@ -124,7 +124,6 @@ pub(crate) enum Verdict {
 /// The bisection-order boolean test behind [`segment_free`], with a check counter:
 /// `used` is incremented per configuration tested and the test gives up when it reaches
 /// `limit`. With `skip_start` the configuration `a` is taken as known to be free.
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn segment_verdict(
     col: &CollisionModel,
     lever_m: &[f64; 6],
@@ -397,7 +396,6 @@ impl SegmentCheck {
 /// (module docs), every pair measured ([`CollisionModel::report`]); passes when every
 /// check has robot–cell clearance ≥ `max(clearance_m, h/2)` and self-clearance
 /// ≥ `max(self_clearance_m, h/2)`.
-#[allow(clippy::too_many_arguments)]
 pub fn certify_segment(
     col: &CollisionModel,
     lever_m: &[f64; 6],
@@ -444,7 +442,6 @@ pub fn certify_polyline(
 
 /// [`certify_polyline`] for a path that stays within `deviation_rad` (per joint) of the
 /// polyline: every requirement is raised by `D = Σ rᵢ·δᵢ` (module docs, "blends").
-#[allow(clippy::too_many_arguments)]
 pub fn certify_polyline_within(
     col: &CollisionModel,
     lever_m: &[f64; 6],
@@ -492,7 +489,6 @@ pub fn certify_polyline_within(
 /// Certifies a timed trajectory `q_at(t)`, `t ∈ [0, duration_s]`, whose joint speeds
 /// never exceed `speed_bound_rad_s` (module docs, "a timed trajectory"): equal time steps
 /// with `Σ rᵢ·vᵢ·Δt ≤ step_m`, the same requirements as [`certify_segment`].
-#[allow(clippy::too_many_arguments)]
 pub fn certify_timed(
     col: &CollisionModel,
     lever_m: &[f64; 6],

@@ -1402,7 +1402,6 @@ impl PathTrajectory {
 /// Any timed joint-space move verify certifies and sim executes.
 // Unboxed on purpose: a `PtpMove` (664 bytes) is built per move on the hot path, and
 // boxing it would allocate there.
-#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum Trajectory {
     /// A time-optimal point-to-point move.

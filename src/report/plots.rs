@@ -404,7 +404,6 @@ fn rgb(c: [u8; 3]) -> RGBColor {
     RGBColor(c[0], c[1], c[2])
 }
 
-#[allow(clippy::too_many_arguments)]
 fn draw_section<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     grid: &VoxelGrid,

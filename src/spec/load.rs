@@ -468,7 +468,6 @@ impl Validator<'_> {
 
     /// An angle array given as `key` (rad) or `key_deg` (the `_deg_s`, `_deg_s2` forms
     /// use `deg_suffix`), every element within `b` (in radians).
-    #[allow(clippy::too_many_arguments)]
     fn angles<const N: usize>(
         &self,
         prefix: &str,

@@ -162,44 +162,32 @@ impl ToleranceRun {
         }
     }
 
-    /// JUnit XML: one suite per cell with one test case, the tolerance requirement.
-    pub fn junit(&self) -> String {
-        let mut s = String::from(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"celldesign verify --tolerance\">\n",
-        );
+    /// JUnit XML (quick-junit): one suite per cell file with one test case, the
+    /// tolerance requirement; the file is the case's classname.
+    pub fn junit(&self) -> Result<String, quick_junit::SerializeError> {
+        use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
+        let mut report = Report::new("celldesign verify --tolerance");
         for r in &self.cells {
-            let t = &r.tolerance;
-            let fail = r.outcome == Outcome::Fail;
             let msg = r.requirement_line();
-            s += &format!(
-                "  <testsuite name=\"{}\" tests=\"1\" failures=\"{}\" errors=\"0\" skipped=\"0\">\n    <testcase name=\"tolerance:pass_probability\" classname=\"{}.tolerance\">\n",
-                xml_escape(&r.source),
-                u8::from(fail),
-                xml_escape(&r.cell)
-            );
-            if fail {
-                s += &format!(
-                    "      <failure message=\"{}\">{}\nadvice: {}</failure>\n",
-                    xml_escape(&msg),
-                    xml_escape(&msg),
-                    xml_escape(&t.advice)
-                );
+            let status = if r.outcome == Outcome::Fail {
+                let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                s.set_message(msg.as_str())
+                    .set_description(format!("{msg}\nadvice: {}", r.tolerance.advice));
+                s
             } else {
-                s += &format!("      <system-out>{}</system-out>\n", xml_escape(&msg));
+                TestCaseStatus::success()
+            };
+            let mut case = TestCase::new("tolerance:pass_probability", status);
+            case.set_classname(r.source.as_str());
+            if r.outcome != Outcome::Fail {
+                case.set_system_out(msg.as_str());
             }
-            s += "    </testcase>\n  </testsuite>\n";
+            let mut suite = TestSuite::new(r.source.as_str());
+            suite.add_test_case(case);
+            report.add_test_suite(suite);
         }
-        s += "</testsuites>\n";
-        s
+        report.to_string()
     }
-}
-
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-        .replace('\'', "&apos;")
 }
 
 fn threshold_of(key: &str, t: &Thresholds) -> Option<f64> {

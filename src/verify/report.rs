@@ -2,6 +2,7 @@
 //! JUnit XML renderings. The JSON is the serde form of [`VerifyReport`] (schema in the
 //! module docs of [`super`]).
 
+use quick_junit::{NonSuccessKind, Report, TestCase, TestCaseStatus, TestSuite};
 use serde::{Deserialize, Serialize};
 
 use super::evaluate::TargetRow;
@@ -166,44 +167,19 @@ impl CellReport {
     }
 }
 
-fn xml_escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-        .replace('\'', "&apos;")
-}
-
 impl VerifyReport {
-    /// JUnit XML: one `<testsuite>` per cell, one `<testcase>` per finding (check);
-    /// failures as `<failure>`, skipped checks as `<skipped>`, invalid cells as one
-    /// `<error>` case.
-    pub fn junit(&self) -> String {
-        let mut s = String::from(
-            "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuites name=\"celldesign verify\">\n",
-        );
+    /// JUnit XML (quick-junit): one `<testsuite>` per cell file, one `<testcase>` per
+    /// finding (check) named `check:subject` with the file as its classname (so two
+    /// copies of a cell do not collide); failures as `<failure>`, skipped checks as
+    /// `<skipped>`, an invalid cell as one `<error>` case.
+    pub fn junit(&self) -> Result<String, quick_junit::SerializeError> {
+        let mut report = Report::new("celldesign verify");
         for sec in &self.cells {
             match sec {
                 Section::Report(r) => {
-                    let fails = r
-                        .findings
-                        .iter()
-                        .filter(|f| f.outcome == Outcome::Fail)
-                        .count();
-                    let skipped = r
-                        .findings
-                        .iter()
-                        .filter(|f| f.outcome == Outcome::Skipped)
-                        .count();
-                    s += &format!(
-                        "  <testsuite name=\"{}\" tests=\"{}\" failures=\"{fails}\" errors=\"0\" skipped=\"{skipped}\">\n",
-                        xml_escape(&r.source),
-                        r.findings.len()
-                    );
+                    let mut suite = TestSuite::new(r.source.as_str());
                     for f in &r.findings {
-                        let name = xml_escape(&f.case_name());
-                        let class = xml_escape(&format!("{}.{}", r.cell, f.check.name()));
-                        match f.outcome {
+                        let status = match f.outcome {
                             Outcome::Fail => {
                                 let mut body = f.message.clone();
                                 if let Some(b) = &f.binding {
@@ -212,38 +188,37 @@ impl VerifyReport {
                                 if let Some(x) = &f.fix {
                                     body += &format!("\nfix: {x}");
                                 }
-                                s += &format!(
-                                    "    <testcase name=\"{name}\" classname=\"{class}\">\n      <failure message=\"{}\">{}</failure>\n    </testcase>\n",
-                                    xml_escape(&f.message),
-                                    xml_escape(&body)
-                                );
+                                let mut s = TestCaseStatus::non_success(NonSuccessKind::Failure);
+                                s.set_message(f.message.as_str()).set_description(body);
+                                s
                             }
                             Outcome::Skipped => {
-                                s += &format!(
-                                    "    <testcase name=\"{name}\" classname=\"{class}\">\n      <skipped message=\"{}\"/>\n    </testcase>\n",
-                                    xml_escape(&f.message)
-                                );
+                                let mut s = TestCaseStatus::skipped();
+                                s.set_message(f.message.as_str());
+                                s
                             }
-                            _ => {
-                                s += &format!(
-                                    "    <testcase name=\"{name}\" classname=\"{class}\">\n      <system-out>{}</system-out>\n    </testcase>\n",
-                                    xml_escape(&f.message)
-                                );
-                            }
+                            Outcome::Pass | Outcome::Warn => TestCaseStatus::success(),
+                        };
+                        let mut case = TestCase::new(f.case_name(), status);
+                        case.set_classname(r.source.as_str());
+                        if matches!(f.outcome, Outcome::Pass | Outcome::Warn) {
+                            case.set_system_out(f.message.as_str());
                         }
+                        suite.add_test_case(case);
                     }
-                    s += "  </testsuite>\n";
+                    report.add_test_suite(suite);
                 }
                 Section::Error { source, error, .. } => {
-                    s += &format!(
-                        "  <testsuite name=\"{}\" tests=\"1\" failures=\"0\" errors=\"1\" skipped=\"0\">\n    <testcase name=\"cell:valid\" classname=\"cell\">\n      <error message=\"{}\"/>\n    </testcase>\n  </testsuite>\n",
-                        xml_escape(source),
-                        xml_escape(error)
-                    );
+                    let mut suite = TestSuite::new(source.as_str());
+                    let mut status = TestCaseStatus::non_success(NonSuccessKind::Error);
+                    status.set_message(error.as_str());
+                    let mut case = TestCase::new("cell:valid", status);
+                    case.set_classname(source.as_str());
+                    suite.add_test_case(case);
+                    report.add_test_suite(suite);
                 }
             }
         }
-        s += "</testsuites>\n";
-        s
+        report.to_string()
     }
 }

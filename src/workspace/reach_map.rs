@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::grid::VoxelGrid;
 use crate::collision::{CollisionModel, Scratch};
-use crate::kinematics::{UrIk, jacobian_tcp, limit_equivalents, manipulability};
+use crate::kinematics::{Branch, UrIk, jacobian_tcp, limit_equivalents, manipulability};
 use crate::math::{Iso3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// A task's orientations: the tool axis (TCP z) within `half_angle_rad` of a world
@@ -422,5 +422,70 @@ mod tests {
             cone: Some(Cone::tool_down(0.0, &down)),
         };
         assert_eq!(set.rotations(), set.tool_down(&down));
+    }
+}
+
+/// One CSV row of the reachability map (see [`ReachMap::csv`]).
+#[derive(serde::Serialize)]
+struct MapRow<'a> {
+    x: f64,
+    y: f64,
+    z: f64,
+    reach_index: f32,
+    tool_down: u8,
+    manipulability: f32,
+    branches: String,
+    best_branch: Option<&'a str>,
+    best_q: [Option<f64>; 6],
+}
+
+impl ReachMap {
+    /// The map as CSV, one row per voxel:
+    /// `x,y,z,reach_index,tool_down,manipulability,branches,best_branch,q1,…,q6`
+    /// (voxel centre in world, m; `branches` the IK branches that reach it, `|`-joined);
+    /// the last seven give the valid configuration with the best manipulability (rad)
+    /// and its IK branch, empty for an unreachable voxel.
+    pub fn csv(&self) -> csv::Result<Vec<u8>> {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(Vec::new());
+        w.write_record([
+            "x",
+            "y",
+            "z",
+            "reach_index",
+            "tool_down",
+            "manipulability",
+            "branches",
+            "best_branch",
+            "q1",
+            "q2",
+            "q3",
+            "q4",
+            "q5",
+            "q6",
+        ])?;
+        for (idx, v) in self.voxels.iter().enumerate() {
+            let [i, j, k] = self.grid.coords(idx);
+            let c = self.grid.center(i, j, k);
+            let branches: Vec<&str> = Branch::ALL
+                .iter()
+                .filter(|b| v.branches & (1 << b.index()) != 0)
+                .map(|b| b.label())
+                .collect();
+            let best = Branch::from_index(usize::from(v.best_branch));
+            w.serialize(MapRow {
+                x: c.x,
+                y: c.y,
+                z: c.z,
+                reach_index: v.reach_index,
+                tool_down: u8::from(v.tool_down),
+                manipulability: v.manipulability,
+                branches: branches.join("|"),
+                best_branch: best.map(Branch::label),
+                best_q: std::array::from_fn(|j| best.map(|_| v.best_q[j])),
+            })?;
+        }
+        w.into_inner().map_err(|e| e.into_error().into())
     }
 }
