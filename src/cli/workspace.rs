@@ -1058,7 +1058,18 @@ fn run_sweep_mode(
             let mut w = csv::WriterBuilder::new()
                 .has_headers(false)
                 .from_writer(std::io::BufWriter::new(tmp));
-            w.write_record(["x", "y", "z", "angle_rad", "q1", "q2", "q3", "q4", "q5", "q6"])?;
+            w.write_record([
+                "x",
+                "y",
+                "z",
+                "angle_rad",
+                "q1",
+                "q2",
+                "q3",
+                "q4",
+                "q5",
+                "q6",
+            ])?;
             Some(w)
         }
         None => None,
