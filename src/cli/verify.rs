@@ -9,7 +9,9 @@ use anyhow::Context;
 
 use super::Status;
 use super::common::{Format, check_outputs, f64_in, text_or_json, write_atomic};
-use crate::verify::{SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell};
+use crate::verify::{
+    RunOutcome, SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell,
+};
 
 /// Arguments of `verify`.
 #[derive(Debug, clap::Args)]
@@ -139,7 +141,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
                 worst = 2;
                 sections.push(Section::Error {
                     source,
-                    outcome: "error".into(),
+                    outcome: RunOutcome::Error,
                     error: text,
                 });
                 models.push(None);
@@ -162,12 +164,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
     }
     let all = VerifyReport {
         schema: SCHEMA.into(),
-        outcome: match worst {
-            0 => "pass",
-            1 => "fail",
-            _ => "error",
-        }
-        .into(),
+        outcome: RunOutcome::from_exit_code(worst),
         cells: sections,
     };
     if args.format == Format::Json {

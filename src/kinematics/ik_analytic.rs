@@ -147,6 +147,32 @@ impl std::fmt::Display for Branch {
     }
 }
 
+impl std::str::FromStr for Branch {
+    type Err = String;
+
+    /// A branch from its label (`"L-U-N"`).
+    fn from_str(s: &str) -> Result<Self, String> {
+        Branch::ALL
+            .into_iter()
+            .find(|b| b.label() == s)
+            .ok_or_else(|| format!("`{s}` is not an IK branch (allowed: {})", LABELS.join(", ")))
+    }
+}
+
+/// In reports a branch is its label, `"L-U-N"`.
+impl serde::Serialize for Branch {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.label())
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for Branch {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+        s.parse().map_err(serde::de::Error::custom)
+    }
+}
+
 /// Which degenerate cases a solution sits on (see the module docs).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct Degeneracy {

@@ -45,8 +45,9 @@ impl PartColor {
     }
 }
 
-/// Gripper type.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Gripper type. In reports: `"vacuum"`, `"rg2"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum GripperKind {
     /// Suction cup: the part's yaw does not matter.
     Vacuum,

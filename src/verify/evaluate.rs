@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::collision::Scratch;
+use crate::kinematics::Branch;
 use crate::math::{Joints, Point3};
 use crate::model::Cell;
 use crate::workspace::max_reach_m;
@@ -13,7 +14,7 @@ use super::layout::check_layout;
 use super::motion::{CycleTime, MoveCheck};
 use super::seeds::{SeedResult, check_seeds};
 use super::targets::{Target, TargetKind, cell_targets};
-use super::{CheckKind, Finding, Fixture, Margins, Outcome};
+use super::{CheckKind, Finding, Fixture, MarginKind, Margins, Outcome};
 use crate::motion::path::lever_arms_m;
 use crate::motion::{CellIk, Config, CycleConfigs, CyclePlan};
 
@@ -37,7 +38,7 @@ pub struct TargetRow {
     /// Poses without a feasible solution.
     pub unreachable_samples: usize,
     /// Branch of the nominal pose's solution.
-    pub branch: Option<String>,
+    pub branch: Option<Branch>,
     /// That solution (rad).
     pub q_rad: Option<Joints>,
     /// The worst margins over the samples.
@@ -64,7 +65,7 @@ pub struct Evaluation {
     /// The seeds.
     pub seeds: Vec<SeedResult>,
     /// The cycle's branch.
-    pub branch: Option<String>,
+    pub branch: Option<Branch>,
     /// Why that branch.
     pub branch_reason: String,
     /// Lever arms of the path-check bound (m).
@@ -77,31 +78,129 @@ fn has_fail(f: &[Finding]) -> bool {
     f.iter().any(|f| f.outcome == Outcome::Fail)
 }
 
+/// Why a target has no usable configuration: the values, worded by `Display`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Unusable {
+    /// The home configuration is outside joint `joint`'s limits (1-based) by `by_rad`.
+    HomeOutsideLimits {
+        /// 1-based joint.
+        joint: usize,
+        /// How far outside (rad, > 0).
+        by_rad: f64,
+    },
+    /// The home configuration collides.
+    HomeCollides {
+        /// The first contact, described.
+        contact: String,
+    },
+    /// No IK solution exists for the pose (analytic IK's `Unreachable`).
+    OutOfReach {
+        /// The TCP's distance from the shoulder (m).
+        tcp_from_shoulder_m: f64,
+        /// The TCP's reach in any orientation (m).
+        reach_m: f64,
+        /// Where the wrist centre is.
+        cause: crate::kinematics::UnreachableCause,
+        /// How far out (m).
+        by_m: f64,
+        /// `|a2| + |a3|` (m).
+        arm_m: f64,
+    },
+    /// Every IK solution is outside the joint limits.
+    OutsideLimits {
+        /// How many solutions.
+        solutions: usize,
+    },
+    /// Every IK solution within the limits collides.
+    Blocked {
+        /// How many solutions.
+        solutions: usize,
+        /// The nearest one's first contact, described.
+        nearest: String,
+    },
+}
+
+impl std::fmt::Display for Unusable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::kinematics::UnreachableCause as C;
+        match self {
+            Self::HomeOutsideLimits { joint, by_rad } => write!(
+                f,
+                "joint {joint} is {:.1}° outside its limits",
+                by_rad.to_degrees()
+            ),
+            Self::HomeCollides { contact } => {
+                write!(f, "the home configuration collides: {contact}")
+            }
+            Self::OutOfReach {
+                tcp_from_shoulder_m,
+                reach_m,
+                cause,
+                by_m,
+                arm_m,
+            } => {
+                let cause = match cause {
+                    C::BeyondArmReach => "beyond the arm's reach",
+                    C::InsideArmReach => "too close to the shoulder",
+                    C::InsideShoulderCylinder => "inside the shoulder cylinder",
+                };
+                write!(
+                    f,
+                    "unreachable: the TCP is {tcp_from_shoulder_m:.2} m from the shoulder (the TCP's reach in any orientation is {reach_m:.2} m); in this orientation the wrist is {cause}: out by {by_m:.3} m (arm |a2| + |a3| = {arm_m:.3} m)"
+                )
+            }
+            Self::OutsideLimits { solutions } => write!(
+                f,
+                "unreachable within the joint limits ({solutions} IK solutions, all outside)"
+            ),
+            Self::Blocked { solutions, nearest } => write!(
+                f,
+                "blocked: every IK solution collides ({solutions} solutions; nearest: {nearest})"
+            ),
+        }
+    }
+}
+
+/// The first failing pose of a target: why, at which sample of a region, and the cell
+/// body in the way (for the fix search).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TargetFailure {
+    /// Why.
+    pub why: Unusable,
+    /// The sample's label when the target is a region of several poses.
+    pub at: Option<String>,
+    /// Index of the collision body involved, when one is.
+    pub body: Option<usize>,
+}
+
+impl std::fmt::Display for TargetFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.why)?;
+        if let Some(at) = &self.at {
+            write!(f, " (at {at})")?;
+        }
+        Ok(())
+    }
+}
+
 fn why_unreachable(
     solver: &CellIk,
     cell: &Cell,
     pose: &crate::math::Iso3,
     reference: &Joints,
     scratch: &mut Scratch,
-) -> (String, Margins, Option<usize>) {
+) -> (Unusable, Margins, Option<usize>) {
     let sols = solver.solve(pose, reference[5]);
     if let Some(u) = sols.unreachable {
         let shoulder = cell.robot.world_from_base * Point3::from(cell.robot.shoulder_base_m());
-        let d = (pose.translation.vector - shoulder.coords).norm();
-        let reach = max_reach_m(&cell.robot, &cell.tool.flange_from_tcp);
-        let arm_m = cell.robot.arm_reach_m();
-        let cause = match u.cause {
-            crate::kinematics::UnreachableCause::BeyondArmReach => "beyond the arm's reach",
-            crate::kinematics::UnreachableCause::InsideArmReach => "too close to the shoulder",
-            crate::kinematics::UnreachableCause::InsideShoulderCylinder => {
-                "inside the shoulder cylinder"
-            }
-        };
         return (
-            format!(
-                "unreachable: the TCP is {d:.2} m from the shoulder (the TCP's reach in any orientation is {reach:.2} m); in this orientation the wrist is {cause}: out by {:.3} m (arm |a2| + |a3| = {arm_m:.3} m)",
-                u.by_m
-            ),
+            Unusable::OutOfReach {
+                tcp_from_shoulder_m: (pose.translation.vector - shoulder.coords).norm(),
+                reach_m: max_reach_m(&cell.robot, &cell.tool.flange_from_tcp),
+                cause: u.cause,
+                by_m: u.by_m,
+                arm_m: cell.robot.arm_reach_m(),
+            },
             Margins::unreachable(u.by_m),
             None,
         );
@@ -109,17 +208,16 @@ fn why_unreachable(
     let cands = solver.nearest_per_branch(&sols, reference);
     if cands.is_empty() {
         return (
-            format!(
-                "unreachable within the joint limits ({} IK solutions, all outside)",
-                sols.len()
-            ),
+            Unusable::OutsideLimits {
+                solutions: sols.len(),
+            },
             Margins::default(),
             None,
         );
     }
     // Every candidate collides: describe the nearest one's first contact.
     let rep = solver.col().report(&cands[0].q, scratch);
-    let (what, body) = match rep.cell_contacts.first() {
+    let (nearest, body) = match rep.cell_contacts.first() {
         Some(c) => (solver.col().describe(c), Some(c.body)),
         None => (
             rep.self_contacts
@@ -130,10 +228,10 @@ fn why_unreachable(
     };
     let margins = Margins::at(cell, solver.col(), &cands[0].q, scratch);
     (
-        format!(
-            "blocked: every IK solution collides ({} solutions; nearest: {what})",
-            cands.len()
-        ),
+        Unusable::Blocked {
+            solutions: cands.len(),
+            nearest,
+        },
         margins,
         body,
     )
@@ -149,18 +247,16 @@ fn planned(plan: &CycleConfigs, kind: TargetKind) -> Option<Config> {
     }
 }
 
-fn eval_target(
+/// The computed part of a target's check: its row (margins worst over the samples) and
+/// its first failing pose, if any.
+fn check_target(
     solver: &CellIk,
     plan: &CycleConfigs,
     t: &Target,
     scratch: &mut Scratch,
-) -> (TargetRow, Vec<Finding>) {
+) -> (TargetRow, Option<TargetFailure>) {
     let cell = solver.cell();
     let col = solver.col();
-    let fixture_of = |body: Option<usize>| {
-        body.and_then(|b| Fixture::of_body(cell, &col.bodies()[b].kind))
-            .or(t.fixture)
-    };
     let mut row = TargetRow {
         id: t.id.clone(),
         label: t.label.clone(),
@@ -172,48 +268,53 @@ fn eval_target(
         q_rad: None,
         margins: Margins::default(),
     };
-    let mut first_failure: Option<(String, Option<usize>)> = None;
+    let mut failure: Option<TargetFailure> = None;
     let mut margins: Option<Margins> = None;
+    let keep = |m: Margins, margins: &mut Option<Margins>| match margins {
+        Some(w) => w.keep_worst(&m),
+        None => *margins = Some(m),
+    };
     if t.kind == TargetKind::Home {
         let q = cell.targets.home;
-        let m = Margins::at(cell, col, &q, scratch);
         row.q_rad = Some(q);
-        if !cell.robot.limits.contains(&q) {
+        let why = if !cell.robot.limits.contains(&q) {
             let (s, j) = cell.robot.limits.slack_rad(&q);
-            first_failure = Some((
-                format!(
-                    "joint {} is {:.1}° outside its limits",
-                    j + 1,
-                    -s.to_degrees()
-                ),
+            Some((
+                Unusable::HomeOutsideLimits {
+                    joint: j + 1,
+                    by_rad: -s,
+                },
                 None,
-            ));
+            ))
         } else if !solver.free(&q, scratch) {
             let rep = col.report(&q, scratch);
             let c = rep.cell_contacts.first();
-            first_failure = Some((
-                format!(
-                    "the home configuration collides: {}",
-                    c.map_or_else(
-                        || rep
-                            .self_contacts
-                            .first()
-                            .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b)),
-                        |c| col.describe(c)
-                    )
-                ),
-                c.map(|c| c.body),
-            ));
-        }
-        margins = Some(m);
-        if first_failure.is_some() {
+            let contact = c.map_or_else(
+                || {
+                    rep.self_contacts
+                        .first()
+                        .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b))
+                },
+                |c| col.describe(c),
+            );
+            Some((Unusable::HomeCollides { contact }, c.map(|c| c.body)))
+        } else {
+            None
+        };
+        margins = Some(Margins::at(cell, col, &q, scratch));
+        if let Some((why, body)) = why {
             row.unreachable_samples = 1;
+            failure = Some(TargetFailure {
+                why,
+                at: None,
+                body,
+            });
         }
     } else {
         let nominal = planned(plan, t.kind);
         let reference = nominal.map_or(cell.targets.home, |c| c.q);
         let branch = nominal.and_then(|c| c.branch).or(plan.branch);
-        row.branch = nominal.and_then(|c| c.branch).map(|b| b.label().into());
+        row.branch = nominal.and_then(|c| c.branch);
         row.q_rad = nominal.map(|c| c.q);
         for (k, sample) in t.samples.iter().enumerate() {
             let found = if k == 0 && nominal.is_some() {
@@ -225,34 +326,42 @@ fn eval_target(
                     .find_map(|pose| solver.feasible_near(pose, &reference, branch, true, scratch))
             };
             match found {
-                Some(c) => {
-                    let m = Margins::at(cell, col, &c.q, scratch);
-                    match &mut margins {
-                        Some(w) => w.keep_worst(&m),
-                        None => margins = Some(m),
-                    }
-                }
+                Some(c) => keep(Margins::at(cell, col, &c.q, scratch), &mut margins),
                 None => {
                     row.unreachable_samples += 1;
                     let (why, m, body) =
                         why_unreachable(solver, cell, &sample.alternatives[0], &reference, scratch);
-                    match &mut margins {
-                        Some(w) => w.keep_worst(&m),
-                        None => margins = Some(m),
-                    }
-                    if first_failure.is_none() {
-                        let at = if t.samples.len() > 1 {
-                            format!(" (at {})", sample.label)
-                        } else {
-                            String::new()
-                        };
-                        first_failure = Some((format!("{why}{at}"), body));
+                    keep(m, &mut margins);
+                    if failure.is_none() {
+                        failure = Some(TargetFailure {
+                            why,
+                            at: (t.samples.len() > 1).then(|| sample.label.clone()),
+                            body,
+                        });
                     }
                 }
             }
         }
     }
     row.margins = margins.unwrap_or_default();
+    row.reachable = failure.is_none();
+    (row, failure)
+}
+
+/// The wording part: the reach and margins findings of a checked target, and the row's
+/// outcome from them.
+fn target_findings(
+    solver: &CellIk,
+    t: &Target,
+    row: &mut TargetRow,
+    failure: Option<&TargetFailure>,
+) -> Vec<Finding> {
+    let cell = solver.cell();
+    let col = solver.col();
+    let fixture_of = |body: Option<usize>| {
+        body.and_then(|b| Fixture::of_body(cell, &col.bodies()[b].kind))
+            .or(t.fixture)
+    };
     let mut findings = Vec::new();
     let what = match t.kind {
         TargetKind::Home => "home configuration",
@@ -265,9 +374,8 @@ fn eval_target(
         TargetKind::Drop(i) | TargetKind::DropApproach(i) => format!("bin '{}': ", cell.bins[i].id),
         _ => String::new(),
     };
-    match &first_failure {
-        Some((why, body)) => {
-            row.reachable = false;
+    match failure {
+        Some(fail) => {
             let count = if t.samples.len() > 1 {
                 format!(
                     " ({} of {} poses of the pick region fail)",
@@ -282,10 +390,10 @@ fn eval_target(
                     CheckKind::Reach,
                     &t.id,
                     Outcome::Fail,
-                    format!("{owner}{what} {why}{count}"),
+                    format!("{owner}{what} {fail}{count}"),
                 )
-                .binding(why.clone())
-                .fixture(fixture_of(*body)),
+                .binding(fail.to_string())
+                .fixture(fixture_of(fail.body)),
             );
         }
         None => findings.push(Finding::new(
@@ -295,7 +403,6 @@ fn eval_target(
             format!(
                 "{owner}{what} reachable{}{}",
                 row.branch
-                    .as_ref()
                     .map_or(String::new(), |b| format!(" on branch {b}")),
                 if t.samples.len() > 1 {
                     format!(" at all {} poses of the pick region", t.samples.len())
@@ -315,19 +422,20 @@ fn eval_target(
                 format!("{owner}{what}: every margin meets its threshold"),
             ));
         } else {
-            let body = if v.iter().any(|s| s.starts_with("clearance")) {
+            let body = if v.iter().any(|x| x.kind == MarginKind::Clearance) {
                 row.margins.clearance_body
             } else {
                 None
             };
+            let words: Vec<String> = v.iter().map(ToString::to_string).collect();
             findings.push(
                 Finding::new(
                     CheckKind::Margins,
                     &t.id,
                     Outcome::Fail,
-                    format!("{owner}{what}: {}", v.join("; ")),
+                    format!("{owner}{what}: {}", words.join("; ")),
                 )
-                .binding(v[0].clone())
+                .binding(words[0].clone())
                 .fixture(fixture_of(body)),
             );
         }
@@ -342,13 +450,24 @@ fn eval_target(
     row.outcome = findings
         .iter()
         .fold(Outcome::Pass, |o, f| o.worst(f.outcome));
+    findings
+}
+
+fn eval_target(
+    solver: &CellIk,
+    plan: &CycleConfigs,
+    t: &Target,
+    scratch: &mut Scratch,
+) -> (TargetRow, Vec<Finding>) {
+    let (mut row, failure) = check_target(solver, plan, t, scratch);
+    let findings = target_findings(solver, t, &mut row, failure.as_ref());
     (row, findings)
 }
 
 fn branch_finding(cell: &Cell, plan: &CycleConfigs, seeds: &[SeedResult]) -> Finding {
-    let mut seed_branches: Vec<(String, String)> = seeds
+    let mut seed_branches: Vec<(String, Branch)> = seeds
         .iter()
-        .filter_map(|s| s.landed_branch.clone().map(|b| (s.name.clone(), b)))
+        .filter_map(|s| s.landed_branch.map(|b| (s.name.clone(), b)))
         .collect();
     seed_branches.dedup();
     if let Some((_, b0)) = seed_branches.first()
@@ -459,7 +578,7 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
     let _ = shared;
     let cycle = CyclePlan::for_cell(&solver, &mut scratch);
     let plan = &cycle.configs;
-    ev.branch = plan.branch.map(|b| b.label().into());
+    ev.branch = plan.branch;
     ev.branch_reason.clone_from(&plan.reason);
     for t in &targets {
         let (row, f) = eval_target(&solver, plan, t, &mut scratch);

@@ -52,6 +52,85 @@ pub struct Margins {
     pub singularity_binding: Option<String>,
 }
 
+/// Which margin a [`Violation`] is of.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum MarginKind {
+    /// `reach_slack_m` against `thresholds.reach_slack_m` (m).
+    ReachSlack,
+    /// `joint_slack_rad` against `thresholds.joint_slack_rad` (rad).
+    JointSlack,
+    /// `clearance_m` against `thresholds.clearance_m` (m).
+    Clearance,
+    /// `self_clearance_m` against `thresholds.self_clearance_m` (m).
+    SelfClearance,
+    /// `manipulability` against `thresholds.manipulability_min`.
+    Manipulability,
+    /// `singularity` against `thresholds.singularity_min`.
+    Singularity,
+}
+
+impl MarginKind {
+    /// The words for the margin.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::ReachSlack => "reach slack",
+            Self::JointSlack => "joint-limit slack",
+            Self::Clearance => "clearance",
+            Self::SelfClearance => "self-clearance",
+            Self::Manipulability => "manipulability",
+            Self::Singularity => "distance to the singularity",
+        }
+    }
+
+    /// The JSON name of the margin in [`Margins`] (and of its [`MARGIN_KEYS`] entry).
+    pub fn key(self) -> &'static str {
+        match self {
+            Self::ReachSlack => "reach_slack_m",
+            Self::JointSlack => "joint_slack_rad",
+            Self::Clearance => "clearance_m",
+            Self::SelfClearance => "self_clearance_m",
+            Self::Manipulability => "manipulability",
+            Self::Singularity => "singularity",
+        }
+    }
+}
+
+/// A margin below its threshold: the values (SI) and what it is about; the words come
+/// from `Display` at the edge (`clearance 0.004 m < 0.010 m (wrist 3 hits …)`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Violation {
+    /// Which margin.
+    pub kind: MarginKind,
+    /// Its value (m, rad or unitless, as the margin).
+    pub value: f64,
+    /// The threshold it is below (same unit).
+    pub limit: f64,
+    /// What binds: the joint (`joint 3`), the pair of bodies, or the singularity.
+    pub subject: Option<String>,
+}
+
+impl std::fmt::Display for Violation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (value, limit, unit) = match self.kind {
+            MarginKind::JointSlack => (self.value.to_degrees(), self.limit.to_degrees(), "°"),
+            MarginKind::ReachSlack | MarginKind::Clearance | MarginKind::SelfClearance => {
+                (self.value, self.limit, " m")
+            }
+            MarginKind::Manipulability | MarginKind::Singularity => (self.value, self.limit, ""),
+        };
+        write!(
+            f,
+            "{} {value:.3}{unit} < {limit:.3}{unit}",
+            self.kind.label()
+        )?;
+        if let Some(s) = &self.subject {
+            write!(f, " ({s})")?;
+        }
+        Ok(())
+    }
+}
+
 /// The margin names, in table order, with their units: what `--baseline` compares.
 pub const MARGIN_KEYS: [(&str, &str); 7] = [
     ("reach_slack_m", "m"),
@@ -176,71 +255,104 @@ impl Margins {
         }
     }
 
-    /// Every margin below its threshold, in words: `clearance 0.004 m < 0.010 m (wrist 3
-    /// hits …)`.
-    pub fn violations(&self, t: &Thresholds) -> Vec<String> {
-        let mut out = Vec::new();
-        let mut check = |v: Option<f64>, min: f64, what: &str, unit: &str, why: String| {
-            if let Some(v) = v
-                && v < min
-            {
-                let (v, min) = if unit == "°" {
-                    (v.to_degrees(), min.to_degrees())
-                } else {
-                    (v, min)
-                };
-                out.push(format!("{what} {v:.3}{unit} < {min:.3}{unit}{why}"));
-            }
+    /// Every margin below its threshold, as values (see [`Violation`] for the words).
+    pub fn violations(&self, t: &Thresholds) -> Vec<Violation> {
+        let candidates = [
+            (
+                MarginKind::ReachSlack,
+                self.reach_slack_m,
+                t.reach_slack_m,
+                None,
+            ),
+            (
+                MarginKind::JointSlack,
+                self.joint_slack_rad,
+                t.joint_slack_rad,
+                self.joint_slack_joint.map(|j| format!("joint {j}")),
+            ),
+            (
+                MarginKind::Clearance,
+                self.clearance_m,
+                t.clearance_m,
+                self.clearance_pair.clone(),
+            ),
+            (
+                MarginKind::SelfClearance,
+                self.self_clearance_m,
+                t.self_clearance_m,
+                self.self_clearance_pair.clone(),
+            ),
+            (
+                MarginKind::Manipulability,
+                self.manipulability,
+                t.manipulability_min,
+                None,
+            ),
+            (
+                MarginKind::Singularity,
+                self.singularity,
+                t.singularity_min,
+                self.singularity_binding.clone(),
+            ),
+        ];
+        candidates
+            .into_iter()
+            .filter_map(|(kind, value, limit, subject)| {
+                let value = value?;
+                (value < limit).then_some(Violation {
+                    kind,
+                    value,
+                    limit,
+                    subject,
+                })
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The violations of a margin set are values (kind, value, limit, subject); the words
+    /// are made only by `Display`, and a margin at or above its threshold is no violation.
+    #[test]
+    fn violations_are_values_worded_at_the_edge() {
+        let t = crate::spec::default_cell().thresholds;
+        let m = Margins {
+            reach_slack_m: Some(t.reach_slack_m),
+            joint_slack_rad: Some(0.5 * t.joint_slack_rad),
+            joint_slack_joint: Some(3),
+            clearance_m: Some(0.004),
+            clearance_pair: Some("wrist 3 hits bin 'red'".into()),
+            self_clearance_m: None,
+            manipulability: Some(1.0),
+            singularity: Some(1.0),
+            ..Margins::default()
         };
-        check(
-            self.reach_slack_m,
-            t.reach_slack_m,
-            "reach slack",
-            " m",
-            String::new(),
+        let v = m.violations(&t);
+        let kinds: Vec<MarginKind> = v.iter().map(|x| x.kind).collect();
+        assert_eq!(kinds, [MarginKind::JointSlack, MarginKind::Clearance]);
+        assert_eq!(v[0].value, 0.5 * t.joint_slack_rad);
+        assert_eq!(v[0].limit, t.joint_slack_rad);
+        assert_eq!(v[0].subject.as_deref(), Some("joint 3"));
+        assert_eq!(v[1].value, 0.004);
+        assert_eq!(v[1].limit, t.clearance_m);
+        assert_eq!(
+            v[1].to_string(),
+            format!(
+                "clearance 0.004 m < {:.3} m (wrist 3 hits bin 'red')",
+                t.clearance_m
+            )
         );
-        check(
-            self.joint_slack_rad,
-            t.joint_slack_rad,
-            "joint-limit slack",
-            "°",
-            self.joint_slack_joint
-                .map_or(String::new(), |j| format!(" (joint {j})")),
+        assert_eq!(
+            v[0].to_string(),
+            format!(
+                "joint-limit slack {:.3}° < {:.3}° (joint 3)",
+                (0.5 * t.joint_slack_rad).to_degrees(),
+                t.joint_slack_rad.to_degrees()
+            )
         );
-        check(
-            self.clearance_m,
-            t.clearance_m,
-            "clearance",
-            " m",
-            self.clearance_pair
-                .as_ref()
-                .map_or(String::new(), |p| format!(" ({p})")),
-        );
-        check(
-            self.self_clearance_m,
-            t.self_clearance_m,
-            "self-clearance",
-            " m",
-            self.self_clearance_pair
-                .as_ref()
-                .map_or(String::new(), |p| format!(" ({p})")),
-        );
-        check(
-            self.manipulability,
-            t.manipulability_min,
-            "manipulability",
-            "",
-            String::new(),
-        );
-        check(
-            self.singularity,
-            t.singularity_min,
-            "distance to the singularity",
-            "",
-            self.singularity_binding
-                .as_ref()
-                .map_or(String::new(), |b| format!(" ({b})")),
-        );
-        out
+        assert!(Margins::default().violations(&t).is_empty());
     }
 }

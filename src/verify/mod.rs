@@ -104,9 +104,9 @@ pub use evaluate::{Evaluation, RECONFIG_MAX_RAD, TargetRow, evaluate};
 pub use finding::{CheckKind, Finding, Outcome};
 pub use fix::{MAX_OFFSET_M, suggest_fix};
 pub use fixture::{Fixture, describe_offset};
-pub use margins::{MARGIN_KEYS, Margins};
+pub use margins::{MARGIN_KEYS, MarginKind, Margins, Violation};
 pub use motion::{CycleTime, MoveCheck};
-pub use report::{CellReport, SCHEMA, Section, VerifyReport};
+pub use report::{CellReport, RunOutcome, SCHEMA, Section, VerifyReport};
 pub use seeds::{SeedResult, check_seeds};
 pub use simulation::{SimSetting, SimSummary, certify};
 pub use targets::{PICK_ALONG_TOL_M, PoseSample, Target, TargetKind, cell_targets, rg2_yaws_rad};
@@ -165,7 +165,7 @@ pub fn verify_cell(
         outcome: findings
             .iter()
             .fold(Outcome::Pass, |o, f| o.worst(f.outcome)),
-        gripper: cell.tool.gripper.kind.name().into(),
+        gripper: cell.tool.gripper.kind,
         thresholds: t.clone(),
         branch: ev.branch,
         branch_reason: ev.branch_reason,

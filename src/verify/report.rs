@@ -10,6 +10,8 @@ use super::motion::{CycleTime, MoveCheck};
 use super::seeds::SeedResult;
 use super::simulation::SimSummary;
 use super::{Finding, Outcome};
+use crate::kinematics::Branch;
+use crate::model::GripperKind;
 
 /// The report of one cell.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -21,11 +23,11 @@ pub struct CellReport {
     /// Worst finding.
     pub outcome: Outcome,
     /// The gripper.
-    pub gripper: String,
+    pub gripper: GripperKind,
     /// The thresholds the margins were held to (SI), as the cell gives them.
     pub thresholds: crate::model::Thresholds,
     /// The cycle's IK branch, when one serves every target.
-    pub branch: Option<String>,
+    pub branch: Option<Branch>,
     /// Why that branch.
     pub branch_reason: String,
     /// Lever arms of the path-check bound (m), joints 1–6.
@@ -60,8 +62,8 @@ pub enum Section {
     Error {
         /// The file.
         source: String,
-        /// Always `error`.
-        outcome: String,
+        /// Always [`RunOutcome::Error`].
+        outcome: RunOutcome,
         /// The error with its chain.
         error: String,
     },
@@ -72,10 +74,34 @@ pub enum Section {
 pub struct VerifyReport {
     /// Schema id: [`SCHEMA`].
     pub schema: String,
-    /// `pass`, `fail` or `error` (the worst section).
-    pub outcome: String,
+    /// The worst section.
+    pub outcome: RunOutcome,
     /// Sections in argument order.
     pub cells: Vec<Section>,
+}
+
+/// The outcome of a whole run, or of a cell file that could not be verified: the exit
+/// code 0, 1 or 2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunOutcome {
+    /// Every check passed (exit 0).
+    Pass,
+    /// A check failed (exit 1).
+    Fail,
+    /// A cell file is invalid input (exit 2).
+    Error,
+}
+
+impl RunOutcome {
+    /// The run's outcome from its exit code (0, 1, anything else).
+    pub fn from_exit_code(code: u8) -> Self {
+        match code {
+            0 => Self::Pass,
+            1 => Self::Fail,
+            _ => Self::Error,
+        }
+    }
 }
 
 /// The JSON schema id.
@@ -110,7 +136,7 @@ impl CellReport {
                 "  {:<4}  {:<22} {:<6} {:>9} {:>12} {:>9} {:>9} {:>7} {:>12}\n",
                 r.outcome.label(),
                 r.label,
-                r.branch.as_deref().unwrap_or("—"),
+                r.branch.map_or("—", Branch::label),
                 f_opt(m.reach_slack_m, 1.0, 3),
                 format!(
                     "{} ({})",

@@ -38,9 +38,9 @@ pub struct SeedResult {
     /// Where it stopped (rad).
     pub q_rad: Joints,
     /// The branch it landed on, when it converged onto an analytic solution.
-    pub landed_branch: Option<String>,
+    pub landed_branch: Option<Branch>,
     /// The branch of the analytic solution nearest to the seed.
-    pub nearest_branch: Option<String>,
+    pub nearest_branch: Option<Branch>,
     /// That solution (rad), the seed to use instead.
     pub nearest_q_rad: Option<Joints>,
     /// Whether the result is inside the joint limits.
@@ -97,8 +97,8 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
             pos_err_m: res.pos_err_m,
             rot_err_rad: res.rot_err_rad,
             q_rad: res.q,
-            landed_branch: landed.map(|b| b.label().into()),
-            nearest_branch: near.map(|n| n.branch.label().into()),
+            landed_branch: landed,
+            nearest_branch: near.map(|n| n.branch),
             nearest_q_rad: near.map(|n| n.q),
             within_limits: within,
         };
@@ -144,14 +144,14 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
                 Outcome::Fail,
                 format!(
                     "seed '{name}' converges to the wrong branch: BFGS lands on {}, but the analytic solution nearest to the seed is on {}{instead}",
-                    r.landed_branch.as_deref().unwrap_or("?"),
-                    r.nearest_branch.as_deref().unwrap_or("?"),
+                    r.landed_branch.map_or("?", Branch::label),
+                    r.nearest_branch.map_or("?", Branch::label),
                 ),
             )
             .binding(format!(
                 "branch {} instead of {}",
-                r.landed_branch.as_deref().unwrap_or("?"),
-                r.nearest_branch.as_deref().unwrap_or("?")
+                r.landed_branch.map_or("?", Branch::label),
+                r.nearest_branch.map_or("?", Branch::label)
             ))
         } else {
             Finding::new(
@@ -161,22 +161,20 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
                 format!(
                     "seed '{name}' converges in {} iterations onto branch {}, the branch of the nearest analytic solution",
                     r.iterations,
-                    r.landed_branch.as_deref().unwrap_or("(unclassified)")
+                    r.landed_branch.map_or("(unclassified)", Branch::label)
                 ),
             )
         };
         findings.push(f);
         results.push(r);
     }
-    let ok: Vec<Option<String>> = results
+    let ok: Vec<Option<Branch>> = results
         .iter()
         .filter(|r| r.converged && r.within_limits)
-        .map(|r| r.landed_branch.clone())
+        .map(|r| r.landed_branch)
         .collect();
     let shared = if !ok.is_empty() && ok.len() == results.len() && ok.iter().all(|b| *b == ok[0]) {
         ok[0]
-            .as_deref()
-            .and_then(|l| Branch::ALL.into_iter().find(|b| b.label() == l))
     } else {
         None
     };
