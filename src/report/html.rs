@@ -158,10 +158,10 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras) {
         html_escape(&r.source),
         outcome_class(r.outcome),
         r.outcome.label(),
-        html_escape(&r.gripper),
+        html_escape(r.gripper.name()),
         r.findings.len(),
         fails,
-        html_escape(r.branch.as_deref().unwrap_or("none")),
+        html_escape(r.branch.map_or("none", |b| b.label())),
         html_escape(&r.branch_reason),
     );
     if let Some(href) = &extra.gltf_href {
@@ -287,7 +287,7 @@ fn margins_table(h: &mut String, r: &CellReport) {
             outcome_class(row.outcome),
             row.outcome.label(),
             html_escape(&row.label),
-            html_escape(row.branch.as_deref().unwrap_or("—")),
+            html_escape(row.branch.map_or("—", |b| b.label())),
             num_cell(m.reach_slack_m, 1.0, 3, Some(t.reach_slack_m), ""),
             num_cell(
                 m.joint_slack_rad,

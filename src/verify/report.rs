@@ -94,6 +94,15 @@ pub enum RunOutcome {
 }
 
 impl RunOutcome {
+    /// The JSON name: `pass`, `fail`, `error`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Pass => "pass",
+            Self::Fail => "fail",
+            Self::Error => "error",
+        }
+    }
+
     /// The run's outcome from its exit code (0, 1, anything else).
     pub fn from_exit_code(code: u8) -> Self {
         match code {
