@@ -837,3 +837,45 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
     }
     Ok(ev)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The red bin of tests/data/verify/bin_out_of_reach.toml is out of reach: the check
+    /// gives the values (how far, why), the finding the words built from them.
+    #[test]
+    fn an_unreachable_bin_is_a_typed_failure_worded_at_the_edge() {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/data/verify/bin_out_of_reach.toml");
+        let cell = crate::spec::load_cell_file(&path).unwrap();
+        let solver = CellIk::new(&cell).unwrap();
+        let mut scratch = Scratch::default();
+        let cycle = CyclePlan::for_cell(&solver, &mut scratch);
+        let red_drop = cell_targets(&cell)
+            .into_iter()
+            .find(|t| t.id == "bin:red/drop")
+            .unwrap();
+        let (mut row, failure) = check_target(&solver, &cycle.configs, &red_drop, &mut scratch);
+        let failure = failure.expect("the red bin is out of reach");
+        let Unusable::OutOfReach {
+            by_m, cause, arm_m, ..
+        } = failure.why
+        else {
+            panic!("{failure:?}");
+        };
+        assert_eq!(cause, crate::kinematics::UnreachableCause::BeyondArmReach);
+        assert!((by_m - 0.547).abs() < 5e-4, "{by_m}");
+        assert!((arm_m - cell.robot.arm_reach_m()).abs() < 1e-12);
+        assert!(!row.reachable);
+        assert_eq!(row.margins.reach_slack_m, Some(-by_m));
+        let findings = target_findings(&solver, &red_drop, &mut row, Some(&failure));
+        assert_eq!(findings[0].outcome, Outcome::Fail);
+        assert_eq!(
+            findings[0].binding.as_deref(),
+            Some(failure.to_string().as_str())
+        );
+        assert!(findings[0].message.contains(&format!("out by {by_m:.3} m")));
+        assert_eq!(row.outcome, Outcome::Fail);
+    }
+}
