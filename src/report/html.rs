@@ -158,10 +158,10 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras) {
         html_escape(&r.source),
         outcome_class(r.outcome),
         r.outcome.label(),
-        html_escape(&r.gripper),
+        html_escape(r.gripper.name()),
         r.findings.len(),
         fails,
-        html_escape(r.branch.as_deref().unwrap_or("none")),
+        html_escape(r.branch.map_or("none", |b| b.label())),
         html_escape(&r.branch_reason),
     );
     if let Some(href) = &extra.gltf_href {
@@ -287,7 +287,7 @@ fn margins_table(h: &mut String, r: &CellReport) {
             outcome_class(row.outcome),
             row.outcome.label(),
             html_escape(&row.label),
-            html_escape(row.branch.as_deref().unwrap_or("—")),
+            html_escape(row.branch.map_or("—", |b| b.label())),
             num_cell(m.reach_slack_m, 1.0, 3, Some(t.reach_slack_m), ""),
             num_cell(
                 m.joint_slack_rad,
@@ -348,7 +348,7 @@ fn bar_svg(
     unit: &str,
     marker: Option<(f64, String)>,
 ) -> String {
-    let (w, row_h, left, top) = (520.0f64, 26.0f64, 130.0f64, 10.0f64);
+    let (w, row_h, left, top) = (600.0f64, 26.0f64, 130.0f64, 10.0f64);
     let right = 20.0;
     let legend_h = 24.0;
     let h = top + row_h * rows.len().max(1) as f64 + 30.0 + legend_h;
@@ -396,14 +396,17 @@ fn bar_svg(
         "<line x1=\"{left}\" y1=\"{axis_y}\" x2=\"{:.1}\" y2=\"{axis_y}\" stroke=\"#444\"/>",
         w - right
     );
+    // Tick labels with enough decimals for three significant digits of the largest.
+    let decimals = (2.0 - (vmax / 1.1).log10().floor()).clamp(0.0, 5.0) as usize;
     for k in 0..=4 {
         let v = vmax / 1.1 * k as f64 / 4.0;
         let _ = write!(
             s,
-            "<line x1=\"{0:.1}\" y1=\"{axis_y}\" x2=\"{0:.1}\" y2=\"{1:.1}\" stroke=\"#444\"/><text x=\"{0:.1}\" y=\"{2:.1}\" text-anchor=\"middle\">{v:.2}</text>",
+            "<line x1=\"{0:.1}\" y1=\"{axis_y}\" x2=\"{0:.1}\" y2=\"{1:.1}\" stroke=\"#444\"/><text x=\"{0:.1}\" y=\"{2:.1}\" text-anchor=\"middle\">{v:.3$}</text>",
             x(v),
             axis_y + 4.0,
-            axis_y + 17.0
+            axis_y + 17.0,
+            decimals
         );
     }
     let _ = write!(
@@ -429,8 +432,11 @@ fn bar_svg(
             html_escape(label)
         );
     }
-    // Legend below the axis, outside the data.
-    let mut lx = left + 240.0;
+    // Legend below the axis, outside the data, after the marker's label.
+    let mut lx = left
+        + marker
+            .as_ref()
+            .map_or(0.0, |(_, l)| 46.0 + 7.0 * l.chars().count() as f64);
     for (name, colour) in legend {
         let _ = write!(
             s,
