@@ -37,8 +37,16 @@ fn robot_on_a_plate_passes_with_joint_3_on_the_near_side() {
         .iter()
         .filter(|f| f.check == CheckKind::Motion)
         .collect();
-    assert_eq!(motion.len(), 9);
+    assert_eq!(ev.moves.len(), 9);
+    // Plus, per bin, the two blends through the pick approach (lift into transfer,
+    // return into descent), each certified on its timed trajectory.
+    assert_eq!(motion.len(), 9 + 2 * 3);
+    assert_eq!(
+        motion.iter().filter(|f| f.message.starts_with("blend ")).count(),
+        6
+    );
     assert!(motion.iter().all(|f| f.outcome == Outcome::Pass));
+    assert!(ev.cycles.iter().all(|c| c.blended && c.cycle_s < c.stop_and_go_s));
 }
 
 /// The throughput bound is the lower of the arm's and the producer's: a producer at

@@ -192,8 +192,16 @@ fn verify_json_has_every_margin_of_every_target() {
         .map(|c| c["cycle_s"].as_f64().unwrap())
         .sum::<f64>()
         / cycles.len() as f64;
-    assert!((bound - 60.0 / mean_s).abs() < 1e-9);
+    let arm = c["arm_bound_per_min"].as_f64().unwrap();
+    let producer = c["producer_rate_per_min"].as_f64().unwrap();
+    assert!((arm - 60.0 / mean_s).abs() < 1e-9);
+    assert_eq!(bound, arm.min(producer));
     assert!(bound >= 10.0, "{bound}");
+    // Blended through the pick approach: faster than stopping there.
+    for c in cycles {
+        assert_eq!(c["blended"], true, "{c}");
+        assert!(c["cycle_s"].as_f64().unwrap() < c["stop_and_go_s"].as_f64().unwrap());
+    }
     // A broken cell keeps every key, null where not computed.
     let v = json(&[
         "verify",

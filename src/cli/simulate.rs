@@ -183,6 +183,7 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
                 seed: *seed,
                 yaw_error_rad: args.yaw_error_deg.to_radians(),
                 keep_frames: args.frames.is_some(),
+                ..SimOptions::for_cell(&cell)
             };
             let mut perception = match sim::default_perception(&cell) {
                 Ok(p) => p,

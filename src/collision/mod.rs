@@ -28,4 +28,5 @@ pub use model::{AlongNeed, CollisionModel, PathMemo, Scratch};
 pub use report::{CellPair, CollisionReport, LinkPair};
 pub use robot_links::{
     BASE_LIFT_M, LinkId, LinkPrimitive, N_LINKS, RobotLink, TIP_RADIUS_M, adjacent, robot_links,
+    robot_links_carrying,
 };

@@ -95,6 +95,13 @@ impl CollisionModel {
         Self::from_parts(&cell.robot, links, cell_bodies(cell)?)
     }
 
+    /// The model of a cell whose tool carries a part of `length_m` × `radius_m`
+    /// beyond the TCP ([`super::robot_links_carrying`]): for the moves that carry it.
+    pub fn carrying(cell: &Cell, length_m: f64, radius_m: f64) -> Result<Self, CollisionError> {
+        let links = super::robot_links_carrying(&cell.robot, &cell.tool, length_m, radius_m)?;
+        Self::from_parts(&cell.robot, links, cell_bodies(cell)?)
+    }
+
     /// Builds a model from robot links and an explicit list of bodies.
     pub fn from_parts(
         robot: &RobotModel,

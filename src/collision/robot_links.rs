@@ -325,6 +325,39 @@ pub fn robot_links(
     ])
 }
 
+/// The links of [`robot_links`] with a carried part: the TCP tip replaced by a cylinder
+/// on the flange axis from the gripper body's end (or the TCP, if nearer) to
+/// `length_m` beyond the TCP, of radius `radius_m` plus the TCP's distance from the
+/// flange axis (so it covers the part wherever the TCP sits) and at least the tip's
+/// radius. A cube of side `s` held at its top face's centre, at any yaw, lies within
+/// `length_m = s`, `radius_m = s/√2`.
+pub fn robot_links_carrying(
+    model: &RobotModel,
+    tool: &Tool,
+    length_m: f64,
+    radius_m: f64,
+) -> Result<[RobotLink; N_LINKS], CollisionError> {
+    let mut links = robot_links(model, tool)?;
+    positive("carried part", "length", length_m)?;
+    positive("carried part", "radius", radius_m)?;
+    let tcp = tool.flange_from_tcp.translation.vector;
+    let l_grip = tool.gripper.body_length_m;
+    let z0_m = l_grip.min(tcp.z.max(0.0));
+    let z1_m = tcp.z + length_m;
+    let r = (radius_m + tcp.x.hypot(tcp.y)).max(TIP_RADIUS_M);
+    links[N_LINKS - 1] = RobotLink {
+        id: LinkId::Tip,
+        primitive: LinkPrimitive::Cylinder {
+            z0_m,
+            z1_m,
+            radius_m: r,
+        },
+        shape: SharedShape::cylinder(0.5 * (z1_m - z0_m), r),
+        frame_from_shape: frame_from_z_cylinder(z0_m, z1_m),
+    };
+    Ok(links)
+}
+
 /// Pose of a parry cylinder (axis = local y, centred) that runs along a frame's z from
 /// `z0_m` to `z1_m`.
 pub(crate) fn frame_from_z_cylinder(z0_m: f64, z1_m: f64) -> Iso3 {

@@ -23,16 +23,36 @@
 //!
 //! A move and its reverse share their geometry: the reverse of a planned path is the
 //! same path backwards, so each pair is planned once.
+//!
+//! ## Blends through the pick approach
+//! The cycle stops at the pick approach twice: after the lift (pick → pick approach →
+//! drop) and before the descent (drop → pick approach → pick). Where both moves of
+//! such a pair are direct and certified, [`CyclePlan::new`] also builds the pair as one
+//! trajectory that passes the pick approach without stopping
+//! ([`PathTrajectory::overlapped`]: the second move starts before the first has ended,
+//! within every joint's speed, acceleration and jerk limit) and certifies that timed
+//! trajectory itself ([`certify_timed`](super::path::certify_timed): samples in time,
+//! the lever-arm step bound, the cell's clearances). The carrying blend (pick → drop)
+//! is certified with the carried cube on the tool ([`CollisionModel::carrying`]: a
+//! cylinder of the cube's side beyond the TCP and its half-diagonal in radius, less
+//! the bottom [`carried_bottom_m`] it rests on the belt with at the pick). The overlap is at
+//! most [`PICK_SIDE_OVERLAP`] of the vertical pick move, so the arm moves sideways only
+//! once the part (lift) or the cup (descent) is at least half the approach height
+//! above the belt's cube: the cube waiting on the belt is not in the collision model.
+//! A blend whose certificate fails is tried with half the overlap, twice; then the pair
+//! is left to stop at the pick approach ([`CyclePlan::blend`] is `None`). Blends are
+//! built for the vacuum gripper only: the RG2 stops above the pick to turn to the
+//! cube's yaw and waits there for its fingers to settle before the transfer.
 
-use crate::collision::Scratch;
+use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::Branch;
 use crate::math::Joints;
-use crate::model::Cell;
+use crate::model::{Cell, GripperKind};
 
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::ik::CellIk;
 use super::path::{
-    PathAt, SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail,
+    PathAt, SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail, certify_timed,
     certify_timed_or_fail, lever_arms_m, segment_free,
 };
 use super::planner::{NoPathReason, PlanBudget, PlanOutcome, PlanRequest, plan};
@@ -43,6 +63,45 @@ use super::profile::{
 
 /// Seed of the planner's random numbers for the `k`-th distinct move of a cycle.
 pub const PLAN_SEED: u64 = 0x9e37_79b9;
+
+/// Largest overlap of a blend through the pick approach, as a fraction of the vertical
+/// pick move's duration: the sideways motion starts (lift) or ends (descent) while the
+/// vertical move is at most half done, so only above half the approach height (module
+/// docs).
+pub const PICK_SIDE_OVERLAP: f64 = 0.5;
+
+/// Two moves of the cycle through their shared waypoint without stopping, certified.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CycleBlend {
+    /// Start target id (`pick` or `bin:<id>/drop`).
+    pub from: String,
+    /// The waypoint passed without stopping (`pick/approach`).
+    pub via: String,
+    /// Goal target id.
+    pub to: String,
+    /// The timed trajectory ([`Trajectory::Path`] of an overlapped path).
+    pub trajectory: Trajectory,
+    /// How long the two moves overlap (s).
+    pub overlap_s: f64,
+    /// The two moves stopping at `via` (s).
+    pub stop_and_go_s: f64,
+    /// The certificate of the timed trajectory ([`certify_timed`]).
+    pub cert: SegmentCheck,
+    /// Certified with the carried cube on the tool.
+    pub carrying: bool,
+}
+
+impl CycleBlend {
+    /// `from -> to (through via)`.
+    pub fn id(&self) -> String {
+        format!("{} -> {} (through {})", self.from, self.to, self.via)
+    }
+
+    /// Duration (s).
+    pub fn duration_s(&self) -> f64 {
+        self.trajectory.duration_s()
+    }
+}
 
 /// How a move gets from its start to its goal.
 #[derive(Clone, Debug, PartialEq)]
@@ -211,6 +270,9 @@ pub struct CyclePlan {
     pub lever_m: [f64; 6],
     /// The timing it was built with.
     pub timing: Timing,
+    /// The certified blends through the pick approach (module docs): per bin, the lift
+    /// into the transfer and the return into the descent, where they certify.
+    pub blends: Vec<CycleBlend>,
 }
 
 impl CyclePlan {
@@ -260,11 +322,46 @@ impl CyclePlan {
             });
             moves.push(m);
         }
+        let blends = if cell.tool.gripper.kind == GripperKind::Vacuum {
+            blends(ik, &moves, &timing, scratch)
+        } else {
+            Vec::new()
+        };
         Self {
             configs,
             moves,
             lever_m,
             timing,
+            blends,
+        }
+    }
+
+    /// The certified blend `from -> to` through the pick approach, if there is one.
+    pub fn blend(&self, from: &str, to: &str) -> Option<&CycleBlend> {
+        self.blends.iter().find(|b| b.from == from && b.to == to)
+    }
+
+    /// The trajectory that executes `blend` through `waypoints` (start, via, goal)
+    /// instead of its own (the simulation's corrections): the certified trajectory for
+    /// its own waypoints, else the same overlapped timing re-fitted between the new
+    /// ones, with at most the certified overlap.
+    pub fn retarget_blend(&self, blend: &CycleBlend, waypoints: &[Joints; 3]) -> Trajectory {
+        let Trajectory::Path(p) = &blend.trajectory else {
+            return blend.trajectory.clone();
+        };
+        let same = |a: &Joints, b: &Joints| (0..6).all(|i| (a[i] - b[i]).abs() <= 1e-12);
+        if p.waypoints().iter().zip(waypoints).all(|(a, b)| same(a, b)) {
+            return blend.trajectory.clone();
+        }
+        let pick_side = if blend.carrying {
+            self.timing.duration_s(&waypoints[0], &waypoints[1])
+        } else {
+            self.timing.duration_s(&waypoints[1], &waypoints[2])
+        };
+        let cap_s = blend.overlap_s.min(PICK_SIDE_OVERLAP * pick_side);
+        match PathTrajectory::overlapped(waypoints, &self.timing.limits, &[cap_s]) {
+            Ok(p) => Trajectory::Path(p),
+            Err(_) => blend.trajectory.clone(),
         }
     }
 
@@ -303,6 +400,104 @@ impl CyclePlan {
             },
         }
     }
+}
+
+/// The bottom of the carried cube left out of its collision shape (m): what a check at
+/// the pick needs below it, `max(clearance, step/2)`, plus 2 mm.
+pub fn carried_bottom_m(t: &crate::model::Thresholds) -> f64 {
+    t.clearance_m.max(0.5 * t.path_check_step_m) + 0.002
+}
+
+/// The blends through the pick approach of a vacuum cycle (module docs).
+fn blends(
+    ik: &CellIk,
+    moves: &[CycleMove],
+    timing: &Timing,
+    scratch: &mut Scratch,
+) -> Vec<CycleBlend> {
+    let cell = ik.cell();
+    let t = &cell.thresholds;
+    if timing.kind != ProfileKind::TimeOptimal {
+        return Vec::new();
+    }
+    // The carried cube: its side beyond the TCP, less the bottom that rests on the
+    // belt at the pick (the clearance the pick must keep, plus 2 mm for rounding: else
+    // the pick itself could never pass), and its face's half-diagonal in radius (any
+    // yaw).
+    let s_m = cell.producer.cube_size_m;
+    let carry = CollisionModel::carrying(
+        cell,
+        (s_m - carried_bottom_m(t)).max(1e-3),
+        s_m * std::f64::consts::FRAC_1_SQRT_2,
+    )
+    .ok();
+    let carry_lever = carry.as_ref().map(lever_arms_m);
+    let find = |from: &str, to: &str| {
+        moves
+            .iter()
+            .find(|m| m.from == from && m.to == to)
+            .filter(|m| m.method == MoveMethod::Direct && m.certified())
+    };
+    let (pa, pick) = ("pick/approach", "pick");
+    let mut out = Vec::new();
+    for bin in &cell.bins {
+        let drop = format!("bin:{}/drop", bin.id);
+        for carrying in [true, false] {
+            let (first, second) = if carrying {
+                (find(pick, pa), find(pa, &drop))
+            } else {
+                (find(&drop, pa), find(pa, pick))
+            };
+            let (Some(m1), Some(m2)) = (first, second) else {
+                continue;
+            };
+            let (col, lever) = match (carrying, &carry, &carry_lever) {
+                (true, Some(c), Some(l)) => (c, l),
+                (true, _, _) => continue,
+                (false, _, _) => (ik.col(), &lever_arms_m(ik.col())),
+            };
+            let w = [m1.trajectory.start(), m1.trajectory.goal(), m2.trajectory.goal()];
+            let pick_side = if carrying { m1 } else { m2 };
+            let mut cap_s = PICK_SIDE_OVERLAP * pick_side.duration_s();
+            let stop_and_go_s = m1.duration_s() + m2.duration_s();
+            for _try in 0..3 {
+                let Ok(p) = PathTrajectory::overlapped(&w, &timing.limits, &[cap_s]) else {
+                    break;
+                };
+                let overlap_s = p.overlaps_s().first().copied().unwrap_or(0.0);
+                if overlap_s <= 0.0 {
+                    break;
+                }
+                let tr = Trajectory::Path(p);
+                let cert = certify_timed(
+                    col,
+                    lever,
+                    |t_s| tr.sample(t_s).q,
+                    tr.duration_s(),
+                    &tr.speed_bound_rad_s(&timing.limits),
+                    t.clearance_m,
+                    t.self_clearance_m,
+                    t.path_check_step_m,
+                    scratch,
+                );
+                if cert.passes() {
+                    out.push(CycleBlend {
+                        from: m1.from.clone(),
+                        via: m1.to.clone(),
+                        to: m2.to.clone(),
+                        trajectory: tr,
+                        overlap_s,
+                        stop_and_go_s,
+                        cert,
+                        carrying,
+                    });
+                    break;
+                }
+                cap_s = 0.5 * overlap_s;
+            }
+        }
+    }
+    out
 }
 
 fn certify(
@@ -600,6 +795,59 @@ mod tests {
         // 4 mm of base turn at the end changes the 1.3 s transfer by well under 0.05 s.
         assert!(tr != mv.trajectory);
         assert!((tr.duration_s() - mv.duration_s()).abs() < 0.05);
+    }
+
+    #[test]
+    fn the_default_cycle_blends_through_the_pick_approach_within_the_limits() {
+        let cell = crate::spec::default_cell();
+        let ik = CellIk::new(&cell).unwrap();
+        let mut scratch = Scratch::default();
+        let plan = CyclePlan::for_cell(&ik, &mut scratch);
+        let l = plan.timing.limits;
+        // Per bin: the lift into the transfer (with the carried cube) and the return
+        // into the descent, each certified, faster than stopping by its overlap.
+        assert_eq!(plan.blends.len(), 2 * cell.bins.len(), "{:?}", plan.blends);
+        for b in &plan.blends {
+            assert!(b.cert.passes(), "{}", b.id());
+            assert_eq!(b.carrying, b.from == "pick");
+            let (first, second) = (
+                plan.find(&b.from, &b.via).unwrap(),
+                plan.find(&b.via, &b.to).unwrap(),
+            );
+            let stops = first.duration_s() + second.duration_s();
+            assert!((b.stop_and_go_s - stops).abs() < 1e-12);
+            assert!(b.overlap_s > 0.0, "{}", b.id());
+            assert!((b.duration_s() - (stops - b.overlap_s)).abs() < 1e-9);
+            // At most half the vertical pick move overlaps the transfer.
+            let pick_side = if b.carrying { first } else { second };
+            assert!(b.overlap_s <= PICK_SIDE_OVERLAP * pick_side.duration_s() + 1e-12);
+            // Sampled every 0.5 ms: every joint within its speed and acceleration
+            // limit, and the ends exactly the certified configurations, at rest.
+            let n = (b.duration_s() / 5e-4).ceil() as usize;
+            for k in 0..=n {
+                let s = b.trajectory.sample(b.duration_s() * k as f64 / n as f64);
+                for i in 0..6 {
+                    assert!(s.qd[i].abs() <= l.speed_rad_s[i] * (1.0 + 1e-9), "{}", b.id());
+                    assert!(s.qdd[i].abs() <= l.accel_rad_s2[i] * (1.0 + 1e-9), "{}", b.id());
+                }
+            }
+            assert!(close(&b.trajectory.start(), &first.trajectory.start()));
+            assert!(close(&b.trajectory.goal(), &second.trajectory.goal()));
+            // Its own waypoints give the certified trajectory back.
+            let w = [first.trajectory.start(), first.trajectory.goal(), second.trajectory.goal()];
+            assert_eq!(plan.retarget_blend(b, &w), b.trajectory);
+        }
+    }
+
+    #[test]
+    fn the_rg2_stops_at_the_pick_approach() {
+        let cell = crate::sim::cell_with_gripper(
+            &crate::spec::default_cell(),
+            crate::model::GripperKind::Rg2,
+        );
+        let ik = CellIk::new(&cell).unwrap();
+        let plan = CyclePlan::for_cell(&ik, &mut Scratch::default());
+        assert!(plan.blends.is_empty());
     }
 
     #[test]

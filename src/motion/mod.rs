@@ -23,7 +23,9 @@ pub mod planner;
 pub mod profile;
 
 pub use config::{CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs, seed_branch};
-pub use cycle::{CycleMove, CyclePlan, MoveMethod, PLAN_SEED, Timing};
+pub use cycle::{
+    CycleBlend, CycleMove, CyclePlan, MoveMethod, PICK_SIDE_OVERLAP, PLAN_SEED, Timing,
+};
 pub use error::MotionError;
 pub use ik::{CellIk, Config, joint_dist_rad};
 pub use path::{

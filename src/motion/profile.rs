@@ -949,6 +949,168 @@ enum PathTiming {
         starts_s: Vec<f64>,
         duration_s: f64,
     },
+    /// One move per segment, each started before the previous one ends: the joint
+    /// displacements of the overlapping moves add ([`PathTrajectory::overlapped`]).
+    Overlapped(Overlaps),
+}
+
+/// Overlapped point-to-point moves: move `k` starts at `starts_s[k]`,
+/// `overlap_s[k − 1]` before move `k − 1` ends (`overlap_s` has one entry per interior
+/// waypoint).
+#[derive(Clone, Debug, PartialEq)]
+struct Overlaps {
+    moves: Vec<PtpMove>,
+    starts_s: Vec<f64>,
+    overlap_s: Vec<f64>,
+    duration_s: f64,
+}
+
+impl Overlaps {
+    fn new(moves: Vec<PtpMove>, overlap_s: Vec<f64>) -> Self {
+        let mut starts_s = Vec::with_capacity(moves.len());
+        let mut t = 0.0;
+        for (k, m) in moves.iter().enumerate() {
+            if k > 0 {
+                t -= overlap_s[k - 1];
+            }
+            starts_s.push(t);
+            t += m.duration_s();
+        }
+        Self {
+            moves,
+            starts_s,
+            overlap_s,
+            duration_s: t,
+        }
+    }
+
+    /// `q(t) = w₀ + Σₖ (mₖ(t − startₖ) − wₖ)`: each move adds its displacement (a move
+    /// not yet started adds nothing, a finished one its whole segment).
+    #[inline]
+    fn sample(&self, t_s: f64) -> JointSample {
+        let mut out = JointSample::at_rest(self.moves[0].start());
+        for (m, &s) in self.moves.iter().zip(&self.starts_s) {
+            if t_s <= s {
+                break;
+            }
+            let x = m.sample(t_s - s);
+            let w = m.start();
+            for i in 0..6 {
+                out.q[i] += x.q[i] - w[i];
+                out.qd[i] += x.qd[i];
+                out.qdd[i] += x.qdd[i];
+            }
+        }
+        out
+    }
+
+    /// Times within `[a, b]` where some move changes phase on some joint (the profile
+    /// pieces: constant jerk, so piecewise-linear acceleration), `a` and `b` included,
+    /// sorted.
+    fn breakpoints(&self, a: f64, b: f64) -> Vec<f64> {
+        let mut out = vec![a, b];
+        for (m, &s) in self.moves.iter().zip(&self.starts_s) {
+            for ax in &m.axes {
+                let t1 = 2.0 * ax.tj + ax.ta;
+                let total = ax.duration();
+                for t in [
+                    0.0,
+                    ax.tj,
+                    ax.tj + ax.ta,
+                    t1,
+                    t1 + ax.tv,
+                    total - ax.tj - ax.ta,
+                    total - ax.tj,
+                    total,
+                    m.duration_s(),
+                ] {
+                    let t = s + t;
+                    if t > a && t < b {
+                        out.push(t);
+                    }
+                }
+            }
+        }
+        out.sort_unstable_by(f64::total_cmp);
+        out.dedup();
+        out
+    }
+
+    /// Peak `|qd|/V`, `|qdd|/A` and `|qddd|/J` (0 without jerk limits) over `[a, b]`,
+    /// exact to rounding: on each piece between breakpoints the jerk is constant, the
+    /// acceleration linear (its extremes at the piece's ends) and the speed quadratic
+    /// (its extremes at the ends or where the acceleration crosses zero).
+    fn peaks(&self, limits: &MotionLimits, a: f64, b: f64) -> (f64, f64, f64) {
+        let cuts = self.breakpoints(a, b);
+        let (mut pv, mut pa, mut pj) = (0.0f64, 0.0f64, 0.0f64);
+        for w in cuts.windows(2) {
+            let (t0, t1) = (w[0], w[1]);
+            let len = t1 - t0;
+            if len <= 1e-12 {
+                continue;
+            }
+            // Just inside the piece: the one-sided values at its ends.
+            let eps = 1e-7 * len;
+            let (x0, x1) = (self.sample(t0 + eps), self.sample(t1 - eps));
+            for i in 0..6 {
+                let (v, acc) = (limits.speed_rad_s[i], limits.accel_rad_s2[i]);
+                pv = pv.max(x0.qd[i].abs() / v).max(x1.qd[i].abs() / v);
+                pa = pa.max(x0.qdd[i].abs() / acc).max(x1.qdd[i].abs() / acc);
+                let jerk = (x1.qdd[i] - x0.qdd[i]) / (len - 2.0 * eps);
+                if let Some(jl) = &limits.jerk_rad_s3 {
+                    pj = pj.max(jerk.abs() / jl[i]);
+                }
+                // The speed's extreme inside the piece, where qdd = 0.
+                if x0.qdd[i] * x1.qdd[i] < 0.0 {
+                    let u = x0.qdd[i] / (x0.qdd[i] - x1.qdd[i]);
+                    let tm = t0 + eps + u * (len - 2.0 * eps);
+                    pv = pv.max(self.sample(tm).qd[i].abs() / v);
+                }
+            }
+        }
+        (pv, pa, pj)
+    }
+
+    /// Peaks over the overlap windows only (outside them one move runs alone, within
+    /// its limits).
+    fn overlap_peaks(&self, limits: &MotionLimits) -> (f64, f64, f64) {
+        let mut out = (0.0f64, 0.0f64, 0.0f64);
+        for k in 1..self.moves.len() {
+            let (a, b) = (self.starts_s[k], self.starts_s[k] + self.overlap_s[k - 1]);
+            if b > a {
+                let p = self.peaks(limits, a, b);
+                out = (out.0.max(p.0), out.1.max(p.1), out.2.max(p.2));
+            }
+        }
+        out
+    }
+
+    fn max_deviation_rad(&self) -> Joints {
+        let mut out = [0.0f64; 6];
+        for m in &self.moves {
+            let d = m.max_deviation_rad();
+            for i in 0..6 {
+                out[i] = out[i].max(d[i]);
+            }
+        }
+        // Within the overlap at waypoint k, q − w_k is the unfinished part of move
+        // k − 1 plus the started part of move k; each joint of each move is monotone,
+        // so both are largest at the window's ends.
+        for k in 1..self.moves.len() {
+            let tau = self.overlap_s[k - 1];
+            if tau <= 0.0 {
+                continue;
+            }
+            let (prev, next) = (&self.moves[k - 1], &self.moves[k]);
+            let w = next.start();
+            let left = prev.sample(prev.duration_s() - tau).q;
+            let right = next.sample(tau).q;
+            for i in 0..6 {
+                out[i] = out[i].max((w[i] - left[i]).abs() + (right[i] - w[i]).abs());
+            }
+        }
+        out
+    }
 }
 
 /// LSPB timing of `n + 1` waypoints: `theta_s[k]` the time the polyline passes
@@ -1282,6 +1444,108 @@ impl PathTrajectory {
         ))
     }
 
+    /// Point-to-point moves through `waypoints` (at least two), each started before the
+    /// previous one has ended, so the arm passes the interior waypoints without
+    /// stopping (blending by superposition: during the overlap the two moves' joint
+    /// displacements add). At interior waypoint `k` the overlap is the largest
+    /// `τₖ ≤ cap_s[k − 1]` (and ≤ either move's duration) for which the sum stays within
+    /// every joint's speed, acceleration and (when given) jerk limit, checked exactly on
+    /// the profiles' pieces; 0 when no overlap fits (the arm stops there). The overlaps
+    /// are chosen one waypoint after the other; two overlaps never share a move's time
+    /// (`τₖ + τₖ₊₁ ≤` the duration of move `k`). `cap_s` has one entry per interior
+    /// waypoint (missing entries: no cap).
+    ///
+    /// The trajectory leaves the polyline only within the overlaps
+    /// ([`Self::max_deviation_rad`]); the moves themselves are [`PtpMove::new`].
+    pub fn overlapped(
+        waypoints: &[Joints],
+        limits: &MotionLimits,
+        cap_s: &[f64],
+    ) -> Result<Self, ProfileError> {
+        Self::check(waypoints, limits)?;
+        let moves: Vec<PtpMove> = waypoints
+            .windows(2)
+            .map(|w| PtpMove::new(w[0], w[1], limits))
+            .collect();
+        let n = moves.len();
+        let mut overlap_s = vec![0.0; n.saturating_sub(1)];
+        for k in 1..n {
+            let used = if k >= 2 { overlap_s[k - 2] } else { 0.0 };
+            let hi = cap_s
+                .get(k - 1)
+                .copied()
+                .unwrap_or(f64::INFINITY)
+                .min(moves[k - 1].duration_s() - used)
+                .min(moves[k].duration_s())
+                .max(0.0);
+            let fits = |tau: f64, overlap_s: &mut Vec<f64>| {
+                overlap_s[k - 1] = tau;
+                let o = Overlaps::new(moves.clone(), overlap_s.clone());
+                let (a, b) = (o.starts_s[k], o.starts_s[k] + tau);
+                let (v, acc, j) = o.peaks(limits, a, b);
+                const TOL: f64 = 1e-9;
+                v <= 1.0 + TOL && acc <= 1.0 + TOL && j <= 1.0 + TOL
+            };
+            if hi <= 0.0 || fits(hi, &mut overlap_s) {
+                overlap_s[k - 1] = hi;
+                continue;
+            }
+            // The largest fitting overlap: a scan down from the cap (the peaks are not
+            // monotone in τ in general), then a bisection above the first that fits.
+            const SCAN: usize = 32;
+            let mut lo = 0.0;
+            let mut bad = hi;
+            for step in 1..SCAN {
+                let tau = hi * (1.0 - step as f64 / SCAN as f64);
+                if fits(tau, &mut overlap_s) {
+                    lo = tau;
+                    break;
+                }
+                bad = tau;
+            }
+            if lo > 0.0 {
+                for _ in 0..30 {
+                    let mid = 0.5 * (lo + bad);
+                    if fits(mid, &mut overlap_s) {
+                        lo = mid;
+                    } else {
+                        bad = mid;
+                    }
+                }
+            }
+            overlap_s[k - 1] = lo;
+        }
+        Ok(Self {
+            waypoints: waypoints.to_vec(),
+            timing: PathTiming::Overlapped(Overlaps::new(moves, overlap_s)),
+        })
+    }
+
+    /// The overlap (s) at each interior waypoint of an [`Self::overlapped`] path (empty
+    /// for other timings).
+    pub fn overlaps_s(&self) -> &[f64] {
+        match &self.timing {
+            PathTiming::Overlapped(o) => &o.overlap_s,
+            _ => &[],
+        }
+    }
+
+    /// Peak `|qddd| / jerk limit` over the overlaps of an [`Self::overlapped`] path
+    /// and its moves (`None` without jerk limits or for other timings).
+    pub fn peak_jerk_ratio(&self) -> Option<f64> {
+        let PathTiming::Overlapped(o) = &self.timing else {
+            return None;
+        };
+        let l = o.moves.first()?.limits();
+        l.jerk_rad_s3?;
+        let own = o
+            .moves
+            .iter()
+            .filter_map(PtpMove::peak_jerk_ratio)
+            .fold(0.0f64, f64::max);
+        Some(own.max(o.overlap_peaks(l).2))
+    }
+
     fn stops_synced(waypoints: &[Joints], limits: &MotionLimits, sync: Synchronisation) -> Self {
         let moves: Vec<PtpMove> = waypoints
             .windows(2)
@@ -1339,7 +1603,11 @@ impl PathTrajectory {
 
     /// `true` when the arm does not stop at the interior waypoints.
     pub fn is_blended(&self) -> bool {
-        matches!(self.timing, PathTiming::Blended(_))
+        match &self.timing {
+            PathTiming::Blended(_) => true,
+            PathTiming::Overlapped(o) => o.overlap_s.iter().all(|t| *t > 0.0),
+            PathTiming::Stops { .. } => false,
+        }
     }
 
     /// Duration (s).
@@ -1347,6 +1615,7 @@ impl PathTrajectory {
         match &self.timing {
             PathTiming::Blended(b) => b.duration_s,
             PathTiming::Stops { duration_s, .. } => *duration_s,
+            PathTiming::Overlapped(o) => o.duration_s,
         }
     }
 
@@ -1367,6 +1636,7 @@ impl PathTrajectory {
                 let k = starts_s.partition_point(|&s| s <= t_s).saturating_sub(1);
                 moves[k].sample(t_s - starts_s[k])
             }
+            PathTiming::Overlapped(o) => o.sample(t_s),
         }
     }
 
@@ -1386,6 +1656,7 @@ impl PathTrajectory {
                 }
                 acc
             }),
+            PathTiming::Overlapped(o) => o.max_deviation_rad(),
         }
     }
 
@@ -1398,6 +1669,14 @@ impl PathTrajectory {
                 let (v, a) = m.peak_ratios();
                 (acc.0.max(v), acc.1.max(a))
             }),
+            PathTiming::Overlapped(o) => {
+                let own = o.moves.iter().fold((0.0f64, 0.0f64), |acc, m| {
+                    let (v, a) = m.peak_ratios();
+                    (acc.0.max(v), acc.1.max(a))
+                });
+                let (v, a, _) = o.overlap_peaks(o.moves[0].limits());
+                (own.0.max(v), own.1.max(a))
+            }
         }
     }
 }

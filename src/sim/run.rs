@@ -96,6 +96,12 @@ pub struct SimOptions {
     pub yaw_error_rad: f64,
     /// Keep the camera frame and a top view of the cell at each pick.
     pub keep_frames: bool,
+    /// Benchmarks only: leave the arm's housings out of the physics world (cubes pass
+    /// through the arm; the observer still runs the collision model), to measure the
+    /// colliders' cost (`benches/sim.rs`). Not a user option: a run without them
+    /// certifies nothing.
+    #[doc(hidden)]
+    pub without_arm_colliders: bool,
 }
 
 impl SimOptions {
@@ -107,6 +113,7 @@ impl SimOptions {
             seed: 0,
             yaw_error_rad: 0.0,
             keep_frames: false,
+            without_arm_colliders: false,
         }
     }
 }
@@ -150,6 +157,9 @@ pub struct MotionTrace {
     pub certified_moves: usize,
     /// Moves re-timed for corrected endpoints (the same method, shifted ends).
     pub corrected_moves: usize,
+    /// Blends through the pick approach executed (lift into transfer, return into
+    /// descent; [`crate::motion::CycleBlend`]).
+    pub blended_moves: usize,
     /// Targets and moves executed without a certificate (also in
     /// [`SimReport::uncertified_motion`]).
     pub uncertified: Vec<UncertifiedMotion>,
@@ -168,6 +178,14 @@ struct Targets {
 enum Action {
     /// A trajectory (shared: the queue is cloned as it runs).
     Move(Arc<Trajectory>),
+    /// A certified blend through the pick approach ([`crate::motion::CycleBlend`]),
+    /// with the time into it (s) at which to check the grasp (the lift's end, as the
+    /// arm passes the pick approach), if any.
+    Blend(Arc<Trajectory>, Option<f64>),
+    /// The way back from a release: blended into the next descent when the next
+    /// cube's picture is already taken and the blend is certified, else the move to
+    /// the wait pose. The drop's id and configuration.
+    Return(String, Joints),
     Dwell(f64),
     /// Wait until the arm has come to rest (TCP slower than [`ARM_AT_REST_M_S`]), at
     /// most this long (s): the `sim.settle_time` before a grasp or a release.
@@ -588,11 +606,18 @@ impl<'c> Simulation<'c> {
             pre_grasp: Vec::new(),
             certified_moves: 0,
             corrected_moves: 0,
+            blended_moves: 0,
             uncertified,
         };
         let collision = crate::collision::CollisionModel::new(cell)?;
         let drop_cells = reachable_drop_cells(cell, &collision, &ik, &targets.drops);
-        let world = World::new(cell, &collision, opts.gripper, &q_wait);
+        let world = World::build(
+            cell,
+            &collision,
+            opts.gripper,
+            &q_wait,
+            !opts.without_arm_colliders,
+        );
         let sight_lines = sight_lines(cell);
         let q_clear =
             clear_view_configuration(cell, &ik, &cycle_plan.lever_m, &targets.pa, &sight_lines);
@@ -900,6 +925,33 @@ impl<'c> Simulation<'c> {
                     self.qd_ref = s.qd;
                     t - t0 >= m.duration_s()
                 }
+                Action::Blend(m, check_at_s) => {
+                    let s = m.sample(t - t0);
+                    self.q_ref = s.q;
+                    self.qd_ref = s.qd;
+                    if let Some(at_s) = *check_at_s
+                        && t - t0 >= at_s
+                    {
+                        // The grasp check as the arm passes the pick approach (the
+                        // vacuum's pressure switch reads at once).
+                        self.current = Some((Action::Blend(m.clone(), None), t0));
+                        self.verify();
+                        if self.current.is_none() {
+                            // Nothing held: the recovery queue runs.
+                            continue;
+                        }
+                    }
+                    t - t0 >= m.duration_s()
+                }
+                Action::Return(drop_id, q_drop) => {
+                    if !self.blend_into_next(perception, drop_id, q_drop) {
+                        let q_wait = self.q_wait;
+                        let back = self.cycle_move(drop_id, "pick/approach", q_drop, &q_wait);
+                        self.queue.push_front(Action::Finish);
+                        self.queue.push_front(back);
+                    }
+                    true
+                }
                 Action::Dwell(d) => t - t0 >= *d,
                 Action::Settle(d) => {
                     t - t0 >= *d || (t > t0 && self.tcp_speed_m_s < ARM_AT_REST_M_S)
@@ -1073,7 +1125,39 @@ impl<'c> Simulation<'c> {
         }
     }
 
+    /// The way back from the release at `drop_id` blended into the next cycle's
+    /// descent (the vacuum, a picture of the next cube already taken on the way, a
+    /// certified blend): `true` when the next cycle's actions are queued.
+    fn blend_into_next(
+        &mut self,
+        perception: &mut dyn Perception,
+        drop_id: &str,
+        q_drop: &Joints,
+    ) -> bool {
+        if self.opts.gripper != GripperKind::Vacuum
+            || self.early.is_none()
+            || self.cycle.is_some()
+            || self.cycle_plan.blend(drop_id, "pick").is_none()
+        {
+            return false;
+        }
+        self.queue.clear();
+        self.start_cycle_from(perception, Some((drop_id.to_string(), *q_drop)));
+        self.mode == Mode::Busy && !self.queue.is_empty()
+    }
+
     fn start_cycle(&mut self, perception: &mut dyn Perception) {
+        self.start_cycle_from(perception, None);
+    }
+
+    /// Opens and plans the cycle for the cube at the stop point; `from_drop`: the arm
+    /// is still at a release (the drop's id and configuration) and returns through the
+    /// pick approach without stopping.
+    fn start_cycle_from(
+        &mut self,
+        perception: &mut dyn Perception,
+        from_drop: Option<(String, Joints)>,
+    ) {
         let t = self.t();
         self.ensure_cycle(t);
         let cubes = self.cube_states();
@@ -1102,7 +1186,7 @@ impl<'c> Simulation<'c> {
             c.log.bin = Some(bin.id.clone());
             c.step("target", t);
         }
-        let plan = self.plan(&target, bin.id.clone());
+        let plan = self.plan(&target, bin.id.clone(), from_drop);
         let Some(mut plan) = plan else {
             self.failures.ik_attempts += 1;
             self.fail("ik");
@@ -1142,7 +1226,12 @@ impl<'c> Simulation<'c> {
     /// configuration ([`CellIk::nearest_on_branch`]). The vacuum cup descends from the
     /// wait pose straight to the grasp, as the certified pick approach → pick move
     /// does; the RG2 first turns to the cube's yaw above it.
-    fn plan(&mut self, target: &PickTarget, bin_id: String) -> Option<VecDeque<Action>> {
+    fn plan(
+        &mut self,
+        target: &PickTarget,
+        bin_id: String,
+        from_drop: Option<(String, Joints)>,
+    ) -> Option<VecDeque<Action>> {
         let cell = self.cell;
         let g = &cell.tool.gripper;
         let (yaw, grasp_depth_m) = match self.opts.gripper {
@@ -1190,34 +1279,64 @@ impl<'c> Simulation<'c> {
         let act = g.actuation_time_s;
         let mut a = VecDeque::new();
         let mut q0 = self.q_ref;
-        if Some(q0) == self.q_clear {
+        let drop_id = format!("bin:{}/drop", bin.id);
+        let (pa_id, p_id) = ("pick/approach", "pick");
+        let back_blend = from_drop.as_ref().and_then(|(from_id, q_from)| {
+            let b = self.cycle_plan.blend(from_id, p_id)?;
+            Some(self.cycle_plan.retarget_blend(b, &[*q_from, pa.q, q_grasp]))
+        });
+        if let Some(tr) = back_blend {
+            // Still at the last release: back through the pick approach into the
+            // descent without stopping.
+            self.trace.blended_moves += 1;
+            a.push_back(Action::Blend(Arc::new(tr), None));
+        } else if let Some((from_id, q_from)) = &from_drop {
+            a.push_back(self.cycle_move(from_id, pa_id, q_from, &pa.q));
+            a.push_back(self.cycle_move(pa_id, p_id, &pa.q, &q_grasp));
+        } else if Some(q0) == self.q_clear {
             // Out of view, beside the wait pose: back along the certified segment.
             a.push_back(Action::Move(Arc::new(
                 self.cycle_plan.timing.straight(&q0, &pa.q),
             )));
             q0 = pa.q;
         }
-        let drop_id = format!("bin:{}/drop", bin.id);
-        let (pa_id, p_id) = ("pick/approach", "pick");
-        match self.opts.gripper {
-            GripperKind::Vacuum => a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_grasp)),
-            GripperKind::Rg2 => {
-                a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_pre));
-                a.push_back(self.cycle_move(pa_id, p_id, &q_pre, &q_grasp));
+        if from_drop.is_none() {
+            match self.opts.gripper {
+                GripperKind::Vacuum => a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_grasp)),
+                GripperKind::Rg2 => {
+                    a.push_back(self.cycle_move(pa_id, p_id, &q0, &q_pre));
+                    a.push_back(self.cycle_move(pa_id, p_id, &q_pre, &q_grasp));
+                }
             }
         }
         a.push_back(Action::Settle(settle));
         a.push_back(Action::Grip);
         a.push_back(Action::Dwell(act));
         a.push_back(Action::HoldGrip);
-        a.push_back(self.cycle_move(p_id, pa_id, &q_grasp, &q_pre));
-        a.push_back(Action::Verify);
-        a.push_back(self.cycle_move(pa_id, &drop_id, &q_pre, &q_drop));
+        let lift_blend = match self.opts.gripper {
+            GripperKind::Vacuum => self.cycle_plan.blend(p_id, &drop_id).map(|b| {
+                let tr = self.cycle_plan.retarget_blend(b, &[q_grasp, q_pre, q_drop]);
+                // The lift's own duration: when it would have ended, stopping.
+                let lift_s = self.cycle_plan.timing.duration_s(&q_grasp, &q_pre);
+                (tr, lift_s)
+            }),
+            GripperKind::Rg2 => None,
+        };
+        match lift_blend {
+            Some((tr, lift_s)) => {
+                self.trace.blended_moves += 1;
+                a.push_back(Action::Blend(Arc::new(tr), Some(lift_s)));
+            }
+            None => {
+                a.push_back(self.cycle_move(p_id, pa_id, &q_grasp, &q_pre));
+                a.push_back(Action::Verify);
+                a.push_back(self.cycle_move(pa_id, &drop_id, &q_pre, &q_drop));
+            }
+        }
         a.push_back(Action::Settle(settle));
         a.push_back(Action::Release);
         a.push_back(Action::Dwell(act));
-        a.push_back(self.cycle_move(&drop_id, pa_id, &q_drop, &q_wait));
-        a.push_back(Action::Finish);
+        a.push_back(Action::Return(drop_id.clone(), q_drop));
         self.q_wait = q_wait;
         Some(a)
     }
@@ -1717,6 +1836,8 @@ impl<'c> Simulation<'c> {
 fn action_name(a: &Action) -> &'static str {
     match a {
         Action::Move(_) => "a move",
+        Action::Blend(..) => "a blended move",
+        Action::Return(..) => "the way back from a release",
         Action::Dwell(_) => "a dwell",
         Action::Settle(_) => "the settle before a grasp or release",
         Action::Grip => "a grip",

@@ -196,6 +196,19 @@ impl World {
     /// `collision` is the cell's collision model: its bodies become the static world
     /// and its robot links the arm's colliders.
     pub fn new(cell: &Cell, collision: &CollisionModel, gripper: GripperKind, q0: &Joints) -> Self {
+        Self::build(cell, collision, gripper, q0, true)
+    }
+
+    /// [`World::new`]; with `arm_colliders = false` the arm's housings get no
+    /// colliders (the tool's cup or fingers stay): for measuring what they cost
+    /// (`benches/sim.rs`), never for a certificate.
+    pub(crate) fn build(
+        cell: &Cell,
+        collision: &CollisionModel,
+        gripper: GripperKind,
+        q0: &Joints,
+        arm_colliders: bool,
+    ) -> Self {
         let sim = &cell.sim;
         let mut pw = PhysicsWorld::new();
         pw.gravity = PVec::new(0.0, 0.0, -9.81);
@@ -328,7 +341,7 @@ impl World {
                 LinkId::Tip => false,
                 LinkId::Gripper => gripper == GripperKind::Vacuum,
                 _ => true,
-            };
+            } && arm_colliders;
             if !physical {
                 continue;
             }

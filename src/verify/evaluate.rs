@@ -724,6 +724,29 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
     if stop_early {
         return Ok(ev);
     }
+    // The blends through the pick approach: each certified on its timed trajectory
+    // (only certified blends are kept; a pair whose blend does not certify stops at
+    // the pick approach and is timed so).
+    for b in &cycle.blends {
+        let c = &b.cert;
+        ev.findings.push(Finding::new(
+            CheckKind::Motion,
+            b.id(),
+            Outcome::Pass,
+            format!(
+                "blend {}: no stop at {}, {:.2} s instead of {:.2} s ({:.2} s overlap); the timed trajectory collision-free{}, clearance ≥ {:.3} m; {} checks ≤ {:.4} m apart",
+                b.id(),
+                b.via,
+                b.duration_s(),
+                b.stop_and_go_s,
+                b.overlap_s,
+                if b.carrying { " with the carried cube" } else { "" },
+                c.min_clearance.map_or(f64::INFINITY, |p| p.pair.clearance_m),
+                c.checks,
+                c.step_bound_m
+            ),
+        ));
+    }
     // Cycle time per colour: the steady-state cycle from the pick approach back to it:
     // approach → pick → retreat → drop → back to the pick approach, where the next cycle
     // starts (home → pick approach happens once and is not counted). This is the
@@ -753,7 +776,37 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
             complete = false;
             continue;
         };
-        let motion_s: f64 = moves.iter().map(|m| m.duration_s).sum();
+        let stop_and_go_s: f64 = moves.iter().map(|m| m.duration_s).sum();
+        // The blended cycle where both blends certify: pick → (pick approach) → drop →
+        // (pick approach) → next pick, the arm passing the pick approach twice.
+        if let (Some(out), Some(back)) = (cycle.blend("pick", &bd), cycle.blend(&bd, "pick")) {
+            let motion_s = out.duration_s() + back.duration_s();
+            let slowest = [out, back]
+                .into_iter()
+                .max_by(|a, b| a.duration_s().total_cmp(&b.duration_s()))
+                .map(|b| {
+                    format!(
+                        "{} ({:.2} s, {:.2} s overlap)",
+                        b.id(),
+                        b.duration_s(),
+                        b.overlap_s
+                    )
+                })
+                .unwrap_or_default();
+            ev.cycles.push(CycleTime {
+                color: color.name().into(),
+                bin: bin.id.clone(),
+                moves: vec![out.id(), back.id()],
+                motion_s,
+                actuation_s: act_s,
+                cycle_s: motion_s + act_s,
+                slowest,
+                blended: true,
+                stop_and_go_s: stop_and_go_s + act_s,
+            });
+            continue;
+        }
+        let motion_s = stop_and_go_s;
         let slowest = moves
             .iter()
             .max_by(|a, b| a.duration_s.total_cmp(&b.duration_s))
@@ -775,6 +828,8 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
             actuation_s: act_s,
             cycle_s: motion_s + act_s,
             slowest,
+            blended: false,
+            stop_and_go_s: motion_s + act_s,
         });
     }
     let t = &cell.thresholds;

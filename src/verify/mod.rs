@@ -64,8 +64,10 @@
 //!                    "required_clearance_m", "required_self_clearance_m",
 //!                    "min_clearance_m", "min_clearance_at", "min_self_clearance_m",
 //!                    "min_self_clearance_at", "first_contact" } ],
-//!       "cycles": [ { "color", "bin", "moves", "motion_s", "actuation_s", "cycle_s", "slowest" } ],
-//!       "arm_bound_per_min": f64|null,             // 60 / mean cycle
+//!       "cycles": [ { "color", "bin", "moves", "motion_s", "actuation_s", "cycle_s", "slowest",
+//!                     "blended": bool,             // through the pick approach without stopping
+//!                     "stop_and_go_s" } ],         // the same cycle stopping there
+//!       "arm_bound_per_min": f64|null,             // 60 / mean cycle (blended where certified)
 //!       "producer_rate_per_min": f64,              // 60 / producer.interval
 //!       "throughput_bound_per_min": f64|null,      // the lower of the two
 //!       "seeds": [ { "name", "seed_rad", "converged", "stop", "iterations", "pos_err_m",

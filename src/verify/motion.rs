@@ -174,4 +174,9 @@ pub struct CycleTime {
     pub cycle_s: f64,
     /// The slowest move of the cycle and its slowest joint, in words.
     pub slowest: String,
+    /// The cycle passes the pick approach without stopping (both blends certified:
+    /// [`crate::motion::CycleBlend`]); `moves` are then the two blends.
+    pub blended: bool,
+    /// The same cycle stopping at the pick approach, actuation included (s).
+    pub stop_and_go_s: f64,
 }

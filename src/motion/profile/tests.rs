@@ -773,3 +773,105 @@ fn a_deviation_tolerance_slows_the_corners_that_cut_too_deep() {
         })
     ));
 }
+
+// ---- overlapped (blending by superposition) ----
+
+/// The default cell's lift and transfer (pick → pick approach → red drop, rad, as
+/// `verify --format json` reports them on the R-U-N branch, rounded to 1 mrad): a short
+/// vertical move into a long base turn.
+const LIFT_TRANSFER: [Joints; 3] = [
+    [-1.364, -1.752, -1.622, -1.338, -4.712, -1.364],
+    [-1.364, -1.728, -1.474, -1.51, -4.712, -1.364],
+    [0.183, -1.929, -0.962, -1.821, -4.712, 0.183],
+];
+
+#[test]
+fn an_overlapped_path_keeps_every_limit_and_beats_stopping() {
+    // The default cell's pair, and random three-waypoint paths, with and without jerk
+    // limits: sampled densely, every joint's |qd| and |qdd| stay within the limits
+    // (and the pieces' own peaks say so), the path ends at rest exactly at its goal,
+    // and it is faster than stopping at the middle waypoint by the overlap.
+    let mut paths = vec![LIFT_TRANSFER.to_vec()];
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    for _ in 0..12 {
+        paths.push(
+            (0..3)
+                .map(|_| std::array::from_fn(|_| rng.random_range(-1.5..1.5)))
+                .collect(),
+        );
+    }
+    let mut overlapped = 0;
+    for jerk in [None, Some(40.0)] {
+        let l = limits(jerk);
+        for (n, w) in paths.iter().enumerate() {
+            let p = PathTrajectory::overlapped(w, &l, &[f64::INFINITY]).unwrap();
+            let stops = PathTrajectory::with_stops(w, &l).unwrap();
+            let tau = p.overlaps_s()[0];
+            assert!(
+                (p.duration_s() - (stops.duration_s() - tau)).abs() < 1e-9,
+                "path {n}: {} vs {} − {tau}",
+                p.duration_s(),
+                stops.duration_s()
+            );
+            if tau > 0.0 {
+                overlapped += 1;
+                assert!(p.is_blended() && p.duration_s() < stops.duration_s());
+            }
+            let d = dense(|t| p.sample(t), p.duration_s(), &l);
+            assert_within_limits(&d, &l, &format!("path {n}, jerk {jerk:?}"));
+            let (v, a) = p.peak_ratios();
+            assert!(v <= 1.0 + 1e-9 && a <= 1.0 + 1e-9, "path {n}: {v} {a}");
+            if jerk.is_some() {
+                assert!(p.peak_jerk_ratio().unwrap() <= 1.0 + 1e-9);
+            }
+            let end = p.sample(p.duration_s());
+            assert_eq!(end.q, w[2]);
+            // The deviation bound holds: every sample within it of the polyline's
+            // middle waypoint during the overlap.
+            let dev = p.max_deviation_rad();
+            let t1 = PtpMove::new(w[0], w[1], &l).duration_s();
+            for k in 0..=50 {
+                let t = t1 - tau + tau * k as f64 / 50.0;
+                let q = p.sample(t).q;
+                for i in 0..6 {
+                    assert!((q[i] - w[1][i]).abs() <= dev[i] + 1e-9, "path {n} joint {i}");
+                }
+            }
+        }
+    }
+    // Many pairs overlap at all; a joint that decelerates at its limit in the first
+    // move while the second accelerates it the other way rules any overlap out (9 of
+    // these 26 overlap).
+    assert!(overlapped >= 6, "{overlapped} of {}", 2 * paths.len());
+}
+
+#[test]
+fn the_default_lift_blends_into_the_transfer() {
+    // Capped at half the lift (the cell's rule), the overlap reaches the cap: the
+    // lift's joints decelerate while the transfer's accelerate the same way.
+    let l = limits(None);
+    let lift_s = PtpMove::new(LIFT_TRANSFER[0], LIFT_TRANSFER[1], &l).duration_s();
+    let cap = 0.5 * lift_s;
+    let p = PathTrajectory::overlapped(&LIFT_TRANSFER, &l, &[cap]).unwrap();
+    let tau = p.overlaps_s()[0];
+    assert!(tau > 0.5 * cap && tau <= cap + 1e-12, "{tau} of {cap}");
+    let stops = PathTrajectory::with_stops(&LIFT_TRANSFER, &l).unwrap();
+    assert!(p.duration_s() <= stops.duration_s() - 0.5 * cap);
+}
+
+#[test]
+fn a_zero_cap_is_the_stop_and_go_path() {
+    let l = limits(None);
+    let p = PathTrajectory::overlapped(&LIFT_TRANSFER, &l, &[0.0]).unwrap();
+    let stops = PathTrajectory::with_stops(&LIFT_TRANSFER, &l).unwrap();
+    assert_eq!(p.overlaps_s(), &[0.0]);
+    assert!(!p.is_blended());
+    assert!((p.duration_s() - stops.duration_s()).abs() < 1e-12);
+    for k in 0..=40 {
+        let t = stops.duration_s() * k as f64 / 40.0;
+        let (a, b) = (p.sample(t), stops.sample(t));
+        for i in 0..6 {
+            assert!((a.q[i] - b.q[i]).abs() < 1e-12 && (a.qd[i] - b.qd[i]).abs() < 1e-12);
+        }
+    }
+}
