@@ -312,15 +312,29 @@ fn ik_json_solutions_reproduce_the_pose_through_fk() {
 
 #[test]
 fn a_closed_stdout_pipe_is_not_an_error() {
-    // The reading end closed at once, as `celldesign … | head -1` does: exit 0, no
-    // panic message. `fk --batch` writes more than a pipe buffer through a writer;
-    // `ik` and `check` print with `println!` (which panics on a closed pipe).
-    let reference = repo("tests/data/ur10_fk_rtb.csv");
-    for args in [
-        vec!["fk", "--batch", reference.to_str().unwrap()],
-        vec!["ik", "--pose", "0.5", "-0.4", "0.3", "3.0", "0.2", "0.1"],
-        vec!["check"],
-    ] {
+    // The reading end closed at once, as `celldesign … | head -1` does: exit 0, nothing
+    // on stderr (no panic, no error). Every command writes to a locked stdout with
+    // `writeln!`: the closed pipe comes back as a broken-pipe error, not a panic. `fk
+    // --batch` writes more than a pipe buffer through a CSV writer; the others print
+    // text, JSON or CSV once.
+    let reference = repo("tests/data/ur10_fk_rtb.csv").display().to_string();
+    let words = |s: &str| -> Vec<String> { s.split_whitespace().map(String::from).collect() };
+    let pose = "--pose 0.5 -0.4 0.3 3.0 0.2 0.1";
+    let q = "0 -1.5 1.5 0 1.5 0";
+    let mut cases = vec![
+        words(&format!("fk {q}")),
+        words(&format!("fk --format json {q}")),
+        words(&format!("fk --format csv {q}")),
+        words(&format!("ik {pose}")),
+        words(&format!("ik --format json {pose}")),
+        words(&format!("ik --format csv {pose}")),
+        words("check"),
+        words("check --format json"),
+    ];
+    for cmd in ["fk", "ik"] {
+        cases.push(vec![cmd.into(), "--batch".into(), reference.clone()]);
+    }
+    for args in cases {
         let mut child = Command::new(env!("CARGO_BIN_EXE_celldesign"))
             .args(&args)
             .stdout(std::process::Stdio::piped())
@@ -330,6 +344,89 @@ fn a_closed_stdout_pipe_is_not_an_error() {
         drop(child.stdout.take());
         let o = child.wait_with_output().unwrap();
         assert_eq!(o.status.code(), Some(0), "{args:?}: {}", stderr(&o));
-        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+        assert_eq!(stderr(&o), "", "{args:?}");
+    }
+}
+
+#[test]
+fn conflicting_options_are_refused_by_name() {
+    // clap's `conflicts_with`: exit 2 before any work, naming both options.
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&[&str], &str, &str)] = &[
+        (
+            &["fk", "--batch", "rows.csv", "0", "0", "0", "0", "0", "0"],
+            "--batch",
+            "[Q]",
+        ),
+        (
+            &[
+                "ik", "--batch", "rows.csv", "--pose", "0.5", "0", "0.5", "0", "0", "0",
+            ],
+            "--pose",
+            "--batch",
+        ),
+        (
+            &[
+                "workspace",
+                "--mode",
+                "sweep",
+                "--sweep",
+                "2:0:90:10",
+                "--full-step-deg",
+                "20",
+            ],
+            "--sweep",
+            "--full-step-deg",
+        ),
+        (
+            &["verify", "--tolerance", "0.005,1", "--baseline", "old.json"],
+            "--tolerance",
+            "--baseline",
+        ),
+        (
+            &["verify", "--tolerance", "0.005,1", "--no-fix"],
+            "--tolerance",
+            "--no-fix",
+        ),
+        (
+            &[
+                "verify",
+                "--tolerance",
+                "0.005,1",
+                "--shard",
+                "0/2",
+                "--junit",
+                "t.xml",
+            ],
+            "--shard",
+            "--junit",
+        ),
+    ];
+    for (args, a, b) in cases {
+        let o = run_in(dir.path(), args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains("cannot be used with"), "{args:?}: {err}");
+        assert!(err.contains(a) && err.contains(b), "{args:?}: {err}");
+    }
+    // Nothing was started: no file written.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}
+
+#[test]
+fn text_or_json_commands_refuse_csv_by_name() {
+    // A per-command format: `merge` and `optimize` write text or JSON only, and clap
+    // says so (before reading any file).
+    for args in [
+        &["merge", "--format", "csv", "shard.jsonl"][..],
+        &["optimize", "--format", "csv", "cell.toml"][..],
+    ] {
+        let o = run(args);
+        let err = stderr(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains("--format") && err.contains("[possible values: text, json]"),
+            "{args:?}: {err}"
+        );
     }
 }

@@ -307,7 +307,7 @@ fn view_workspace_adds_the_reachable_voxels_coloured_by_index() {
     // Voxel corners lie within the arm's reach of the shoulder (plus a voxel diagonal).
     let shoulder = cell.robot.world_from_base
         * nalgebra::Point3::from(Vector3::from(cell.robot.shoulder_base_m()));
-    let reach = celldesign::workspace::max_reach_m(&cell.robot, &cell.tool.flange_from_tcp);
+    let reach = cell.robot.max_reach_m(&cell.tool.flange_from_tcp);
     for p in &positions {
         let d = (nalgebra::Point3::new(p[0] as f64, p[1] as f64, p[2] as f64) - shoulder).norm();
         assert!(

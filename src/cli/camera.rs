@@ -1,5 +1,6 @@
 //! `celldesign camera`: render the cell's camera view with cubes on the belt to a PNG.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
@@ -143,13 +144,15 @@ pub fn run(args: &CameraArgs) -> anyhow::Result<Status> {
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .context("cannot encode the PNG")?;
     write_atomic(&args.out, &png)?;
-    println!(
+    let mut stdout = std::io::stdout().lock();
+    writeln!(
+        stdout,
         "wrote {} ({}×{} px, {} cube{})",
         args.out.display(),
         camera.width_px,
         camera.height_px,
         cubes.len(),
         if cubes.len() == 1 { "" } else { "s" }
-    );
+    )?;
     Ok(Status::Ok)
 }

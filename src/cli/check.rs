@@ -1,9 +1,10 @@
 //! `celldesign check [CELL]`: validate a cell file and print a one-screen summary.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use super::Status;
-use super::common::{Format, fmt_f, load_cell, text_or_json};
+use super::common::{TextOrJson, fmt_f, load_cell};
 use crate::model::Cell;
 
 /// Arguments of `check`.
@@ -12,16 +13,21 @@ pub struct CheckArgs {
     /// The cell file (TOML). Without it, the built-in default cell.
     pub cell: Option<PathBuf>,
     /// Output format (text or json).
-    #[arg(long, default_value = "text", value_parser = text_or_json())]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    pub format: TextOrJson,
 }
 
 /// Runs `check`.
 pub fn run(args: &CheckArgs) -> anyhow::Result<Status> {
     let cell = load_cell(args.cell.as_deref())?;
+    let mut stdout = std::io::stdout().lock();
     match args.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&summary_json(&cell))?),
-        _ => print!("{}", summary_text(&cell)),
+        TextOrJson::Json => writeln!(
+            stdout,
+            "{}",
+            serde_json::to_string_pretty(&summary_json(&cell))?
+        )?,
+        TextOrJson::Text => write!(stdout, "{}", summary_text(&cell))?,
     }
     Ok(Status::Ok)
 }

@@ -2,7 +2,6 @@
 
 use std::io::{BufRead, Write};
 
-use clap::builder::TypedValueParser as _;
 use std::path::Path;
 
 use anyhow::{Context, bail};
@@ -29,16 +28,15 @@ pub fn load_cell(path: Option<&Path>) -> anyhow::Result<Cell> {
     }
 }
 
-/// clap parser for `--format` of commands that print text or JSON only (a per-command
-/// format: `--format csv` is refused by clap, naming the allowed values).
-pub fn text_or_json() -> impl clap::builder::TypedValueParser<Value = Format> {
-    clap::builder::PossibleValuesParser::new(["text", "json"]).map(|s| {
-        if s == "json" {
-            Format::Json
-        } else {
-            Format::Text
-        }
-    })
+/// `--format` of the commands that write text or JSON only (check, verify, simulate,
+/// workspace, optimize, merge): clap refuses `--format csv` there, naming the allowed
+/// values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum TextOrJson {
+    /// Human-readable text.
+    Text,
+    /// JSON (one document).
+    Json,
 }
 
 /// clap parser for a float option: finite and within `lo … hi` (`lo` excluded when
@@ -278,19 +276,7 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-/// Formats a float for tables: fixed decimals, no negative zero; `n/a` for NaN or ±inf.
-pub fn fmt_f(x: f64, decimals: usize) -> String {
-    if !x.is_finite() {
-        // A rate over an empty denominator, or a value that could not be computed.
-        return "n/a".to_string();
-    }
-    let s = format!("{x:.decimals$}");
-    if s.starts_with('-') && s[1..].chars().all(|c| c == '0' || c == '.') {
-        s[1..].to_string()
-    } else {
-        s
-    }
-}
+pub use crate::report::fmt_f;
 
 /// Reads the numeric rows of a batch file or `-` (stdin) and calls `row(location,
 /// values)` for each; `widths` are the row lengths allowed. The rules are

@@ -45,7 +45,7 @@ pub struct FkArgs {
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
     /// Six joint values, joint 1 first (radians unless --deg).
-    #[arg(allow_negative_numbers = true, num_args = 0..=6)]
+    #[arg(allow_negative_numbers = true, num_args = 0..=6, conflicts_with = "batch")]
     pub q: Vec<f64>,
 }
 
@@ -69,9 +69,7 @@ pub fn run(args: &FkArgs) -> anyhow::Result<Status> {
         1.0
     };
     if let Some(batch) = &args.batch {
-        if !args.q.is_empty() {
-            bail!("give either joint values or --batch, not both");
-        }
+        // clap refuses joint values with --batch.
         return run_batch(&cell, args, batch, scale);
     }
     if args.q.len() != 6 {
@@ -92,6 +90,7 @@ pub fn run(args: &FkArgs) -> anyhow::Result<Status> {
     };
     let parent = if args.world { "world" } else { "base" };
     let (roll, pitch, yaw) = pose.rotation.euler_angles();
+    let mut stdout = std::io::stdout().lock();
     match args.format {
         Format::Json => {
             let v = serde_json::json!({
@@ -102,40 +101,43 @@ pub fn run(args: &FkArgs) -> anyhow::Result<Status> {
                 "rotation": [[m[0], m[1], m[2]], [m[4], m[5], m[6]], [m[8], m[9], m[10]]],
                 "rpy_rad": [roll, pitch, yaw],
             });
-            println!("{}", serde_json::to_string_pretty(&v)?);
+            writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Csv => {
-            let mut w = csv_writer(std::io::stdout().lock())?;
+            let mut w = csv_writer(&mut stdout)?;
             w.serialize(FkRow { q_rad: q, pose: m })?;
             w.flush()?;
         }
         Format::Text => {
-            println!("{parent}_from_{frame}:");
-            println!(
+            writeln!(stdout, "{parent}_from_{frame}:")?;
+            writeln!(
+                stdout,
                 "  position (m)   x {:>9}  y {:>9}  z {:>9}",
                 fmt_f(m[3], 6),
                 fmt_f(m[7], 6),
                 fmt_f(m[11], 6)
-            );
+            )?;
             let (u, d) = if args.deg {
                 (180.0 / std::f64::consts::PI, "deg")
             } else {
                 (1.0, "rad")
             };
-            println!(
+            writeln!(
+                stdout,
                 "  rpy ({d})      r {:>9}  p {:>9}  y {:>9}",
                 fmt_f(roll * u, 4),
                 fmt_f(pitch * u, 4),
                 fmt_f(yaw * u, 4)
-            );
-            println!("  rotation");
+            )?;
+            writeln!(stdout, "  rotation")?;
             for r in 0..3 {
-                println!(
+                writeln!(
+                    stdout,
                     "    [{:>10} {:>10} {:>10}]",
                     fmt_f(m[4 * r], 6),
                     fmt_f(m[4 * r + 1], 6),
                     fmt_f(m[4 * r + 2], 6)
-                );
+                )?;
             }
         }
     }

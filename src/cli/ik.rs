@@ -6,6 +6,7 @@
 //! roll-pitch-yaw instead. Batch rows are the 12 numbers `r11 r12 r13 px r21 … pz` of
 //! `fk --batch` (optionally preceded by `q1..q6`, as in the reference CSV).
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -28,7 +29,8 @@ pub struct IkArgs {
     #[arg(long)]
     pub cell: Option<PathBuf>,
     /// Target pose X Y Z RX RY RZ (m; rotation vector in rad, or degrees with --deg).
-    #[arg(long, num_args = 6, allow_negative_numbers = true, value_names = ["X", "Y", "Z", "RX", "RY", "RZ"])]
+    #[arg(long, num_args = 6, allow_negative_numbers = true, conflicts_with = "batch",
+          value_names = ["X", "Y", "Z", "RX", "RY", "RZ"])]
     pub pose: Option<Vec<f64>>,
     /// Read RX RY RZ as roll, pitch, yaw (`R = Rz·Ry·Rx`) instead of a rotation vector.
     #[arg(long)]
@@ -170,10 +172,10 @@ pub fn run(args: &IkArgs) -> anyhow::Result<Status> {
         world: args.world,
     };
     match (&args.pose, &args.batch) {
-        (Some(_), Some(_)) => bail!("give either --pose or --batch, not both"),
+        // clap refuses --pose with --batch.
         (None, None) => bail!("give a target: --pose X Y Z RX RY RZ, or --batch FILE"),
         (None, Some(path)) => run_batch(&mut solver, path),
-        (Some(v), None) => {
+        (Some(v), _) => {
             let pose = pose_from_args(v, args.rpy, args.deg)?;
             let (sols, unreachable) = solver.solve(&pose);
             let usable = sols
@@ -195,6 +197,7 @@ fn print_single(
     sols: &[Checked],
     unreachable: Option<crate::kinematics::Unreachable>,
 ) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
     let u = if args.deg {
         180.0 / std::f64::consts::PI
     } else {
@@ -215,12 +218,12 @@ fn print_single(
                 })).collect::<Vec<_>>(),
                 "unreachable": unreachable.map(|r| serde_json::json!({"by_m": r.by_m, "cause": format!("{:?}", r.cause)})),
             });
-            println!("{}", serde_json::to_string_pretty(&v)?);
+            writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         Format::Csv => {
             let mut w = csv::WriterBuilder::new()
                 .has_headers(false)
-                .from_writer(std::io::stdout().lock());
+                .from_writer(&mut stdout);
             w.write_record([
                 "branch",
                 "q1",
@@ -251,20 +254,22 @@ fn print_single(
         Format::Text => {
             if sols.is_empty() {
                 match unreachable {
-                    Some(r) => println!(
+                    Some(r) => writeln!(
+                        stdout,
                         "no IK solution: out of reach by {} m ({:?})",
                         fmt_f(r.by_m, 4),
                         r.cause
-                    ),
-                    None => println!("no IK solution"),
+                    )?,
+                    None => writeln!(stdout, "no IK solution")?,
                 }
                 return Ok(());
             }
             let unit = if args.deg { "deg" } else { "rad" };
-            println!(
+            writeln!(
+                stdout,
                 "branch  q1..q6 ({unit}){:>46}  pos err (m)  rot err (rad)  manip.   status",
                 ""
-            );
+            )?;
             for c in sols {
                 let q: Vec<String> =
                     c.q.iter()
@@ -286,7 +291,8 @@ fn print_single(
                 if c.sol.degeneracy.shoulder {
                     status.push("shoulder singular");
                 }
-                println!(
+                writeln!(
+                    stdout,
                     "{}   {}  {:>11.1e}  {:>13.1e}  {:>6}   {}",
                     c.sol.branch.label(),
                     q.join(" "),
@@ -298,7 +304,7 @@ fn print_single(
                     } else {
                         status.join(", ")
                     }
-                );
+                )?;
             }
         }
     }

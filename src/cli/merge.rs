@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::Format;
+use super::common::TextOrJson;
 use crate::tolerance::{RunHeader, SHARD_SCHEMA, SampleRecord};
 
 /// Arguments of `merge`.
@@ -19,8 +19,8 @@ pub struct MergeArgs {
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
     /// Output format (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    pub format: TextOrJson,
     /// Also write a JUnit XML report (one testcase: the tolerance requirement).
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
@@ -62,9 +62,6 @@ fn read_shard(path: &PathBuf) -> anyhow::Result<(RunHeader, Vec<SampleRecord>)> 
 
 /// Runs `merge`.
 pub fn run(args: &MergeArgs) -> anyhow::Result<Status> {
-    if args.format == Format::Csv {
-        bail!("merge writes text or json, not csv");
-    }
     let shards = args
         .files
         .iter()

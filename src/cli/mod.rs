@@ -25,7 +25,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 pub use camera::CameraArgs;
-pub use common::{Format, load_cell, write_atomic};
+pub use common::{Format, TextOrJson, load_cell, write_atomic};
 pub use verify::VerifyArgs;
 pub use vision::VisionArgs;
 
@@ -89,15 +89,10 @@ pub fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    // `println!` panics when stdout is a closed pipe (`celldesign … | head`). That is
-    // the reader's choice, not a failure: keep the panic quiet and exit 0.
-    let default_hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(move |info| {
-        if !panic_is_broken_pipe(info.payload()) {
-            default_hook(info);
-        }
-    }));
-    let result = std::panic::catch_unwind(|| match &cli.command {
+    // Commands write to a locked stdout with `writeln!`, so a closed pipe (`celldesign …
+    // | head`) comes back as an `io::Error` of kind `BrokenPipe`: the reader's choice,
+    // not a failure (exit 0, nothing printed).
+    let result = match &cli.command {
         Command::Check(a) => check::run(a),
         Command::Fk(a) => fk::run(a),
         Command::Ik(a) => ik::run(a),
@@ -109,11 +104,6 @@ pub fn main() -> ExitCode {
         Command::Optimize(a) => optimize::run(a),
         Command::View(a) => view::run(a),
         Command::Merge(a) => merge::run(a),
-    });
-    let result = match result {
-        Ok(r) => r,
-        Err(payload) if panic_is_broken_pipe(payload.as_ref()) => return ExitCode::SUCCESS,
-        Err(payload) => std::panic::resume_unwind(payload),
     };
     match result {
         Ok(Status::Ok) => ExitCode::SUCCESS,
@@ -129,15 +119,4 @@ pub fn main() -> ExitCode {
             ExitCode::from(2)
         }
     }
-}
-
-/// Whether a panic payload is the standard library's "failed printing to stdout:
-/// Broken pipe".
-fn panic_is_broken_pipe(payload: &(dyn std::any::Any + Send)) -> bool {
-    let msg = payload
-        .downcast_ref::<String>()
-        .map(String::as_str)
-        .or_else(|| payload.downcast_ref::<&str>().copied())
-        .unwrap_or("");
-    msg.contains("failed printing to stdout") && msg.contains("Broken pipe")
 }

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::Status;
-use super::common::{Format, check_writable, write_atomic};
+use super::common::{TextOrJson, check_writable, write_atomic};
 use crate::optimize::{Budget, Placement, Problem, Region, Score, Vary, optimize, top_view};
 
 /// Arguments of `optimize`.
@@ -45,8 +45,8 @@ pub struct OptimizeArgs {
     #[arg(long, value_name = "CANDIDATES.jsonl", conflicts_with = "out")]
     pub evaluate: Option<PathBuf>,
     /// Output format of the search summary (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    pub format: TextOrJson,
 }
 
 fn parse_vary(s: &str) -> anyhow::Result<Vec<Vary>> {
@@ -261,9 +261,6 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
     if args.restarts == 0 || args.iterations == 0 {
         bail!("--restarts and --iterations must be at least 1");
     }
-    if args.format == Format::Csv {
-        bail!("optimize writes text or json, not csv");
-    }
     let text = std::fs::read_to_string(&args.cell)
         .with_context(|| format!("cannot read `{}`", args.cell.display()))?;
     let file = args.cell.display().to_string();
@@ -311,7 +308,8 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
     } else {
         status = Status::Problems;
     }
-    if args.format == Format::Json {
+    let mut stdout = std::io::stdout().lock();
+    if args.format == TextOrJson::Json {
         let v = serde_json::json!({
             "schema": "celldesign.optimize/1",
             "cell": problem.cell.name,
@@ -324,10 +322,11 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             "after": { "placement": best.placement, "score": best.after },
             "written": (status == Status::Ok).then(|| out.display().to_string()),
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(status);
     }
-    println!(
+    writeln!(
+        stdout,
         "optimize {} ({file}): vary {}; region x [{:.2}, {:.2}] m, y [{:.2}, {:.2}] m",
         problem.cell.name,
         names.join(", "),
@@ -335,29 +334,33 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         r.max_m[0],
         r.min_m[1],
         r.max_m[1]
-    );
-    println!(
+    )?;
+    writeln!(
+        stdout,
         "  search         Nelder–Mead from {} starts + a polish: {} candidates scored in {wall_s:.1} s",
         budget.restarts, best.evaluations
-    );
-    print!(
+    )?;
+    write!(
+        stdout,
         "{}",
         table(&problem, &best.before, &best.after, &best.placement)
-    );
+    )?;
     if status == Status::Ok {
         let old: std::collections::HashSet<&str> = problem.text.lines().collect();
         let changed = new_text.lines().filter(|l| !old.contains(l)).count();
-        println!(
+        writeln!(
+            stdout,
             "  wrote          {} ({changed} lines changed), top view {}",
             out.display(),
             plot.display()
-        );
+        )?;
     } else {
-        println!(
+        writeln!(
+            stdout,
             "  result         no layout found where every static check passes; nothing written"
-        );
+        )?;
         for f in best.after.failures.iter().chain(&verified).take(6) {
-            println!("    {f}");
+            writeln!(stdout, "    {f}")?;
         }
     }
     Ok(status)

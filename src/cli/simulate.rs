@@ -1,21 +1,18 @@
 //! `celldesign simulate`: the headless pick-and-place simulation, one run or the seed's
 //! five-run tables per gripper.
 
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
-use serde::Serialize;
 
 use super::Status;
-use super::common::{
-    Format, check_writable_dir, f64_in, fmt_f, int_in, load_cell, text_or_json, write_atomic,
-};
+use super::common::{TextOrJson, check_writable_dir, f64_in, int_in, load_cell, write_atomic};
 use crate::model::{Cell, GripperKind};
-use crate::sim::{self, SimOptions, SimReport, SimRun};
+use crate::sim::{self, RunsSummary, SimOptions, SimReport, SimRun};
 
 /// Gripper choice on the command line.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -61,8 +58,8 @@ pub struct SimulateArgs {
           value_parser = int_in(1u64, u64::MAX))]
     pub max_work: u64,
     /// Output format (text or json).
-    #[arg(long, default_value = "text", value_parser = text_or_json())]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    pub format: TextOrJson,
     /// Save the camera frame and a top view of the cell at every pick into DIR.
     #[arg(long, value_name = "DIR")]
     pub frames: Option<PathBuf>,
@@ -83,38 +80,6 @@ pub struct SimulateArgs {
 
 /// Default of `--max-work` (simulation steps).
 pub const MAX_WORK_DEFAULT: u64 = 2_000_000;
-
-/// The seed's published results (DIGEST.md, Tables 2–4): cubes/min per run, success %
-/// per run.
-pub fn seed_results(kind: GripperKind) -> ([f64; 5], [f64; 5]) {
-    match kind {
-        GripperKind::Vacuum => ([3.0, 3.0, 3.2, 3.2, 3.2], [100.0; 5]),
-        GripperKind::Rg2 => ([0.8, 1.2, 1.4, 0.6, 1.2], [100.0, 100.0, 100.0, 75.0, 85.0]),
-    }
-}
-
-#[derive(Serialize)]
-struct GripperSummary {
-    gripper: String,
-    runs: usize,
-    mean_cubes_per_min: f64,
-    /// Mean over the runs whose rate is defined; `None` when none is.
-    mean_success_rate: Option<f64>,
-    seed_mean_cubes_per_min: f64,
-    seed_mean_success_rate: f64,
-}
-
-#[derive(Serialize)]
-struct WallTiming {
-    wall_s: f64,
-}
-
-#[derive(Serialize)]
-struct RunsJson<'a> {
-    runs: Vec<&'a SimReport>,
-    summary: Vec<GripperSummary>,
-    timing: WallTiming,
-}
 
 /// Runs `simulate`.
 pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
@@ -240,38 +205,22 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         save_plots(dir, &base, &runs)?;
     }
     let reports: Vec<&SimReport> = runs.iter().map(|(_, r)| &r.report).collect();
-    let summary: Vec<GripperSummary> = grippers
-        .iter()
-        .map(|g| {
-            let rs: Vec<&SimReport> = reports
-                .iter()
-                .copied()
-                .filter(|r| r.gripper == g.name())
-                .collect();
-            let n = rs.len().max(1) as f64;
-            let (sc, ss) = seed_results(*g);
-            GripperSummary {
-                gripper: g.name().into(),
-                runs: rs.len(),
-                mean_cubes_per_min: rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n,
-                mean_success_rate: mean_rate(&rs),
-                seed_mean_cubes_per_min: sc.iter().sum::<f64>() / 5.0,
-                seed_mean_success_rate: ss.iter().sum::<f64>() / 500.0,
-            }
-        })
-        .collect();
+    let mut stdout = std::io::stdout().lock();
     match (args.format, args.runs.is_some()) {
-        (Format::Json, false) => println!("{}", serde_json::to_string_pretty(reports[0])?),
-        (Format::Json, true) => println!(
+        (TextOrJson::Json, false) => {
+            writeln!(stdout, "{}", serde_json::to_string_pretty(reports[0])?)?
+        }
+        (TextOrJson::Json, true) => writeln!(
+            stdout,
             "{}",
-            serde_json::to_string_pretty(&RunsJson {
-                runs: reports.clone(),
-                summary,
-                timing: WallTiming { wall_s },
-            })?
-        ),
-        (_, false) => print!("{}", report_text(&base, reports[0])),
-        (_, true) => print!("{}", tables_text(&reports, &grippers, wall_s)),
+            serde_json::to_string_pretty(&RunsSummary::new(&reports, &grippers, wall_s))?
+        )?,
+        (TextOrJson::Text, false) => write!(stdout, "{}", reports[0].text(&base.name))?,
+        (TextOrJson::Text, true) => write!(
+            stdout,
+            "{}",
+            RunsSummary::new(&reports, &grippers, wall_s).text()
+        )?,
     }
     let problems = reports
         .iter()
@@ -281,17 +230,6 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
     } else {
         Status::Ok
     })
-}
-
-/// Mean of the defined success rates; `None` when no run has one.
-fn mean_rate(rs: &[&SimReport]) -> Option<f64> {
-    let v: Vec<f64> = rs.iter().filter_map(|r| r.success_rate).collect();
-    (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
-}
-
-/// A rate in per cent, or `n/a`.
-fn pct(rate: Option<f64>) -> String {
-    rate.map_or("n/a".to_string(), |r| fmt_f(100.0 * r, 1))
 }
 
 fn save_plots(dir: &Path, cell: &Cell, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {
@@ -345,151 +283,4 @@ fn save_frames(dir: &Path, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()>
         }
     }
     Ok(())
-}
-
-/// The one-run text report.
-pub fn report_text(cell: &Cell, r: &SimReport) -> String {
-    let mut s = String::new();
-    s += &format!(
-        "simulation of `{}`, {} gripper, seed {}\n",
-        cell.name, r.gripper, r.seed
-    );
-    s += &format!("  produced          {}\n", r.produced);
-    s += &format!("  picked            {}\n", r.picked);
-    s += &format!("  sorted correctly  {}\n", r.sorted_correctly);
-    s += &format!("  mis-sorted        {}\n", r.missorted);
-    s += &format!("  dropped           {}\n", r.dropped);
-    s += &format!("  still on belt     {}\n", r.on_belt);
-    s += &format!("  in the gripper    {}\n", r.in_gripper);
-    s += &format!("  in flight         {}\n", r.in_flight);
-    s += &format!("  rejected          {}\n", r.rejected);
-    s += &format!(
-        "  accounted         {}\n",
-        if r.accounted() { "yes" } else { "NO" }
-    );
-    s += &format!("  cubes per minute  {}\n", fmt_f(r.cubes_per_min, 2));
-    s += &format!("  mean cycle        {} s\n", fmt_f(r.mean_cycle_s, 2));
-    s += &format!(
-        "  success rate      {}{}\n",
-        pct(r.success_rate),
-        if r.success_rate.is_some() { " %" } else { "" }
-    );
-    for b in &r.bins {
-        s += &format!(
-            "  bin {:<13} {} correct, {} wrong colour\n",
-            b.bin, b.correct, b.wrong
-        );
-    }
-    let f = &r.failures;
-    s += &format!(
-        "  failed attempts   detection {}, grasp {}, ik {}; given up {}\n",
-        f.detection_attempts,
-        f.grasp_attempts,
-        f.ik_attempts,
-        f.given_up.len()
-    );
-    let c = &r.contacts;
-    s += &format!(
-        "  contacts          {} (cell {} steps, self {} steps, other cubes {} steps; deepest {} mm)\n",
-        c.events_total,
-        c.cell_steps,
-        c.self_steps,
-        c.cube_steps,
-        fmt_f(1e3 * c.max_depth_m, 1)
-    );
-    for e in c.events.iter().take(10) {
-        s += &format!(
-            "    {:>8} s … {:>8} s  {} touches {} ({} mm deep, {} steps)\n",
-            fmt_f(e.start_s, 2),
-            fmt_f(e.end_s, 2),
-            e.link,
-            e.body,
-            fmt_f(1e3 * e.max_depth_m, 1),
-            e.steps
-        );
-    }
-    if c.events_total > 10 {
-        s += &format!("    … {} more\n", c.events_total - 10);
-    }
-    for e in r.accounting_errors.iter().take(10) {
-        s += &format!(
-            "  ACCOUNTING ERROR  {} s: {}\n",
-            fmt_f(e.time_s, 2),
-            e.message
-        );
-    }
-    for u in &r.uncertified_motion {
-        s += &format!("  UNCERTIFIED       {}: {}\n", u.what, u.why);
-    }
-    if let Some(st) = &r.stall {
-        s += &format!(
-            "  STALLED           at {} s, nothing progressed for {} s: {}\n",
-            fmt_f(st.time_s, 1),
-            fmt_f(st.idle_s, 1),
-            st.waiting
-        );
-    }
-    let g = &r.grasp_offsets;
-    s += &format!(
-        "  grasp offsets     {} grasps, rms {} mm, max {} mm, max yaw error {}°\n",
-        g.n,
-        fmt_f(1e3 * g.rms_m, 2),
-        fmt_f(1e3 * g.max_m, 2),
-        fmt_f(g.max_yaw_rad.to_degrees(), 1)
-    );
-    let t = &r.tracking;
-    s += &format!(
-        "  tracking error    joints rms {} mrad, max {} mrad; TCP rms {} mm, max {} mm, carrying {} mm, at grasp {} mm\n",
-        fmt_f(1e3 * t.joint_rms_rad, 2),
-        fmt_f(1e3 * t.joint_max_rad, 2),
-        fmt_f(1e3 * t.tcp_rms_m, 2),
-        fmt_f(1e3 * t.tcp_max_m, 2),
-        fmt_f(1e3 * t.tcp_max_carrying_m, 2),
-        fmt_f(1e3 * t.tcp_max_at_grasp_m, 2),
-    );
-    s += &format!(
-        "  simulated time    {} s\n  wall time         {} s ({}× real time; contact checks {} s)\n",
-        fmt_f(r.sim_time_s, 1),
-        fmt_f(r.timing.wall_s, 3),
-        fmt_f(r.timing.speedup, 0),
-        fmt_f(r.timing.contact_check_s, 3)
-    );
-    s
-}
-
-/// The seed's Tables 2–4 layout: per gripper, per run and mean, beside the seed's own.
-pub fn tables_text(reports: &[&SimReport], grippers: &[GripperKind], wall_s: f64) -> String {
-    let mut s = String::new();
-    for g in grippers {
-        let rs: Vec<&&SimReport> = reports.iter().filter(|r| r.gripper == g.name()).collect();
-        let (sc, ss) = seed_results(*g);
-        s += &format!("{} gripper\n", g.name());
-        s += "  run  seed  cubes/min  success %  | seed project: cubes/min  success %\n";
-        for (k, r) in rs.iter().enumerate() {
-            let (a, b) = if k < 5 {
-                (fmt_f(sc[k], 1), fmt_f(ss[k], 0))
-            } else {
-                ("-".into(), "-".into())
-            };
-            s += &format!(
-                "  {:>3}  {:>4}  {:>9}  {:>9}  | {:>23}  {:>9}\n",
-                k + 1,
-                r.seed,
-                fmt_f(r.cubes_per_min, 2),
-                pct(r.success_rate),
-                a,
-                b
-            );
-        }
-        let n = rs.len().max(1) as f64;
-        s += &format!(
-            "  mean        {:>9}  {:>9}  | {:>23}  {:>9}\n",
-            fmt_f(rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n, 2),
-            pct(mean_rate(&rs.iter().map(|r| **r).collect::<Vec<_>>())),
-            fmt_f(sc.iter().sum::<f64>() / 5.0, 2),
-            fmt_f(ss.iter().sum::<f64>() / 5.0, 0),
-        );
-    }
-    s += &format!("wall time {} s\n", fmt_f(wall_s, 2));
-    s
 }

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::{Format, write_atomic};
+use super::common::{TextOrJson, write_atomic};
 use super::verify::VerifyArgs;
 use crate::tolerance::{Shard, ToleranceOptions, ToleranceReport, ToleranceRun};
 
@@ -45,15 +45,16 @@ pub fn parse_shard(spec: &str) -> anyhow::Result<Shard> {
 /// Prints a finished run and writes its JUnit file; the status from the requirement.
 pub fn emit(
     reports: Vec<ToleranceReport>,
-    format: Format,
+    format: TextOrJson,
     junit: Option<&PathBuf>,
 ) -> anyhow::Result<Status> {
     let run = ToleranceRun::new(reports);
+    let mut stdout = std::io::stdout().lock();
     match format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&run)?),
-        _ => {
+        TextOrJson::Json => writeln!(stdout, "{}", serde_json::to_string_pretty(&run)?)?,
+        TextOrJson::Text => {
             for r in &run.cells {
-                print!("{}", r.text());
+                write!(stdout, "{}", r.text())?;
             }
         }
     }
@@ -72,9 +73,6 @@ pub fn run(args: &VerifyArgs, spec: &str) -> anyhow::Result<Status> {
     let (position_m, angle_rad) = parse_tolerance(spec)?;
     if args.samples == 0 {
         bail!("--samples must be at least 1, got 0");
-    }
-    if args.format == Format::Csv {
-        bail!("--tolerance writes text or json, not csv");
     }
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     if shard.is_some() && args.cells.len() > 1 {

@@ -3,12 +3,13 @@
 //! is invalid (the worst over the cells). See [`crate::verify`] for the checks and the
 //! JSON schema.
 
+use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::Context;
 
 use super::Status;
-use super::common::{Format, check_outputs, f64_in, text_or_json, write_atomic};
+use super::common::{TextOrJson, check_outputs, f64_in, write_atomic};
 use crate::verify::{
     RunOutcome, SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell,
 };
@@ -19,8 +20,8 @@ pub struct VerifyArgs {
     /// Cell files (TOML). Without any, the built-in default cell.
     pub cells: Vec<PathBuf>,
     /// Output format (text or json).
-    #[arg(long, default_value = "text", value_parser = text_or_json())]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    pub format: TextOrJson,
     /// Also write a JUnit XML report (one testcase per check), atomically.
     #[arg(long, value_name = "FILE")]
     pub junit: Option<PathBuf>,
@@ -33,6 +34,7 @@ pub struct VerifyArgs {
           value_parser = f64_in(0.0, false, 1.0, ""))]
     pub baseline_tol: f64,
     /// Skip certification by simulation (reported as `skipped`, not as a pass).
+    /// `--tolerance` never simulates: there it changes nothing.
     #[arg(long)]
     pub no_sim: bool,
     /// Simulated time for the certification run (s).
@@ -48,7 +50,8 @@ pub struct VerifyArgs {
     /// Monte-Carlo over installation errors instead of one verification: σ of every
     /// fixture's planar offset per axis (m) and of its yaw (°), e.g. `0.005,1` (see
     /// `[tolerance]` for per-fixture values).
-    #[arg(long, value_name = "POS_M,ANGLE_DEG")]
+    #[arg(long, value_name = "POS_M,ANGLE_DEG",
+          conflicts_with_all = ["baseline", "sim_duration", "no_fix", "gltf", "html"])]
     pub tolerance: Option<String>,
     /// `--tolerance`: number of samples.
     #[arg(long, default_value_t = 1000, requires = "tolerance")]
@@ -58,7 +61,12 @@ pub struct VerifyArgs {
     pub seed: u64,
     /// `--tolerance`: evaluate only the samples i ≡ I (mod N), I in 0..N, and write them
     /// as JSON lines for `celldesign merge`.
-    #[arg(long, value_name = "I/N", requires = "tolerance")]
+    #[arg(
+        long,
+        value_name = "I/N",
+        requires = "tolerance",
+        conflicts_with = "junit"
+    )]
     pub shard: Option<String>,
 }
 
@@ -135,7 +143,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
                 for c in err.chain().skip(1) {
                     text += &format!("\n  caused by: {c}");
                 }
-                if args.format != Format::Json {
+                if args.format != TextOrJson::Json {
                     eprintln!("error: {text}");
                 }
                 worst = 2;
@@ -156,8 +164,8 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
         if !report.passed() {
             worst = worst.max(1);
         }
-        if args.format != Format::Json {
-            print!("{}", report.text());
+        if args.format != TextOrJson::Json {
+            write!(std::io::stdout().lock(), "{}", report.text())?;
         }
         sections.push(Section::Report(Box::new(report)));
         models.push(Some(cell));
@@ -167,8 +175,12 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
         outcome: RunOutcome::from_exit_code(worst),
         cells: sections,
     };
-    if args.format == Format::Json {
-        println!("{}", serde_json::to_string_pretty(&all)?);
+    if args.format == TextOrJson::Json {
+        writeln!(
+            std::io::stdout().lock(),
+            "{}",
+            serde_json::to_string_pretty(&all)?
+        )?;
     }
     if let Some(p) = &args.junit {
         write_atomic(p, all.junit()?.as_bytes())?;

@@ -1,6 +1,7 @@
 //! `celldesign view`: the cell as a binary glTF 2.0 scene (`.glb`), optionally with
 //! the reachability map.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -78,16 +79,19 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
     let bytes = scene.to_glb();
     write_atomic(&args.out, &bytes)?;
     let scene_s = t0.elapsed().as_secs_f64();
-    println!(
+    let mut stdout = std::io::stdout().lock();
+    writeln!(
+        stdout,
         "scene: {} ({:.1} kB), world z-up → glTF y-up (x→x, z→y, y→−z)",
         args.out.display(),
         bytes.len() as f64 / 1e3
-    );
+    )?;
     if let (Some(ws), Some(n)) = (workspace_s, boundary) {
-        println!(
+        writeln!(
+            stdout,
             "workspace: {n} boundary voxels at {} m; map {ws:.2} s, scene {scene_s:.2} s",
             args.resolution
-        );
+        )?;
     }
     Ok(Status::Ok)
 }

@@ -11,10 +11,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use super::Status;
 use super::common::{
-    Format, check_outputs, check_writable_dir, f64_in, fmt_f, int_in, load_cell, output_dir,
-    persist, temp_in, text_or_json, write_atomic,
+    TextOrJson, check_outputs, check_writable_dir, f64_in, fmt_f, int_in, load_cell, output_dir,
+    persist, temp_in, write_atomic,
 };
-use crate::collision::{BodyKind, CellBody, CollisionModel, robot_links};
+use crate::collision::CollisionModel;
 use crate::kinematics::Branch;
 use crate::model::Cell;
 use crate::report::{
@@ -23,7 +23,7 @@ use crate::report::{
 };
 use crate::workspace::{
     Cone, JointSweep, OrientationSet, ReachClass, ReachComparison, ReachMap, SweepCoverage,
-    SweepSample, SweepSpec, VoxelGrid, boundary_mesh, check_mesh, compute_reach_map, map_grid,
+    SweepCsv, SweepSpec, VoxelGrid, boundary_mesh, check_mesh, compute_reach_map, map_grid,
     sweep_coverage,
 };
 
@@ -80,7 +80,11 @@ pub struct WorkspaceArgs {
     pub orientation: String,
     /// Sweep: a swept joint as JOINT:START_DEG:END_DEG:STEPS (joint 1–6), repeatable.
     /// Example (the seed's planar sweep): --sweep 2:-180:176.4:100 --sweep 3:-180:176.4:100
-    #[arg(long, value_name = "J:START:END:STEPS")]
+    #[arg(
+        long,
+        value_name = "J:START:END:STEPS",
+        conflicts_with = "full_step_deg"
+    )]
     pub sweep: Vec<String>,
     /// Sweep: sweep joints 1–5 over a full turn each at this step (degrees).
     #[arg(long, value_name = "DEG", allow_negative_numbers = true,
@@ -141,8 +145,8 @@ pub struct WorkspaceArgs {
           value_parser = int_in(1u64, u64::MAX))]
     pub max_work: u64,
     /// Summary format (text or json).
-    #[arg(long, default_value = "text", value_parser = text_or_json())]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    pub format: TextOrJson,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -172,17 +176,12 @@ impl WorkspaceArgs {
 }
 
 /// The collision model the workspace uses: the whole cell, or the robot on its floor.
-pub(crate) fn collision_for(cell: &Cell, robot_only: bool) -> anyhow::Result<CollisionModel> {
-    if robot_only {
-        let links = robot_links(&cell.robot, &cell.tool)?;
-        let bodies = match cell.floor_z_m {
-            Some(z) => vec![CellBody::floor(z)?],
-            None => Vec::new(),
-        };
-        Ok(CollisionModel::from_parts(&cell.robot, links, bodies)?)
+fn collision_for(cell: &Cell, robot_only: bool) -> anyhow::Result<CollisionModel> {
+    Ok(if robot_only {
+        CollisionModel::robot_only(cell)?
     } else {
-        Ok(CollisionModel::new(cell)?)
-    }
+        CollisionModel::new(cell)?
+    })
 }
 
 /// Parses `--orientation`: `None` for `any`, else the task cone.
@@ -293,37 +292,6 @@ fn progress_bar(len: u64, quiet: bool, what: &str) -> ProgressBar {
     );
     pb.set_message(what.to_string());
     pb
-}
-
-fn plot_scene(cell: &Cell, collision: &CollisionModel, robot_only: bool) -> PlotScene {
-    let mut scene = PlotScene::default();
-    if !robot_only {
-        for b in collision.bodies() {
-            if b.kind == BodyKind::Floor {
-                continue;
-            }
-            let (lo, hi) = b.aabb_world();
-            let label = match &b.kind {
-                BodyKind::Bin(id) if b.id.ends_with("floor") => format!("bin {id}"),
-                BodyKind::Obstacle(id) => id.clone(),
-                _ => String::new(),
-            };
-            scene.outlines.push((label, lo, hi));
-        }
-    }
-    scene.base_world = Some(nalgebra::Point3::from(
-        cell.robot.world_from_base.translation.vector,
-    ));
-    scene.targets.push((
-        "pick".into(),
-        nalgebra::Point3::from(cell.pick_pose_world().translation.vector),
-    ));
-    for b in &cell.bins {
-        scene
-            .targets
-            .push((format!("drop {}", b.id), b.drop_point_world()));
-    }
-    scene
 }
 
 #[derive(Clone)]
@@ -540,7 +508,7 @@ fn write_plots(
     let Some(dir) = &args.plots else {
         return Ok(Vec::new());
     };
-    let scene = plot_scene(cell, collision, args.robot_only);
+    let scene = PlotScene::from_cell(cell, collision);
     let mut plots = workspace_views(grid, occ, &scene)?;
     let (data, what) = match map {
         Some(m) => (SectionData::Index(m), "Reachability index"),
@@ -748,20 +716,6 @@ struct CompareSummary {
     ply: PathBuf,
 }
 
-/// The targets of a cell by name (pick, then one drop per bin), world frame.
-fn named_targets(cell: &Cell) -> Vec<(String, nalgebra::Point3<f64>)> {
-    let mut out = vec![(
-        "pick".to_string(),
-        nalgebra::Point3::from(cell.pick_pose_world().translation.vector),
-    )];
-    out.extend(
-        cell.bins
-            .iter()
-            .map(|b| (format!("drop {}", b.id), b.drop_point_world())),
-    );
-    out
-}
-
 fn write_compare(
     args: &WorkspaceArgs,
     cell: &Cell,
@@ -837,8 +791,8 @@ fn write_compare(
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
     };
     // Fixtures of both cells: B's new ones marked.
-    let mut scene = plot_scene(cell, collision, args.robot_only);
-    let scene_b = plot_scene(other, other_collision, args.robot_only);
+    let mut scene = PlotScene::from_cell(cell, collision);
+    let scene_b = PlotScene::from_cell(other, other_collision);
     for o in scene_b.outlines {
         if !scene.outlines.contains(&o) {
             let label = if o.0.is_empty() {
@@ -893,8 +847,8 @@ fn write_compare(
     }
     plots.extend(write_plot_files(&dir, figs)?);
     // Targets by name: A's at A's positions in map A, B's at B's in map B.
-    let ta = named_targets(cell);
-    let tb = named_targets(other);
+    let ta = PlotScene::cell_targets(cell);
+    let tb = PlotScene::cell_targets(other);
     let mut names: Vec<String> = ta.iter().map(|t| t.0.clone()).collect();
     for (n, _) in &tb {
         if !names.contains(n) {
@@ -972,27 +926,6 @@ fn compare_lines(c: &CompareSummary) -> String {
     out
 }
 
-/// One CSV row of the joint sweep: the TCP (world, m), the sampled angle (rad) and the
-/// configuration (rad).
-#[derive(serde::Serialize)]
-struct SweepRow {
-    x: f64,
-    y: f64,
-    z: f64,
-    angle_rad: f64,
-    q: [f64; 6],
-}
-
-fn sample_row<W: Write>(out: &mut csv::Writer<W>, s: &SweepSample) -> csv::Result<()> {
-    out.serialize(SweepRow {
-        x: s.p_world.x,
-        y: s.p_world.y,
-        z: s.p_world.z,
-        angle_rad: s.angle_rad,
-        q: s.q,
-    })
-}
-
 fn run_sweep_mode(
     args: &WorkspaceArgs,
     cell: &Cell,
@@ -1009,8 +942,8 @@ fn run_sweep_mode(
         None => cell.targets.home,
     };
     let spec = match (args.full_step_deg, args.sweep.is_empty()) {
-        (Some(_), false) => bail!("give --sweep or --full-step-deg, not both"),
-        (Some(step), true) => {
+        // clap refuses --sweep with --full-step-deg.
+        (Some(step), _) => {
             if !(step.is_finite() && step > 0.0) {
                 bail!("--full-step-deg must be positive, got {step}");
             }
@@ -1055,22 +988,7 @@ fn run_sweep_mode(
         Some(p) => {
             let dir = output_dir(p)?;
             let tmp = temp_in(dir).with_context(|| format!("cannot write `{}`", p.display()))?;
-            let mut w = csv::WriterBuilder::new()
-                .has_headers(false)
-                .from_writer(std::io::BufWriter::new(tmp));
-            w.write_record([
-                "x",
-                "y",
-                "z",
-                "angle_rad",
-                "q1",
-                "q2",
-                "q3",
-                "q4",
-                "q5",
-                "q6",
-            ])?;
-            Some(w)
+            Some(SweepCsv::new(std::io::BufWriter::new(tmp))?)
         }
         None => None,
     };
@@ -1085,7 +1003,7 @@ fn run_sweep_mode(
         |samples| {
             for s in samples {
                 if let (Some(w), None) = (csv.as_mut(), io_err.as_ref())
-                    && let Err(e) = sample_row(w, s)
+                    && let Err(e) = w.write(s)
                 {
                     io_err = Some(e);
                 }
@@ -1102,7 +1020,6 @@ fn run_sweep_mode(
     if let (Some(w), Some(p)) = (csv, &args.csv) {
         let tmp = w
             .into_inner()
-            .map_err(|e| e.into_error())
             .context("cannot write the CSV")?
             .into_inner()
             .map_err(|e| e.into_error())
@@ -1172,11 +1089,12 @@ fn gap_lines(c: &SweepCoverage, voxel_m: f64) -> String {
 }
 
 fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
     let voxel_m3 = s.grid.voxel_volume_m3();
     let volume_m3 = s.voxels_reachable as f64 * voxel_m3;
     let rate = s.tried as f64 / elapsed_s.max(1e-9);
     match args.format {
-        Format::Json => {
+        TextOrJson::Json => {
             let v = serde_json::json!({
                 "mode": match s.mode { Mode::Map => "map", Mode::Sweep => "sweep" },
                 "grid": {"dims": s.grid.dims, "voxel_m": s.grid.voxel_m, "origin_m": [s.grid.origin_m.x, s.grid.origin_m.y, s.grid.origin_m.z]},
@@ -1215,9 +1133,9 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                 "plots": s.plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
                 "timing": {"wall_s": elapsed_s, "configurations_per_s": rate},
             });
-            println!("{}", serde_json::to_string_pretty(&v)?);
+            writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         }
-        _ => {
+        TextOrJson::Text => {
             let mut out = String::new();
             let d = s.grid.dims;
             match s.mode {
@@ -1296,7 +1214,7 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                 );
             }
             out += &format!("time: {:.2} s, {:.0} configurations/s\n", elapsed_s, rate);
-            print!("{out}");
+            write!(stdout, "{out}")?;
         }
     }
     Ok(())

@@ -1,4 +1,8 @@
-//! Robot and cell collision model (parry3d-f64). Every parry call lives here.
+//! Robot and cell collision model (parry3d-f64): every collision, contact and clearance
+//! query of verify, motion, workspace and the simulation's observer goes through
+//! [`CollisionModel`]. Its shapes are used elsewhere too: the simulation
+//! (`sim::world`) gives them to rapier, the camera renderer (`vision::render`) ray-casts
+//! them, the 3D scene (`scene3d`) meshes them.
 //!
 //! - [`robot_links`]: the UR links as capsules (and the base column and gripper as
 //!   cylinders) in their DH frames, with the numbers and their sources.

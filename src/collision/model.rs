@@ -95,6 +95,18 @@ impl CollisionModel {
         Self::from_parts(&cell.robot, links, cell_bodies(cell)?)
     }
 
+    /// Builds the model of the robot alone: the cell's robot and tool, and its floor
+    /// (when the cell has one) as the only body; the fixtures are left out
+    /// (`workspace --robot-only`).
+    pub fn robot_only(cell: &Cell) -> Result<Self, CollisionError> {
+        let links = robot_links(&cell.robot, &cell.tool)?;
+        let bodies = match cell.floor_z_m {
+            Some(z) => vec![CellBody::floor(z)?],
+            None => Vec::new(),
+        };
+        Self::from_parts(&cell.robot, links, bodies)
+    }
+
     /// Builds a model from robot links and an explicit list of bodies.
     pub fn from_parts(
         robot: &RobotModel,

@@ -63,6 +63,41 @@ impl GripperKind {
             Self::Rg2 => "rg2",
         }
     }
+
+    /// The geometry and timing a cell gets for this gripper when its `[tool]` table
+    /// does not give them: what the loader fills in, and what the simulation uses when
+    /// it switches a cell to the other gripper.
+    pub fn defaults(self) -> GripperDefaults {
+        match self {
+            // A vacuum cup on a short stem.
+            Self::Vacuum => GripperDefaults {
+                body_length_m: 0.09,
+                body_radius_m: 0.03,
+                tcp_z_m: 0.10,
+                actuation_time_s: 0.2,
+            },
+            // The RG2 body (OnRobot data sheet: 213 mm long with fingers, ~80 mm wide).
+            Self::Rg2 => GripperDefaults {
+                body_length_m: 0.18,
+                body_radius_m: 0.045,
+                tcp_z_m: 0.20,
+                actuation_time_s: 0.5,
+            },
+        }
+    }
+}
+
+/// A gripper's default geometry and timing ([`GripperKind::defaults`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GripperDefaults {
+    /// `tool.body_length`: the gripper body's length from the flange (m).
+    pub body_length_m: f64,
+    /// `tool.body_radius`: the radius of the body's collision cylinder (m).
+    pub body_radius_m: f64,
+    /// `tool.tcp_offset`: the TCP's distance from the flange along the tool axis (m).
+    pub tcp_z_m: f64,
+    /// `tool.actuation_time`: time to close or open (s).
+    pub actuation_time_s: f64,
 }
 
 /// The gripper's geometry and behaviour.

@@ -278,4 +278,14 @@ impl RobotModel {
     pub fn arm_reach_m(&self) -> f64 {
         self.dh[1].a_m.abs() + self.dh[2].a_m.abs()
     }
+
+    /// Farthest the TCP can be from the shoulder (m): every link length plus the tool
+    /// (`flange_from_tcp`, the TCP in the flange frame).
+    pub fn max_reach_m(&self, flange_from_tcp: &Iso3) -> f64 {
+        let [_, a2, a3, d4, d5, d6] = self.lengths_m();
+        a2.abs()
+            + a3.abs()
+            + (d4 * d4 + (d5.abs() + d6.abs() + flange_from_tcp.translation.vector.norm()).powi(2))
+                .sqrt()
+    }
 }

@@ -32,7 +32,7 @@ use crate::model::Cell;
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::ik::CellIk;
 use super::path::{
-    PathAt, SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail,
+    CheckSpec, PathAt, SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail,
     certify_timed_or_fail, lever_arms_m, segment_free,
 };
 use super::planner::{NoPathReason, PlanBudget, PlanOutcome, PlanRequest, plan};
@@ -343,17 +343,10 @@ fn certify_trajectory(
     }
     // Verdicts first (each stops at its first failing check); the full failing
     // certificate of the polyline only when both fail.
-    let t = &ik.cell().thresholds;
-    if let Some(cert) = certify_polyline_within_or_fail(
-        ik.col(),
-        lever_m,
-        waypoints,
-        &dev,
-        t.clearance_m,
-        t.self_clearance_m,
-        t.path_check_step_m,
-        scratch,
-    ) {
+    let spec = CheckSpec::of_cell(&ik.cell().thresholds);
+    if let Some(cert) =
+        certify_polyline_within_or_fail(ik.col(), lever_m, waypoints, &dev, spec, scratch)
+    {
         return cert;
     }
     certify_timed_or_fail(
@@ -365,9 +358,7 @@ fn certify_trajectory(
         // slower joints need fewer checks than their limits would ask.
         &tr.speed_bound_rad_s(&timing.limits)
             .map(|v| v * (1.0 + 1e-9)),
-        t.clearance_m,
-        t.self_clearance_m,
-        t.path_check_step_m,
+        spec,
         scratch,
     )
     .unwrap_or_else(|| certify(ik, lever_m, waypoints, &dev, scratch))

@@ -27,7 +27,7 @@ pub use cycle::{CycleMove, CyclePlan, MoveMethod, PLAN_SEED, Timing};
 pub use error::MotionError;
 pub use ik::{CellIk, Config, joint_dist_rad};
 pub use path::{
-    ContactPair, Located, PathAt, SegmentCheck, cartesian_bound_m, certify_polyline,
+    CheckSpec, ContactPair, Located, PathAt, SegmentCheck, cartesian_bound_m, certify_polyline,
     certify_polyline_within, certify_segment, certify_timed, joint_length_rad, lever_arms_m,
     segment_free, segment_intervals, segment_sample,
 };

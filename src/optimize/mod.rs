@@ -169,7 +169,7 @@ impl Problem {
             // own region when the robot moves too).
             if !vary.contains(&Vary::Robot) {
                 let base = cell.robot.world_from_base.translation.vector;
-                let reach = crate::workspace::max_reach_m(&cell.robot, &cell.tool.flange_from_tcp);
+                let reach = cell.robot.max_reach_m(&cell.tool.flange_from_tcp);
                 if region.outside_m(base.x, base.y) > reach {
                     return Err(OptimizeError::Region(format!(
                         "the region [{:.2}, {:.2}] × [{:.2}, {:.2}] m is more than the robot's reach ({reach:.2} m) from its base at ({:.2}, {:.2}): no bin placement in it can be reached",
@@ -186,7 +186,7 @@ impl Problem {
         let start = Placement::of(&cell, &vary);
         if vary.contains(&Vary::Robot) {
             let pick = cell.conveyor.stop_point_world();
-            let reach = crate::workspace::max_reach_m(&cell.robot, &cell.tool.flange_from_tcp);
+            let reach = cell.robot.max_reach_m(&cell.tool.flange_from_tcp);
             if region.outside_m(pick.x, pick.y) > reach {
                 return Err(OptimizeError::Region(format!(
                     "the region is more than the robot's reach ({reach:.2} m) from the pick point ({:.2}, {:.2}): no base placement in it can pick",

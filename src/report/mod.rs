@@ -1,14 +1,20 @@
-//! Output writers: STL meshes, PLY point clouds, CSV tables, plots, the simulation
-//! video, the HTML verify report.
+//! Output writers: STL meshes, PLY point clouds, plots, the simulation video, the HTML
+//! verify report. CSV tables are written beside the data they hold, each with one
+//! `#[derive(Serialize)]` row type and the `csv` crate: the reachability map's
+//! ([`crate::workspace::ReachMap::csv`]), the joint sweep's
+//! ([`crate::workspace::SweepCsv`]), and the `fk`, `ik` and `vision` rows in `cli/`. [`fmt_f`] formats the numbers of
+//! every text report.
 
 mod html;
 mod plots;
 mod ply;
 mod stl;
+mod text;
 mod video;
 
 pub use html::*;
 pub use plots::*;
 pub use ply::*;
 pub use stl::*;
+pub use text::*;
 pub use video::*;

@@ -7,7 +7,9 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::collision::{BodyKind, CollisionModel};
 use crate::math::Point3;
+use crate::model::Cell;
 use crate::workspace::{ReachClass, ReachMap, VoxelGrid};
 
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -41,6 +43,48 @@ pub struct PlotScene {
     pub targets: Vec<(String, Point3<f64>)>,
     /// The robot base origin (m, world): sections through it draw the base axis.
     pub base_world: Option<Point3<f64>>,
+}
+
+impl PlotScene {
+    /// What the plots of `cell` draw: the outlines of the fixtures in `collision` (its
+    /// bodies' world AABBs, the floor left out, so none for
+    /// [`CollisionModel::robot_only`]; each bin labelled once, on its floor), the robot
+    /// base, and the targets ([`PlotScene::cell_targets`]).
+    pub fn from_cell(cell: &Cell, collision: &CollisionModel) -> Self {
+        let mut outlines = Vec::new();
+        for b in collision.bodies() {
+            if b.kind == BodyKind::Floor {
+                continue;
+            }
+            let (lo, hi) = b.aabb_world();
+            let label = match &b.kind {
+                BodyKind::Bin(id) if b.id.ends_with("floor") => format!("bin {id}"),
+                BodyKind::Obstacle(id) => id.clone(),
+                _ => String::new(),
+            };
+            outlines.push((label, lo, hi));
+        }
+        Self {
+            outlines,
+            targets: Self::cell_targets(cell),
+            base_world: Some(Point3::from(cell.robot.world_from_base.translation.vector)),
+        }
+    }
+
+    /// The targets of a cell by name, world frame: `pick` (the TCP at the pick pose),
+    /// then `drop <bin id>` for each bin.
+    pub fn cell_targets(cell: &Cell) -> Vec<(String, Point3<f64>)> {
+        let mut out = vec![(
+            "pick".to_string(),
+            Point3::from(cell.pick_pose_world().translation.vector),
+        )];
+        out.extend(
+            cell.bins
+                .iter()
+                .map(|b| (format!("drop {}", b.id), b.drop_point_world())),
+        );
+        out
+    }
 }
 
 /// One rendered plot.

@@ -4,7 +4,7 @@
 //!
 //! Entry points: [`simulate`] (default perception and IK), [`simulate_with`] (plug in a
 //! [`Perception`]) and [`certify`] (one run of the cell's own gripper judged against its
-//! thresholds: `verify`'s certification step).
+//! thresholds: `verify`'s certification step). [`RunsSummary`] sums up several runs.
 
 mod accounting;
 mod certify;
@@ -13,6 +13,7 @@ mod perception;
 mod producer;
 mod report;
 mod run;
+mod summary;
 mod topview;
 mod trajectory;
 mod watch;
@@ -24,6 +25,7 @@ pub use perception::*;
 pub use producer::*;
 pub use report::*;
 pub use run::*;
+pub use summary::*;
 pub use topview::render_top_view;
 pub use trajectory::*;
 pub use watch::{CubeStatus, CubeView, SimFrame, Watch};

@@ -62,23 +62,21 @@ pub enum SimError {
 }
 
 /// The cell with its tool switched to `kind`. The cell's own tool when it already is
-/// that gripper; otherwise the loader's defaults for it (vacuum: TCP 0.10 m from the
-/// flange, 0.2 s actuation; RG2: TCP 0.20 m, 0.5 s, 110 mm stroke, 40 N).
+/// that gripper; otherwise the loader's defaults for it ([`GripperKind::defaults`]: body,
+/// TCP straight along the tool axis, actuation time); the other `[tool]` values (stroke,
+/// force, cup) are the cell's.
 pub fn cell_with_gripper(cell: &Cell, kind: GripperKind) -> Cell {
     let mut c = cell.clone();
     if c.tool.gripper.kind == kind {
         return c;
     }
+    let d = kind.defaults();
     let g = &mut c.tool.gripper;
     g.kind = kind;
-    let (len_m, radius_m, tcp_m, act_s) = match kind {
-        GripperKind::Vacuum => (0.09, 0.03, 0.10, 0.2),
-        GripperKind::Rg2 => (0.18, 0.045, 0.20, 0.5),
-    };
-    g.body_length_m = len_m;
-    g.body_radius_m = radius_m;
-    g.actuation_time_s = act_s;
-    c.tool.flange_from_tcp = Iso3::translation(0.0, 0.0, tcp_m);
+    g.body_length_m = d.body_length_m;
+    g.body_radius_m = d.body_radius_m;
+    g.actuation_time_s = d.actuation_time_s;
+    c.tool.flange_from_tcp = Iso3::translation(0.0, 0.0, d.tcp_z_m);
     c
 }
 

@@ -343,7 +343,6 @@ impl World {
         }
         // The gripper's contact geometry on the flange link (frame 6 = flange).
         let tool_groups = InteractionGroups::new(G_TOOL, G_CUBE, InteractionTestMode::And);
-        let tcp_z = cell.tool.flange_from_tcp.translation.vector.z;
         let fingers = match gripper {
             GripperKind::Vacuum => {
                 // The cup: a short cylinder whose face is the TCP.
@@ -431,7 +430,8 @@ impl World {
                 }
                 // The palm: the gripper body above the finger roots, 1 cm clear of
                 // the top of a cube held with the fingertips 1 cm above the belt.
-                let palm_len_m = (tcp_z - FINGER_LENGTH_M - 0.01).max(0.01);
+                let tcp_z_m = cell.tool.flange_from_tcp.translation.vector.z;
+                let palm_len_m = (tcp_z_m - FINGER_LENGTH_M - 0.01).max(0.01);
                 let c = ColliderBuilder::new(SharedShape::cylinder(
                     0.5 * palm_len_m,
                     cell.tool.gripper.body_radius_m,

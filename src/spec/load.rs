@@ -763,15 +763,10 @@ impl Validator<'_> {
                 );
             }
         };
-        let (d_len, d_rad, d_tcp, d_act) = match kind {
-            // Vacuum cup on a short stem; RG2 body (OnRobot data sheet: 213 mm long with
-            // fingers, ~80 mm wide).
-            GripperKind::Vacuum => (0.09, 0.03, 0.10, 0.2),
-            GripperKind::Rg2 => (0.18, 0.045, 0.20, 0.5),
-        };
+        let d = kind.defaults();
         let offset = self.num_n(
             "tool.tcp_offset",
-            t.tcp_offset.unwrap_or([0.0, 0.0, d_tcp]),
+            t.tcp_offset.unwrap_or([0.0, 0.0, d.tcp_z_m]),
             Bound::closed(-2.0, 2.0, "m"),
         )?;
         let rpy = self.angles(
@@ -787,12 +782,12 @@ impl Validator<'_> {
             kind,
             body_radius_m: self.num(
                 "tool.body_radius",
-                t.body_radius.unwrap_or(d_rad),
+                t.body_radius.unwrap_or(d.body_radius_m),
                 Bound::above(0.0, 1.0, "m"),
             )?,
             body_length_m: self.num(
                 "tool.body_length",
-                t.body_length.unwrap_or(d_len),
+                t.body_length.unwrap_or(d.body_length_m),
                 Bound::above(0.0, 2.0, "m"),
             )?,
             cup_tolerance_m: self.num(
@@ -812,7 +807,7 @@ impl Validator<'_> {
             )?,
             actuation_time_s: self.num(
                 "tool.actuation_time",
-                t.actuation_time.unwrap_or(d_act),
+                t.actuation_time.unwrap_or(d.actuation_time_s),
                 Bound::closed(0.0, 60.0, "s"),
             )?,
             cup_diameter_m: self.num(

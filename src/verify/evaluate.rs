@@ -8,7 +8,6 @@ use crate::collision::Scratch;
 use crate::kinematics::Branch;
 use crate::math::{Joints, Point3};
 use crate::model::Cell;
-use crate::workspace::max_reach_m;
 
 use super::layout::check_layout;
 use super::motion::{CycleTime, MoveCheck};
@@ -196,7 +195,7 @@ fn why_unreachable(
         return (
             Unusable::OutOfReach {
                 tcp_from_shoulder_m: (pose.translation.vector - shoulder.coords).norm(),
-                reach_m: max_reach_m(&cell.robot, &cell.tool.flange_from_tcp),
+                reach_m: cell.robot.max_reach_m(&cell.tool.flange_from_tcp),
                 cause: u.cause,
                 by_m: u.by_m,
                 arm_m: cell.robot.arm_reach_m(),

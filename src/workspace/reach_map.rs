@@ -261,7 +261,7 @@ pub fn map_grid(
     voxel_m: f64,
 ) -> VoxelGrid {
     let robot = collision.robot();
-    let radius = max_reach_m(robot, flange_from_tcp);
+    let radius = robot.max_reach_m(flange_from_tcp);
     let shoulder = robot.world_from_base * Point3::from(robot.shoulder_base_m());
     let mut lo = shoulder - Vector3::repeat(radius);
     let hi = shoulder + Vector3::repeat(radius);
@@ -269,15 +269,6 @@ pub fn map_grid(
         lo.z = lo.z.max(z);
     }
     VoxelGrid::covering(lo, hi, voxel_m)
-}
-
-/// Farthest the TCP can be from the shoulder (m): every link length plus the tool.
-pub fn max_reach_m(robot: &crate::model::RobotModel, flange_from_tcp: &Iso3) -> f64 {
-    let [_, a2, a3, d4, d5, d6] = robot.lengths_m();
-    a2.abs()
-        + a3.abs()
-        + (d4 * d4 + (d5.abs() + d6.abs() + flange_from_tcp.translation.vector.norm()).powi(2))
-            .sqrt()
 }
 
 /// Computes the map. `progress` is called (from worker threads) with the number of
@@ -296,7 +287,7 @@ pub fn compute_reach_map(
     let down = orientations.tool_down(world_from_tcp_down);
     let base_from_world = robot.world_from_base.inverse();
     let shoulder = robot.world_from_base * Point3::from(robot.shoulder_base_m());
-    let radius = max_reach_m(robot, flange_from_tcp);
+    let radius = robot.max_reach_m(flange_from_tcp);
     let tcp_from_flange = flange_from_tcp.inverse();
     let limits = robot.limits;
     let results: Vec<(VoxelReach, u64)> = (0..grid.len())

@@ -139,6 +139,61 @@ pub struct SweepSample {
     pub q: Joints,
 }
 
+/// One CSV row of a joint sweep ([`SweepCsv`]).
+#[derive(serde::Serialize)]
+struct SweepRow {
+    x: f64,
+    y: f64,
+    z: f64,
+    angle_rad: f64,
+    q: Joints,
+}
+
+/// A sweep's samples as CSV, written as they come: the header
+/// `x,y,z,angle_rad,q1,…,q6`, then one row per [`SweepSample`] (the TCP in the world, m;
+/// the tool axis's angle from straight down, rad; the joints, rad).
+pub struct SweepCsv<W: std::io::Write> {
+    w: csv::Writer<W>,
+}
+
+impl<W: std::io::Write> SweepCsv<W> {
+    /// Starts the table on `out` with its header row.
+    pub fn new(out: W) -> csv::Result<Self> {
+        let mut w = csv::WriterBuilder::new()
+            .has_headers(false)
+            .from_writer(out);
+        w.write_record([
+            "x",
+            "y",
+            "z",
+            "angle_rad",
+            "q1",
+            "q2",
+            "q3",
+            "q4",
+            "q5",
+            "q6",
+        ])?;
+        Ok(Self { w })
+    }
+
+    /// Writes one sample's row.
+    pub fn write(&mut self, s: &SweepSample) -> csv::Result<()> {
+        self.w.serialize(SweepRow {
+            x: s.p_world.x,
+            y: s.p_world.y,
+            z: s.p_world.z,
+            angle_rad: s.angle_rad,
+            q: s.q,
+        })
+    }
+
+    /// Flushes the table and returns the writer.
+    pub fn into_inner(self) -> csv::Result<W> {
+        self.w.into_inner().map_err(|e| e.into_error().into())
+    }
+}
+
 /// Configurations per parallel work item: large enough to amortise scheduling, small
 /// enough to balance two cores.
 pub const SWEEP_CHUNK: u64 = 16_384;
