@@ -1288,6 +1288,8 @@ impl<'c> Simulation<'c> {
     fn release(&mut self) {
         let t = self.t();
         let was_holding = self.holding;
+        let tcp = self.world.world_from_tcp().translation.vector;
+        self.world.wake_cubes_near(&tcp.into(), 0.5);
         match self.opts.gripper {
             GripperKind::Vacuum => self.world.vacuum_release(),
             GripperKind::Rg2 => {

@@ -656,11 +656,21 @@ impl World {
         }
     }
 
-    /// Starts or stops the belt. Restarting wakes the cubes resting on it.
+    /// Starts or stops the belt. Restarting wakes the cubes resting on it, and only
+    /// those: waking every cube woke the full bins too, and their resting contacts were
+    /// then solved for the two seconds rapier waits before putting a body back to sleep
+    /// — after every pick (40 % of a 300 s run's wall time went to cubes at rest in bins).
     pub fn set_belt_running(&mut self, running: bool) {
         if running && !self.belt_running {
             for c in &self.cubes {
-                self.pw.bodies[c.body].wake_up(true);
+                let on_belt = self
+                    .pw
+                    .narrow_phase
+                    .contact_pair(self.belt, c.collider)
+                    .is_some_and(|p| p.has_any_active_contact());
+                if on_belt {
+                    self.pw.bodies[c.body].wake_up(true);
+                }
             }
         }
         self.belt_running = running;
@@ -711,6 +721,11 @@ impl World {
     /// Pose of cube `i`'s centre in the world.
     pub fn world_from_cube(&self, i: usize) -> Iso3 {
         from_parry(self.pw.bodies[self.cubes[i].body].position())
+    }
+
+    /// Whether cube `i` is asleep in the physics (at rest, not simulated until touched).
+    pub fn cube_sleeping(&self, i: usize) -> bool {
+        self.pw.bodies[self.cubes[i].body].is_sleeping()
     }
 
     /// Linear speed of cube `i` (m/s).
@@ -939,6 +954,20 @@ impl World {
         self.hold = Hold::Vacuum { cube: i, joint: jh };
     }
 
+    /// Wakes every cube within `radius_m` (horizontally) of `p_world`: the pile a
+    /// released cube is about to land on, so it meets moving bodies (a cube at rest in
+    /// a bin sleeps; see [`World::set_belt_running`]).
+    pub fn wake_cubes_near(&mut self, p_world: &Point3<f64>, radius_m: f64) {
+        for c in &self.cubes {
+            let b = &mut self.pw.bodies[c.body];
+            let t = b.translation();
+            let (dx, dy) = (t.x - p_world.x, t.y - p_world.y);
+            if b.is_sleeping() && dx * dx + dy * dy <= radius_m * radius_m {
+                b.wake_up(true);
+            }
+        }
+    }
+
     /// Vacuum: releases whatever the cup holds.
     pub fn vacuum_release(&mut self) {
         self.suction_on = false;
@@ -1097,6 +1126,38 @@ mod tests {
         assert!(
             (x - expect).abs() < 0.01,
             "cube at x = {x} m, block face at {expect} m"
+        );
+    }
+
+    #[test]
+    fn restarting_the_belt_wakes_the_cubes_on_it_and_not_those_in_the_bins() {
+        let cell = default_cell();
+        let model = CollisionModel::new(&cell).unwrap();
+        let mut w = World::new(&cell, &model, GripperKind::Vacuum, &cell.targets.home);
+        w.set_belt_running(false);
+        let on_belt = w.spawn_cube(
+            PartColor::Red,
+            &(cell.conveyor.world_from_conveyor
+                * Iso3::translation(0.3, 0.0, 0.5 * cell.producer.cube_size_m + 0.001)),
+        );
+        let in_bin = w.spawn_cube(PartColor::Red, &cell.drop_pose_world(&cell.bins[0]));
+        for _ in 0..(8 * 120) {
+            w.step();
+        }
+        assert!(
+            w.cube_sleeping(on_belt) && w.cube_sleeping(in_bin),
+            "both at rest"
+        );
+        w.set_belt_running(true);
+        assert!(
+            !w.cube_sleeping(on_belt),
+            "the cube on the belt moves again"
+        );
+        assert!(w.cube_sleeping(in_bin), "the cube in the bin stays asleep");
+        w.wake_cubes_near(&w.cube_center_world(in_bin), 0.1);
+        assert!(
+            !w.cube_sleeping(in_bin),
+            "a release above the bin wakes its pile"
         );
     }
 }
