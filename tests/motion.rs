@@ -42,11 +42,18 @@ fn robot_on_a_plate_passes_with_joint_3_on_the_near_side() {
     // return into descent), each certified on its timed trajectory.
     assert_eq!(motion.len(), 9 + 2 * 3);
     assert_eq!(
-        motion.iter().filter(|f| f.message.starts_with("blend ")).count(),
+        motion
+            .iter()
+            .filter(|f| f.message.starts_with("blend "))
+            .count(),
         6
     );
     assert!(motion.iter().all(|f| f.outcome == Outcome::Pass));
-    assert!(ev.cycles.iter().all(|c| c.blended && c.cycle_s < c.stop_and_go_s));
+    assert!(
+        ev.cycles
+            .iter()
+            .all(|c| c.blended && c.cycle_s < c.stop_and_go_s)
+    );
 }
 
 /// The throughput bound is the lower of the arm's and the producer's: a producer at

@@ -52,8 +52,8 @@ use crate::model::{Cell, GripperKind};
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::ik::CellIk;
 use super::path::{
-    PathAt, SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail, certify_timed,
-    certify_timed_or_fail, lever_arms_m, segment_free,
+    CheckSpec, PathAt, SegmentCheck, certify_polyline_within, certify_polyline_within_or_fail,
+    certify_timed, certify_timed_or_fail, lever_arms_m, segment_free,
 };
 use super::planner::{NoPathReason, PlanBudget, PlanOutcome, PlanRequest, plan};
 use super::profile::{
@@ -456,7 +456,11 @@ fn blends(
                 (true, _, _) => continue,
                 (false, _, _) => (ik.col(), &lever_arms_m(ik.col())),
             };
-            let w = [m1.trajectory.start(), m1.trajectory.goal(), m2.trajectory.goal()];
+            let w = [
+                m1.trajectory.start(),
+                m1.trajectory.goal(),
+                m2.trajectory.goal(),
+            ];
             let pick_side = if carrying { m1 } else { m2 };
             let mut cap_s = PICK_SIDE_OVERLAP * pick_side.duration_s();
             let stop_and_go_s = m1.duration_s() + m2.duration_s();
@@ -538,17 +542,10 @@ fn certify_trajectory(
     }
     // Verdicts first (each stops at its first failing check); the full failing
     // certificate of the polyline only when both fail.
-    let t = &ik.cell().thresholds;
-    if let Some(cert) = certify_polyline_within_or_fail(
-        ik.col(),
-        lever_m,
-        waypoints,
-        &dev,
-        t.clearance_m,
-        t.self_clearance_m,
-        t.path_check_step_m,
-        scratch,
-    ) {
+    let spec = CheckSpec::of_cell(&ik.cell().thresholds);
+    if let Some(cert) =
+        certify_polyline_within_or_fail(ik.col(), lever_m, waypoints, &dev, spec, scratch)
+    {
         return cert;
     }
     certify_timed_or_fail(
@@ -560,9 +557,7 @@ fn certify_trajectory(
         // slower joints need fewer checks than their limits would ask.
         &tr.speed_bound_rad_s(&timing.limits)
             .map(|v| v * (1.0 + 1e-9)),
-        t.clearance_m,
-        t.self_clearance_m,
-        t.path_check_step_m,
+        spec,
         scratch,
     )
     .unwrap_or_else(|| certify(ik, lever_m, waypoints, &dev, scratch))
@@ -827,14 +822,26 @@ mod tests {
             for k in 0..=n {
                 let s = b.trajectory.sample(b.duration_s() * k as f64 / n as f64);
                 for i in 0..6 {
-                    assert!(s.qd[i].abs() <= l.speed_rad_s[i] * (1.0 + 1e-9), "{}", b.id());
-                    assert!(s.qdd[i].abs() <= l.accel_rad_s2[i] * (1.0 + 1e-9), "{}", b.id());
+                    assert!(
+                        s.qd[i].abs() <= l.speed_rad_s[i] * (1.0 + 1e-9),
+                        "{}",
+                        b.id()
+                    );
+                    assert!(
+                        s.qdd[i].abs() <= l.accel_rad_s2[i] * (1.0 + 1e-9),
+                        "{}",
+                        b.id()
+                    );
                 }
             }
             assert!(close(&b.trajectory.start(), &first.trajectory.start()));
             assert!(close(&b.trajectory.goal(), &second.trajectory.goal()));
             // Its own waypoints give the certified trajectory back.
-            let w = [first.trajectory.start(), first.trajectory.goal(), second.trajectory.goal()];
+            let w = [
+                first.trajectory.start(),
+                first.trajectory.goal(),
+                second.trajectory.goal(),
+            ];
             assert_eq!(plan.retarget_blend(b, &w), b.trajectory);
         }
     }

@@ -356,7 +356,6 @@ impl World {
         }
         // The gripper's contact geometry on the flange link (frame 6 = flange).
         let tool_groups = InteractionGroups::new(G_TOOL, G_CUBE, InteractionTestMode::And);
-        let tcp_z = cell.tool.flange_from_tcp.translation.vector.z;
         let fingers = match gripper {
             GripperKind::Vacuum => {
                 // The cup: a short cylinder whose face is the TCP.
@@ -444,7 +443,8 @@ impl World {
                 }
                 // The palm: the gripper body above the finger roots, 1 cm clear of
                 // the top of a cube held with the fingertips 1 cm above the belt.
-                let palm_len_m = (tcp_z - FINGER_LENGTH_M - 0.01).max(0.01);
+                let tcp_z_m = cell.tool.flange_from_tcp.translation.vector.z;
+                let palm_len_m = (tcp_z_m - FINGER_LENGTH_M - 0.01).max(0.01);
                 let c = ColliderBuilder::new(SharedShape::cylinder(
                     0.5 * palm_len_m,
                     cell.tool.gripper.body_radius_m,
@@ -669,11 +669,21 @@ impl World {
         }
     }
 
-    /// Starts or stops the belt. Restarting wakes the cubes resting on it.
+    /// Starts or stops the belt. Restarting wakes the cubes resting on it, and only
+    /// those: waking every cube woke the full bins too, and their resting contacts were
+    /// then solved for the two seconds rapier waits before putting a body back to sleep
+    /// — after every pick (40 % of a 300 s run's wall time went to cubes at rest in bins).
     pub fn set_belt_running(&mut self, running: bool) {
         if running && !self.belt_running {
             for c in &self.cubes {
-                self.pw.bodies[c.body].wake_up(true);
+                let on_belt = self
+                    .pw
+                    .narrow_phase
+                    .contact_pair(self.belt, c.collider)
+                    .is_some_and(|p| p.has_any_active_contact());
+                if on_belt {
+                    self.pw.bodies[c.body].wake_up(true);
+                }
             }
         }
         self.belt_running = running;
@@ -724,6 +734,11 @@ impl World {
     /// Pose of cube `i`'s centre in the world.
     pub fn world_from_cube(&self, i: usize) -> Iso3 {
         from_parry(self.pw.bodies[self.cubes[i].body].position())
+    }
+
+    /// Whether cube `i` is asleep in the physics (at rest, not simulated until touched).
+    pub fn cube_sleeping(&self, i: usize) -> bool {
+        self.pw.bodies[self.cubes[i].body].is_sleeping()
     }
 
     /// Linear speed of cube `i` (m/s).
@@ -952,6 +967,20 @@ impl World {
         self.hold = Hold::Vacuum { cube: i, joint: jh };
     }
 
+    /// Wakes every cube within `radius_m` (horizontally) of `p_world`: the pile a
+    /// released cube is about to land on, so it meets moving bodies (a cube at rest in
+    /// a bin sleeps; see [`World::set_belt_running`]).
+    pub fn wake_cubes_near(&mut self, p_world: &Point3<f64>, radius_m: f64) {
+        for c in &self.cubes {
+            let b = &mut self.pw.bodies[c.body];
+            let t = b.translation();
+            let (dx, dy) = (t.x - p_world.x, t.y - p_world.y);
+            if b.is_sleeping() && dx * dx + dy * dy <= radius_m * radius_m {
+                b.wake_up(true);
+            }
+        }
+    }
+
     /// Vacuum: releases whatever the cup holds.
     pub fn vacuum_release(&mut self) {
         self.suction_on = false;
@@ -1110,6 +1139,38 @@ mod tests {
         assert!(
             (x - expect).abs() < 0.01,
             "cube at x = {x} m, block face at {expect} m"
+        );
+    }
+
+    #[test]
+    fn restarting_the_belt_wakes_the_cubes_on_it_and_not_those_in_the_bins() {
+        let cell = default_cell();
+        let model = CollisionModel::new(&cell).unwrap();
+        let mut w = World::new(&cell, &model, GripperKind::Vacuum, &cell.targets.home);
+        w.set_belt_running(false);
+        let on_belt = w.spawn_cube(
+            PartColor::Red,
+            &(cell.conveyor.world_from_conveyor
+                * Iso3::translation(0.3, 0.0, 0.5 * cell.producer.cube_size_m + 0.001)),
+        );
+        let in_bin = w.spawn_cube(PartColor::Red, &cell.drop_pose_world(&cell.bins[0]));
+        for _ in 0..(8 * 120) {
+            w.step();
+        }
+        assert!(
+            w.cube_sleeping(on_belt) && w.cube_sleeping(in_bin),
+            "both at rest"
+        );
+        w.set_belt_running(true);
+        assert!(
+            !w.cube_sleeping(on_belt),
+            "the cube on the belt moves again"
+        );
+        assert!(w.cube_sleeping(in_bin), "the cube in the bin stays asleep");
+        w.wake_cubes_near(&w.cube_center_world(in_bin), 0.1);
+        assert!(
+            !w.cube_sleeping(in_bin),
+            "a release above the bin wakes its pile"
         );
     }
 }

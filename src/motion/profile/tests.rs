@@ -834,7 +834,10 @@ fn an_overlapped_path_keeps_every_limit_and_beats_stopping() {
                 let t = t1 - tau + tau * k as f64 / 50.0;
                 let q = p.sample(t).q;
                 for i in 0..6 {
-                    assert!((q[i] - w[1][i]).abs() <= dev[i] + 1e-9, "path {n} joint {i}");
+                    assert!(
+                        (q[i] - w[1][i]).abs() <= dev[i] + 1e-9,
+                        "path {n} joint {i}"
+                    );
                 }
             }
         }
