@@ -507,8 +507,9 @@ fn certified_cycle_as_gltf_animation_follows_the_reported_moves() {
     let motion =
         SceneMotion::from_certified_cycles(&cell, &report.targets, &report.moves, &report.cycles)
             .unwrap();
-    // The animation lasts the report's cycle times.
-    let total_s: f64 = report.cycles.iter().map(|c| c.cycle_s).sum();
+    // The animation lasts the report's cycle times, stopping at the pick approach (a
+    // blended cycle is animated with its stop-and-go moves).
+    let total_s: f64 = report.cycles.iter().map(|c| c.stop_and_go_s).sum();
     let end_s = *motion.robot.times_s.last().unwrap();
     assert!((end_s - total_s).abs() < 1e-9, "{end_s} s vs {total_s} s");
     let mut scene = CellScene::new(&cell, &cell.targets.home).unwrap();

@@ -89,7 +89,24 @@ impl SceneMotion {
             let mut cube = CubeSamples::new(out.cubes.len(), color, t0);
             cube.push(t0, on_belt);
             let mut tcp_from_cube: Option<Iso3> = None;
-            for id in &cycle.moves {
+            // A blended cycle is animated stopping at the pick approach: the report
+            // keeps the blends' certificates, not their waypoints' timing (not
+            // animated yet).
+            let drop = format!("bin:{}/drop", bin.id);
+            let ids: Vec<String> = if cycle.blended {
+                [
+                    ("pick/approach", "pick"),
+                    ("pick", "pick/approach"),
+                    ("pick/approach", drop.as_str()),
+                    (drop.as_str(), "pick/approach"),
+                ]
+                .iter()
+                .map(|(a, b)| format!("{a} -> {b}"))
+                .collect()
+            } else {
+                cycle.moves.clone()
+            };
+            for id in &ids {
                 let m = moves
                     .iter()
                     .find(|m| &m.id() == id)
