@@ -1,11 +1,12 @@
 //! `optimize`: a faster layout for the default cell with every static check passing,
 //! a reachable robot base for a cell whose robot was moved back, the written file
 //! (only changed keys, comments kept), the simulated throughput rising with it, the
-//! `--evaluate` mode and bad input.
+//! `--evaluate` mode, the tolerance requirement and bad input.
 
-use celldesign::optimize::{Budget, Placement, Problem, Vary, optimize};
+use celldesign::optimize::{Budget, Placement, Problem, ToleranceGoal, Vary, optimize};
 use celldesign::sim::{SimOptions, simulate};
 use celldesign::spec::{DEFAULT_CELL_TOML, parse_cell};
+use celldesign::tolerance::ToleranceOptions;
 use celldesign::verify::{Outcome, evaluate};
 
 use crate::cli::{repo, run_in, stderr, stdout};
@@ -175,6 +176,41 @@ fn bad_optimize_input_exits_2_with_the_reason() {
             "robot's reach",
         ),
         (vec!["--region", "1,1,0,0", "--out", "n.toml"], "x0 < x1"),
+        (
+            vec!["--tolerance", "0.005", "--out", "n.toml"],
+            "expected POS_M,ANGLE_DEG",
+        ),
+        (
+            vec!["--tolerance", "0.005,-1", "--out", "n.toml"],
+            "finite, non-negative",
+        ),
+        (
+            vec!["--tolerance", "x,1", "--out", "n.toml"],
+            "`x` is not a number",
+        ),
+        (
+            vec![
+                "--tolerance",
+                "0.005,1",
+                "--samples",
+                "0",
+                "--out",
+                "n.toml",
+            ],
+            "--samples must be at least 1, got 0",
+        ),
+        (
+            vec![
+                "--tolerance",
+                "0.005,1",
+                "--search-samples",
+                "0",
+                "--out",
+                "n.toml",
+            ],
+            "--search-samples must be at least 1, got 0",
+        ),
+        (vec!["--samples", "10", "--out", "n.toml"], "--tolerance"),
         (vec![], "--out"),
     ] {
         let dir = tempfile::tempdir().unwrap();
@@ -189,4 +225,126 @@ fn bad_optimize_input_exits_2_with_the_reason() {
     let c = parse_cell(DEFAULT_CELL_TOML, "d", None).unwrap();
     let p = Placement::of(&c, &[Vary::Bins, Vary::Robot, Vary::Camera]);
     assert_eq!(p.with_vec(&p.to_vec()), p);
+}
+
+/// tests/data/tolerance/near_reach.toml: bin 'red' 2 mm inside its reach-slack
+/// threshold passes every static check as drawn but fails the tolerance requirement
+/// (P ≈ 0.63 at 5 mm / 1°, 0.99 required). With `--tolerance` the optimiser finds a
+/// layout that meets it, and `verify --tolerance` on the written file (same samples,
+/// same seed) gives the pass probability `optimize` printed.
+#[test]
+fn the_tolerance_requirement_is_met_by_the_optimised_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    let cell = repo("tests/data/tolerance/near_reach.toml");
+    let samples = "48";
+    let o = run_in(
+        dir.path(),
+        &[
+            "optimize",
+            cell.to_str().unwrap(),
+            "--tolerance",
+            "0.005,1",
+            "--samples",
+            samples,
+            "--search-samples",
+            "4",
+            "--restarts",
+            "1",
+            "--iterations",
+            "12",
+            "--out",
+            "new.toml",
+            "--format",
+            "json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let t = &v["tolerance"];
+    let min = t["pass_probability_min"].as_f64().unwrap();
+    assert_eq!(min, 0.99);
+    let before = t["before"]["pass_probability"].as_f64().unwrap();
+    let after = t["after"]["pass_probability"].as_f64().unwrap();
+    assert!(before < 0.9, "the drawn layout: P = {before}");
+    assert_eq!(t["before"]["outcome"], "fail");
+    assert!(after >= min, "the optimised layout: P = {after}");
+    assert_eq!(t["after"]["outcome"], "pass");
+    let ci = t["after"]["ci95"].as_array().unwrap();
+    let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+    assert!(lo > 0.9 && lo < after && hi > 0.99, "ci95 [{lo}, {hi}]");
+    // The search's own estimate of the written layout met the requirement too.
+    let est = &v["after"]["score"]["tolerance"];
+    assert_eq!(est["samples"], 4);
+    assert_eq!(est["passed"], 4);
+    // The red bin moved in toward the robot (at the origin).
+    let red = v["after"]["placement"]["bins"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|b| b[0] == "red")
+        .unwrap()[1]
+        .clone();
+    let r = red[0].as_f64().unwrap().hypot(red[1].as_f64().unwrap());
+    assert!(r < 0.9586 - 0.005, "red bin at {r:.4} m from the base");
+    // An independent run of the written file.
+    let o = run_in(
+        dir.path(),
+        &[
+            "verify",
+            "new.toml",
+            "--tolerance",
+            "0.005,1",
+            "--samples",
+            samples,
+            "--format",
+            "json",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    let w: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert_eq!(
+        w["cells"][0]["tolerance"]["pass_probability"].as_f64(),
+        Some(after)
+    );
+}
+
+/// The tolerance-constrained search gives the same layout and scores on one thread and
+/// on two.
+#[test]
+fn the_tolerance_search_does_not_depend_on_the_thread_count() {
+    let path = repo("tests/data/tolerance/near_reach.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let goal = ToleranceGoal {
+        opts: ToleranceOptions {
+            position_m: 0.005,
+            angle_rad: 1f64.to_radians(),
+            samples: 16,
+            seed: 5,
+        },
+        search_samples: 3,
+    };
+    let p = Problem::new(&text, "near_reach.toml", None, &[Vary::Bins], None)
+        .unwrap()
+        .with_tolerance(goal)
+        .unwrap();
+    let budget = Budget {
+        restarts: 2,
+        iterations: 6,
+    };
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let best = pool.install(|| optimize(&p, budget));
+        (
+            best.placement.clone(),
+            serde_json::to_string(&best.before).unwrap(),
+            serde_json::to_string(&best.after).unwrap(),
+            best.evaluations,
+        )
+    };
+    let one = on(1);
+    assert!(one.1.contains("\"tolerance\""), "{}", one.1);
+    assert_eq!(one, on(2));
 }

@@ -13,7 +13,10 @@ use serde::{Deserialize, Serialize};
 
 use super::Status;
 use super::common::{Format, check_writable, write_atomic};
-use crate::optimize::{Budget, Placement, Problem, Region, Score, Vary, optimize, top_view};
+use crate::optimize::{
+    Budget, Placement, Problem, Region, Score, ToleranceGoal, Vary, optimize, top_view,
+};
+use crate::tolerance::{ToleranceOptions, ToleranceReport};
 
 /// Arguments of `optimize`.
 #[derive(Debug, clap::Args)]
@@ -44,6 +47,20 @@ pub struct OptimizeArgs {
     /// JSON line per candidate.
     #[arg(long, value_name = "CANDIDATES.jsonl", conflicts_with = "out")]
     pub evaluate: Option<PathBuf>,
+    /// Also require `thresholds.pass_probability_min` under installation errors of σ
+    /// POS_M (m) per axis and ANGLE_DEG (°) of yaw per part, as `verify --tolerance`.
+    #[arg(long, value_name = "POS_M,ANGLE_DEG")]
+    pub tolerance: Option<String>,
+    /// `--tolerance`: samples of the runs on the input and the final layout.
+    #[arg(long, default_value_t = 1000, requires = "tolerance")]
+    pub samples: u64,
+    /// `--tolerance`: samples per candidate during the search (the run's first K, at
+    /// most `--samples`).
+    #[arg(long, default_value_t = 8, requires = "tolerance", value_name = "K")]
+    pub search_samples: u64,
+    /// `--tolerance`: the seed of the samples.
+    #[arg(long, default_value_t = 1, requires = "tolerance")]
+    pub seed: u64,
     /// Output format of the search summary (text or json).
     #[arg(long, value_enum, default_value_t = Format::Text)]
     pub format: Format,
@@ -163,7 +180,13 @@ fn fmt_opt(v: Option<f64>, scale: f64, unit: &str, digits: usize) -> String {
     v.map_or_else(|| "—".into(), |x| format!("{:.*}{unit}", digits, x * scale))
 }
 
-fn table(problem: &Problem, before: &Score, after: &Score, p: &Placement) -> String {
+fn table(
+    problem: &Problem,
+    before: &Score,
+    after: &Score,
+    p: &Placement,
+    tol: Option<(&ToleranceReport, Option<&ToleranceReport>)>,
+) -> String {
     let mut s = String::new();
     let row = |s: &mut String, name: &str, a: String, b: String| {
         *s += &format!("  {name:<14} {a:<26} {b}\n");
@@ -244,13 +267,35 @@ fn table(problem: &Problem, before: &Score, after: &Score, p: &Placement) -> Str
         fmt_opt(after.worst.joint_slack_rad, 1f64.to_degrees(), "°", 1),
     );
     let verdict = |x: &Score| {
-        if x.feasible {
+        if x.static_pass() {
             "PASS".to_string()
         } else {
             format!("FAIL ({} failing)", x.failures.len().max(1))
         }
     };
     row(&mut s, "static checks", verdict(before), verdict(after));
+    if let Some((b, a)) = tol {
+        let pp = |r: &ToleranceReport| {
+            let t = &r.tolerance;
+            format!(
+                "{:.4} [{:.3}, {:.3}] {}",
+                t.pass_probability,
+                t.ci95[0],
+                t.ci95[1],
+                if r.outcome == crate::verify::Outcome::Pass {
+                    "PASS"
+                } else {
+                    "FAIL"
+                }
+            )
+        };
+        row(
+            &mut s,
+            "pass prob.",
+            pp(b),
+            a.map_or_else(|| "— (not run)".into(), pp),
+        );
+    }
     s
 }
 
@@ -268,8 +313,34 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         .with_context(|| format!("cannot read `{}`", args.cell.display()))?;
     let file = args.cell.display().to_string();
     let dir = args.cell.parent().map(Path::to_path_buf);
-    let problem = Problem::new(&text, &file, dir.as_deref(), &vary, region)
+    let goal = match &args.tolerance {
+        Some(spec) => {
+            let (position_m, angle_rad) = super::tolerance::parse_tolerance(spec)?;
+            if args.samples == 0 {
+                bail!("--samples must be at least 1, got 0");
+            }
+            if args.search_samples == 0 {
+                bail!("--search-samples must be at least 1, got 0");
+            }
+            Some(ToleranceGoal {
+                opts: ToleranceOptions {
+                    position_m,
+                    angle_rad,
+                    samples: args.samples,
+                    seed: args.seed,
+                },
+                search_samples: args.search_samples.min(args.samples),
+            })
+        }
+        None => None,
+    };
+    let mut problem = Problem::new(&text, &file, dir.as_deref(), &vary, region)
         .with_context(|| format!("cannot optimise `{file}`"))?;
+    if let Some(g) = goal {
+        problem = problem
+            .with_tolerance(g)
+            .with_context(|| format!("cannot optimise `{file}`"))?;
+    }
     if let Some(c) = &args.evaluate {
         return evaluate_file(args, &problem, c);
     }
@@ -300,7 +371,32 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
                 .collect::<Vec<_>>()
         })
         .unwrap_or_else(|e| vec![e.to_string()]);
-    if best.after.feasible && verified.is_empty() {
+    let statically_ok = best.after.static_pass() && verified.is_empty();
+    // The tolerance requirement on the full sample count: the input as given, the
+    // result as it would be written.
+    let tol = match &problem.tolerance {
+        Some(g) => {
+            let before = crate::tolerance::run(&problem.cell, &file, &g.opts)
+                .with_context(|| format!("cannot run the tolerance analysis of `{file}`"))?;
+            let after = if statically_ok {
+                let name = out.display().to_string();
+                Some(
+                    crate::tolerance::run(&new_cell, &name, &g.opts).with_context(|| {
+                        format!("cannot run the tolerance analysis of `{name}`")
+                    })?,
+                )
+            } else {
+                None
+            };
+            Some((g, before, after))
+        }
+        None => None,
+    };
+    let tol_ok = tol.as_ref().is_none_or(|(_, _, a)| {
+        a.as_ref()
+            .is_some_and(|a| a.outcome == crate::verify::Outcome::Pass)
+    });
+    if statically_ok && tol_ok {
         write_atomic(&out, new_text.as_bytes())?;
         let png = top_view(
             &problem.cell,
@@ -312,7 +408,7 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         status = Status::Problems;
     }
     if args.format == Format::Json {
-        let v = serde_json::json!({
+        let mut v = serde_json::json!({
             "schema": "celldesign.optimize/1",
             "cell": problem.cell.name,
             "source": file,
@@ -324,6 +420,28 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             "after": { "placement": best.placement, "score": best.after },
             "written": (status == Status::Ok).then(|| out.display().to_string()),
         });
+        if let Some((g, before, after)) = &tol {
+            let run = |r: &ToleranceReport| {
+                let t = &r.tolerance;
+                serde_json::json!({
+                    "outcome": r.outcome,
+                    "samples": t.samples,
+                    "passed": t.passed,
+                    "pass_probability": t.pass_probability,
+                    "ci95": t.ci95,
+                })
+            };
+            v["tolerance"] = serde_json::json!({
+                "position_m": g.opts.position_m,
+                "angle_deg": g.opts.angle_rad.to_degrees(),
+                "seed": g.opts.seed,
+                "samples": g.opts.samples,
+                "search_samples": g.search_samples,
+                "pass_probability_min": problem.cell.thresholds.pass_probability_min,
+                "before": run(before),
+                "after": after.as_ref().map(run),
+            });
+        }
         println!("{}", serde_json::to_string_pretty(&v)?);
         return Ok(status);
     }
@@ -340,9 +458,27 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         "  search         Nelder–Mead from {} starts + a polish: {} candidates scored in {wall_s:.1} s",
         budget.restarts, best.evaluations
     );
+    if let Some((g, _, _)) = &tol {
+        println!(
+            "  tolerance      σ {:.1} mm and {:.2}° per part, seed {}: {} samples per candidate in the search, {} for before and after; required P ≥ {:.3}",
+            1e3 * g.opts.position_m,
+            g.opts.angle_rad.to_degrees(),
+            g.opts.seed,
+            g.search_samples,
+            g.opts.samples,
+            problem.cell.thresholds.pass_probability_min
+        );
+    }
+    let tol_rows = tol.as_ref().map(|(_, b, a)| (b, a.as_ref()));
     print!(
         "{}",
-        table(&problem, &best.before, &best.after, &best.placement)
+        table(
+            &problem,
+            &best.before,
+            &best.after,
+            &best.placement,
+            tol_rows
+        )
     );
     if status == Status::Ok {
         let old: std::collections::HashSet<&str> = problem.text.lines().collect();
@@ -353,9 +489,15 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             plot.display()
         );
     } else {
-        println!(
-            "  result         no layout found where every static check passes; nothing written"
-        );
+        match &tol {
+            Some((_, _, Some(a))) if statically_ok => println!(
+                "  result         the best layout passes every static check but its pass probability {:.4} on {} samples is below the required {:.3}; nothing written (more --search-samples make the search stricter)",
+                a.tolerance.pass_probability, a.tolerance.samples, a.tolerance.pass_probability_min
+            ),
+            _ => println!(
+                "  result         no layout found where every static check passes; nothing written"
+            ),
+        }
         for f in best.after.failures.iter().chain(&verified).take(6) {
             println!("    {f}");
         }

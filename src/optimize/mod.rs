@@ -18,6 +18,15 @@
 //! check is left out of the score: the seeds of the written file are regenerated from
 //! the planned configurations of the optimised layout.
 //!
+//! **Tolerance** ([`Problem::with_tolerance`], `--tolerance POS_M,ANGLE_DEG`): a
+//! candidate must also meet `thresholds.pass_probability_min` under installation errors
+//! of that σ. Only a candidate that passes the static checks is sampled, on the first
+//! few samples of the tolerance run (`--search-samples`, the same samples for every
+//! candidate); its shortfall is a penalty measured by the probability missing and by
+//! how far its failing samples miss their margins ([`add_tolerance`]). The input and the
+//! final layout are then run on the full sample count (`--samples`), as `verify
+//! --tolerance` runs them; the final one must meet the requirement to be written.
+//!
 //! **Search** ([`optimize`]): Nelder–Mead (argmin) from several deterministic starts
 //! (the given layout; bins on rings around the pick point; the robot moved toward the
 //! pick), run in parallel, then a final polish from the best. Deterministic: the starts
@@ -30,7 +39,10 @@ mod score;
 
 pub use placement::{EditError, Placement, Vary, apply, apply_seeds};
 pub use plot::top_view;
-pub use score::{INFEASIBLE_S, Score, WorstMargins, score};
+pub use score::{
+    INFEASIBLE_S, Score, TOLERANCE_W, ToleranceScore, WorstMargins, add_tolerance, sample_verdict,
+    score,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -41,6 +53,7 @@ use toml_edit::DocumentMut;
 
 use crate::model::Cell;
 use crate::spec::{CellError, parse_cell};
+use crate::tolerance::{PartInfo, ToleranceError, ToleranceOptions, part_infos};
 
 /// A floor rectangle `[x0, y0, x1, y1]` (m) the moved fixtures must stay inside.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -103,6 +116,20 @@ pub enum OptimizeError {
     /// The collision geometry cannot be built.
     #[error(transparent)]
     Collision(#[from] crate::collision::CollisionError),
+    /// The tolerance requirement's options are invalid.
+    #[error(transparent)]
+    Tolerance(#[from] ToleranceError),
+}
+
+/// The optional tolerance requirement of a search (`optimize --tolerance`): a candidate
+/// must also meet `thresholds.pass_probability_min` under these installation errors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToleranceGoal {
+    /// σ, seed, and the sample count of the runs on the input and the final layout.
+    pub opts: ToleranceOptions,
+    /// Samples per candidate during the search: the run's first `search_samples`
+    /// (clamped to `1..=opts.samples`).
+    pub search_samples: u64,
 }
 
 /// One optimisation problem: the cell file, what may move, where.
@@ -121,6 +148,10 @@ pub struct Problem {
     pub region: Region,
     /// The input placement of the chosen fixtures.
     pub start: Placement,
+    /// The tolerance requirement, when the search has one ([`Problem::with_tolerance`]).
+    pub tolerance: Option<ToleranceGoal>,
+    /// The parts and their σ under the tolerance requirement (empty without one).
+    parts: Vec<PartInfo>,
     doc: DocumentMut,
 }
 
@@ -202,8 +233,21 @@ impl Problem {
             vary,
             region,
             start,
+            tolerance: None,
+            parts: Vec::new(),
             doc,
         })
+    }
+
+    /// This problem with the tolerance requirement `goal`: every candidate that passes
+    /// the static checks is also run on the first `goal.search_samples` samples of the
+    /// tolerance run ([`add_tolerance`]).
+    pub fn with_tolerance(mut self, mut goal: ToleranceGoal) -> Result<Self, OptimizeError> {
+        goal.opts.validate()?;
+        goal.search_samples = goal.search_samples.clamp(1, goal.opts.samples);
+        self.parts = part_infos(&self.cell, &goal.opts);
+        self.tolerance = Some(goal);
+        Ok(self)
     }
 
     /// The file text with placement `p`.
@@ -261,10 +305,15 @@ impl Problem {
 
     /// Scores placement `p` (an invalid candidate cell scores as infeasible).
     pub fn score(&self, p: &Placement) -> Score {
-        match self.cell_with(p) {
-            Ok(c) => score(&c, p, &self.region),
-            Err(e) => Score::invalid(e.to_string()),
+        let (mut s, cell) = match self.cell_with(p) {
+            Ok(c) => (score(&c, p, &self.region), Some(c)),
+            Err(e) => (Score::invalid(e.to_string()), None),
+        };
+        if let Some(g) = &self.tolerance {
+            let cell = cell.as_ref().unwrap_or(&self.cell);
+            add_tolerance(&mut s, cell, &self.parts, g.opts.seed, g.search_samples);
         }
+        s
     }
 }
 

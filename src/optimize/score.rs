@@ -12,21 +12,26 @@
 //! | a failing branch, layout or reach finding | 1 each |
 //! | throughput bound under `throughput_min` | 1 per cube/min short |
 //! | a cycle that cannot be timed | 5 |
+//! | with `--tolerance`: pass probability under `pass_probability_min` | [`TOLERANCE_W`] per unit short + `m/(1+m)` ([`add_tolerance`]) |
 //!
 //! A candidate with any violation costs its mean cycle (or [`UNTIMED_S`]) +
 //! [`INFEASIBLE_S`] + the penalty: every feasible layout beats every infeasible one.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{Placement, Region, placement_points};
 use crate::collision::{BodyKind, CollisionModel, body_clearance_m};
 use crate::model::Cell;
-use crate::verify::{CheckKind, Outcome, evaluate};
+use crate::tolerance::{PartInfo, sample_cell};
+use crate::verify::{CheckKind, Evaluation, Outcome, evaluate};
 
 /// Added to the cost of every infeasible candidate (s).
 pub const INFEASIBLE_S: f64 = 10.0;
 /// The mean cycle charged when the cycle cannot be timed (s).
 pub const UNTIMED_S: f64 = 20.0;
+/// Penalty per unit of pass-probability shortfall under the tolerance requirement.
+pub const TOLERANCE_W: f64 = 10.0;
 /// The gap the optimiser keeps between a moved bin and any other fixture (m).
 pub const GAP_M: f64 = 0.005;
 
@@ -62,9 +67,33 @@ pub struct Score {
     pub worst: WorstMargins,
     /// The failing findings and violations, in words.
     pub failures: Vec<String>,
+    /// With a tolerance requirement: the candidate's pass probability on the search's
+    /// samples (absent for a candidate that fails a static check: not evaluated).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<ToleranceScore>,
+}
+
+/// A candidate's pass probability on the first `samples` samples of the tolerance run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ToleranceScore {
+    /// Samples evaluated.
+    pub samples: u64,
+    /// Samples where every static check (but the seeds) passed.
+    pub passed: u64,
+    /// `passed / samples`.
+    pub pass_probability: f64,
+    /// Mean over the samples of their margin penalty (the table above without the
+    /// region and overlap rows; 0 for a passing sample).
+    pub mean_sample_penalty: f64,
 }
 
 impl Score {
+    /// Every static check (but the seeds) passes, no overlap, inside the region: feasible
+    /// apart from the tolerance requirement (a candidate is sampled only then).
+    pub fn static_pass(&self) -> bool {
+        self.feasible || self.tolerance.is_some()
+    }
+
     /// A candidate that does not even make a valid cell file.
     pub fn invalid(why: String) -> Self {
         Self {
@@ -76,6 +105,7 @@ impl Score {
             arm_bound_per_min: None,
             worst: WorstMargins::default(),
             failures: vec![why],
+            tolerance: None,
         }
     }
 }
@@ -134,6 +164,12 @@ pub fn score(cell: &Cell, p: &Placement, region: &Region) -> Score {
         Ok(ev) => ev,
         Err(e) => return Score::invalid(e.to_string()),
     };
+    judge(cell, &ev, penalty, failures)
+}
+
+/// The evaluation's part of a score: margins, moves, findings, throughput, added to the
+/// `penalty` and `failures` so far.
+fn judge(cell: &Cell, ev: &Evaluation, mut penalty: f64, mut failures: Vec<String>) -> Score {
     let t = &cell.thresholds;
     let mut worst = WorstMargins::default();
     for row in &ev.targets {
@@ -198,5 +234,62 @@ pub fn score(cell: &Cell, p: &Placement, region: &Region) -> Score {
         arm_bound_per_min,
         worst,
         failures,
+        tolerance: None,
     }
+}
+
+/// One displaced sample of a candidate: whether every static check but the seeds
+/// passes, and its margin penalty ([`score`]'s table without the region and overlap
+/// rows: the layout check's findings cover a displaced fixture's overlaps).
+pub fn sample_verdict(cell: &Cell) -> (bool, f64) {
+    match evaluate(cell, false) {
+        Ok(ev) => {
+            let s = judge(cell, &ev, 0.0, Vec::new());
+            (s.feasible, s.penalty)
+        }
+        Err(_) => (false, 1.0),
+    }
+}
+
+/// Adds the tolerance requirement (`thresholds.pass_probability_min`) to `s`, the score
+/// of `cell`: samples `0..samples` of the run with `seed` over `parts` (the same samples
+/// for every candidate, so candidates are compared on the same installation errors),
+/// evaluated in parallel and counted in index order. A candidate that passes the static
+/// checks and meets the requirement keeps its score; one below it becomes infeasible
+/// with the penalty `TOLERANCE_W · (P_min − P) + m/(1 + m)`, `m` the mean margin penalty
+/// of its samples, so a candidate whose failing samples fail by less scores better. A
+/// candidate that fails a static check is not sampled: it is charged `TOLERANCE_W · P_min
+/// + 1`, more than any sampled candidate can be charged.
+pub fn add_tolerance(s: &mut Score, cell: &Cell, parts: &[PartInfo], seed: u64, samples: u64) {
+    let p_min = cell.thresholds.pass_probability_min;
+    if !s.feasible {
+        let add = TOLERANCE_W * p_min + 1.0;
+        s.penalty += add;
+        s.cost += add;
+        return;
+    }
+    let verdicts: Vec<(bool, f64)> = (0..samples)
+        .into_par_iter()
+        .map(|i| sample_verdict(&sample_cell(cell, parts, seed, i).0))
+        .collect();
+    let n = verdicts.len().max(1) as f64;
+    let passed = verdicts.iter().filter(|v| v.0).count() as u64;
+    let mean = verdicts.iter().map(|v| v.1).sum::<f64>() / n;
+    let p = passed as f64 / n;
+    s.tolerance = Some(ToleranceScore {
+        samples,
+        passed,
+        pass_probability: p,
+        mean_sample_penalty: mean,
+    });
+    if p >= p_min {
+        return;
+    }
+    let add = TOLERANCE_W * (p_min - p) + mean / (1.0 + mean);
+    s.feasible = false;
+    s.penalty += add;
+    s.cost += INFEASIBLE_S + add;
+    s.failures.push(format!(
+        "pass probability {p:.3} ({passed} of {samples} search samples) < {p_min:.3} required"
+    ));
 }

@@ -209,20 +209,20 @@ fn check_sigma(what: &'static str, value: f64) -> Result<(), ToleranceError> {
     }
 }
 
-/// The run's header: the parts and their σ, the targets, the nominal verdict.
-pub fn header(
-    cell: &Cell,
-    source: &str,
-    opts: &ToleranceOptions,
-    shard: Option<Shard>,
-) -> Result<RunHeader, ToleranceError> {
-    if opts.samples == 0 {
-        return Err(ToleranceError::ZeroSamples);
+impl ToleranceOptions {
+    /// Checks the sample count (at least 1) and the σ (finite, non-negative).
+    pub fn validate(&self) -> Result<(), ToleranceError> {
+        if self.samples == 0 {
+            return Err(ToleranceError::ZeroSamples);
+        }
+        check_sigma("the position tolerance", self.position_m)?;
+        check_sigma("the angle tolerance", self.angle_rad)
     }
-    check_sigma("the position tolerance", opts.position_m)?;
-    check_sigma("the angle tolerance", opts.angle_rad)?;
-    let nominal = evaluate(cell, false)?;
-    let parts = Part::all(cell)
+}
+
+/// Every part of `cell` with its σ for a run with `opts`, in draw order.
+pub fn part_infos(cell: &Cell, opts: &ToleranceOptions) -> Vec<PartInfo> {
+    Part::all(cell)
         .into_iter()
         .map(|p| {
             let (s_pos, s_yaw) = p.sigma(cell, opts.position_m, opts.angle_rad);
@@ -234,7 +234,37 @@ pub fn header(
                 anchor_xy_m: p.anchor_xy(cell),
             }
         })
-        .collect();
+        .collect()
+}
+
+/// Sample `index` of a run with `seed`: the offsets drawn for `parts` (in
+/// [`Part::all`] order, with their σ) and the cell displaced by them.
+pub fn sample_cell(
+    cell: &Cell,
+    parts: &[PartInfo],
+    seed: u64,
+    index: u64,
+) -> (Cell, Vec<[f64; 3]>) {
+    let all = Part::all(cell);
+    let tcp = all.iter().position(|p| *p == Part::Tcp);
+    let offsets = draw(seed, index, parts, tcp);
+    let mut c = cell.clone();
+    for (p, d) in all.iter().zip(&offsets) {
+        displace(&mut c, *p, *d);
+    }
+    (c, offsets)
+}
+
+/// The run's header: the parts and their σ, the targets, the nominal verdict.
+pub fn header(
+    cell: &Cell,
+    source: &str,
+    opts: &ToleranceOptions,
+    shard: Option<Shard>,
+) -> Result<RunHeader, ToleranceError> {
+    opts.validate()?;
+    let nominal = evaluate(cell, false)?;
+    let parts = part_infos(cell, opts);
     let mut anonymous = cell.clone();
     anonymous.source = None;
     let base = cell.robot.world_from_base.translation.vector;
@@ -258,13 +288,7 @@ pub fn header(
 
 /// Evaluates one sample.
 pub fn run_sample(cell: &Cell, header: &RunHeader, index: u64) -> SampleRecord {
-    let parts = Part::all(cell);
-    let tcp = parts.iter().position(|p| *p == Part::Tcp);
-    let offsets = draw(header.seed, index, &header.parts, tcp);
-    let mut c = cell.clone();
-    for (p, d) in parts.iter().zip(&offsets) {
-        displace(&mut c, *p, *d);
-    }
+    let (c, offsets) = sample_cell(cell, &header.parts, header.seed, index);
     let mut rec = SampleRecord {
         index,
         pass: false,
