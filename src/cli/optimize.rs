@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::Status;
-use super::common::{Format, check_writable, write_atomic};
+use super::common::{TextOrJson, check_writable, write_atomic};
 use crate::optimize::{
     Budget, Placement, Problem, Region, Score, ToleranceGoal, Vary, optimize, top_view,
 };
@@ -62,8 +62,8 @@ pub struct OptimizeArgs {
     #[arg(long, default_value_t = 1, requires = "tolerance")]
     pub seed: u64,
     /// Output format of the search summary (text or json).
-    #[arg(long, value_enum, default_value_t = Format::Text)]
-    pub format: Format,
+    #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
+    pub format: TextOrJson,
 }
 
 fn parse_vary(s: &str) -> anyhow::Result<Vec<Vary>> {
@@ -306,9 +306,6 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
     if args.restarts == 0 || args.iterations == 0 {
         bail!("--restarts and --iterations must be at least 1");
     }
-    if args.format == Format::Csv {
-        bail!("optimize writes text or json, not csv");
-    }
     let text = std::fs::read_to_string(&args.cell)
         .with_context(|| format!("cannot read `{}`", args.cell.display()))?;
     let file = args.cell.display().to_string();
@@ -407,7 +404,8 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
     } else {
         status = Status::Problems;
     }
-    if args.format == Format::Json {
+    let mut stdout = std::io::stdout().lock();
+    if args.format == TextOrJson::Json {
         let mut v = serde_json::json!({
             "schema": "celldesign.optimize/1",
             "cell": problem.cell.name,
@@ -442,10 +440,11 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
                 "after": after.as_ref().map(run),
             });
         }
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(status);
     }
-    println!(
+    writeln!(
+        stdout,
         "optimize {} ({file}): vary {}; region x [{:.2}, {:.2}] m, y [{:.2}, {:.2}] m",
         problem.cell.name,
         names.join(", "),
@@ -453,13 +452,15 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         r.max_m[0],
         r.min_m[1],
         r.max_m[1]
-    );
-    println!(
+    )?;
+    writeln!(
+        stdout,
         "  search         Nelder–Mead from {} starts + a polish: {} candidates scored in {wall_s:.1} s",
         budget.restarts, best.evaluations
-    );
+    )?;
     if let Some((g, _, _)) = &tol {
-        println!(
+        writeln!(
+            stdout,
             "  tolerance      σ {:.1} mm and {:.2}° per part, seed {}: {} samples per candidate in the search, {} for before and after; required P ≥ {:.3}",
             1e3 * g.opts.position_m,
             g.opts.angle_rad.to_degrees(),
@@ -467,10 +468,11 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             g.search_samples,
             g.opts.samples,
             problem.cell.thresholds.pass_probability_min
-        );
+        )?;
     }
     let tol_rows = tol.as_ref().map(|(_, b, a)| (b, a.as_ref()));
-    print!(
+    write!(
+        stdout,
         "{}",
         table(
             &problem,
@@ -479,27 +481,30 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             &best.placement,
             tol_rows
         )
-    );
+    )?;
     if status == Status::Ok {
         let old: std::collections::HashSet<&str> = problem.text.lines().collect();
         let changed = new_text.lines().filter(|l| !old.contains(l)).count();
-        println!(
+        writeln!(
+            stdout,
             "  wrote          {} ({changed} lines changed), top view {}",
             out.display(),
             plot.display()
-        );
+        )?;
     } else {
         match &tol {
-            Some((_, _, Some(a))) if statically_ok => println!(
+            Some((_, _, Some(a))) if statically_ok => writeln!(
+                stdout,
                 "  result         the best layout passes every static check but its pass probability {:.4} on {} samples is below the required {:.3}; nothing written (more --search-samples make the search stricter)",
                 a.tolerance.pass_probability, a.tolerance.samples, a.tolerance.pass_probability_min
-            ),
-            _ => println!(
+            )?,
+            _ => writeln!(
+                stdout,
                 "  result         no layout found where every static check passes; nothing written"
-            ),
+            )?,
         }
         for f in best.after.failures.iter().chain(&verified).take(6) {
-            println!("    {f}");
+            writeln!(stdout, "    {f}")?;
         }
     }
     Ok(status)
