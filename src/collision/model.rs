@@ -655,38 +655,40 @@ impl CollisionModel {
             }
             let shape: &dyn Shape = &*self.links[k].shape;
             let row = ns + (k - 1) * nb..ns + k * nb;
+            // The row's smallest keys (floors, other bodies) are gathered as the keys
+            // are updated, in body order, for the next check's row test.
+            let mut mins = [f64::INFINITY; 2];
             for (b, &is_floor) in self.is_floor.iter().enumerate() {
                 let moved_m = if is_floor { floor_moved_m } else { moved_m };
                 let key = &mut memo.keys[row.start + b];
-                let min = out.min_clearance.map(|p| p.clearance_m);
-                if skip(*key - moved_m - MEMO_SLACK_M, need.cell_below_m, min) {
-                    continue;
-                }
-                if !placed {
-                    self.place(q, scratch);
-                    placed = true;
-                }
-                let l = &scratch.links[k];
-                if !is_floor {
-                    let bounds = &self.bounds[b];
-                    let gap_m = aabb_gap_m(&l.lo, &l.hi, &bounds.lo, &bounds.hi);
-                    if skip(gap_m, need.cell_below_m, min) {
-                        *key = key.max(gap_m + moved_m);
-                        continue;
+                'pair: {
+                    let min = out.min_clearance.map(|p| p.clearance_m);
+                    if skip(*key - moved_m - MEMO_SLACK_M, need.cell_below_m, min) {
+                        break 'pair;
                     }
+                    if !placed {
+                        self.place(q, scratch);
+                        placed = true;
+                    }
+                    let l = &scratch.links[k];
+                    if !is_floor {
+                        let bounds = &self.bounds[b];
+                        let gap_m = aabb_gap_m(&l.lo, &l.hi, &bounds.lo, &bounds.hi);
+                        if skip(gap_m, need.cell_below_m, min) {
+                            *key = key.max(gap_m + moved_m);
+                            break 'pair;
+                        }
+                    }
+                    let c = link_body_m(l, shape, &self.bodies[b], Need::Exact);
+                    memo.measured += 1;
+                    *key = c + moved_m;
+                    let pair = CellPair {
+                        link: LinkId::ALL[k],
+                        body: b,
+                        clearance_m: c,
+                    };
+                    record(pair, &mut out.cell_contacts, &mut out.min_clearance);
                 }
-                let c = link_body_m(l, shape, &self.bodies[b], Need::Exact);
-                memo.measured += 1;
-                *key = c + moved_m;
-                let pair = CellPair {
-                    link: LinkId::ALL[k],
-                    body: b,
-                    clearance_m: c,
-                };
-                record(pair, &mut out.cell_contacts, &mut out.min_clearance);
-            }
-            let mut mins = [f64::INFINITY; 2];
-            for (&is_floor, key) in self.is_floor.iter().zip(&memo.keys[row]) {
                 let m = &mut mins[usize::from(!is_floor)];
                 *m = m.min(*key);
             }
