@@ -2,6 +2,7 @@
 
 mod cli;
 mod collision;
+mod diagnoses;
 mod kinematics;
 mod motion;
 mod motion_planner;

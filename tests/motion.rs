@@ -106,7 +106,7 @@ fn default_cell_moves_are_time_optimal_and_the_arm_bound_is_at_least_14_per_min(
     let o = run(&["verify", "--no-sim", "--format", "json"]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let c = &v["cells"][0];
-    assert_eq!(v["schema"], "celldesign.verify/2");
+    assert_eq!(v["schema"], "celldesign.verify/3");
     let q_of = |id: &str| target_q(c, id);
     // cells/default.toml: 120, 120, 180, 180, 180, 180 °/s; 229 °/s² for every joint.
     let speed = [120.0f64, 120.0, 180.0, 180.0, 180.0, 180.0].map(f64::to_radians);

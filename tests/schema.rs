@@ -1,5 +1,5 @@
 //! The published JSON schemas (docs/schema/) hold for the real output: `verify
-//! --format json` (`celldesign.verify/2`) and `simulate --format json`.
+//! --format json` (`celldesign.verify/3`) and `simulate --format json`.
 //!
 //! The checker is a small subset of JSON Schema 2020-12 (type, const, enum, required,
 //! properties, items, anyOf, minimum, minItems, maxItems) and refuses any other keyword,

@@ -39,7 +39,7 @@ fn verify_bin_out_of_reach_says_how_far_and_how_to_fix_it() {
     assert!(out.contains("the TCP is 1.78 m from the shoulder"), "{out}");
     assert!(out.contains("out by 0.547 m"), "{out}");
     assert!(out.contains("moving bin 'red'"), "{out}");
-    assert!(out.contains("toward the robot fixes it"), "{out}");
+    assert!(out.contains("toward the robot fixes this"), "{out}");
 }
 
 #[test]
@@ -97,7 +97,7 @@ fn verify_every_broken_cell_states_its_expectation() {
             n += 1;
         }
     }
-    assert_eq!(n, 6);
+    assert_eq!(n, 7);
 }
 
 #[test]
@@ -144,7 +144,7 @@ const MARGINS: [&str; 13] = [
 #[test]
 fn verify_json_has_every_margin_of_every_target() {
     let v = json(&["verify", "--no-sim", "--format", "json"]);
-    assert_eq!(v["schema"], "celldesign.verify/2");
+    assert_eq!(v["schema"], "celldesign.verify/3");
     assert_eq!(v["outcome"], "pass");
     let c = &v["cells"][0];
     let ids: Vec<&str> = c["targets"]

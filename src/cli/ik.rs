@@ -213,7 +213,7 @@ fn print_single(
                     "collision": c.collision,
                     "singular": {"wrist": c.sol.degeneracy.wrist, "elbow": c.sol.degeneracy.elbow, "shoulder": c.sol.degeneracy.shoulder},
                 })).collect::<Vec<_>>(),
-                "unreachable": unreachable.map(|r| serde_json::json!({"by_m": r.by_m, "cause": format!("{:?}", r.cause)})),
+                "unreachable": unreachable.map(|r| serde_json::json!({"by_m": r.by_m, "cause": r.cause.name()})),
             });
             println!("{}", serde_json::to_string_pretty(&v)?);
         }
@@ -252,7 +252,7 @@ fn print_single(
             if sols.is_empty() {
                 match unreachable {
                     Some(r) => println!(
-                        "no IK solution: out of reach by {} m ({:?})",
+                        "no IK solution: out of reach by {} m (the wrist is {})",
                         fmt_f(r.by_m, 4),
                         r.cause
                     ),

@@ -214,6 +214,30 @@ pub enum UnreachableCause {
     InsideArmReach,
 }
 
+impl UnreachableCause {
+    /// The stable name used in JSON: `inside_shoulder_cylinder`, `beyond_arm_reach`,
+    /// `inside_arm_reach`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::InsideShoulderCylinder => "inside_shoulder_cylinder",
+            Self::BeyondArmReach => "beyond_arm_reach",
+            Self::InsideArmReach => "inside_arm_reach",
+        }
+    }
+}
+
+/// Where the wrist is, in words: `beyond the arm's reach`, `too close to the shoulder`,
+/// `inside the shoulder cylinder`.
+impl std::fmt::Display for UnreachableCause {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::BeyondArmReach => "beyond the arm's reach",
+            Self::InsideArmReach => "too close to the shoulder",
+            Self::InsideShoulderCylinder => "inside the shoulder cylinder",
+        })
+    }
+}
+
 /// A target no branch reaches, and by how much.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Unreachable {

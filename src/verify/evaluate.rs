@@ -1,6 +1,8 @@
 //! The geometric checks of one cell in order: layout, seeds, targets (reach and
 //! margins), branch, motions, cycle time. The same code runs for the cell as given and,
-//! with `stop_early`, for every candidate of the fix search.
+//! with [`evaluate_until`], for every candidate of the fix search.
+
+use std::collections::BTreeSet;
 
 use serde::{Deserialize, Serialize};
 
@@ -11,12 +13,13 @@ use crate::model::Cell;
 use crate::workspace::max_reach_m;
 
 use super::layout::check_layout;
+use super::limits::LimitViolation;
 use super::motion::{CycleTime, MoveCheck};
 use super::seeds::{SeedResult, check_seeds};
 use super::targets::{Target, TargetKind, cell_targets};
 use super::{CheckKind, Finding, Fixture, MarginKind, Margins, Outcome};
 use crate::motion::path::lever_arms_m;
-use crate::motion::{CellIk, Config, CycleConfigs, CyclePlan};
+use crate::motion::{CellIk, Config, CycleConfigs, CyclePlan, CycleTargets};
 
 /// Joints 2–5 may change by at most this between the pick and a drop before the change
 /// counts as a reconfiguration (rad): π/2.
@@ -74,20 +77,12 @@ pub struct Evaluation {
     pub findings: Vec<Finding>,
 }
 
-fn has_fail(f: &[Finding]) -> bool {
-    f.iter().any(|f| f.outcome == Outcome::Fail)
-}
-
 /// Why a target has no usable configuration: the values, worded by `Display`.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Unusable {
-    /// The home configuration is outside joint `joint`'s limits (1-based) by `by_rad`.
-    HomeOutsideLimits {
-        /// 1-based joint.
-        joint: usize,
-        /// How far outside (rad, > 0).
-        by_rad: f64,
-    },
+    /// The home configuration is outside a joint's limits: the worst joint, its value
+    /// as given and the limit it passes.
+    HomeOutsideLimits(LimitViolation),
     /// The home configuration collides.
     HomeCollides {
         /// The first contact, described.
@@ -110,6 +105,9 @@ pub enum Unusable {
     OutsideLimits {
         /// How many solutions.
         solutions: usize,
+        /// The solution nearest to the limits: its branch and its worst joint (the angle
+        /// it needs there, as the 2π-equivalent nearest the joint's range).
+        nearest: Option<(Branch, LimitViolation)>,
     },
     /// Every IK solution within the limits collides.
     Blocked {
@@ -122,13 +120,8 @@ pub enum Unusable {
 
 impl std::fmt::Display for Unusable {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        use crate::kinematics::UnreachableCause as C;
         match self {
-            Self::HomeOutsideLimits { joint, by_rad } => write!(
-                f,
-                "joint {joint} is {:.1}° outside its limits",
-                by_rad.to_degrees()
-            ),
+            Self::HomeOutsideLimits(v) => write!(f, "outside the joint limits: {v}"),
             Self::HomeCollides { contact } => {
                 write!(f, "the home configuration collides: {contact}")
             }
@@ -139,20 +132,21 @@ impl std::fmt::Display for Unusable {
                 by_m,
                 arm_m,
             } => {
-                let cause = match cause {
-                    C::BeyondArmReach => "beyond the arm's reach",
-                    C::InsideArmReach => "too close to the shoulder",
-                    C::InsideShoulderCylinder => "inside the shoulder cylinder",
-                };
                 write!(
                     f,
                     "unreachable: the TCP is {tcp_from_shoulder_m:.2} m from the shoulder (the TCP's reach in any orientation is {reach_m:.2} m); in this orientation the wrist is {cause}: out by {by_m:.3} m (arm |a2| + |a3| = {arm_m:.3} m)"
                 )
             }
-            Self::OutsideLimits { solutions } => write!(
-                f,
-                "unreachable within the joint limits ({solutions} IK solutions, all outside)"
-            ),
+            Self::OutsideLimits { solutions, nearest } => {
+                write!(
+                    f,
+                    "unreachable within the joint limits: each of its {solutions} IK solutions needs a joint outside its limits"
+                )?;
+                if let Some((b, v)) = nearest {
+                    write!(f, "; the nearest, on branch {b}, needs {v}")?;
+                }
+                Ok(())
+            }
             Self::Blocked { solutions, nearest } => write!(
                 f,
                 "blocked: every IK solution collides ({solutions} solutions; nearest: {nearest})"
@@ -207,9 +201,16 @@ fn why_unreachable(
     }
     let cands = solver.nearest_per_branch(&sols, reference);
     if cands.is_empty() {
+        let nearest = sols
+            .iter()
+            .filter_map(|s| {
+                LimitViolation::of_solution(&s.q, &cell.robot.limits).map(|v| (s.branch, v))
+            })
+            .min_by(|a, b| a.1.by_rad().total_cmp(&b.1.by_rad()));
         return (
             Unusable::OutsideLimits {
                 solutions: sols.len(),
+                nearest,
             },
             Margins::default(),
             None,
@@ -277,15 +278,8 @@ fn check_target(
     if t.kind == TargetKind::Home {
         let q = cell.targets.home;
         row.q_rad = Some(q);
-        let why = if !cell.robot.limits.contains(&q) {
-            let (s, j) = cell.robot.limits.slack_rad(&q);
-            Some((
-                Unusable::HomeOutsideLimits {
-                    joint: j + 1,
-                    by_rad: -s,
-                },
-                None,
-            ))
+        let why = if let Some(v) = LimitViolation::of_joints(&q, &cell.robot.limits) {
+            Some((Unusable::HomeOutsideLimits(v), None))
         } else if !solver.free(&q, scratch) {
             let rep = col.report(&q, scratch);
             let c = rep.cell_contacts.first();
@@ -464,7 +458,152 @@ fn eval_target(
     (row, findings)
 }
 
-fn branch_finding(cell: &Cell, plan: &CycleConfigs, seeds: &[SeedResult]) -> Finding {
+/// Why a cycle target has no usable solution on a branch.
+#[derive(Clone, Debug, PartialEq)]
+pub enum OffBranch {
+    /// No branch has a solution: the pose is out of reach.
+    OutOfReach,
+    /// Other branches have solutions, this one has none.
+    NoSolution,
+    /// Its solution needs a joint outside the limits (the angle as the 2π-equivalent
+    /// nearest the joint's range).
+    Limits(LimitViolation),
+    /// Its solution collides: the first contact, described.
+    Collides(String),
+}
+
+impl std::fmt::Display for OffBranch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::OutOfReach => f.write_str("is out of reach on every branch"),
+            Self::NoSolution => f.write_str("has no IK solution on this branch"),
+            Self::Limits(v) => write!(f, "needs {v}"),
+            Self::Collides(c) => write!(f, "collides: {c}"),
+        }
+    }
+}
+
+/// When no single branch serves the cycle: the branch that serves the most of its
+/// targets (pick approach, pick, each bin's approach and drop; the lowest branch index
+/// among equals), and why it does not serve the others.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BranchDiagnosis {
+    /// The branch.
+    pub branch: Branch,
+    /// How many targets it serves.
+    pub served: usize,
+    /// Of how many.
+    pub total: usize,
+    /// The targets it does not serve: their label, the fixture whose move could fix
+    /// it, and why.
+    pub misses: Vec<(String, Option<Fixture>, OffBranch)>,
+}
+
+/// The [`BranchDiagnosis`] of the cell's nominal cycle targets (the poses the cycle's
+/// configuration choice uses); `None` when some branch serves every target.
+pub fn diagnose_branches(solver: &CellIk, scratch: &mut Scratch) -> Option<BranchDiagnosis> {
+    let cell = solver.cell();
+    let limits = &cell.robot.limits;
+    let t = CycleTargets::of_cell(cell);
+    let hint = t.home[5];
+    let mut targets: Vec<(String, Option<Fixture>, crate::math::Iso3)> = vec![
+        (
+            "the pick approach".into(),
+            Some(Fixture::Conveyor),
+            t.pick_approach,
+        ),
+        ("the pick".into(), Some(Fixture::Conveyor), t.pick),
+    ];
+    for (i, (a, d)) in t.bins.iter().enumerate() {
+        let id = &cell.bins[i].id;
+        targets.push((format!("bin '{id}' approach"), Some(Fixture::Bin(i)), *a));
+        targets.push((format!("bin '{id}' drop"), Some(Fixture::Bin(i)), *d));
+    }
+    let solved: Vec<_> = targets
+        .iter()
+        .map(|(_, _, p)| solver.solve(p, hint))
+        .collect();
+    let mut best: Option<BranchDiagnosis> = None;
+    for b in Branch::ALL {
+        let mut misses = Vec::new();
+        for ((label, fixture, _), sols) in targets.iter().zip(&solved) {
+            let why = match sols.get(b) {
+                None if sols.is_empty() => Some(OffBranch::OutOfReach),
+                None => Some(OffBranch::NoSolution),
+                Some(s) => match LimitViolation::of_solution(&s.q, limits) {
+                    Some(v) => Some(OffBranch::Limits(v)),
+                    None if !solver.free(&s.q, scratch) => {
+                        let rep = solver.col().report(&s.q, scratch);
+                        let contact = match rep.cell_contacts.first() {
+                            Some(c) => solver.col().describe(c),
+                            None => rep
+                                .self_contacts
+                                .first()
+                                .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b)),
+                        };
+                        Some(OffBranch::Collides(contact))
+                    }
+                    None => None,
+                },
+            };
+            if let Some(why) = why {
+                misses.push((label.clone(), *fixture, why));
+            }
+        }
+        if best.as_ref().is_none_or(|x| misses.len() < x.misses.len()) {
+            best = Some(BranchDiagnosis {
+                branch: b,
+                served: targets.len() - misses.len(),
+                total: targets.len(),
+                misses,
+            });
+        }
+    }
+    best.filter(|d| !d.misses.is_empty())
+}
+
+/// The branch finding when no branch serves every target: the nearest branch and what
+/// keeps it from serving the rest.
+fn no_common_branch(diag: Option<&BranchDiagnosis>) -> Finding {
+    const HEAD: &str = "no single IK branch serves the pick and every drop free of collision within the joint limits";
+    let Some(d) = diag else {
+        return Finding::new(CheckKind::Branch, "cycle", Outcome::Fail, HEAD)
+            .binding("no common branch");
+    };
+    let shown: Vec<String> = d
+        .misses
+        .iter()
+        .take(3)
+        .map(|(label, _, why)| format!("{label} {why}"))
+        .collect();
+    let more = match d.misses.len().saturating_sub(3) {
+        0 => String::new(),
+        n => format!("; and {n} more"),
+    };
+    let (label, fixture, why) = &d.misses[0];
+    Finding::new(
+        CheckKind::Branch,
+        "cycle",
+        Outcome::Fail,
+        format!(
+            "{HEAD}: the nearest, branch {}, serves {} of {} targets; on it {}{more}",
+            d.branch,
+            d.served,
+            d.total,
+            shown.join("; ")
+        ),
+    )
+    .binding(format!("{label} {why} (branch {})", d.branch))
+    .fixture(*fixture)
+}
+
+fn branch_finding(
+    solver: &CellIk,
+    plan: &CycleConfigs,
+    seeds: &[SeedResult],
+    scratch: &mut Scratch,
+) -> Finding {
+    let cell = solver.cell();
     let mut seed_branches: Vec<(String, Branch)> = seeds
         .iter()
         .filter_map(|s| s.landed_branch.map(|b| (s.name.clone(), b)))
@@ -489,13 +628,7 @@ fn branch_finding(cell: &Cell, plan: &CycleConfigs, seeds: &[SeedResult]) -> Fin
         .binding("seeds on different branches");
     }
     let Some(b) = plan.branch else {
-        return Finding::new(
-            CheckKind::Branch,
-            "cycle",
-            Outcome::Fail,
-            "no single IK branch serves the pick and every drop free of collision",
-        )
-        .binding("no common branch");
+        return no_common_branch(diagnose_branches(solver, scratch).as_ref());
     };
     let Some(pick) = plan.pick else {
         return Finding::new(
@@ -545,10 +678,26 @@ fn branch_finding(cell: &Cell, plan: &CycleConfigs, seeds: &[SeedResult]) -> Fin
     }
 }
 
-/// Runs the geometric checks. With `stop_early`, returns at the first stage with a
-/// failure and leaves out the seed findings and the cycle-time check (the fix search
-/// only needs to know whether every geometric check passes).
+/// Runs the static checks (layout, seeds, targets, branch, motions, cycle time). With
+/// `stop_early`, returns at the first stage with a failure.
 pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::VerifyError> {
+    let none = BTreeSet::new();
+    evaluate_until(cell, stop_early.then_some(&none))
+}
+
+/// [`evaluate`] for the fix search: with `allowed`, returns at the first stage with a
+/// failing finding whose case name (`check:subject`) is not in `allowed` (a candidate
+/// layout is rejected at its first new failure); `None` runs every check.
+pub fn evaluate_until(
+    cell: &Cell,
+    allowed: Option<&BTreeSet<String>>,
+) -> Result<Evaluation, super::VerifyError> {
+    let stops = |f: &[Finding]| {
+        allowed.is_some_and(|a| {
+            f.iter()
+                .any(|f| f.outcome == Outcome::Fail && !a.contains(&f.case_name()))
+        })
+    };
     let solver = CellIk::new(cell)?;
     let col = solver.col();
     let mut scratch = Scratch::default();
@@ -566,12 +715,13 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         lever_arms_m: lever,
         findings: check_layout(cell, col),
     };
-    if stop_early && has_fail(&ev.findings) {
+    if stops(&ev.findings) {
         return Ok(ev);
     }
     let (seeds, seed_findings, shared) = check_seeds(&solver);
-    if !stop_early {
-        ev.findings.extend(seed_findings);
+    ev.findings.extend(seed_findings);
+    if stops(&ev.findings) {
+        return Ok(ev);
     }
     let targets = cell_targets(cell);
     // The certified cycle (the seeds' branch preferred).
@@ -584,13 +734,14 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         let (row, f) = eval_target(&solver, plan, t, &mut scratch);
         ev.targets.push(row);
         ev.findings.extend(f);
-        if stop_early && has_fail(&ev.findings) {
+        if stops(&ev.findings) {
             return Ok(ev);
         }
     }
-    ev.findings.push(branch_finding(cell, plan, &seeds));
+    ev.findings
+        .push(branch_finding(&solver, plan, &seeds, &mut scratch));
     ev.seeds = seeds;
-    if stop_early && has_fail(&ev.findings) {
+    if stops(&ev.findings) {
         return Ok(ev);
     }
     // Motions: home → pick approach once, then pick approach ⇄ pick and pick approach
@@ -717,12 +868,9 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, super::Veri
         };
         ev.findings.push(f);
         ev.moves.push(m);
-        if stop_early && has_fail(&ev.findings) {
+        if stops(&ev.findings) {
             return Ok(ev);
         }
-    }
-    if stop_early {
-        return Ok(ev);
     }
     // Cycle time per colour: the steady-state cycle from the pick approach back to it:
     // approach → pick → retreat → drop → back to the pick approach, where the next cycle

@@ -96,6 +96,11 @@ pub struct Finding {
     /// The smallest fixture move that makes every geometric check pass, when one was
     /// searched for and found (or the statement that none was found).
     pub fix: Option<String>,
+    /// For a failure that follows from another one: the root failure's case name
+    /// (`check:subject`, e.g. `reach:bin:red/drop`); `None` for a cause and for every
+    /// finding that did not fail. See [`super::ranking`].
+    #[serde(default)]
+    pub caused_by: Option<String>,
     /// The fixture whose move could fix this finding (internal, for the search).
     #[serde(skip)]
     pub fixture: Option<super::Fixture>,
@@ -116,6 +121,7 @@ impl Finding {
             message: message.into(),
             binding: None,
             fix: None,
+            caused_by: None,
             fixture: None,
         }
     }

@@ -15,6 +15,9 @@ pub enum Fixture {
     CameraMount,
     /// An obstacle, by index in [`Cell::obstacles`].
     Obstacle(usize),
+    /// The robot's base (the arm with it): what the fix search tries when no move of
+    /// the blamed fixture clears its findings. No collision body maps to it.
+    RobotBase,
 }
 
 impl Fixture {
@@ -40,6 +43,7 @@ impl Fixture {
             Self::Conveyor => "the conveyor".into(),
             Self::CameraMount => "the camera mount".into(),
             Self::Obstacle(i) => format!("obstacle '{}'", cell.obstacles[i].id),
+            Self::RobotBase => "the robot base".into(),
         }
     }
 
@@ -61,6 +65,7 @@ impl Fixture {
                 .translation
                 .vector
                 .into(),
+            Self::RobotBase => cell.robot.world_from_base.translation.vector.into(),
         }
     }
 
@@ -82,6 +87,7 @@ impl Fixture {
             Self::Obstacle(i) => {
                 c.obstacles[i].world_from_obstacle = t * c.obstacles[i].world_from_obstacle;
             }
+            Self::RobotBase => c.robot.world_from_base = t * c.robot.world_from_base,
         }
         c
     }

@@ -2,9 +2,13 @@
 //! overlap, and nothing may overlap the robot's base column.
 //!
 //! Checked pairs: every bin against every other fixture (conveyor, other bins, camera
-//! and mount, obstacles) and the conveyor against the camera and obstacles. Camera
-//! mounts and obstacles are not checked against each other: posts that hold a camera
-//! beam touch it by design. The floor is not a fixture.
+//! and mount, obstacles), the conveyor against the camera and obstacles, and obstacles
+//! against each other. Camera mounts and obstacles are not checked against each other:
+//! posts that hold a camera beam touch it by design. The floor is not a fixture.
+//!
+//! Two obstacles may touch (a fence panel standing against a post: one structure of two
+//! boxes); they overlap when one enters the other by more than
+//! [`OBSTACLE_OVERLAP_TOL_M`]. Every other pair fails at contact.
 
 use std::collections::BTreeMap;
 
@@ -13,11 +17,16 @@ use crate::model::Cell;
 
 use super::{CheckKind, Finding, Fixture, Outcome};
 
+/// How far two obstacles may enter each other before they overlap (m): touching is
+/// allowed, and 1 mm covers the contact query's rounding on faces that meet.
+pub const OBSTACLE_OVERLAP_TOL_M: f64 = 1e-3;
+
 fn checked(a: &BodyKind, b: &BodyKind) -> bool {
     use BodyKind::*;
     match (a, b) {
         (Floor, _) | (_, Floor) => false,
         (Bin(x), Bin(y)) => x != y,
+        (Obstacle(x), Obstacle(y)) => x != y,
         (Bin(_), _) | (_, Bin(_)) => true,
         (Conveyor, Camera | Obstacle(_)) | (Camera | Obstacle(_), Conveyor) => true,
         _ => false,
@@ -25,16 +34,17 @@ fn checked(a: &BodyKind, b: &BodyKind) -> bool {
 }
 
 /// Which of two fixtures a fix should move: a bin before an obstacle before the camera
-/// mount before the conveyor.
+/// mount before the conveyor; of two of a kind, the second (listed later in the cell,
+/// as the collision model's bodies are).
 fn mover(a: Option<Fixture>, b: Option<Fixture>) -> Option<Fixture> {
     let rank = |f: &Option<Fixture>| match f {
         Some(Fixture::Bin(_)) => 0,
         Some(Fixture::Obstacle(_)) => 1,
         Some(Fixture::CameraMount) => 2,
         Some(Fixture::Conveyor) => 3,
-        None => 4,
+        Some(Fixture::RobotBase) | None => 4,
     };
-    if rank(&a) <= rank(&b) { a } else { b }
+    if rank(&a) < rank(&b) { a } else { b }
 }
 
 /// The layout findings: one per overlapping pair, or one pass with the smallest gap.
@@ -59,7 +69,11 @@ pub fn check_layout(cell: &Cell, col: &CollisionModel) -> Vec<Finding> {
     for (c, i, j) in worst.values() {
         let (a, b) = (&bodies[*i], &bodies[*j]);
         let words = format!("{} and {} ({} / {})", a.kind, b.kind, a.id, b.id);
-        if *c <= 0.0 {
+        let tol_m = match (&a.kind, &b.kind) {
+            (BodyKind::Obstacle(_), BodyKind::Obstacle(_)) => OBSTACLE_OVERLAP_TOL_M,
+            _ => 0.0,
+        };
+        if *c <= -tol_m {
             let fix = mover(
                 Fixture::of_body(cell, &a.kind),
                 Fixture::of_body(cell, &b.kind),
@@ -100,7 +114,10 @@ pub fn check_layout(cell: &Cell, col: &CollisionModel) -> Vec<Finding> {
     }
     if out.is_empty() {
         let msg = match smallest {
-            Some((c, w)) => format!("no fixtures overlap; smallest gap {c:.3} m, between {w}"),
+            Some((c, w)) => format!(
+                "no fixtures overlap; smallest gap {:.3} m, between {w}",
+                c.max(0.0)
+            ),
             None => "no fixtures overlap".into(),
         };
         out.push(Finding::new(

@@ -27,11 +27,14 @@
 //!
 //! Every failing geometric finding carries its binding constraint and, where a fixture
 //! is to blame, a suggested fix ([`fix`]): the smallest floor-plane translation of it
-//! that makes every geometric check pass.
+//! that clears the findings it is blamed for without making another static check fail,
+//! re-verified on the moved layout before it is printed (else "no single-fixture move
+//! fixes this", and a move of the robot base is tried). Findings are reported causes
+//! first ([`ranking`]): a failure that follows from another names it in `caused_by`.
 //!
-//! ## JSON schema (`celldesign verify --format json`), `schema = "celldesign.verify/2"`
+//! ## JSON schema (`celldesign verify --format json`), `schema = "celldesign.verify/3"`
 //! ```text
-//! { "schema": "celldesign.verify/2",
+//! { "schema": "celldesign.verify/3",
 //!   "outcome": "pass" | "fail" | "error",          // worst over the cells
 //!   "cells": [                                     // one per cell argument, in order
 //!     { "source": str, "outcome": "error", "error": str }          // invalid input, or:
@@ -77,7 +80,8 @@
 //!       "findings": [ { "check": "layout"|"reach"|"margins"|"seed"|"branch"|"motion"|
 //!                                "cycle"|"camera"|"simulation"|"baseline",
 //!                       "subject": str, "outcome": str, "message": str,
-//!                       "binding": str|null, "fix": str|null } ] } ] }   // failures first
+//!                       "binding": str|null, "fix": str|null,
+//!                       "caused_by": str|null } ] } ] }   // failures first, causes first
 //! ```
 //! Units are SI, as the key suffixes say; angles in radians.
 
@@ -89,8 +93,10 @@ mod finding;
 mod fix;
 mod fixture;
 mod layout;
+mod limits;
 mod margins;
 mod motion;
+mod ranking;
 mod report;
 mod seeds;
 mod simulation;
@@ -100,10 +106,14 @@ pub use crate::motion::path::{cartesian_bound_m, lever_arms_m};
 pub use baseline::{ABS_FLOOR, compare as compare_baseline};
 pub use camera_view::camera_view;
 pub use error::VerifyError;
-pub use evaluate::{Evaluation, RECONFIG_MAX_RAD, TargetRow, evaluate};
+pub use evaluate::{
+    BranchDiagnosis, Evaluation, OffBranch, RECONFIG_MAX_RAD, TargetRow, diagnose_branches,
+    evaluate, evaluate_until,
+};
 pub use finding::{CheckKind, Finding, Outcome};
-pub use fix::{MAX_OFFSET_M, suggest_fix};
+pub use fix::{Fix, FixGoal, MAX_OFFSET_M, reverify, search as search_fix, suggest_fix};
 pub use fixture::{Fixture, describe_offset};
+pub use limits::{LimitViolation, nearest_to_range_rad, wound_angle};
 pub use margins::{MARGIN_KEYS, MarginKind, Margins, Violation};
 pub use motion::{CycleTime, MoveCheck};
 pub use report::{CellReport, RunOutcome, SCHEMA, Section, VerifyReport};
@@ -141,23 +151,34 @@ pub fn verify_cell(
 ) -> Result<CellReport, VerifyError> {
     let ev = evaluate(cell, false)?;
     let mut findings = ev.findings;
+    findings.extend(camera_view(cell));
     if opts.suggest_fixes {
+        let failing: BTreeSet<String> = findings
+            .iter()
+            .filter(|f| f.outcome == Outcome::Fail)
+            .map(Finding::case_name)
+            .collect();
         let fixtures: BTreeSet<Fixture> = findings
             .iter()
             .filter(|f| f.outcome == Outcome::Fail)
             .filter_map(|f| f.fixture)
             .collect();
         for fx in fixtures {
-            let text = suggest_fix(cell, fx);
-            for f in findings.iter_mut().filter(|f| f.fixture == Some(fx)) {
+            let is_for = |f: &Finding| f.outcome == Outcome::Fail && f.fixture == Some(fx);
+            let targets = findings
+                .iter()
+                .filter(|f| is_for(f))
+                .map(Finding::case_name)
+                .collect();
+            let text = suggest_fix(cell, fx, &FixGoal::new(targets, &failing));
+            for f in findings.iter_mut().filter(|f| is_for(f)) {
                 f.fix = Some(text.clone());
             }
         }
     }
-    findings.extend(camera_view(cell));
     let (sim_finding, sim) = certify(cell, opts.simulation);
     findings.push(sim_finding);
-    findings.sort_by_key(|f| std::cmp::Reverse(f.outcome));
+    ranking::rank(&mut findings);
     let t = &cell.thresholds;
     Ok(CellReport {
         cell: cell.name.clone(),
@@ -187,7 +208,7 @@ impl CellReport {
     pub fn add_baseline(&mut self, baseline: &serde_json::Value, tol_frac: f64) {
         let f = compare_baseline(self, baseline, tol_frac);
         self.findings.extend(f);
-        self.findings.sort_by_key(|f| std::cmp::Reverse(f.outcome));
+        ranking::rank(&mut self.findings);
         self.outcome = self
             .findings
             .iter()

@@ -48,7 +48,8 @@ pub struct CellReport {
     pub seeds: Vec<SeedResult>,
     /// The simulation's numbers, when it ran.
     pub simulation: Option<SimSummary>,
-    /// Every finding, failures first.
+    /// Every finding: failures first, causes before consequences (see
+    /// [`super::ranking`]).
     pub findings: Vec<Finding>,
 }
 
@@ -114,7 +115,7 @@ impl RunOutcome {
 }
 
 /// The JSON schema id.
-pub const SCHEMA: &str = "celldesign.verify/2";
+pub const SCHEMA: &str = "celldesign.verify/3";
 
 fn f_opt(v: Option<f64>, scale: f64, d: usize) -> String {
     v.map_or("—".into(), |x| format!("{:.*}", d, x * scale))
@@ -168,6 +169,9 @@ impl CellReport {
         for f in findings {
             s += &format!("  {:<4}  {}\n", f.outcome.label(), f.message);
             if f.outcome == Outcome::Fail {
+                if let Some(c) = &f.caused_by {
+                    s += &format!("        follows from: {c} (above)\n");
+                }
                 if let Some(b) = &f.binding {
                     s += &format!("        binding: {b}\n");
                 }
@@ -217,6 +221,9 @@ impl VerifyReport {
                         let status = match f.outcome {
                             Outcome::Fail => {
                                 let mut body = f.message.clone();
+                                if let Some(c) = &f.caused_by {
+                                    body += &format!("\nfollows from: {c}");
+                                }
                                 if let Some(b) = &f.binding {
                                     body += &format!("\nbinding: {b}");
                                 }

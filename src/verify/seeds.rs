@@ -15,6 +15,7 @@ use crate::kinematics::{BfgsSettings, Branch, StopReason, ik_bfgs, nearest_solut
 use crate::math::{Joints, wrap_pi};
 use crate::model::Cell;
 
+use super::limits::wound_angle;
 use super::{CheckKind, Finding, Outcome};
 use crate::motion::CellIk;
 
@@ -124,19 +125,29 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
             )
             .binding(format!("BFGS stopped: {}", r.stop))
         } else if !within {
-            let (s, j) = cell.robot.limits.slack_rad(&res.q);
+            let (_, j) = cell.robot.limits.slack_rad(&res.q);
+            let (lo, hi) = (
+                cell.robot.limits.lower_rad[j],
+                cell.robot.limits.upper_rad[j],
+            );
+            let at = wound_angle(res.q[j], lo, hi);
             Finding::new(
                 CheckKind::Seed,
                 &subject,
                 Outcome::Fail,
                 format!(
-                    "seed '{name}' converges outside the joint limits: joint {} at {:.1}°, {:.1}° past its limit{instead}",
+                    "seed '{name}' converges outside the joint limits: joint {} at {at}, outside its limits {:.1}°…{:.1}°{instead}",
                     j + 1,
-                    res.q[j].to_degrees(),
-                    -s.to_degrees()
+                    lo.to_degrees(),
+                    hi.to_degrees()
                 ),
             )
-            .binding(format!("joint {} limit", j + 1))
+            .binding(format!(
+                "joint {} at {at}, limits {:.1}°…{:.1}°",
+                j + 1,
+                lo.to_degrees(),
+                hi.to_degrees()
+            ))
         } else if landed.is_some() && near.is_some() && landed != near.map(|n| n.branch) {
             Finding::new(
                 CheckKind::Seed,

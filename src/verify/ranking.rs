@@ -1,0 +1,186 @@
+//! Causes before consequences: the order findings are reported in.
+//!
+//! A check that fails because an earlier one did is a consequence: a seed for a bin out
+//! of reach stops on a local minimum, no branch serves a cycle with an unreachable
+//! drop, a move to that drop is never planned, the cycle cannot be timed. Each failing
+//! finding gets `caused_by`, the case name (`check:subject`) of the root failure it
+//! follows from, by these rules (the first that applies):
+//!
+//! | failing check | follows from a failing … |
+//! |---|---|
+//! | reach of a bin's target | layout finding of that bin (an overlap blocks it) |
+//! | seed `name` | reach of its target (`pick`, `bin:name/drop`) |
+//! | branch | reach of any target, else layout |
+//! | motion `a -> b` | reach of `a` or `b` |
+//! | cycle | motion, else reach, else branch |
+//! | simulation | any static check |
+//!
+//! Layout, margins, camera and baseline findings are always causes. Chains are followed
+//! to their root (a cycle that follows from a motion that follows from a reach finding
+//! names the reach finding).
+//!
+//! Order: by outcome (failures first); failures causes before consequences, then by
+//! stage in the chain (layout, reach, margins and camera, seeds, branch, motion, cycle,
+//! simulation, baseline); then in check order (stable; the only order of the others).
+
+use super::{CheckKind, Finding, Outcome};
+
+/// The check's place in the chain of causes (lower: earlier).
+pub fn stage(kind: CheckKind) -> u8 {
+    match kind {
+        CheckKind::Layout => 0,
+        CheckKind::Reach => 1,
+        CheckKind::Margins | CheckKind::Camera => 2,
+        CheckKind::Seed => 3,
+        CheckKind::Branch => 4,
+        CheckKind::Motion => 5,
+        CheckKind::Cycle => 6,
+        CheckKind::Simulation => 7,
+        CheckKind::Baseline => 8,
+    }
+}
+
+/// The failing finding `f` directly follows from (index into `all`), by the rules of
+/// the module docs.
+fn direct_cause(f: &Finding, all: &[Finding]) -> Option<usize> {
+    let failing = |kind: CheckKind, pred: &dyn Fn(&Finding) -> bool| {
+        all.iter()
+            .position(|g| g.outcome == Outcome::Fail && g.check == kind && pred(g))
+    };
+    match f.check {
+        CheckKind::Reach => {
+            let owner = f
+                .subject
+                .split('/')
+                .next()
+                .filter(|o| o.starts_with("bin:"))?;
+            failing(CheckKind::Layout, &|g| {
+                g.subject.split(" / ").any(|t| t == owner)
+                    || (g.fixture.is_some() && g.fixture == f.fixture)
+            })
+        }
+        CheckKind::Seed => {
+            let name = f.subject.strip_prefix("seed '")?.strip_suffix('\'')?;
+            let target = if name == "pick" {
+                "pick".to_string()
+            } else {
+                format!("bin:{name}/drop")
+            };
+            failing(CheckKind::Reach, &|g| g.subject == target)
+        }
+        CheckKind::Branch => {
+            failing(CheckKind::Reach, &|_| true).or_else(|| failing(CheckKind::Layout, &|_| true))
+        }
+        CheckKind::Motion => {
+            let (a, b) = f.subject.split_once(" -> ")?;
+            failing(CheckKind::Reach, &|g| g.subject == a || g.subject == b)
+        }
+        CheckKind::Cycle => failing(CheckKind::Motion, &|_| true)
+            .or_else(|| failing(CheckKind::Reach, &|_| true))
+            .or_else(|| failing(CheckKind::Branch, &|_| true)),
+        CheckKind::Simulation => all.iter().position(|g| {
+            g.outcome == Outcome::Fail && stage(g.check) < stage(CheckKind::Simulation)
+        }),
+        CheckKind::Layout | CheckKind::Margins | CheckKind::Camera | CheckKind::Baseline => None,
+    }
+}
+
+/// Sets `caused_by` on every failing finding (the root of its chain; `None` for a
+/// cause) and orders the findings: causes before consequences (see the module docs).
+pub fn rank(findings: &mut Vec<Finding>) {
+    let direct: Vec<Option<usize>> = findings
+        .iter()
+        .map(|f| {
+            if f.outcome == Outcome::Fail {
+                direct_cause(f, findings)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let roots: Vec<Option<String>> = (0..findings.len())
+        .map(|i| {
+            let mut at = direct[i]?;
+            // Each step goes to an earlier stage, so a chain is at most 9 long.
+            for _ in 0..findings.len() {
+                match direct[at] {
+                    Some(next) if next != at => at = next,
+                    _ => break,
+                }
+            }
+            (at != i).then(|| findings[at].case_name())
+        })
+        .collect();
+    for (f, root) in findings.iter_mut().zip(roots) {
+        f.caused_by = root;
+    }
+    let mut keyed: Vec<(usize, Finding)> =
+        std::mem::take(findings).into_iter().enumerate().collect();
+    keyed.sort_by_key(|(i, f)| {
+        let fail = f.outcome == Outcome::Fail;
+        (
+            std::cmp::Reverse(f.outcome),
+            f.caused_by.is_some(),
+            if fail { stage(f.check) } else { 0 },
+            *i,
+        )
+    });
+    findings.extend(keyed.into_iter().map(|(_, f)| f));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fail(check: CheckKind, subject: &str) -> Finding {
+        Finding::new(check, subject, Outcome::Fail, subject)
+    }
+
+    #[test]
+    fn a_seed_of_an_unreachable_bin_follows_the_reach_failure_and_is_listed_after_it() {
+        let mut f = vec![
+            Finding::new(CheckKind::Layout, "fixtures", Outcome::Pass, "ok"),
+            fail(CheckKind::Seed, "seed 'red'"),
+            fail(CheckKind::Reach, "bin:red/drop"),
+            fail(CheckKind::Branch, "cycle"),
+            fail(CheckKind::Cycle, "throughput"),
+            fail(CheckKind::Seed, "seed 'blue'"),
+        ];
+        rank(&mut f);
+        let order: Vec<(&str, Option<&str>)> = f
+            .iter()
+            .map(|f| (f.subject.as_str(), f.caused_by.as_deref()))
+            .collect();
+        assert_eq!(
+            order,
+            [
+                ("bin:red/drop", None),
+                ("seed 'blue'", None),
+                ("seed 'red'", Some("reach:bin:red/drop")),
+                ("cycle", Some("reach:bin:red/drop")),
+                ("throughput", Some("reach:bin:red/drop")),
+                ("fixtures", None),
+            ]
+        );
+    }
+
+    #[test]
+    fn a_move_follows_its_endpoint_and_the_cycle_the_root_of_the_move() {
+        let mut f = vec![
+            fail(CheckKind::Cycle, "throughput"),
+            fail(CheckKind::Motion, "pick/approach -> bin:red/drop"),
+            fail(CheckKind::Reach, "bin:red/drop"),
+            fail(CheckKind::Motion, "home -> pick/approach"),
+        ];
+        rank(&mut f);
+        let get = |s: &str| f.iter().find(|x| x.subject == s).unwrap().caused_by.clone();
+        assert_eq!(
+            get("pick/approach -> bin:red/drop").as_deref(),
+            Some("reach:bin:red/drop")
+        );
+        assert_eq!(get("throughput").as_deref(), Some("reach:bin:red/drop"));
+        assert_eq!(get("home -> pick/approach"), None);
+        assert_eq!(f[0].subject, "bin:red/drop");
+        assert_eq!(f[1].subject, "home -> pick/approach");
+    }
+}
