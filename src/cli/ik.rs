@@ -216,7 +216,7 @@ fn print_single(
                     "collision": c.collision,
                     "singular": {"wrist": c.sol.degeneracy.wrist, "elbow": c.sol.degeneracy.elbow, "shoulder": c.sol.degeneracy.shoulder},
                 })).collect::<Vec<_>>(),
-                "unreachable": unreachable.map(|r| serde_json::json!({"by_m": r.by_m, "cause": format!("{:?}", r.cause)})),
+                "unreachable": unreachable.map(|r| serde_json::json!({"by_m": r.by_m, "cause": r.cause.name()})),
             });
             writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         }
@@ -256,7 +256,7 @@ fn print_single(
                 match unreachable {
                     Some(r) => writeln!(
                         stdout,
-                        "no IK solution: out of reach by {} m ({:?})",
+                        "no IK solution: out of reach by {} m (the wrist is {})",
                         fmt_f(r.by_m, 4),
                         r.cause
                     )?,
