@@ -474,3 +474,75 @@ fn sim_a_forced_stall_exits_1_with_the_cause() {
     assert!(out.contains("STALLED"), "{out}");
     assert!(out.contains("waits for a cube at the stop sensor"), "{out}");
 }
+
+#[test]
+fn sim_runs_summary_gives_each_grippers_means_beside_the_seeds() {
+    // `simulate --runs`: the per-gripper means are the means of the runs (success over
+    // the runs where it is defined), beside the seed project's published means
+    // (DIGEST.md Tables 2–4: vacuum 3.12 cubes/min at 100 %, RG2 1.04 at 92 %); a
+    // gripper without runs has no success rate, not 100 %.
+    use celldesign::sim::{RunsSummary, SeedTable};
+    let cell = default_cell();
+    let a = run(&cell, GripperKind::Vacuum, 20.0, 1, 0.0);
+    let b = run(&cell, GripperKind::Vacuum, 20.0, 2, 0.0);
+    let reports = [&a, &b];
+    let s = RunsSummary::new(&reports, &[GripperKind::Vacuum, GripperKind::Rg2], 1.5);
+    let (v, r) = (&s.summary[0], &s.summary[1]);
+    assert_eq!((v.gripper, v.runs), (GripperKind::Vacuum, 2));
+    assert_eq!(
+        v.mean_cubes_per_min,
+        (a.cubes_per_min + b.cubes_per_min) / 2.0
+    );
+    let rates: Vec<f64> = [a.success_rate, b.success_rate]
+        .into_iter()
+        .flatten()
+        .collect();
+    assert_eq!(
+        v.mean_success_rate,
+        (!rates.is_empty()).then(|| rates.iter().sum::<f64>() / rates.len() as f64)
+    );
+    assert!((v.seed_mean_cubes_per_min - 3.12).abs() < 1e-12);
+    assert!((v.seed_mean_success_rate - 1.0).abs() < 1e-12);
+    assert_eq!(
+        (r.gripper, r.runs, r.mean_success_rate),
+        (GripperKind::Rg2, 0, None)
+    );
+    assert!((r.seed_mean_cubes_per_min - 1.04).abs() < 1e-12);
+    assert!((r.seed_mean_success_rate - 0.92).abs() < 1e-12);
+    assert_eq!(SeedTable::of(GripperKind::Rg2).success_pct[3], 75.0);
+    // The tables: one row per run with its seed, the mean row, the seed's columns.
+    let text = s.text();
+    assert!(
+        text.contains("vacuum gripper\n") && text.contains("rg2 gripper\n"),
+        "{text}"
+    );
+    let mean_rows: Vec<&str> = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with("mean"))
+        .collect();
+    assert_eq!(mean_rows.len(), 2, "{text}");
+    assert!(
+        mean_rows[0].contains(&format!("{:.2}", v.mean_cubes_per_min)),
+        "{text}"
+    );
+    assert!(
+        mean_rows[0].contains("3.12") && mean_rows[1].contains("1.04"),
+        "{text}"
+    );
+    assert!(mean_rows[1].contains("n/a"), "{text}");
+    assert!(text.ends_with("wall time 1.50 s\n"), "{text}");
+    // The JSON document: runs, summary, timing, in that order.
+    let json = serde_json::to_string(&s).unwrap();
+    let (i, j, k) = (
+        json.find("\"runs\":[").unwrap(),
+        json.find("\"summary\":[").unwrap(),
+        json.find("\"timing\":{\"wall_s\":1.5}").unwrap(),
+    );
+    assert!(i < j && j < k, "{json}");
+    assert!(
+        json.contains(
+            "\"gripper\":\"rg2\",\"runs\":0,\"mean_cubes_per_min\":0.0,\"mean_success_rate\":null"
+        ),
+        "{json}"
+    );
+}
