@@ -58,12 +58,17 @@ impl GripperSummary {
             .copied()
             .filter(|r| r.gripper == gripper.name())
             .collect();
-        let n = rs.len().max(1) as f64;
         let seed = SeedTable::of(gripper);
+        // An empty sum of floats is −0.0: no runs give 0.
+        let mean_cubes_per_min = if rs.is_empty() {
+            0.0
+        } else {
+            rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / rs.len() as f64
+        };
         Self {
             gripper,
             runs: rs.len(),
-            mean_cubes_per_min: rs.iter().map(|r| r.cubes_per_min).sum::<f64>() / n,
+            mean_cubes_per_min,
             mean_success_rate: mean_rate(&rs),
             seed_mean_cubes_per_min: seed.cubes_per_min.iter().sum::<f64>() / 5.0,
             seed_mean_success_rate: seed.success_pct.iter().sum::<f64>() / 500.0,
