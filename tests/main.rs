@@ -8,6 +8,7 @@ mod motion;
 mod motion_planner;
 mod motion_profile;
 mod optimize;
+mod readme_reference;
 mod robust;
 mod schema;
 mod sim;

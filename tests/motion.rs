@@ -327,3 +327,50 @@ fn a_walled_off_bin_fails_naming_the_partition_and_the_budget() {
     assert_eq!(m.plan_budget_ms, Some(200.0));
     assert_eq!(m.avoided, ["obstacle 'partition'"]);
 }
+
+/// The walled-off cell's cycle is timed with the blocked direct move (through the
+/// partition), so its throughput is no certificate: the cycle check used to PASS
+/// ("the arm moves at most 16.0 cubes/min") beside the failed transfers. It fails now,
+/// naming the blocked move, and follows from the motion failure.
+#[test]
+fn a_cycle_timed_through_a_blocked_move_fails_the_throughput_check() {
+    let ev = evaluate(&cell_file("tests/data/motion/walled_off.toml"), false).unwrap();
+    let f = ev
+        .findings
+        .iter()
+        .find(|f| f.check == CheckKind::Cycle && f.subject == "throughput")
+        .expect("a throughput finding");
+    assert_eq!(f.outcome, Outcome::Fail, "{}", f.message);
+    assert!(
+        f.message.contains(
+            "not certified: timed with the blocked direct move of pick/approach -> bin:red/drop"
+        ),
+        "{}",
+        f.message
+    );
+    // Still timed (the optimiser's score uses it), from the blocked direct move.
+    assert!(ev.arm_bound_per_min.is_some());
+    let (code, out) = verify_cell("tests/data/motion/walled_off.toml");
+    assert_eq!(code, 1, "{out}");
+    let cycle = out
+        .lines()
+        .position(|l| l.contains("not certified: timed with the blocked direct move"))
+        .unwrap_or_else(|| panic!("{out}"));
+    let lines: Vec<&str> = out.lines().collect();
+    assert!(lines[cycle].starts_with("  FAIL"), "{}", lines[cycle]);
+    assert!(
+        lines[cycle + 1..]
+            .iter()
+            .take(3)
+            .any(|l| l.contains("follows from:") && l.contains("pick/approach -> bin:red/drop")),
+        "{out}"
+    );
+    // The default cell, whose moves are all direct, still passes the check.
+    let ev = evaluate(&celldesign::spec::default_cell(), false).unwrap();
+    let f = ev
+        .findings
+        .iter()
+        .find(|f| f.check == CheckKind::Cycle && f.subject == "throughput")
+        .unwrap();
+    assert_eq!(f.outcome, Outcome::Pass, "{}", f.message);
+}

@@ -349,3 +349,48 @@ fn the_tolerance_search_does_not_depend_on_the_thread_count() {
     assert!(one.1.contains("\"tolerance\""), "{}", one.1);
     assert_eq!(one, on(2));
 }
+
+/// `optimize --format json` is the same for 1 and 2 worker threads apart from
+/// `timing` (the wall time used to sit at the top level, beside the results), and the
+/// written file is the same bytes.
+#[test]
+fn optimize_json_and_file_are_identical_for_one_and_two_threads_apart_from_timing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut outs = Vec::new();
+    for threads in ["1", "2"] {
+        let out = format!("new{threads}.toml");
+        let cell = repo("cells/default.toml");
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_celldesign"))
+            .args([
+                "optimize",
+                cell.to_str().unwrap(),
+                "--restarts",
+                "1",
+                "--iterations",
+                "8",
+                "--out",
+                &out,
+                "--format",
+                "json",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+        let mut v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let map = v.as_object_mut().unwrap();
+        assert!(!map.contains_key("wall_s"), "wall time outside `timing`");
+        let timing = map.remove("timing").expect("a timing object");
+        assert!(timing["wall_s"].as_f64().unwrap() > 0.0, "{timing}");
+        assert_eq!(map.remove("written").unwrap(), out.as_str());
+        assert!(v["evaluations"].as_u64().unwrap() > 10, "{v}");
+        let file = std::fs::read(dir.path().join(&out)).unwrap();
+        outs.push((v, file));
+    }
+    assert_eq!(outs[0].0, outs[1].0, "JSON differs between 1 and 2 threads");
+    assert_eq!(
+        outs[0].1, outs[1].1,
+        "NEW.toml differs between 1 and 2 threads"
+    );
+}

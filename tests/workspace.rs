@@ -266,6 +266,56 @@ fn cli_sweep_csv_matches_fk_and_threads_give_identical_bytes() {
     assert!(rows > 50, "{rows} samples");
 }
 
+/// A densified sweep's `--format json` report is the same for 1 and 2 threads apart
+/// from `timing`. The collision checks at added samples skip voxels another worker has
+/// already marked, so their count depends on the schedule (2 threads: 24 526–24 710
+/// against 24 430 for one, on this sweep); it used to sit in `gaps` and made the report
+/// differ between runs. It is a cost, so it now lives in `timing`.
+#[test]
+fn cli_sweep_json_is_identical_for_one_and_two_threads_apart_from_timing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut reports = Vec::new();
+    for threads in ["1", "2"] {
+        let stl = format!("d{threads}.stl");
+        let o = run_in(
+            dir.path(),
+            &[
+                "workspace",
+                "--mode",
+                "sweep",
+                "--full-step-deg",
+                "45",
+                "--resolution",
+                "0.1",
+                "--threads",
+                threads,
+                "--out",
+                &stl,
+                "--format",
+                "json",
+            ],
+        );
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        let mut v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+        let timing = v.as_object_mut().unwrap().remove("timing").unwrap();
+        assert!(
+            timing["added_collision_checks"].as_u64().unwrap() > 0,
+            "{timing}"
+        );
+        assert!(v["gaps"]["samples_added"].as_u64().unwrap() > 0, "{v}");
+        v["meshes"][0]["path"] = serde_json::Value::Null;
+        reports.push((v, std::fs::read(dir.path().join(&stl)).unwrap()));
+    }
+    assert_eq!(
+        reports[0].0, reports[1].0,
+        "JSON differs between 1 and 2 threads"
+    );
+    assert_eq!(
+        reports[0].1, reports[1].1,
+        "STL differs between 1 and 2 threads"
+    );
+}
+
 #[test]
 fn cli_map_threads_give_identical_bytes_and_plots_exist() {
     let dir = tempfile::tempdir().unwrap();

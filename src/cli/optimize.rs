@@ -413,7 +413,9 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             "vary": names,
             "region_m": [r.min_m[0], r.min_m[1], r.max_m[0], r.max_m[1]],
             "evaluations": best.evaluations,
-            "wall_s": wall_s,
+            // Like every report's: what depends on the machine sits in `timing`, so
+            // the rest is the same bytes for any thread count.
+            "timing": { "wall_s": wall_s },
             "before": { "placement": problem.start, "score": best.before },
             "after": { "placement": best.placement, "score": best.after },
             "written": (status == Status::Ok).then(|| out.display().to_string()),

@@ -1108,7 +1108,6 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                     "mean_after_m": c.gaps.mean_after_m,
                     "densified": c.max_gap_m.is_some(),
                     "samples_added": c.gaps.samples_added,
-                    "added_collision_checks": c.added_checked,
                     "worst_joint": c.gaps.worst_joint + 1,
                     "step_to_close_deg": c.gaps.step_to_close_rad(0.5 * s.grid.voxel_m).to_degrees(),
                 })),
@@ -1131,7 +1130,15 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                 "ply": s.ply.as_ref().map(|(p, n)| serde_json::json!({"path": p.display().to_string(), "points": n})),
                 "csv": s.csv.as_ref().map(|p| p.display().to_string()),
                 "plots": s.plots.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
-                "timing": {"wall_s": elapsed_s, "configurations_per_s": rate},
+                // Everything that depends on the machine or the thread schedule lives
+                // here: the collision checks at densified samples skip voxels another
+                // worker already marked, so their count changes with the thread count
+                // (the marked voxels do not).
+                "timing": {
+                    "wall_s": elapsed_s,
+                    "configurations_per_s": rate,
+                    "added_collision_checks": s.coverage.as_ref().map(|c| c.added_checked),
+                },
             });
             writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         }

@@ -72,9 +72,23 @@ fn outlines(cell: &Cell) -> Vec<Shape> {
     out
 }
 
-/// The top view of `before` (grey) and `after` (colour) with the pick point, as PNG.
+/// The legend of [`top_view`]: "before" (grey) and "after" (colour) for two layouts;
+/// one layout (`verify --html` passes the same cell twice) is drawn once, in colour, as
+/// "layout" (it used to show a "before" entry for outlines hidden under the "after" ones).
+pub fn legend(before: &Cell, after: &Cell) -> Vec<&'static str> {
+    if before == after {
+        vec!["layout", "pick point"]
+    } else {
+        vec!["before", "after", "pick point"]
+    }
+}
+
+/// The top view of `before` (grey) and `after` (colour) with the pick point, as PNG;
+/// one layout when they are the same cell ([`legend`]).
 pub fn top_view(before: &Cell, after: &Cell, title: &str) -> Result<Vec<u8>, PlotError> {
     register_font();
+    let labels = legend(before, after);
+    let single = labels.len() == 2;
     let err = |e: Box<dyn std::error::Error>| PlotError {
         plot: "layout".into(),
         message: e.to_string(),
@@ -118,13 +132,13 @@ pub fn top_view(before: &Cell, after: &Cell, title: &str) -> Result<Vec<u8>, Plo
                 .light_line_style(RGBColor(235, 235, 235))
                 .draw()?;
             let grey = RGBColor(160, 160, 160);
-            for (k, (pts, _)) in a.iter().enumerate() {
+            for (k, (pts, _)) in a.iter().enumerate().filter(|_| !single) {
                 let s = chart.draw_series(std::iter::once(PathElement::new(
                     pts.clone(),
                     grey.stroke_width(2),
                 )))?;
                 if k == 0 {
-                    s.label("before").legend(move |(x, y)| {
+                    s.label(labels[0]).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 16, y)], grey.stroke_width(2))
                     });
                 }
@@ -136,7 +150,7 @@ pub fn top_view(before: &Cell, after: &Cell, title: &str) -> Result<Vec<u8>, Plo
                     blue.stroke_width(2),
                 )))?;
                 if k == 0 {
-                    s.label("after").legend(move |(x, y)| {
+                    s.label(labels[labels.len() - 2]).legend(move |(x, y)| {
                         PathElement::new(vec![(x, y), (x + 16, y)], blue.stroke_width(2))
                     });
                 }
@@ -156,7 +170,7 @@ pub fn top_view(before: &Cell, after: &Cell, title: &str) -> Result<Vec<u8>, Plo
                     7,
                     RGBColor(210, 30, 30).stroke_width(3),
                 )))?
-                .label("pick point")
+                .label(labels[labels.len() - 1])
                 .legend(|(x, y)| Cross::new((x + 8, y), 5, RGBColor(210, 30, 30)));
             chart
                 .configure_series_labels()
@@ -180,4 +194,23 @@ pub fn top_view(before: &Cell, after: &Cell, title: &str) -> Result<Vec<u8>, Plo
             message: e.to_string(),
         })?;
     Ok(png)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_layout_has_no_before_and_after_legend() {
+        let cell = crate::spec::default_cell();
+        assert_eq!(legend(&cell, &cell), ["layout", "pick point"]);
+        let mut moved = cell.clone();
+        moved.bins[0].world_from_bin.translation.vector.x += 0.1;
+        assert_eq!(legend(&cell, &moved), ["before", "after", "pick point"]);
+        // Both draw.
+        for (a, b) in [(&cell, &cell), (&cell, &moved)] {
+            let png = top_view(a, b, "t").unwrap();
+            assert_eq!(&png[1..4], b"PNG");
+        }
+    }
 }

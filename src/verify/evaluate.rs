@@ -906,6 +906,10 @@ pub fn evaluate_until(
             .cloned()
     };
     let mut complete = true;
+    // Moves of a cycle that found no collision-free path: the cycle is still timed
+    // (with the blocked direct move, so the optimiser sees how fast it would be), but
+    // the throughput it gives is not certified and the cycle check fails.
+    let mut blocked: Vec<String> = Vec::new();
     for color in &cell.producer.colors {
         let Some(bin) = cell.bin_for(*color) else {
             complete = false;
@@ -923,6 +927,11 @@ pub fn evaluate_until(
             complete = false;
             continue;
         };
+        for m in moves.iter().filter(|m| m.method == "blocked") {
+            if !blocked.contains(&m.id()) {
+                blocked.push(m.id());
+            }
+        }
         let stop_and_go_s: f64 = moves.iter().map(|m| m.duration_s).sum();
         // The blended cycle where both blends certify: pick → (pick approach) → drop →
         // (pick approach) → next pick, the arm passing the pick approach twice.
@@ -997,19 +1006,30 @@ pub fn evaluate_until(
         } else {
             "the arm"
         };
-        let msg = format!(
+        let mut msg = format!(
             "cycle time {} (mean {mean_s:.2} s incl. 2 × {:.2} s gripper actuation): the arm moves at most {arm:.1} cubes/min, the producer supplies {producer:.1}/min; throughput bound {bound:.1}/min (set by {limiter}; required {:.1}/min)",
             per.join(", "),
             cell.tool.gripper.actuation_time_s,
             t.throughput_min_per_min
         );
-        let outcome = if bound < t.throughput_min_per_min {
+        if !blocked.is_empty() {
+            msg += &format!(
+                "; not certified: timed with the blocked direct move of {} (no collision-free path)",
+                blocked.join(", ")
+            );
+        }
+        let outcome = if bound < t.throughput_min_per_min || !blocked.is_empty() {
             Outcome::Fail
         } else {
             Outcome::Pass
         };
         let mut f = Finding::new(CheckKind::Cycle, "throughput", outcome, msg);
-        if outcome == Outcome::Fail {
+        if !blocked.is_empty() {
+            f = f.binding(format!(
+                "blocked move {}: the cycle cannot run as timed",
+                blocked[0]
+            ));
+        } else if outcome == Outcome::Fail {
             if producer < arm {
                 f = f.binding(format!(
                     "the producer supplies {producer:.1}/min (one cube every {:.2} s)",
