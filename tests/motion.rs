@@ -343,18 +343,18 @@ fn a_cycle_timed_through_a_blocked_move_fails_the_throughput_check() {
     assert_eq!(f.outcome, Outcome::Fail, "{}", f.message);
     assert!(
         f.message.contains(
-            "not certified: timed with the blocked direct move of pick/approach -> bin:red/drop"
+            "not certified: timed with the straight move of pick/approach -> bin:red/drop"
         ),
         "{}",
         f.message
     );
-    // Still timed (the optimiser's score uses it), from the blocked direct move.
+    // Still timed (the optimiser's score uses it), with the straight move.
     assert!(ev.arm_bound_per_min.is_some());
     let (code, out) = verify_cell("tests/data/motion/walled_off.toml");
     assert_eq!(code, 1, "{out}");
     let cycle = out
         .lines()
-        .position(|l| l.contains("not certified: timed with the blocked direct move"))
+        .position(|l| l.contains("not certified: timed with the straight move"))
         .unwrap_or_else(|| panic!("{out}"));
     let lines: Vec<&str> = out.lines().collect();
     assert!(lines[cycle].starts_with("  FAIL"), "{}", lines[cycle]);

@@ -1095,7 +1095,7 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
     let rate = s.tried as f64 / elapsed_s.max(1e-9);
     match args.format {
         TextOrJson::Json => {
-            let v = serde_json::json!({
+            let mut v = serde_json::json!({
                 "mode": match s.mode { Mode::Map => "map", Mode::Sweep => "sweep" },
                 "grid": {"dims": s.grid.dims, "voxel_m": s.grid.voxel_m, "origin_m": [s.grid.origin_m.x, s.grid.origin_m.y, s.grid.origin_m.z]},
                 "configurations_tried": s.tried,
@@ -1137,9 +1137,11 @@ fn print_summary(args: &WorkspaceArgs, s: &Summary, elapsed_s: f64) -> anyhow::R
                 "timing": {
                     "wall_s": elapsed_s,
                     "configurations_per_s": rate,
-                    "added_collision_checks": s.coverage.as_ref().map(|c| c.added_checked),
                 },
             });
+            if let Some(c) = &s.coverage {
+                v["timing"]["added_collision_checks"] = c.added_checked.into();
+            }
             writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
         }
         TextOrJson::Text => {

@@ -1014,7 +1014,7 @@ pub fn evaluate_until(
         );
         if !blocked.is_empty() {
             msg += &format!(
-                "; not certified: timed with the blocked direct move of {} (no collision-free path)",
+                "; not certified: timed with the straight move of {}, for which no collision-free path was found",
                 blocked.join(", ")
             );
         }
@@ -1026,7 +1026,7 @@ pub fn evaluate_until(
         let mut f = Finding::new(CheckKind::Cycle, "throughput", outcome, msg);
         if !blocked.is_empty() {
             f = f.binding(format!(
-                "blocked move {}: the cycle cannot run as timed",
+                "{}: no collision-free path, the cycle cannot run as timed",
                 blocked[0]
             ));
         } else if outcome == Outcome::Fail {
