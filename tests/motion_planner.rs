@@ -259,6 +259,46 @@ fn planner_goes_over_a_low_guard_wall_and_every_edge_rechecks_densely() {
     );
 }
 
+/// The README's numbers for the wall detour ("Planning around obstacles"): every one of
+/// 21 seeds finds a path over the guard wall within the default budget; the medians
+/// are printed.
+#[test]
+fn planner_finds_the_wall_detour_with_every_one_of_21_seeds() {
+    let f = fixture(&[guard_wall()]);
+    let (a, b) = (f.configs.pick_approach, f.configs.drops[0]);
+    let mut scratch = Scratch::default();
+    let (mut iterations, mut checks, mut waypoints, mut longer) = (vec![], vec![], vec![], vec![]);
+    for seed in 0..21 {
+        match plan(&f.request(a, b, PlanBudget::DEFAULT_MS, seed), &mut scratch) {
+            PlanOutcome::Planned {
+                waypoints: w,
+                iterations: it,
+                checks: c,
+                length_rad,
+                direct_length_rad,
+                ..
+            } => {
+                iterations.push(it as f64);
+                checks.push(c as f64);
+                waypoints.push(w.len() as f64);
+                longer.push(100.0 * (length_rad / direct_length_rad - 1.0));
+            }
+            other => panic!("seed {seed}: {other:?}"),
+        }
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    println!(
+        "wall detour, 21 seeds: median {} iterations, {} checks, {} waypoints, {:.1} % longer in joint space than the direct move",
+        median(&mut iterations),
+        median(&mut checks),
+        median(&mut waypoints),
+        median(&mut longer)
+    );
+}
+
 #[test]
 fn planner_goes_around_a_short_pole_beside_the_blue_transfer() {
     let f = fixture(&[pole()]);

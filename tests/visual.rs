@@ -490,7 +490,9 @@ fn simulated_run_as_gltf_animation_is_fk_of_the_simulated_joints() {
 }
 
 #[test]
-fn certified_cycle_as_gltf_animation_follows_the_reported_moves() {
+fn certified_cycle_as_gltf_animation_plays_the_certified_trajectories() {
+    use celldesign::collision::Scratch;
+    use celldesign::motion::{CellIk, CyclePlan};
     use celldesign::scene3d::{CellScene, SceneMotion};
     use celldesign::verify::{SimSetting, VerifyOptions, verify_cell};
     let cell = celldesign::spec::default_cell();
@@ -504,14 +506,21 @@ fn certified_cycle_as_gltf_animation_follows_the_reported_moves() {
     )
     .unwrap();
     assert_eq!(report.cycles.len(), cell.bins.len());
-    let motion =
-        SceneMotion::from_certified_cycles(&cell, &report.targets, &report.moves, &report.cycles)
-            .unwrap();
-    // The animation lasts the report's cycle times, stopping at the pick approach (a
-    // blended cycle is animated with its stop-and-go moves).
-    let total_s: f64 = report.cycles.iter().map(|c| c.stop_and_go_s).sum();
+    // The default cell blends every cycle through the pick approach: what this test is
+    // about.
+    assert!(
+        report.cycles.iter().all(|c| c.blended),
+        "{:?}",
+        report.cycles
+    );
+    let motion = SceneMotion::from_certified_cycles(&cell, &report.cycles).unwrap();
+    // The animation lasts the certified cycle times, which are shorter than stopping at
+    // the pick approach.
+    let total_s: f64 = report.cycles.iter().map(|c| c.cycle_s).sum();
+    let stop_and_go_s: f64 = report.cycles.iter().map(|c| c.stop_and_go_s).sum();
     let end_s = *motion.robot.times_s.last().unwrap();
     assert!((end_s - total_s).abs() < 1e-9, "{end_s} s vs {total_s} s");
+    assert!(stop_and_go_s - total_s > 0.1 * report.cycles.len() as f64);
     let mut scene = CellScene::new(&cell, &cell.targets.home).unwrap();
     scene.add_motion(&motion).unwrap();
     let dir = tempfile::tempdir().unwrap();
@@ -522,6 +531,85 @@ fn certified_cycle_as_gltf_animation_follows_the_reported_moves() {
     assert_eq!(anims.len(), 1);
     let chans = channels(&loaded, &anims[0]);
     let joints = joint_channels(&loaded, &chans);
+    assert_eq!(joints[0].times.len(), motion.robot.times_s.len());
+    // The plan verify certifies, built again here (deterministic): each colour's loop
+    // starts at the pick with the grip, blends to its drop, releases, blends back. At
+    // a few times inside each blend the animated joints are the certified
+    // trajectory's, in the samples and in the file; the stop-and-go moves would be
+    // elsewhere.
+    let ik = CellIk::new(&cell).unwrap();
+    let plan = CyclePlan::for_cell(&ik, &mut Scratch::default());
+    let act_s = cell.tool.gripper.actuation_time_s;
+    let (mut start_s, mut checked, mut off_stop_and_go) = (0.0, 0, 0);
+    let mut worst_between_m: f64 = 0.0;
+    for cycle in &report.cycles {
+        let drop = format!("bin:{}/drop", cycle.bin);
+        let out = plan.blend("pick", &drop).unwrap();
+        let back = plan.blend(&drop, "pick").unwrap();
+        let up = plan.find("pick", "pick/approach").unwrap();
+        let over = plan.find("pick/approach", &drop).unwrap();
+        let legs = [
+            (start_s + act_s, out),
+            (start_s + 2.0 * act_s + out.duration_s(), back),
+        ];
+        for (leg_s, b) in legs {
+            // Between two keys the viewer shows FK of the linearly interpolated joints:
+            // within a millimetre of the trajectory at 60 Hz (`KEY_RATE_HZ`).
+            let ts = &motion.robot.times_s;
+            let (k0, k1) = (
+                ts.partition_point(|&x| x < leg_s),
+                ts.partition_point(|&x| x <= leg_s + b.duration_s()),
+            );
+            for k in k0..k1 - 1 {
+                let mid_s = 0.5 * (ts[k] + ts[k + 1]);
+                let (q0, q1) = (motion.robot.q[k], motion.robot.q[k + 1]);
+                let lerp: Joints = std::array::from_fn(|i| 0.5 * (q0[i] + q1[i]));
+                let exact = b.trajectory.sample(mid_s - leg_s).q;
+                let tcp = |q: &Joints| {
+                    world_from_tcp(&cell.robot, q, &cell.tool.flange_from_tcp)
+                        .translation
+                        .vector
+                };
+                worst_between_m = worst_between_m.max((tcp(&lerp) - tcp(&exact)).norm());
+            }
+            for frac in [0.2, 0.5, 0.8] {
+                let t = leg_s + frac * b.duration_s();
+                let k = motion.robot.times_s.partition_point(|&x| x < t);
+                let tk = motion.robot.times_s[k];
+                assert!(tk - t < 1.0 / 59.0, "no key near {t} s");
+                let want = b.trajectory.sample(tk - leg_s).q;
+                let got = motion.robot.q[k];
+                let e = (0..6).map(|i| (got[i] - want[i]).abs()).fold(0.0, f64::max);
+                assert!(e < 1e-9, "{} at {tk} s: {got:?} vs {want:?}", b.id());
+                let o = joint_overrides(&loaded, &joints, k, 0.0);
+                let e_m = chain_error_m(&loaded, &cell, &want, &o);
+                assert!(e_m < 1e-6, "{} at {tk} s: the file is {e_m} m off", b.id());
+                checked += 1;
+                // Where the stop-and-go lift and transfer would put the arm then.
+                if b.carrying {
+                    let u = tk - leg_s;
+                    let q_sg = if u < up.duration_s() {
+                        up.trajectory.sample(u).q
+                    } else {
+                        over.trajectory.sample(u - up.duration_s()).q
+                    };
+                    if (0..6).any(|i| (q_sg[i] - want[i]).abs() > 1e-3) {
+                        off_stop_and_go += 1;
+                    }
+                }
+            }
+        }
+        start_s += cycle.cycle_s;
+    }
+    assert_eq!(checked, 6 * report.cycles.len());
+    assert!(
+        off_stop_and_go > 0,
+        "the blends sample like the stop-and-go moves"
+    );
+    assert!(
+        worst_between_m < 1e-3,
+        "TCP {worst_between_m} m off between keys"
+    );
     let mut worst: f64 = 0.0;
     let mut at_pick = 0;
     let pick = cell.pick_pose_world().translation.vector;

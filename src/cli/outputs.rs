@@ -305,7 +305,9 @@ fn write_video(job: &VideoJob, cell: &Cell, frames: &[SimFrame]) -> anyhow::Resu
 #[derive(Debug, Default, clap::Args)]
 pub struct VerifyOutputArgs {
     /// Write each cell with its certified cycle as an animated glTF scene (binary
-    /// `.glb`): every colour's moves in turn, keyed at 60 Hz. With several cells,
+    /// `.glb`): every colour's cycle in turn, the trajectories verify certified and
+    /// timed (blended through the pick approach where it blends), keyed at 60 Hz, each
+    /// colour lasting its reported cycle time. With several cells,
     /// `FILE`'s stem gets `-<cell file stem>` per cell.
     #[arg(long, value_name = "FILE")]
     pub gltf: Option<PathBuf>,
@@ -468,11 +470,8 @@ fn relative_href(html: &Path, target: &Path) -> String {
 
 /// The scene of a verified cell with its certified cycle, and the number of robot keys.
 pub fn certified_scene(cell: &Cell, report: &CellReport) -> anyhow::Result<(Vec<u8>, usize)> {
-    let motion =
-        SceneMotion::from_certified_cycles(cell, &report.targets, &report.moves, &report.cycles)
-            .with_context(|| {
-                format!("cannot animate the certified cycle of `{}`", report.source)
-            })?;
+    let motion = SceneMotion::from_certified_cycles(cell, &report.cycles)
+        .with_context(|| format!("cannot animate the certified cycle of `{}`", report.source))?;
     let mut scene = CellScene::new(cell, &cell.targets.home).context("cannot build the scene")?;
     scene.add_motion(&motion)?;
     Ok((scene.to_glb(), motion.robot.times_s.len()))

@@ -33,7 +33,7 @@
 //! the previous one, on any branch (and the branch check reports it).
 
 use crate::collision::Scratch;
-use crate::kinematics::{BfgsSettings, Branch, ik_bfgs, nearest_equivalent};
+use crate::kinematics::{BfgsSettings, Branch, IkSolutions, ik_bfgs, nearest_equivalent};
 use crate::math::{Iso3, Joints, Translation3, Vector3, wrap_pi};
 use crate::model::Cell;
 
@@ -345,6 +345,28 @@ fn per_target(ik: &CellIk, targets: &CycleTargets, scratch: &mut Scratch) -> Cyc
     }
 }
 
+/// The nominal pose (`world_from_tcp`) an IK seed of `targets.seeds` is for: `pick`, or
+/// a bin's id (its drop); `None` for any other name.
+pub fn seed_pose_world(cell: &Cell, name: &str) -> Option<Iso3> {
+    if name == "pick" {
+        Some(cell.pick_pose_world())
+    } else {
+        cell.bins
+            .iter()
+            .find(|b| b.id == name)
+            .map(|b| cell.drop_pose_world(b))
+    }
+}
+
+/// The branch of the analytic solution (one of `solutions`) that a numeric IK result
+/// `q_rad` converged to: the one within 1e-4 rad of it on every joint, modulo 2π.
+pub fn landed_branch(solutions: &IkSolutions, q_rad: &Joints) -> Option<Branch> {
+    solutions
+        .iter()
+        .find(|s| (0..6).all(|i| wrap_pi(q_rad[i] - s.q[i]).abs() < 1e-4))
+        .map(|s| s.branch)
+}
+
 /// The branch the cell's IK seeds (`targets.seeds`) agree on: the seed project's numeric
 /// IK (BFGS) from each seed, matched to the analytic solution it converges to; `Some`
 /// when every seed converges inside the limits and all land on one branch (the same
@@ -354,11 +376,7 @@ pub fn seed_branch(ik: &CellIk) -> Option<Branch> {
     let mut shared: Option<Branch> = None;
     let mut any = false;
     for (name, seed) in &cell.targets.seeds {
-        let pose = if name == "pick" {
-            cell.pick_pose_world()
-        } else if let Some(b) = cell.bins.iter().find(|b| &b.id == name) {
-            cell.drop_pose_world(b)
-        } else {
+        let Some(pose) = seed_pose_world(cell, name) else {
             continue;
         };
         let res = ik_bfgs(
@@ -370,11 +388,7 @@ pub fn seed_branch(ik: &CellIk) -> Option<Branch> {
         if !res.converged || !cell.robot.limits.contains(&res.q) {
             return None;
         }
-        let landed = ik
-            .solve(&pose, seed[5])
-            .iter()
-            .find(|s| (0..6).all(|i| wrap_pi(res.q[i] - s.q[i]).abs() < 1e-4))
-            .map(|s| s.branch)?;
+        let landed = landed_branch(&ik.solve(&pose, seed[5]), &res.q)?;
         if shared.is_some_and(|b| b != landed) {
             return None;
         }

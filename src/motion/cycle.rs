@@ -1,10 +1,11 @@
 //! The certified cycle: the configurations ([`super::config`]), one timed, certified
-//! trajectory per move: what `verify` reports (and, once its controller is switched
-//! over, what the simulation executes: [`CyclePlan::retarget`] is its interface).
+//! trajectory per move and the blends through the pick approach: what `verify` reports,
+//! what its `--gltf` animation plays, and what the simulation executes (with its vision
+//! corrections: [`CyclePlan::retarget`], [`CyclePlan::retarget_blend`]).
 //!
 //! ## A move
 //! 1. **Direct** when the straight joint-space segment is clear: a point-to-point move
-//!    with the cell's profile ([`ProfileKind`]: time-optimal by default, or the 3-4-5
+//!    with the cell's profile ([`MotionProfile`]: time-optimal by default, or the 3-4-5
 //!    quintic). A time-synchronised time-optimal move leaves the straight segment by at
 //!    most [`Trajectory::max_deviation_rad`] per joint, so it is certified on the
 //!    segment with that allowance ([`certify_polyline_within`]); when the allowance
@@ -47,7 +48,7 @@
 use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::Branch;
 use crate::math::Joints;
-use crate::model::{Cell, GripperKind};
+use crate::model::{Cell, GripperKind, MotionProfile};
 
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::ik::CellIk;
@@ -57,8 +58,7 @@ use super::path::{
 };
 use super::planner::{NoPathReason, PlanBudget, PlanOutcome, PlanRequest, plan};
 use super::profile::{
-    LimitKind, MotionLimits, PathTrajectory, ProfileKind, PtpMove, Synchronisation, Trajectory,
-    point_to_point,
+    LimitKind, MotionLimits, PathTrajectory, PtpMove, Synchronisation, Trajectory, point_to_point,
 };
 
 /// Seed of the planner's random numbers for the `k`-th distinct move of a cycle.
@@ -188,7 +188,7 @@ pub struct Timing {
     /// Speed, acceleration, jerk.
     pub limits: MotionLimits,
     /// The profile.
-    pub kind: ProfileKind,
+    pub kind: MotionProfile,
 }
 
 impl Timing {
@@ -196,7 +196,7 @@ impl Timing {
     pub fn of_cell(cell: &Cell) -> Self {
         Self {
             limits: MotionLimits::of_cell(cell),
-            kind: cell.motion.profile.into(),
+            kind: cell.motion.profile,
         }
     }
 
@@ -208,21 +208,21 @@ impl Timing {
     /// Duration of the point-to-point move `a → b` (s).
     pub fn duration_s(&self, a: &Joints, b: &Joints) -> f64 {
         match self.kind {
-            ProfileKind::TimeOptimal => PtpMove::new(*a, *b, &self.limits).duration_s(),
-            ProfileKind::Quintic => self.ptp(a, b).duration_s(),
+            MotionProfile::TimeOptimal => PtpMove::new(*a, *b, &self.limits).duration_s(),
+            MotionProfile::Quintic => self.ptp(a, b).duration_s(),
         }
     }
 
     /// The straight-line variant of a point-to-point move (zero deviation).
     pub fn straight(&self, a: &Joints, b: &Joints) -> Trajectory {
         match self.kind {
-            ProfileKind::TimeOptimal => Trajectory::Ptp(PtpMove::with_sync(
+            MotionProfile::TimeOptimal => Trajectory::Ptp(PtpMove::with_sync(
                 *a,
                 *b,
                 &self.limits,
                 Synchronisation::Straight,
             )),
-            ProfileKind::Quintic => self.ptp(a, b),
+            MotionProfile::Quintic => self.ptp(a, b),
         }
     }
 
@@ -417,7 +417,7 @@ fn blends(
 ) -> Vec<CycleBlend> {
     let cell = ik.cell();
     let t = &cell.thresholds;
-    if timing.kind != ProfileKind::TimeOptimal {
+    if timing.kind != MotionProfile::TimeOptimal {
         return Vec::new();
     }
     // The carried cube: its side beyond the TCP, less the bottom that rests on the

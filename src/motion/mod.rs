@@ -22,7 +22,10 @@ pub mod path;
 pub mod planner;
 pub mod profile;
 
-pub use config::{CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs, seed_branch};
+pub use config::{
+    CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs, landed_branch, seed_branch,
+    seed_pose_world,
+};
 pub use cycle::{
     CycleBlend, CycleMove, CyclePlan, MoveMethod, PICK_SIDE_OVERLAP, PLAN_SEED, Timing,
 };
@@ -38,6 +41,6 @@ pub use planner::{
     SHORTCUT_ATTEMPTS, plan, plan_with_stats,
 };
 pub use profile::{
-    JointSample, LimitKind, MotionLimits, PathTrajectory, ProfileError, ProfileKind, PtpMove,
-    QuinticMove, Synchronisation, Trajectory, point_to_point,
+    JointSample, LimitKind, MotionLimits, PathTrajectory, ProfileError, PtpMove, QuinticMove,
+    Synchronisation, Trajectory, point_to_point,
 };

@@ -55,7 +55,9 @@
 //! (as in [`CollisionModel::report`]), but not of the minimum clearance, which the
 //! layout check reports once ([`CollisionModel::base_clearance`]).
 
-use crate::collision::{AlongNeed, CellPair, CollisionModel, LinkPair, PathMemo, Scratch};
+use crate::collision::{
+    AlongNeed, CellPair, CollisionModel, CollisionReport, LinkPair, PathMemo, Scratch,
+};
 use crate::math::Joints;
 
 /// Lever arms `rᵢ` (m) of the six joints, see the module docs.
@@ -323,6 +325,12 @@ impl SegmentCheck {
             ),
         };
         let rep = col.report_along(q, joint_travel_rad, need, memo, scratch);
+        self.file(&rep, at);
+    }
+
+    /// Files one check's report (one more check): a new smallest clearance, a body
+    /// under the requirement or touching, the first contact.
+    fn file(&mut self, rep: &CollisionReport, at: PathAt) {
         if let Some(p) = rep.min_clearance {
             if self
                 .min_clearance
@@ -718,7 +726,7 @@ mod tests {
     }
 
     /// The certificate measuring every pair at every check ([`CollisionModel::report`]):
-    /// what `SegmentCheck::check` computed before it skipped pairs.
+    /// what `SegmentCheck::check` computed before it skipped pairs, filed the same way.
     fn certify_every_pair(
         col: &CollisionModel,
         lever: &[f64; 6],
@@ -749,39 +757,7 @@ mod tests {
         }
         for (q, at) in qs {
             out.checks += 1;
-            let rep = col.report(&q, scratch);
-            if let Some(p) = rep.min_clearance {
-                if out
-                    .min_clearance
-                    .is_none_or(|c| p.clearance_m < c.pair.clearance_m)
-                {
-                    out.min_clearance = Some(Located { pair: p, at });
-                }
-                if p.clearance_m < out.required_clearance_m {
-                    out.blocking.push(p.body);
-                }
-            }
-            if let Some(p) = rep.min_self_clearance {
-                if out
-                    .min_self_clearance
-                    .is_none_or(|c| p.clearance_m < c.pair.clearance_m)
-                {
-                    out.min_self_clearance = Some(Located { pair: p, at });
-                }
-                if p.clearance_m < out.required_self_clearance_m {
-                    out.self_blocked = true;
-                }
-            }
-            out.blocking
-                .extend(rep.cell_contacts.iter().map(|c| c.body));
-            if out.first_contact.is_none() {
-                let pair = rep
-                    .cell_contacts
-                    .first()
-                    .map(|c| ContactPair::Cell(*c))
-                    .or_else(|| rep.self_contacts.first().map(|p| ContactPair::Links(*p)));
-                out.first_contact = pair.map(|pair| Located { pair, at });
-            }
+            out.file(&col.report(&q, scratch), at);
         }
         out.tidy();
         out
@@ -863,50 +839,26 @@ mod tests {
             let b: Joints =
                 std::array::from_fn(|i| a[i] + if i == 0 { 0.01 * k as f64 } else { 0.0 });
             let n = segment_intervals(&lever, &a, &b, 0.01);
-            let mut used = 0;
-            let v = segment_verdict(
-                &col,
-                &lever,
-                &a,
-                &b,
-                0.0,
-                0.01,
-                false,
-                &mut used,
-                usize::MAX,
-                &mut scratch,
-            );
-            assert_eq!(v, Verdict::Free);
-            assert_eq!(used, n + 1, "k {k}");
-            let mut used = 0;
-            segment_verdict(
-                &col,
-                &lever,
-                &a,
-                &b,
-                0.0,
-                0.01,
-                true,
-                &mut used,
-                usize::MAX,
-                &mut scratch,
-            );
-            assert_eq!(used, n);
+            let mut verdict = |skip_start: bool, limit: usize| {
+                let mut used = 0;
+                let v = segment_verdict(
+                    &col,
+                    &lever,
+                    &a,
+                    &b,
+                    0.0,
+                    0.01,
+                    skip_start,
+                    &mut used,
+                    limit,
+                    &mut scratch,
+                );
+                (v, used)
+            };
+            assert_eq!(verdict(false, usize::MAX), (Verdict::Free, n + 1), "k {k}");
+            assert_eq!(verdict(true, usize::MAX).1, n);
             // A budget stops it exactly.
-            let mut used = 0;
-            let v = segment_verdict(
-                &col,
-                &lever,
-                &a,
-                &b,
-                0.0,
-                0.01,
-                false,
-                &mut used,
-                1,
-                &mut scratch,
-            );
-            assert_eq!((v, used), (Verdict::OutOfChecks, 1));
+            assert_eq!(verdict(false, 1), (Verdict::OutOfChecks, 1));
         }
     }
 }

@@ -99,8 +99,9 @@ pub struct PlanBudget {
 }
 
 impl PlanBudget {
-    /// The default budget, `[motion] plan_budget_ms = 200`.
-    pub const DEFAULT_MS: f64 = 200.0;
+    /// The default budget, the cell's default `[motion] plan_budget_ms`
+    /// ([`crate::model::DEFAULT_PLAN_BUDGET_MS`], 200).
+    pub const DEFAULT_MS: f64 = crate::model::DEFAULT_PLAN_BUDGET_MS as f64;
 
     /// The budget as a number of collision checks (deterministic).
     pub fn checks(&self) -> usize {

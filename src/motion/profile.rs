@@ -377,36 +377,6 @@ pub enum Synchronisation {
     Straight,
 }
 
-/// Which time parametrisation point-to-point moves use (`[motion] profile`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ProfileKind {
-    /// Synchronised time-optimal profiles ([`PtpMove`]).
-    #[default]
-    TimeOptimal,
-    /// The 3-4-5 quintic ([`QuinticMove`]), the original project's moves.
-    Quintic,
-}
-
-impl From<MotionProfile> for ProfileKind {
-    fn from(p: MotionProfile) -> Self {
-        match p {
-            MotionProfile::TimeOptimal => Self::TimeOptimal,
-            MotionProfile::Quintic => Self::Quintic,
-        }
-    }
-}
-
-impl ProfileKind {
-    /// "time-optimal" or "quintic", as in the cell file.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::TimeOptimal => "time-optimal",
-            Self::Quintic => "quintic",
-        }
-    }
-}
-
 // ---------------------------------------------------------------------------------------
 // One joint's rest-to-rest profile.
 // ---------------------------------------------------------------------------------------
@@ -1782,17 +1752,18 @@ impl Trajectory {
     }
 }
 
-/// A point-to-point move from `start` to `goal` with the profile `kind`, as fast as
-/// `limits` allow.
+/// A point-to-point move from `start` to `goal` with the profile `kind` (the cell's
+/// `[motion] profile`: [`PtpMove`] for time-optimal, [`QuinticMove`] for quintic), as
+/// fast as `limits` allow.
 pub fn point_to_point(
-    kind: ProfileKind,
+    kind: MotionProfile,
     start: Joints,
     goal: Joints,
     limits: &MotionLimits,
 ) -> Trajectory {
     match kind {
-        ProfileKind::TimeOptimal => Trajectory::Ptp(PtpMove::new(start, goal, limits)),
-        ProfileKind::Quintic => Trajectory::Quintic(QuinticMove::within(start, goal, limits)),
+        MotionProfile::TimeOptimal => Trajectory::Ptp(PtpMove::new(start, goal, limits)),
+        MotionProfile::Quintic => Trajectory::Quintic(QuinticMove::within(start, goal, limits)),
     }
 }
 

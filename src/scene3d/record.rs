@@ -1,18 +1,17 @@
 //! Motion sources for the scene: a simulated run (the frames a [`crate::sim::Watch`]
-//! saw) and the certified cycle of a verify report (each colour's moves, sampled with
-//! the profile verify timed them with).
+//! saw) and the certified cycle of a verify report (each colour's legs, the timed
+//! trajectories verify certified, blends included, sampled in time).
 
 use super::Scene3dError;
 use super::motion::{CubeSamples, JointSamples, SceneMotion};
 use crate::kinematics::world_from_tcp;
-use crate::math::{Iso3, Joints, Translation3, UnitQuaternion};
+use crate::math::{Iso3, Translation3, UnitQuaternion};
 use crate::model::{Cell, PartColor};
-use crate::motion::{Timing, Trajectory};
 use crate::sim::SimFrame;
-use crate::verify::{CycleTime, MoveCheck, TargetRow};
+use crate::verify::{CycleLeg, CycleTime};
 
 /// Key rate of sampled moves (Hz): above the 30 Hz a viewer needs, and fine enough that
-/// linear interpolation between keys stays within a millimetre of the quintic.
+/// linear interpolation between keys stays within a millimetre of the trajectory.
 pub const KEY_RATE_HZ: f64 = 60.0;
 
 /// Gravity for a released cube's fall into the bin (m/s²).
@@ -44,32 +43,21 @@ impl SceneMotion {
     }
 
     /// The certified cycle of a verify report, one colour after the other in the order
-    /// of `cycles`: for each, the moves `pick/approach → pick`, a gripper actuation
-    /// dwell, `pick → pick/approach → bin drop`, a dwell, `drop → pick/approach`, each
-    /// sampled at [`KEY_RATE_HZ`] from the trajectory verify timed (the cell's
-    /// profile, [`Timing`], through the move's planned path or between the
-    /// configurations the report gives its targets). A cube of the colour waits at the pick, rides with
-    /// the tool from the grasp and falls into the bin at the release.
+    /// of `cycles`, each as the loop it is in steady state, from the pick back to the
+    /// pick: the grip (a dwell of the gripper's actuation time), the legs to the bin
+    /// drop, the release (a dwell), the legs back to the pick. The legs are the timed
+    /// trajectories verify certified and timed ([`CycleTime::legs`]): the two blends
+    /// through the pick approach for a blended cycle, else its four stop-and-go moves
+    /// (`pick → pick/approach → drop → pick/approach → pick`), each sampled at
+    /// [`KEY_RATE_HZ`]. So a colour's part of the animation lasts its reported
+    /// `cycle_s`. A cube of the colour waits at the pick, rides with the tool from the
+    /// grasp and falls into the bin at the release.
     ///
-    /// Fails when a move the cycle names is missing, a target has no configuration,
-    /// or the move's duration differs from the report's (verify would then have timed
-    /// the move with another profile than the one sampled here).
-    pub fn from_certified_cycles(
-        cell: &Cell,
-        targets: &[TargetRow],
-        moves: &[MoveCheck],
-        cycles: &[CycleTime],
-    ) -> Result<Self, Scene3dError> {
+    /// Fails when a cycle has no legs (a report read back from JSON does not carry
+    /// them), no leg starts at the pick, its legs do not join, or their durations do not
+    /// add up to the reported motion time.
+    pub fn from_certified_cycles(cell: &Cell, cycles: &[CycleTime]) -> Result<Self, Scene3dError> {
         let bad = |what: String| Scene3dError::BadMotion { what };
-        let q_of = |id: &str| -> Result<Joints, Scene3dError> {
-            targets
-                .iter()
-                .find(|t| t.id == id)
-                .and_then(|t| t.q_rad)
-                .ok_or_else(|| bad(format!("target `{id}` has no configuration in the report")))
-        };
-        let timing = Timing::of_cell(cell);
-        let act_s = cell.tool.gripper.actuation_time_s.max(0.0);
         let mut out = Self {
             name: "certified cycle".into(),
             ..Default::default()
@@ -83,90 +71,91 @@ impl SceneMotion {
                 .iter()
                 .find(|b| b.id == cycle.bin)
                 .ok_or_else(|| bad(format!("cycle bin `{}`", cycle.bin)))?;
+            // The loop from the pick: the legs rotated to start there.
+            let first = cycle
+                .legs
+                .iter()
+                .position(|l| l.from == "pick")
+                .ok_or_else(|| {
+                    bad(format!(
+                        "cycle {}: no certified leg starts at the pick ({} legs)",
+                        cycle.color,
+                        cycle.legs.len()
+                    ))
+                })?;
+            let legs: Vec<&CycleLeg> = cycle.legs[first..]
+                .iter()
+                .chain(&cycle.legs[..first])
+                .collect();
+            let motion_s: f64 = legs.iter().map(|l| l.trajectory.duration_s()).sum();
+            if (motion_s - cycle.motion_s).abs() > 1e-9 * (1.0 + cycle.motion_s) {
+                return Err(bad(format!(
+                    "cycle {}: its legs take {motion_s} s, the report says {} s",
+                    cycle.color, cycle.motion_s
+                )));
+            }
+            for (l, next) in legs.iter().zip(legs.iter().cycle().skip(1)) {
+                let (a, b) = (l.trajectory.goal(), next.trajectory.start());
+                if l.to != next.from || (0..6).any(|i| (a[i] - b[i]).abs() > 1e-9) {
+                    return Err(bad(format!(
+                        "cycle {}: leg {} -> {} does not join {} -> {}",
+                        cycle.color, l.from, l.to, next.from, next.to
+                    )));
+                }
+            }
+            // Grip and release: half the cycle's actuation each.
+            let act_s = 0.5 * cycle.actuation_s.max(0.0);
             let stop = cell.conveyor.stop_point_world();
             let half_m = 0.5 * cell.producer.cube_size_m;
             let on_belt = Iso3::translation(stop.x, stop.y, stop.z + half_m);
             let mut cube = CubeSamples::new(out.cubes.len(), color, t0);
+            // The grip, at rest at the pick.
+            let q_pick = legs[0].trajectory.start();
+            out.robot.push(t0, q_pick);
             cube.push(t0, on_belt);
-            let mut tcp_from_cube: Option<Iso3> = None;
-            // A blended cycle is animated stopping at the pick approach: the report
-            // keeps the blends' certificates, not their waypoints' timing (not
-            // animated yet).
-            let drop = format!("bin:{}/drop", bin.id);
-            let ids: Vec<String> = if cycle.blended {
-                [
-                    ("pick/approach", "pick"),
-                    ("pick", "pick/approach"),
-                    ("pick/approach", drop.as_str()),
-                    (drop.as_str(), "pick/approach"),
-                ]
-                .iter()
-                .map(|(a, b)| format!("{a} -> {b}"))
-                .collect()
-            } else {
-                cycle.moves.clone()
-            };
-            for id in &ids {
-                let m = moves
-                    .iter()
-                    .find(|m| &m.id() == id)
-                    .ok_or_else(|| bad(format!("move `{id}` is not in the report")))?;
-                let (a, b) = (q_of(&m.from)?, q_of(&m.to)?);
-                // The trajectory verify timed: its planned path (blended or with
-                // stops), else the point-to-point move, or its straight-line variant
-                // when the certification needed it.
-                let candidates = if m.path_rad.len() >= 2 {
-                    vec![timing.path(&m.path_rad, m.blended)]
-                } else {
-                    vec![timing.ptp(&a, &b), timing.straight(&a, &b)]
-                };
-                let close = |t: &Trajectory| {
-                    (t.duration_s() - m.duration_s).abs() <= 1e-9 * (1.0 + m.duration_s)
-                };
-                let Some(mv) = candidates.into_iter().find(close) else {
-                    return Err(bad(format!(
-                        "move `{id}`: the report says {} s, and no trajectory of the cell's profile between its targets takes that long",
-                        m.duration_s
-                    )));
-                };
-                let n = ((mv.duration_s() * KEY_RATE_HZ).ceil() as usize).max(1);
+            t0 += act_s;
+            out.robot.push(t0, q_pick);
+            cube.push(t0, on_belt);
+            let w = world_from_tcp(&cell.robot, &q_pick, &cell.tool.flange_from_tcp);
+            let mut tcp_from_cube = Some(w.inverse() * on_belt);
+            for leg in legs {
+                let tr = &leg.trajectory;
+                let n = ((tr.duration_s() * KEY_RATE_HZ).ceil() as usize).max(1);
                 for k in 0..=n {
-                    let t = mv.duration_s() * k as f64 / n as f64;
-                    let q = mv.sample(t).q;
+                    let t = tr.duration_s() * k as f64 / n as f64;
+                    let q = tr.sample(t).q;
                     out.robot.push(t0 + t, q);
                     if let Some(tc) = tcp_from_cube {
                         let w = world_from_tcp(&cell.robot, &q, &cell.tool.flange_from_tcp);
                         cube.push(t0 + t, w * tc);
                     }
                 }
-                t0 += mv.duration_s();
-                let is_drop = m.to.starts_with("bin:");
-                if m.to == "pick" || is_drop {
-                    // The gripper acts at rest: hold the pose for the actuation time.
-                    out.robot.push(t0 + act_s, b);
-                    let w = world_from_tcp(&cell.robot, &b, &cell.tool.flange_from_tcp);
-                    if m.to == "pick" {
-                        cube.push(t0 + act_s, on_belt);
-                        tcp_from_cube = Some(w.inverse() * on_belt);
-                    } else if let Some(tc) = tcp_from_cube.take() {
-                        let released = w * tc;
-                        cube.push(t0 + act_s, released);
-                        // Falls straight down onto the bin's inner floor, upright.
-                        let floor = bin.world_from_bin.translation.vector.z + half_m;
-                        let p = released.translation.vector;
-                        let h_m = (p.z - floor).max(0.0);
-                        let fall_s = (2.0 * h_m / G_M_S2).sqrt().max(1e-3);
-                        let yaw = released.rotation.euler_angles().2;
-                        cube.push(
-                            t0 + act_s + fall_s,
-                            Iso3::from_parts(
-                                Translation3::new(p.x, p.y, floor),
-                                UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
-                            ),
-                        );
-                    }
-                    t0 += act_s;
+                t0 += tr.duration_s();
+                if !leg.to.starts_with("bin:") {
+                    continue;
                 }
+                // The release, at rest at the drop; the cube falls straight down onto
+                // the bin's inner floor, upright.
+                let b = tr.goal();
+                out.robot.push(t0 + act_s, b);
+                let w = world_from_tcp(&cell.robot, &b, &cell.tool.flange_from_tcp);
+                if let Some(tc) = tcp_from_cube.take() {
+                    let released = w * tc;
+                    cube.push(t0 + act_s, released);
+                    let floor = bin.world_from_bin.translation.vector.z + half_m;
+                    let p = released.translation.vector;
+                    let h_m = (p.z - floor).max(0.0);
+                    let fall_s = (2.0 * h_m / G_M_S2).sqrt().max(1e-3);
+                    let yaw = released.rotation.euler_angles().2;
+                    cube.push(
+                        t0 + act_s + fall_s,
+                        Iso3::from_parts(
+                            Translation3::new(p.x, p.y, floor),
+                            UnitQuaternion::from_euler_angles(0.0, 0.0, yaw),
+                        ),
+                    );
+                }
+                t0 += act_s;
             }
             out.cubes.push(cube);
         }

@@ -13,7 +13,7 @@ use crate::model::Cell;
 
 use super::layout::check_layout;
 use super::limits::LimitViolation;
-use super::motion::{CycleTime, MoveCheck};
+use super::motion::{CycleLeg, CycleTime, MoveCheck};
 use super::seeds::{SeedResult, check_seeds};
 use super::targets::{Target, TargetKind, cell_targets};
 use super::{CheckKind, Finding, Fixture, MarginKind, Margins, Outcome};
@@ -950,6 +950,14 @@ pub fn evaluate_until(
                 slowest,
                 blended: true,
                 stop_and_go_s: stop_and_go_s + act_s,
+                legs: [out, back]
+                    .into_iter()
+                    .map(|b| CycleLeg {
+                        from: b.from.clone(),
+                        to: b.to.clone(),
+                        trajectory: b.trajectory.clone(),
+                    })
+                    .collect(),
             });
             continue;
         }
@@ -977,6 +985,16 @@ pub fn evaluate_until(
             slowest,
             blended: false,
             stop_and_go_s: motion_s + act_s,
+            // `ev.moves` are the plan's moves, reported one to one.
+            legs: seq
+                .iter()
+                .filter_map(|(a, b)| cycle.find(a, b))
+                .map(|m| CycleLeg {
+                    from: m.from.clone(),
+                    to: m.to.clone(),
+                    trajectory: m.trajectory.clone(),
+                })
+                .collect(),
         });
     }
     let t = &cell.thresholds;

@@ -117,7 +117,7 @@ pub use fix::{Fix, FixGoal, MAX_OFFSET_M, reverify, search as search_fix, sugges
 pub use fixture::{Fixture, describe_offset};
 pub use limits::{LimitViolation, nearest_to_range_rad, wound_angle};
 pub use margins::{MARGIN_KEYS, MarginKind, Margins, Violation};
-pub use motion::{CycleTime, MoveCheck};
+pub use motion::{CycleLeg, CycleTime, MoveCheck};
 pub use report::{CellReport, RunOutcome, SCHEMA, Section, VerifyReport};
 pub use seeds::{SeedResult, check_seeds};
 pub use simulation::{SimSetting, SimSummary, certify};

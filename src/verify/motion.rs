@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::collision::CollisionModel;
 use crate::math::Joints;
 use crate::motion::path::{ContactPair, SegmentCheck};
-use crate::motion::{CycleMove, MoveMethod};
+use crate::motion::{CycleMove, MoveMethod, Trajectory};
 
 /// One checked move.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -179,4 +179,21 @@ pub struct CycleTime {
     pub blended: bool,
     /// The same cycle stopping at the pick approach, actuation included (s).
     pub stop_and_go_s: f64,
+    /// The timed trajectories of `moves`, in the same order: what was certified and
+    /// timed, for the certified-cycle animation ([`crate::scene3d::SceneMotion`]). Not
+    /// in the JSON (it gives the moves' ids, durations and configurations).
+    #[serde(skip)]
+    pub legs: Vec<CycleLeg>,
+}
+
+/// One leg of a cycle as `verify` timed and certified it: a move of the cycle, or a
+/// blend through the pick approach ([`crate::motion::CycleBlend`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CycleLeg {
+    /// Start target id (`pick`, `pick/approach`, `bin:<id>/drop`).
+    pub from: String,
+    /// Goal target id.
+    pub to: String,
+    /// The timed trajectory, the one whose certificate the report gives.
+    pub trajectory: Trajectory,
 }

@@ -12,12 +12,12 @@
 use serde::{Deserialize, Serialize};
 
 use crate::kinematics::{BfgsSettings, Branch, StopReason, ik_bfgs, nearest_solution};
-use crate::math::{Joints, wrap_pi};
+use crate::math::Joints;
 use crate::model::Cell;
 
 use super::limits::wound_angle;
 use super::{CheckKind, Finding, Outcome};
-use crate::motion::CellIk;
+use crate::motion::{CellIk, landed_branch, seed_pose_world};
 
 /// Where one seed went.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -69,11 +69,7 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
     let mut results = Vec::new();
     let mut findings = Vec::new();
     for (name, seed) in &cell.targets.seeds {
-        let pose = if name == "pick" {
-            cell.pick_pose_world()
-        } else if let Some(b) = cell.bins.iter().find(|b| &b.id == name) {
-            cell.drop_pose_world(b)
-        } else {
+        let Some(pose) = seed_pose_world(cell, name) else {
             continue;
         };
         let subject = format!("seed '{name}'");
@@ -82,9 +78,7 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
         let sols = solver.solve(&pose, seed[5]);
         let near = nearest_solution(&sols, &cell.robot.limits, seed, &[1.0; 6]);
         let landed = if res.converged {
-            sols.iter()
-                .find(|s| (0..6).all(|i| wrap_pi(res.q[i] - s.q[i]).abs() < 1e-4))
-                .map(|s| s.branch)
+            landed_branch(&sols, &res.q)
         } else {
             None
         };

@@ -453,17 +453,17 @@ fn limits_are_validated_with_the_joint_named() {
 // ---- trajectory enum and kinds ----
 
 #[test]
-fn profile_kind_reads_the_cell_file_names() {
-    #[derive(Deserialize)]
-    struct M {
-        profile: ProfileKind,
-    }
-    let m: M = toml::from_str("profile = \"time-optimal\"").unwrap();
-    assert_eq!(m.profile, ProfileKind::TimeOptimal);
-    let m: M = toml::from_str("profile = \"quintic\"").unwrap();
-    assert_eq!(m.profile, ProfileKind::Quintic);
-    assert!(toml::from_str::<M>("profile = \"trapezoid\"").is_err());
-    assert_eq!(ProfileKind::default().name(), "time-optimal");
+fn motion_profile_reads_the_cell_file_names() {
+    assert_eq!(
+        MotionProfile::from_name("time-optimal"),
+        Some(MotionProfile::TimeOptimal)
+    );
+    assert_eq!(
+        MotionProfile::from_name("quintic"),
+        Some(MotionProfile::Quintic)
+    );
+    assert_eq!(MotionProfile::from_name("trapezoid"), None);
+    assert_eq!(MotionProfile::default().name(), "time-optimal");
 }
 
 #[test]
@@ -472,8 +472,8 @@ fn point_to_point_time_optimal_beats_the_quintic_by_the_expected_factor() {
     let a = [0.0; 6];
     // Speed-limited base swing of π: quintic 15/8·π/V, trapezoid π/V + V/A.
     let b = [std::f64::consts::PI, 0.0, 0.0, 0.0, 0.0, 0.0];
-    let opt = point_to_point(ProfileKind::TimeOptimal, a, b, &l);
-    let q = point_to_point(ProfileKind::Quintic, a, b, &l);
+    let opt = point_to_point(MotionProfile::TimeOptimal, a, b, &l);
+    let q = point_to_point(MotionProfile::Quintic, a, b, &l);
     let pi = std::f64::consts::PI;
     assert!((opt.duration_s() - (pi / 2.094 + 2.094 / 4.0)).abs() < 1e-12);
     assert!((q.duration_s() - 15.0 / 8.0 * pi / 2.094).abs() < 1e-12);
@@ -710,14 +710,17 @@ fn cell_limits_and_profile_come_from_the_cell_model() {
     assert_eq!(l.jerk_rad_s3, None);
     cell.motion.jerk_rad_s3 = Some([40.0; 6]);
     assert_eq!(MotionLimits::of_cell(&cell).jerk_rad_s3, Some([40.0; 6]));
-    assert_eq!(
-        ProfileKind::from(MotionProfile::Quintic),
-        ProfileKind::Quintic
-    );
-    assert_eq!(
-        ProfileKind::from(MotionProfile::TimeOptimal).name(),
-        MotionProfile::TimeOptimal.name()
-    );
+    // The cell's profile picks the move type.
+    let (a, b) = ([0.0; 6], [0.5; 6]);
+    assert!(matches!(
+        point_to_point(cell.motion.profile, a, b, &l),
+        Trajectory::Ptp(_)
+    ));
+    cell.motion.profile = MotionProfile::Quintic;
+    assert!(matches!(
+        point_to_point(cell.motion.profile, a, b, &l),
+        Trajectory::Quintic(_)
+    ));
 }
 
 #[test]
