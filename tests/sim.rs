@@ -427,6 +427,18 @@ fn sim_every_pre_grasp_configuration_is_on_the_certified_branch() {
             run.report.uncertified_motion
         );
         assert!(run.motion.certified_moves + run.motion.corrected_moves > 0);
+        // The vacuum runs the certified blends through the pick approach (what
+        // `simulate --gltf` and `--video` then show), at least the lift's every cycle;
+        // the RG2 has none to run.
+        match gripper {
+            GripperKind::Vacuum => assert!(
+                run.motion.blended_moves >= run.motion.pre_grasp.len() - 1,
+                "{} blends in {} cycles",
+                run.motion.blended_moves,
+                run.motion.pre_grasp.len()
+            ),
+            GripperKind::Rg2 => assert_eq!(run.motion.blended_moves, 0),
+        }
     }
 }
 
