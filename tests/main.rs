@@ -9,6 +9,7 @@ mod motion_planner;
 mod motion_profile;
 mod optimize;
 mod robust;
+mod robust_commands;
 mod schema;
 mod sim;
 mod snapshot;

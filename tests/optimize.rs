@@ -198,7 +198,7 @@ fn bad_optimize_input_exits_2_with_the_reason() {
                 "--out",
                 "n.toml",
             ],
-            "--samples must be at least 1, got 0",
+            "invalid value '0' for '--samples <SAMPLES>': out of range (allowed: 1 …",
         ),
         (
             vec![
@@ -209,7 +209,7 @@ fn bad_optimize_input_exits_2_with_the_reason() {
                 "--out",
                 "n.toml",
             ],
-            "--search-samples must be at least 1, got 0",
+            "invalid value '0' for '--search-samples <K>': out of range (allowed: 1 …",
         ),
         (vec!["--samples", "10", "--out", "n.toml"], "--tolerance"),
         (vec![], "--out"),

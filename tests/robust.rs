@@ -11,7 +11,7 @@ use crate::cli::{default_toml, run, run_in, stderr, stdout};
 
 /// Replaces the one line of the default cell that starts with `old` (after `from`, the
 /// first line containing it; "" = the start) by `new`.
-fn edit(from: &str, old: &str, new: &str) -> String {
+pub fn edit(from: &str, old: &str, new: &str) -> String {
     let text = default_toml();
     let mut out = Vec::new();
     let mut armed = from.is_empty();
@@ -32,7 +32,7 @@ fn edit(from: &str, old: &str, new: &str) -> String {
 }
 
 /// The 1-based line of the default cell that starts with `old` after `from`.
-fn line_of(from: &str, old: &str) -> usize {
+pub fn line_of(from: &str, old: &str) -> usize {
     let text = default_toml();
     let mut armed = from.is_empty();
     for (i, line) in text.lines().enumerate() {
@@ -46,7 +46,7 @@ fn line_of(from: &str, old: &str) -> usize {
     panic!("no line `{old}`");
 }
 
-fn run_cell(text: &str, args: &[&str]) -> (Output, tempfile::TempDir) {
+pub fn run_cell(text: &str, args: &[&str]) -> (Output, tempfile::TempDir) {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("cell.toml"), text).unwrap();
     let mut all: Vec<&str> = args.to_vec();
@@ -55,7 +55,7 @@ fn run_cell(text: &str, args: &[&str]) -> (Output, tempfile::TempDir) {
 }
 
 /// Exit 2 without a panic, and every phrase in stderr.
-fn assert_exit2(o: &Output, phrases: &[&str]) {
+pub fn assert_exit2(o: &Output, phrases: &[&str]) {
     let err = stderr(o);
     assert_eq!(
         o.status.code(),
@@ -69,7 +69,7 @@ fn assert_exit2(o: &Output, phrases: &[&str]) {
     }
 }
 
-fn check_bad(text: &str, phrases: &[&str]) {
+pub fn check_bad(text: &str, phrases: &[&str]) {
     let (o, _d) = run_cell(text, &["check"]);
     assert_exit2(&o, phrases);
 }
@@ -694,7 +694,7 @@ fn walk(dir: &Path) -> Vec<std::path::PathBuf> {
     out
 }
 
-fn assert_no_temp_files(dir: &Path) {
+pub fn assert_no_temp_files(dir: &Path) {
     let left = temp_files(dir);
     assert!(left.is_empty(), "temporary files left: {left:?}");
 }
@@ -800,6 +800,65 @@ mod mutations {
         "true",
     ];
 
+    /// Keys that cells/default.toml does not set (the tables added after the first
+    /// mutation round: faults, motion, jerk limits, the vacuum cup, stall timeout,
+    /// per-part tolerances, seeds of unknown targets), as `(table, key)`: the mutation
+    /// `SetKey` writes one of them with an extreme or plausible value. Every key of
+    /// `RawFaults`, `RawMotion` and `RawSigma` must be here
+    /// (`the_mutations_cover_every_key_of_the_new_tables`).
+    const NEW_KEYS: &[(&str, &str)] = &[
+        ("faults", "pixel_noise"),
+        ("faults", "exposure"),
+        ("faults", "camera_position_error"),
+        ("faults", "camera_rotation_error"),
+        ("faults", "camera_rotation_error_deg"),
+        ("faults", "perception_latency"),
+        ("faults", "controller_latency"),
+        ("faults", "rg2_yaw_error"),
+        ("faults", "rg2_yaw_error_deg"),
+        ("motion", "profile"),
+        ("motion", "plan_budget_ms"),
+        ("robot", "max_jerk"),
+        ("robot", "max_jerk_deg_s3"),
+        ("tool", "cup_diameter"),
+        ("tool", "vacuum_kpa"),
+        ("sim", "stall_timeout"),
+        ("sim", "time_step"),
+        ("sim", "retries"),
+        ("tolerance.robot", "position"),
+        ("tolerance.robot", "angle_deg"),
+        ("tolerance.tcp", "position"),
+        ("tolerance.tcp", "angle"),
+        ("tolerance.conveyor", "angle"),
+        ("tolerance.camera", "position"),
+        ("tolerance.bins.red", "position"),
+        ("tolerance.bins.purple", "position"),
+        ("tolerance.obstacles.gantry_post_left", "angle_deg"),
+        ("tolerance.obstacles.nosuch", "position"),
+        ("targets.seeds", "nosuch"),
+        ("targets.seeds", "pick"),
+        ("thresholds", "pass_probability_min"),
+    ];
+
+    /// Values that fit some of [`NEW_KEYS`] (the rest come from [`EXTREMES`]).
+    const NEW_VALUES: &[&str] = &[
+        "0.001",
+        "2",
+        "5.0001",
+        "128",
+        "60000",
+        "-60",
+        "-101.325",
+        "12566.4",
+        "\"trapezoid\"",
+        "\"s-curve\"",
+        "[0.01, 0.01, 0.01]",
+        "[0.6, 0, 0]",
+        "[0.1, 0.2, 0.3, 0.4, 0.5, 0.6]",
+        "[40, 40, 40, 40, 40, 40]",
+        "[0.001, 40, 40, 40, 40, 40]",
+    ];
+
     #[derive(Clone, Debug)]
     enum Mutation {
         DeleteLine(usize),
@@ -807,16 +866,50 @@ mod mutations {
         DuplicateLine(usize),
         ReplaceString(usize, String),
         Insert(usize, String),
+        /// `NEW_KEYS[k] = EXTREMES ∪ NEW_VALUES [v]`.
+        SetKey(usize, usize),
     }
 
     fn mutation(lines: usize) -> impl Strategy<Value = Mutation> {
         prop_oneof![
-            (0..lines).prop_map(Mutation::DeleteLine),
-            (0..lines, 0..EXTREMES.len()).prop_map(|(l, k)| Mutation::ReplaceNumber(l, k)),
-            (0..lines).prop_map(Mutation::DuplicateLine),
-            (0..lines, "[a-z_ ]{0,8}").prop_map(|(l, s)| Mutation::ReplaceString(l, s)),
-            (0..lines, "[\\[\\]=\"a-z0-9.,# -]{0,16}").prop_map(|(l, s)| Mutation::Insert(l, s)),
+            1 => (0..lines).prop_map(Mutation::DeleteLine),
+            1 => (0..lines, 0..EXTREMES.len()).prop_map(|(l, k)| Mutation::ReplaceNumber(l, k)),
+            1 => (0..lines).prop_map(Mutation::DuplicateLine),
+            1 => (0..lines, "[a-z_ ]{0,8}").prop_map(|(l, s)| Mutation::ReplaceString(l, s)),
+            1 => (0..lines, "[\\[\\]=\"a-z0-9.,# -]{0,16}")
+                .prop_map(|(l, s)| Mutation::Insert(l, s)),
+            2 => (0..NEW_KEYS.len(), 0..EXTREMES.len() + NEW_VALUES.len())
+                .prop_map(|(k, v)| Mutation::SetKey(k, v)),
         ]
+    }
+
+    /// `key = value` in `[table]`: the existing line replaced, else a line after the
+    /// table's header, else the table appended.
+    fn set_key(lines: &mut Vec<String>, table: &str, key: &str, value: &str) {
+        let header = format!("[{table}]");
+        let new = format!("{key} = {value}");
+        let Some(h) = lines
+            .iter()
+            .position(|l| l.split('#').next().unwrap_or("").trim() == header)
+        else {
+            lines.push(String::new());
+            lines.push(header);
+            lines.push(new);
+            return;
+        };
+        let end = lines[h + 1..]
+            .iter()
+            .position(|l| l.trim_start().starts_with('['))
+            .map_or(lines.len(), |e| h + 1 + e);
+        let existing = (h + 1..end).find(|&i| {
+            lines[i]
+                .split_once('=')
+                .is_some_and(|(k, _)| k.trim() == key)
+        });
+        match existing {
+            Some(i) => lines[i] = new,
+            None => lines.insert(h + 1, new),
+        }
     }
 
     fn apply(text: &str, m: &Mutation) -> String {
@@ -851,6 +944,16 @@ mod mutations {
                 }
             }
             Mutation::Insert(l, s) => lines.insert(*l, s.clone()),
+            Mutation::SetKey(k, v) => {
+                let (table, key) = NEW_KEYS[*k];
+                let value = EXTREMES
+                    .iter()
+                    .chain(NEW_VALUES)
+                    .nth(*v)
+                    .copied()
+                    .unwrap_or("0");
+                set_key(&mut lines, table, key, value);
+            }
         }
         lines.join("\n") + "\n"
     }
@@ -873,14 +976,61 @@ mod mutations {
         b
     }
 
-    /// 256 seeded mutations of cells/default.toml through the loader (a library call):
+    /// Every key of the tables added after the first round is one the mutations set.
+    #[test]
+    fn the_mutations_cover_every_key_of_the_new_tables() {
+        let raw = std::fs::read_to_string(crate::cli::repo("src/spec/raw.rs")).unwrap();
+        let fields = |name: &str| -> Vec<String> {
+            let start = raw
+                .find(&format!("pub struct {name} {{"))
+                .unwrap_or_else(|| panic!("no struct {name} in raw.rs"));
+            let body = &raw[start..];
+            let body = &body[..body.find("\n}").unwrap()];
+            body.lines()
+                .filter_map(|l| l.trim().strip_prefix("pub "))
+                .filter_map(|l| l.split_once(':').map(|(k, _)| k.trim().to_string()))
+                .filter(|k| !k.starts_with("struct"))
+                .collect()
+        };
+        let mut keys = Vec::new();
+        for (name, tables) in [
+            ("RawFaults", &["faults"][..]),
+            ("RawMotion", &["motion"][..]),
+            (
+                "RawSigma",
+                &[
+                    "tolerance.robot",
+                    "tolerance.tcp",
+                    "tolerance.conveyor",
+                    "tolerance.camera",
+                ][..],
+            ),
+        ] {
+            for f in fields(name) {
+                keys.push(f.clone());
+                assert!(
+                    NEW_KEYS
+                        .iter()
+                        .any(|(t, k)| tables.contains(t) && *k == f),
+                    "`{name}.{f}` is not in NEW_KEYS"
+                );
+            }
+        }
+        assert!(keys.len() >= 14, "{keys:?}");
+        for k in ["max_jerk", "max_jerk_deg_s3", "cup_diameter", "vacuum_kpa", "stall_timeout"] {
+            assert!(raw.contains(&format!("pub {k}:")), "raw.rs lost `{k}`");
+            assert!(NEW_KEYS.iter().any(|(_, n)| *n == k), "`{k}` is not in NEW_KEYS");
+        }
+    }
+
+    /// 384 seeded mutations of cells/default.toml through the loader (a library call):
     /// no panic, and every error is located at a line:column and names what is wrong.
     #[test]
     fn mutated_default_cells_never_panic_and_every_error_is_located() {
         let text = default_toml();
         let lines = text.lines().count();
         let stats = [std::cell::Cell::new(0usize), std::cell::Cell::new(0usize)];
-        runner(256, 14)
+        runner(384, 14)
             .run(&prop::collection::vec(mutation(lines), 1..3), |ms| {
                 let mut t = text.clone();
                 for m in &ms {
@@ -891,6 +1041,7 @@ mod mutations {
                         Mutation::DuplicateLine(l) => Mutation::DuplicateLine(l % n),
                         Mutation::ReplaceString(l, s) => Mutation::ReplaceString(l % n, s),
                         Mutation::Insert(l, s) => Mutation::Insert(l % n, s),
+                        Mutation::SetKey(k, v) => Mutation::SetKey(k, v),
                     };
                     t = apply(&t, &m);
                 }

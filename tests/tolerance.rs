@@ -202,7 +202,7 @@ fn bad_tolerance_input_exits_2_with_the_reason() {
     for (args, phrase) in [
         (
             vec!["--tolerance", "0.005,1", "--samples", "0"],
-            "at least 1",
+            "'--samples <SAMPLES>': out of range (allowed: 1 …",
         ),
         (vec!["--tolerance", "0.005"], "POS_M,ANGLE_DEG"),
         (vec!["--tolerance=-1,1"], "non-negative"),

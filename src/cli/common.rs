@@ -205,6 +205,32 @@ pub fn check_writable_dir(opt: &str, dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Refuses an output `out` (given as `opt`) that names one of the command's `inputs`:
+/// writing it would destroy what the run reads (or what the user gave to compare).
+pub fn check_not_an_input(opt: &str, out: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+    for i in inputs {
+        if same_file(out, i) {
+            bail!(
+                "{opt} `{}` is an input of this run: give the output its own file",
+                out.display()
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Refuses a run whose `work` (in `unit`, a float so products cannot overflow) exceeds
+/// `max` (the value of `flag`), before any of it is done, naming the flag that raises
+/// the limit.
+pub fn check_work(work: f64, max: u64, what: &str, unit: &str, flag: &str) -> anyhow::Result<()> {
+    if !(work <= max as f64) {
+        bail!(
+            "{what} is about {work:.3e} {unit}, more than {flag} {max}; make it smaller, or raise {flag}"
+        );
+    }
+    Ok(())
+}
+
 /// Whether two output paths are the same file (also `out/a.stl` and `./out/a.stl`).
 fn same_file(a: &Path, b: &Path) -> bool {
     let norm = |p: &Path| -> std::path::PathBuf {
@@ -314,4 +340,31 @@ pub fn for_each_row(
         }
     }
     Ok(())
+}
+
+/// The lines of a text file, each with its 1-based number; a line that is not UTF-8
+/// is an error at its number.
+pub fn numbered_lines(path: &Path, what: &str) -> anyhow::Result<Vec<(usize, String)>> {
+    if path.is_dir() {
+        bail!("`{}` is a directory, not {what}", path.display());
+    }
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("cannot read {what} `{}`", path.display()))?;
+    let mut reader = std::io::BufReader::new(file);
+    let mut out = Vec::new();
+    let mut buf = Vec::new();
+    for n in 1.. {
+        buf.clear();
+        let got = reader
+            .read_until(b'\n', &mut buf)
+            .with_context(|| format!("cannot read {what} `{}`", path.display()))?;
+        if got == 0 {
+            break;
+        }
+        let Ok(line) = String::from_utf8(std::mem::take(&mut buf)) else {
+            bail!("`{}` line {n}: not UTF-8 text (expected {what}: JSON lines)", path.display());
+        };
+        out.push((n, line));
+    }
+    Ok(out)
 }

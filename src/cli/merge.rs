@@ -3,13 +3,12 @@
 //! prints. Exit 0 when the requirement holds, 1 when not, 2 for shards that do not make
 //! up one whole run.
 
-use std::io::BufRead;
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::TextOrJson;
+use super::common::{TextOrJson, check_not_an_input, check_outputs, numbered_lines};
 use crate::tolerance::{RunHeader, SHARD_SCHEMA, SampleRecord};
 
 /// Arguments of `merge`.
@@ -27,12 +26,10 @@ pub struct MergeArgs {
 }
 
 fn read_shard(path: &PathBuf) -> anyhow::Result<(RunHeader, Vec<SampleRecord>)> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("cannot read the shard file `{}`", path.display()))?;
-    let mut lines = std::io::BufReader::new(file).lines();
-    let first = lines
+    let lines = numbered_lines(path, "the shard file")?;
+    let mut lines = lines.into_iter();
+    let (_, first) = lines
         .next()
-        .transpose()?
         .with_context(|| format!("`{}` is empty, not a shard file", path.display()))?;
     let header: RunHeader = serde_json::from_str(&first).with_context(|| {
         format!(
@@ -47,14 +44,19 @@ fn read_shard(path: &PathBuf) -> anyhow::Result<(RunHeader, Vec<SampleRecord>)> 
             header.schema
         );
     }
+    header
+        .validate()
+        .with_context(|| format!("`{}` line 1: not a usable shard header", path.display()))?;
     let mut records = Vec::new();
-    for (k, line) in lines.enumerate() {
-        let line = line?;
+    for (n, line) in lines {
         if line.trim().is_empty() {
             continue;
         }
         let r: SampleRecord = serde_json::from_str(&line)
-            .with_context(|| format!("`{}` line {}: not a sample record", path.display(), k + 2))?;
+            .with_context(|| format!("`{}` line {n}: not a sample record", path.display()))?;
+        header
+            .check_record(&r)
+            .with_context(|| format!("`{}` line {n}: not a record of its header", path.display()))?;
         records.push(r);
     }
     Ok((header, records))
@@ -62,11 +64,37 @@ fn read_shard(path: &PathBuf) -> anyhow::Result<(RunHeader, Vec<SampleRecord>)> 
 
 /// Runs `merge`.
 pub fn run(args: &MergeArgs) -> anyhow::Result<Status> {
+    if let Some(p) = &args.junit {
+        check_outputs(&[("--junit", p)])?;
+        let inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
+        check_not_an_input("--junit", p, &inputs)?;
+    }
     let shards = args
         .files
         .iter()
         .map(read_shard)
         .collect::<anyhow::Result<Vec<_>>>()?;
+    // Name the files of a mismatch or a duplicate (the library names only samples).
+    let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();
+    for (k, (h, recs)) in shards.iter().enumerate() {
+        if let Some(why) = shards[0].0.differs_from(h) {
+            bail!(
+                "`{}` and `{}` are not shards of one run: {why}",
+                args.files[0].display(),
+                args.files[k].display()
+            );
+        }
+        for r in recs {
+            if let Some(j) = seen.insert(r.index, k) {
+                bail!(
+                    "sample {} is in both `{}` and `{}`: give each shard once",
+                    r.index,
+                    args.files[j].display(),
+                    args.files[k].display()
+                );
+            }
+        }
+    }
     let report = crate::tolerance::merge(shards).context("cannot merge the shard files")?;
     super::tolerance::emit(vec![report], args.format, args.junit.as_ref())
 }

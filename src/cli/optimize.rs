@@ -3,7 +3,7 @@
 //! file and a top view of both layouts; or `--evaluate CANDIDATES.jsonl` to score given
 //! placements as JSON lines. See [`crate::optimize`].
 
-use std::io::{BufRead, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -12,7 +12,11 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::Status;
-use super::common::{TextOrJson, check_writable, write_atomic};
+use super::common::{
+    TextOrJson, check_not_an_input, check_outputs, check_work, int_in, numbered_lines,
+    write_atomic,
+};
+use super::verify::MAX_SAMPLES;
 use crate::optimize::{
     Budget, Placement, Problem, Region, Score, ToleranceGoal, Vary, optimize, top_view,
 };
@@ -35,13 +39,15 @@ pub struct OptimizeArgs {
     #[arg(long, value_name = "NEW.toml", required_unless_present = "evaluate")]
     pub out: Option<PathBuf>,
     /// The top view of both layouts (PNG). Default: `--out` with extension `.png`.
-    #[arg(long, value_name = "FILE.png")]
+    #[arg(long, value_name = "FILE.png", conflicts_with = "evaluate")]
     pub plot: Option<PathBuf>,
     /// Nelder–Mead restarts (the first from the given layout).
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, allow_negative_numbers = true,
+          value_parser = int_in(1usize, 1000))]
     pub restarts: usize,
     /// Iterations per restart.
-    #[arg(long, default_value_t = 120)]
+    #[arg(long, default_value_t = 120, allow_negative_numbers = true,
+          value_parser = int_in(1u64, 100_000))]
     pub iterations: u64,
     /// Score the placements in this JSON-lines file instead of searching; print one
     /// JSON line per candidate.
@@ -49,18 +55,29 @@ pub struct OptimizeArgs {
     pub evaluate: Option<PathBuf>,
     /// Also require `thresholds.pass_probability_min` under installation errors of σ
     /// POS_M (m) per axis and ANGLE_DEG (°) of yaw per part, as `verify --tolerance`.
-    #[arg(long, value_name = "POS_M,ANGLE_DEG")]
+    #[arg(long, value_name = "POS_M,ANGLE_DEG", allow_hyphen_values = true)]
     pub tolerance: Option<String>,
     /// `--tolerance`: samples of the runs on the input and the final layout.
-    #[arg(long, default_value_t = 1000, requires = "tolerance")]
+    #[arg(long, default_value_t = 1000, requires = "tolerance", allow_negative_numbers = true,
+          value_parser = int_in(1u64, MAX_SAMPLES))]
     pub samples: u64,
     /// `--tolerance`: samples per candidate during the search (the run's first K, at
     /// most `--samples`).
-    #[arg(long, default_value_t = 8, requires = "tolerance", value_name = "K")]
+    #[arg(long, default_value_t = 8, requires = "tolerance", value_name = "K",
+          allow_negative_numbers = true, value_parser = int_in(1u64, MAX_SAMPLES))]
     pub search_samples: u64,
     /// `--tolerance`: the seed of the samples.
-    #[arg(long, default_value_t = 1, requires = "tolerance")]
+    #[arg(long, default_value_t = 1, requires = "tolerance", allow_negative_numbers = true,
+          value_parser = int_in(0u64, u64::MAX))]
     pub seed: u64,
+    /// Refuse to start when the run would take more than this many static
+    /// verifications: candidates scored (about (restarts + 1) × (2 × iterations + the
+    /// number of varied coordinates + 1), or the lines of `--evaluate`), each with
+    /// `--search-samples` more under `--tolerance`, plus the two `--samples` runs. The
+    /// default, 20000, is a few minutes on 2 cores; raise it for bigger searches.
+    #[arg(long, default_value_t = MAX_WORK_DEFAULT, allow_negative_numbers = true,
+          value_parser = int_in(1u64, u64::MAX))]
+    pub max_work: u64,
     /// Output format of the search summary (text or json).
     #[arg(long, value_enum, default_value_t = TextOrJson::Text)]
     pub format: TextOrJson,
@@ -101,10 +118,26 @@ fn parse_region(s: &str) -> anyhow::Result<Region> {
     if !v.iter().all(|x| x.is_finite()) || x0 >= x1 || y0 >= y1 {
         bail!("--region `{s}`: x0 < x1 and y0 < y1 required (finite numbers, m)");
     }
+    // The loader's world: every position within ±100 m.
+    if v.iter().any(|x| x.abs() > 100.0) {
+        bail!("--region `{s}`: every corner coordinate must be within -100 … 100 m");
+    }
     Ok(Region {
         min_m: [*x0, *y0],
         max_m: [*x1, *y1],
     })
+}
+
+/// Default of `--max-work` (static verifications).
+pub const MAX_WORK_DEFAULT: u64 = 20_000;
+
+/// Static verifications per scored candidate: one, and the search samples under
+/// `--tolerance`.
+fn per_candidate(problem: &Problem) -> f64 {
+    1.0 + problem
+        .tolerance
+        .as_ref()
+        .map_or(0.0, |g| g.search_samples as f64)
 }
 
 /// One line of a candidates file.
@@ -130,11 +163,9 @@ struct Scored<'a> {
 }
 
 fn evaluate_file(args: &OptimizeArgs, problem: &Problem, path: &Path) -> anyhow::Result<Status> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("cannot read the candidates `{}`", path.display()))?;
     let mut cands = Vec::new();
-    for (k, line) in std::io::BufReader::new(file).lines().enumerate() {
-        let line = line?;
+    for (n, line) in numbered_lines(path, "the candidates file")? {
+        let k = n - 1;
         if line.trim().is_empty() {
             continue;
         }
@@ -161,6 +192,17 @@ fn evaluate_file(args: &OptimizeArgs, problem: &Problem, path: &Path) -> anyhow:
         p.camera = c.camera;
         cands.push((k + 1, c.id.unwrap_or(serde_json::Value::from(k + 1)), p));
     }
+    check_work(
+        cands.len() as f64 * per_candidate(problem),
+        args.max_work,
+        &format!(
+            "--evaluate `{}`: {} candidates",
+            path.display(),
+            cands.len()
+        ),
+        "static verifications",
+        "--max-work",
+    )?;
     let scores: Vec<Score> = cands.par_iter().map(|(_, _, p)| problem.score(p)).collect();
     let mut out = std::io::BufWriter::new(std::io::stdout().lock());
     for ((line, id, p), s) in cands.iter().zip(&scores) {
@@ -303,9 +345,6 @@ fn table(
 pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
     let vary = parse_vary(&args.vary)?;
     let region = args.region.as_deref().map(parse_region).transpose()?;
-    if args.restarts == 0 || args.iterations == 0 {
-        bail!("--restarts and --iterations must be at least 1");
-    }
     let text = std::fs::read_to_string(&args.cell)
         .with_context(|| format!("cannot read `{}`", args.cell.display()))?;
     let file = args.cell.display().to_string();
@@ -313,12 +352,6 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
     let goal = match &args.tolerance {
         Some(spec) => {
             let (position_m, angle_rad) = super::tolerance::parse_tolerance(spec)?;
-            if args.samples == 0 {
-                bail!("--samples must be at least 1, got 0");
-            }
-            if args.search_samples == 0 {
-                bail!("--search-samples must be at least 1, got 0");
-            }
             Some(ToleranceGoal {
                 opts: ToleranceOptions {
                     position_m,
@@ -346,13 +379,36 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         .plot
         .clone()
         .unwrap_or_else(|| out.with_extension("png"));
-    check_writable(&out)?;
-    check_writable(&plot)?;
-    let t0 = Instant::now();
+    check_outputs(&[("--out", &out), ("--plot", &plot)])?;
+    for (opt, p) in [("--out", &out), ("--plot", &plot)] {
+        check_not_an_input(opt, p, &[&args.cell])?;
+    }
     let budget = Budget {
         restarts: args.restarts,
         iterations: args.iterations,
     };
+    let dims = problem.start.to_vec().len() as f64;
+    let candidates = (budget.restarts as f64 + 1.0) * (2.0 * budget.iterations as f64 + dims + 1.0);
+    let full_runs = problem
+        .tolerance
+        .as_ref()
+        .map_or(0.0, |g| 2.0 * g.opts.samples as f64);
+    check_work(
+        candidates * per_candidate(&problem) + full_runs,
+        args.max_work,
+        &format!(
+            "a search of --restarts {} × --iterations {}{}",
+            budget.restarts,
+            budget.iterations,
+            problem.tolerance.as_ref().map_or(String::new(), |g| format!(
+                " with --search-samples {} and --samples {}",
+                g.search_samples, g.opts.samples
+            ))
+        ),
+        "static verifications",
+        "--max-work",
+    )?;
+    let t0 = Instant::now();
     let best = optimize(&problem, budget);
     let wall_s = t0.elapsed().as_secs_f64();
     let names: Vec<&str> = problem.vary.iter().map(|v| v.name()).collect();

@@ -9,7 +9,7 @@ use anyhow::{Context, bail};
 use image::RgbImage;
 use rayon::prelude::*;
 
-use super::common::{check_writable, int_in, write_atomic};
+use super::common::{check_outputs, int_in, write_atomic};
 use crate::collision::CollisionModel;
 use crate::model::Cell;
 use crate::model::PartColor;
@@ -38,11 +38,11 @@ pub struct SimOutputArgs {
     pub video: Option<PathBuf>,
     /// Frames per second of simulated time in the video (1 … 50; GIF delays are
     /// whole hundredths of a second).
-    #[arg(long, default_value_t = 10, value_name = "FPS",
+    #[arg(long, default_value_t = 10, value_name = "FPS", allow_negative_numbers = true,
           value_parser = int_in(1u32, 50), requires = "video")]
     pub video_fps: u32,
     /// Video picture size, WIDTHxHEIGHT in pixels (each side 16 … 4096).
-    #[arg(long, default_value = "640x360", value_name = "WxH",
+    #[arg(long, default_value = "640x360", value_name = "WxH", allow_hyphen_values = true,
           value_parser = video_size, requires = "video")]
     pub video_size: VideoSize,
 }
@@ -139,8 +139,11 @@ impl SimRecorder {
                 "{flag} records one run, but {n_jobs} runs were asked for (drop --runs, or give one --gripper)"
             );
         }
+        if let (Some(g), Some(v)) = (&args.gltf, &args.video) {
+            check_outputs(&[("--gltf", g), ("--video", v)])?;
+        }
         if let Some(p) = &args.gltf {
-            check_writable(p)?;
+            check_outputs(&[("--gltf", p)])?;
         }
         let video = match &args.video {
             None => None,
@@ -166,7 +169,7 @@ impl SimRecorder {
                         size.height_px
                     );
                 }
-                check_writable(p)?;
+                check_outputs(&[("--video", p)])?;
                 Some(VideoJob {
                     path: p.clone(),
                     format,
@@ -318,10 +321,29 @@ pub struct VerifyOutputArgs {
 }
 
 impl VerifyOutputArgs {
-    /// Fails early when an output cannot be written.
-    pub fn check(&self) -> anyhow::Result<()> {
+    /// Fails early when an output cannot be written; with several `cells`, also when
+    /// two of them would get the same glTF file (the same file stem).
+    pub fn check(&self, cells: &[PathBuf]) -> anyhow::Result<()> {
         if let Some(p) = &self.gltf {
-            check_writable(p)?;
+            if cells.len() > 1 {
+                let paths: Vec<(String, PathBuf)> = cells
+                    .iter()
+                    .map(|c| {
+                        let source = c.display().to_string();
+                        let path = per_cell_path(p, &source);
+                        (format!("--gltf (for `{source}`)"), path)
+                    })
+                    .collect();
+                let named: Vec<(&str, &Path)> = paths
+                    .iter()
+                    .map(|(o, q)| (o.as_str(), q.as_path()))
+                    .collect();
+                check_outputs(&named).context(
+                    "--gltf with several cells writes one file per cell file stem: give the cells different file names",
+                )?;
+            } else {
+                check_outputs(&[("--gltf", p)])?;
+            }
         }
         if let Some(p) = &self.html {
             let ext = p
@@ -333,7 +355,7 @@ impl VerifyOutputArgs {
                     p.display()
                 );
             }
-            check_writable(p)?;
+            check_outputs(&[("--html", p)])?;
         }
         Ok(())
     }

@@ -117,6 +117,9 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
     if let Some(dir) = &args.frames {
         check_writable_dir("--frames", dir)?;
     }
+    if let Some(dir) = &args.plots {
+        check_writable_dir("--plots", dir)?;
+    }
     let jobs: Vec<(GripperKind, u64)> = grippers
         .iter()
         .flat_map(|g| (0..n_runs).map(move |k| (*g, args.seed + u64::from(k))))

@@ -8,28 +8,43 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::{TextOrJson, write_atomic};
+use super::common::{TextOrJson, check_work, write_atomic};
 use super::verify::VerifyArgs;
 use crate::tolerance::{Shard, ToleranceOptions, ToleranceReport, ToleranceRun};
 
-/// Parses `POS_M,ANGLE_DEG` into σ (m, rad).
+/// Parses `POS_M,ANGLE_DEG` into σ (m, rad): the position σ 0 … 1 m, the angle σ
+/// 0 … 180° (a part moves at most 3σ).
 pub fn parse_tolerance(spec: &str) -> anyhow::Result<(f64, f64)> {
     let parts: Vec<&str> = spec.split(',').map(str::trim).collect();
     let [pos, ang] = parts.as_slice() else {
         bail!("--tolerance `{spec}`: expected POS_M,ANGLE_DEG (two numbers, e.g. 0.005,1)");
     };
-    let num = |s: &str, what: &str| -> anyhow::Result<f64> {
-        let v: f64 = s
-            .parse()
-            .with_context(|| format!("--tolerance `{spec}`: {what} `{s}` is not a number"))?;
-        if !(v.is_finite() && v >= 0.0) {
-            bail!("--tolerance `{spec}`: {what} must be a finite, non-negative number, got {v}");
+    let max_deg = crate::tolerance::MAX_ANGLE_SIGMA_RAD.to_degrees();
+    let num = |s: &str, what: &str, max: f64, unit: &str| -> anyhow::Result<f64> {
+        let v: f64 = s.parse().with_context(|| {
+            format!("--tolerance `{spec}`: {what} `{s}` is not a number (allowed: 0 … {max}{unit})")
+        })?;
+        if !(v.is_finite() && v >= 0.0 && v <= max) {
+            // Exponent form for huge values: `1e300`, not 301 digits.
+            let shown = if v.is_finite() && v.abs() >= 1e9 {
+                format!("{v:e}")
+            } else {
+                format!("{v}")
+            };
+            bail!(
+                "--tolerance `{spec}`: {what} must be a finite, non-negative number up to {max}{unit}, got {shown}"
+            );
         }
         Ok(v)
     };
     Ok((
-        num(pos, "the position σ (m)")?,
-        num(ang, "the angle σ (°)")?.to_radians(),
+        num(
+            pos,
+            "the position σ (m)",
+            crate::tolerance::MAX_POSITION_SIGMA_M,
+            " m",
+        )?,
+        num(ang, "the angle σ (°)", max_deg, "°")?.to_radians(),
     ))
 }
 
@@ -76,8 +91,29 @@ pub fn run(args: &VerifyArgs, spec: &str) -> anyhow::Result<Status> {
     }
     let shard = args.shard.as_deref().map(parse_shard).transpose()?;
     if shard.is_some() && args.cells.len() > 1 {
-        bail!("--shard takes one cell file, got {}", args.cells.len());
+        bail!(
+            "--shard takes one cell file, got {} (run one shard per cell)",
+            args.cells.len()
+        );
     }
+    // The samples this process evaluates: a shard's share, or every cell's run.
+    let (work, what) = match shard {
+        Some(s) => (
+            args.samples.saturating_sub(s.index).div_ceil(s.count) as f64,
+            format!(
+                "--shard {}/{} of --samples {}",
+                s.index, s.count, args.samples
+            ),
+        ),
+        None => {
+            let cells = args.cells.len().max(1);
+            (
+                args.samples as f64 * cells as f64,
+                format!("--samples {} × {cells} cell(s)", args.samples),
+            )
+        }
+    };
+    check_work(work, args.max_work, &what, "samples", "--max-work")?;
     let opts = ToleranceOptions {
         position_m,
         angle_rad,

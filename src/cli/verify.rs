@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::Context;
 
 use super::Status;
-use super::common::{TextOrJson, check_outputs, f64_in, write_atomic};
+use super::common::{TextOrJson, check_not_an_input, check_outputs, f64_in, int_in, write_atomic};
 use crate::verify::{
     RunOutcome, SCHEMA, Section, SimSetting, VerifyOptions, VerifyReport, verify_cell,
 };
@@ -50,28 +50,74 @@ pub struct VerifyArgs {
     /// Monte-Carlo over installation errors instead of one verification: σ of every
     /// fixture's planar offset per axis (m) and of its yaw (°), e.g. `0.005,1` (see
     /// `[tolerance]` for per-fixture values).
-    #[arg(long, value_name = "POS_M,ANGLE_DEG",
+    #[arg(long, value_name = "POS_M,ANGLE_DEG", allow_hyphen_values = true,
           conflicts_with_all = ["baseline", "sim_duration", "no_fix", "gltf", "html"])]
     pub tolerance: Option<String>,
     /// `--tolerance`: number of samples.
-    #[arg(long, default_value_t = 1000, requires = "tolerance")]
+    #[arg(long, default_value_t = 1000, requires = "tolerance", allow_negative_numbers = true,
+          value_parser = int_in(1u64, MAX_SAMPLES))]
     pub samples: u64,
     /// `--tolerance`: the seed; a sample is a pure function of (cell, seed, index).
-    #[arg(long, default_value_t = 1, requires = "tolerance")]
+    #[arg(long, default_value_t = 1, requires = "tolerance", allow_negative_numbers = true,
+          value_parser = int_in(0u64, u64::MAX))]
     pub seed: u64,
+    /// `--tolerance`: refuse to start when the run (this shard's part of it with
+    /// `--shard`) would evaluate more than this many samples, each a static
+    /// verification. The default, 20000, is a few minutes on 2 cores (about 136 samples
+    /// per CPU-second were measured on the default cell); raise it for bigger runs.
+    #[arg(long, default_value_t = MAX_WORK_DEFAULT, requires = "tolerance",
+          allow_negative_numbers = true, value_parser = int_in(1u64, u64::MAX))]
+    pub max_work: u64,
     /// `--tolerance`: evaluate only the samples i ≡ I (mod N), I in 0..N, and write them
     /// as JSON lines for `celldesign merge`.
     #[arg(
         long,
         value_name = "I/N",
+        allow_hyphen_values = true,
         requires = "tolerance",
         conflicts_with = "junit"
     )]
     pub shard: Option<String>,
 }
 
+/// The most samples `--samples` takes (the work estimate, `--max-work`, refuses far
+/// fewer unless raised).
+pub const MAX_SAMPLES: u64 = 1_000_000_000;
+
+/// Default of `--max-work` (samples, each a static verification).
+pub const MAX_WORK_DEFAULT: u64 = 20_000;
+
+/// Fails early when an output of `verify` cannot be written, two outputs name one file,
+/// or an output names an input cell (or the baseline).
+fn check_verify_outputs(args: &VerifyArgs) -> anyhow::Result<()> {
+    let mut outputs: Vec<(&str, &std::path::Path)> = Vec::new();
+    if let Some(p) = &args.junit {
+        outputs.push(("--junit", p));
+    }
+    if let Some(p) = &args.visual.html {
+        outputs.push(("--html", p));
+    }
+    // With several cells the glTF files are per cell (checked by `visual.check`).
+    let gltf_single = args.cells.len() <= 1;
+    if let (Some(p), true) = (&args.visual.gltf, gltf_single) {
+        outputs.push(("--gltf", p));
+    }
+    // The formats are checked first (`--html` must end in .html): the clearer message.
+    args.visual.check(&args.cells)?;
+    check_outputs(&outputs)?;
+    let mut inputs: Vec<&std::path::Path> = args.cells.iter().map(PathBuf::as_path).collect();
+    if let Some(b) = &args.baseline {
+        inputs.push(b);
+    }
+    for (opt, p) in &outputs {
+        check_not_an_input(opt, p, &inputs)?;
+    }
+    Ok(())
+}
+
 /// Runs `verify`.
 pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
+    check_verify_outputs(args)?;
     if let Some(spec) = &args.tolerance {
         return super::tolerance::run(args, spec);
     }
@@ -86,9 +132,6 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             "--sim-duration must be positive and finite, got {} s",
             args.sim_duration
         );
-    }
-    if let Some(p) = &args.junit {
-        check_outputs(&[("--junit", p)])?;
     }
     let baseline: Option<serde_json::Value> = match &args.baseline {
         Some(p) => {
@@ -122,7 +165,6 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
     } else {
         args.cells.iter().cloned().map(Some).collect()
     };
-    args.visual.check()?;
     let mut sections = Vec::new();
     let mut models = Vec::new();
     let mut worst = 0u8;

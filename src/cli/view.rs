@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 
 use super::Status;
-use super::common::{check_writable, load_cell, write_atomic};
+use super::common::{check_outputs, check_work, f64_in, int_in, load_cell, write_atomic};
 use crate::collision::CollisionModel;
 use crate::scene3d::CellScene;
 use crate::workspace::{OrientationSet, compute_reach_map, map_grid};
@@ -27,31 +27,36 @@ pub struct ViewArgs {
     #[arg(long)]
     pub workspace: bool,
     /// Voxel edge of the `--workspace` map (m).
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true, requires = "workspace",
+          value_parser = f64_in(0.01, false, 1.0, " m"))]
     pub resolution: f64,
     /// Approach directions per voxel of the `--workspace` map.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, allow_negative_numbers = true, requires = "workspace",
+          value_parser = int_in(1usize, 100_000))]
     pub directions: usize,
+    /// `--workspace`: refuse to start when the map would take more than this many
+    /// evaluations (voxels × directions × 2 rolls), as `workspace --max-work`.
+    #[arg(long, default_value_t = super::workspace::MAX_WORK_DEFAULT, requires = "workspace",
+          allow_negative_numbers = true, value_parser = int_in(1u64, u64::MAX))]
+    pub max_work: u64,
+    /// `--workspace`: refuse to start when the estimated memory exceeds this (MB).
+    #[arg(long, default_value_t = 1024, requires = "workspace", allow_negative_numbers = true,
+          value_parser = int_in(1u64, 1 << 20))]
+    pub max_memory_mb: u64,
 }
+
+/// Roll angles per approach direction of the `--workspace` map.
+const ROLLS: usize = 2;
 
 /// Runs `view`.
 pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
     let cell = load_cell(args.cell.as_deref())?;
-    check_writable(&args.out)?;
+    check_outputs(&[("--out", &args.out)])?;
     let home = cell.targets.home;
     let mut scene = CellScene::new(&cell, &home).context("cannot build the scene")?;
     let mut workspace_s = None;
     let mut boundary = None;
     if args.workspace {
-        if !(args.resolution.is_finite() && args.resolution >= 0.01) {
-            bail!(
-                "--resolution {}: the voxel edge must be a finite length ≥ 0.01 m",
-                args.resolution
-            );
-        }
-        if args.directions == 0 {
-            bail!("--directions must be at least 1");
-        }
         let t0 = Instant::now();
         let collision = CollisionModel::new(&cell).context("cannot build the collision model")?;
         let grid = map_grid(
@@ -60,6 +65,27 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
             cell.floor_z_m,
             args.resolution,
         );
+        check_work(
+            grid.len() as f64 * args.directions as f64 * ROLLS as f64,
+            args.max_work,
+            &format!(
+                "a --workspace map of {} voxels × {} --directions × {ROLLS} rolls",
+                grid.len(),
+                args.directions
+            ),
+            "evaluations",
+            "--max-work",
+        )?;
+        let per_voxel = std::mem::size_of::<crate::workspace::VoxelReach>() as u64;
+        let mb = super::workspace::estimate_memory_mb(&grid, per_voxel, 0);
+        if mb > args.max_memory_mb {
+            bail!(
+                "a --workspace map of {} voxels at --resolution {} m needs about {mb} MB, more than --max-memory-mb {}; use a coarser --resolution, or raise --max-memory-mb",
+                grid.len(),
+                args.resolution,
+                args.max_memory_mb
+            );
+        }
         let map = compute_reach_map(
             &collision,
             &cell.tool.flange_from_tcp,
@@ -67,7 +93,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
             grid,
             OrientationSet {
                 directions: args.directions,
-                rolls: 2,
+                rolls: ROLLS,
                 cone: None,
             },
             &|_| {},

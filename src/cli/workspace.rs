@@ -440,7 +440,7 @@ struct Summary {
     plots: Vec<PathBuf>,
 }
 
-fn estimate_memory_mb(grid: &VoxelGrid, per_voxel_bytes: u64, extra_bytes: u64) -> u64 {
+pub(super) fn estimate_memory_mb(grid: &VoxelGrid, per_voxel_bytes: u64, extra_bytes: u64) -> u64 {
     // Map results + occupancy + the padded grid and lattice index of the mesher, plus
     // what does not scale with the grid (the orientation list).
     (grid.len() as u64)

@@ -344,6 +344,9 @@ pub fn robot_links_carrying(
     let l_grip = tool.gripper.body_length_m;
     let z0_m = l_grip.min(tcp.z.max(0.0));
     let z1_m = tcp.z + length_m;
+    // A TCP more than the part's length behind the flange face (a displaced tool in a
+    // tolerance sample) would give a cylinder of negative height: parry asserts.
+    positive("carried part", "extent beyond the flange face", z1_m - z0_m)?;
     let r = (radius_m + tcp.x.hypot(tcp.y)).max(TIP_RADIUS_M);
     links[N_LINKS - 1] = RobotLink {
         id: LinkId::Tip,

@@ -769,6 +769,14 @@ impl Validator<'_> {
             t.tcp_offset.unwrap_or([0.0, 0.0, d.tcp_z_m]),
             Bound::closed(-2.0, 2.0, "m"),
         )?;
+        // The TCP lies on the tool, in front of the flange face: behind it is inside the
+        // wrist (and the carried part's collision body would turn inside out).
+        self.num_at(
+            "tool.tcp_offset",
+            Some(2),
+            offset[2],
+            Bound::closed(0.0, 2.0, "m"),
+        )?;
         let rpy = self.angles(
             "tool.",
             "tcp_rpy",
@@ -1554,22 +1562,43 @@ impl Validator<'_> {
             let Some(s) = s else {
                 return Ok(FixtureTolerance::default());
             };
+            // σ of an installation error: a part moves at most 3σ (the draws are
+            // truncated), so 1 m and 180° keep every displaced cell in range.
             let position_m = match s.position {
-                Some(p) => Some(self.non_negative(&format!("{key}.position"), p)?),
+                Some(p) => Some(self.num(
+                    &format!("{key}.position"),
+                    p,
+                    Bound::closed(0.0, crate::tolerance::MAX_POSITION_SIGMA_M, "m"),
+                )?),
                 None => None,
             };
+            let sigma_rad = Bound::closed(0.0, crate::tolerance::MAX_ANGLE_SIGMA_RAD, "rad");
             let yaw_rad = match (s.angle, s.angle_deg) {
                 (None, None) => None,
                 (a, d) => {
+                    let name = if d.is_some() { "angle_deg" } else { "angle" };
                     if !angle_ok {
                         return self.err(
-                            &format!("{key}.angle"),
+                            &format!("{key}.{name}"),
                             "the TCP offset has no yaw tolerance",
                             "`position` only",
                         );
                     }
-                    let a = self.angle(&format!("{key}."), "angle", a, d, 0.0)?;
-                    Some(self.non_negative(&format!("{key}.angle"), a)?)
+                    Some(match (a, d) {
+                        (Some(r), None) => {
+                            self.angle_in(&format!("{key}.angle"), None, r, false, sigma_rad)?
+                        }
+                        (None, Some(x)) => {
+                            self.angle_in(&format!("{key}.angle_deg"), None, x, true, sigma_rad)?
+                        }
+                        _ => {
+                            return self.err(
+                                &format!("{key}.angle_deg"),
+                                "both `angle` and `angle_deg` are given",
+                                "one of `angle` (rad) or `angle_deg` (degrees)",
+                            );
+                        }
+                    })
                 }
             };
             Ok(FixtureTolerance {

@@ -63,13 +63,15 @@ pub enum ToleranceError {
     /// `--samples 0`.
     #[error("the number of samples must be at least 1, got 0")]
     ZeroSamples,
-    /// A σ that is negative or not finite.
-    #[error("{what} must be a finite, non-negative number, got {value}")]
+    /// A σ that is negative, not finite or beyond its bound.
+    #[error("{what} must be a finite, non-negative number up to {max}, got {value}")]
     BadSigma {
         /// Which value.
         what: &'static str,
         /// The value given.
         value: f64,
+        /// The largest σ allowed, with its unit.
+        max: &'static str,
     },
     /// `--shard I/N` with `I ≥ N` or `N = 0`.
     #[error("shard {index}/{count}: the index must be in 0..{count} and the count at least 1")]
@@ -93,6 +95,10 @@ pub enum ToleranceError {
     /// A sample in two shard files.
     #[error("sample {0} is in more than one shard file")]
     Duplicate(u64),
+    /// A shard file whose header or records do not fit together (edited or from
+    /// another version).
+    #[error("{0}")]
+    Malformed(String),
     /// The nominal cell cannot be evaluated.
     #[error(transparent)]
     Verify(#[from] VerifyError),
@@ -132,6 +138,7 @@ impl Shard {
 
 /// Everything a summary needs besides the samples; the first line of a shard file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct RunHeader {
     /// [`SHARD_SCHEMA`].
     pub schema: String,
@@ -176,6 +183,7 @@ pub struct FailedCheck {
 
 /// One sample's result: a line of a shard file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SampleRecord {
     /// The sample index.
     pub index: u64,
@@ -201,22 +209,181 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     h
 }
 
-fn check_sigma(what: &'static str, value: f64) -> Result<(), ToleranceError> {
-    if value.is_finite() && value >= 0.0 {
+/// The largest position σ a run takes (m): draws are truncated at 3σ, so a part moves at
+/// most 3 m, and every displaced cell stays within the loader's ±100 m world.
+pub const MAX_POSITION_SIGMA_M: f64 = 1.0;
+/// The largest yaw σ a run takes (rad): 180°.
+pub const MAX_ANGLE_SIGMA_RAD: f64 = std::f64::consts::PI;
+
+fn check_sigma(
+    what: &'static str,
+    value: f64,
+    max_value: f64,
+    max: &'static str,
+) -> Result<(), ToleranceError> {
+    if value.is_finite() && value >= 0.0 && value <= max_value * (1.0 + 1e-12) {
         Ok(())
     } else {
-        Err(ToleranceError::BadSigma { what, value })
+        Err(ToleranceError::BadSigma { what, value, max })
     }
 }
 
 impl ToleranceOptions {
-    /// Checks the sample count (at least 1) and the σ (finite, non-negative).
+    /// Checks the sample count (at least 1) and the σ (finite, non-negative, at most
+    /// [`MAX_POSITION_SIGMA_M`] and [`MAX_ANGLE_SIGMA_RAD`]).
     pub fn validate(&self) -> Result<(), ToleranceError> {
         if self.samples == 0 {
             return Err(ToleranceError::ZeroSamples);
         }
-        check_sigma("the position tolerance", self.position_m)?;
-        check_sigma("the angle tolerance", self.angle_rad)
+        check_sigma(
+            "the position tolerance",
+            self.position_m,
+            MAX_POSITION_SIGMA_M,
+            "1 m",
+        )?;
+        check_sigma(
+            "the angle tolerance",
+            self.angle_rad,
+            MAX_ANGLE_SIGMA_RAD,
+            "π rad (180°)",
+        )
+    }
+}
+
+impl RunHeader {
+    /// Why `other` is not a shard of the same run as `self`, or `None` when it is.
+    /// Shards may run in different checkouts: the cell is identified by its
+    /// fingerprint, not by its path.
+    pub fn differs_from(&self, other: &RunHeader) -> Option<String> {
+        let mut a = self.clone();
+        a.shard = None;
+        let mut b = other.clone();
+        b.shard = None;
+        b.source.clone_from(&a.source);
+        if a == b {
+            return None;
+        }
+        let what = if b.fingerprint != a.fingerprint {
+            "different cells"
+        } else if b.seed != a.seed {
+            "different seeds"
+        } else if b.samples != a.samples {
+            "different sample counts"
+        } else {
+            "different tolerances or sources"
+        };
+        Some(format!(
+            "{what} (`{}` seed {} samples {} vs `{}` seed {} samples {})",
+            self.source, self.seed, self.samples, other.source, other.seed, other.samples
+        ))
+    }
+
+    /// Checks what a summary relies on in a header read from a shard file: a sample
+    /// count of at least 1, a shard `I < N`, σ within their bounds, a requirement in
+    /// 0 … 1.
+    pub fn validate(&self) -> Result<(), ToleranceError> {
+        if self.samples == 0 {
+            return Err(ToleranceError::Malformed(
+                "the header's sample count is 0 (at least 1)".into(),
+            ));
+        }
+        if let Some(s) = self.shard {
+            Shard::new(s.index, s.count)?;
+        }
+        ToleranceOptions {
+            position_m: self.position_m,
+            angle_rad: self.angle_rad,
+            samples: self.samples,
+            seed: self.seed,
+        }
+        .validate()?;
+        for p in &self.parts {
+            check_sigma(
+                "a part's position σ",
+                p.sigma_position_m,
+                MAX_POSITION_SIGMA_M,
+                "1 m",
+            )?;
+            check_sigma(
+                "a part's angle σ",
+                p.sigma_yaw_rad,
+                MAX_ANGLE_SIGMA_RAD,
+                "π rad (180°)",
+            )?;
+        }
+        let p_min = self.thresholds.pass_probability_min;
+        if !(0.0..=1.0).contains(&p_min) {
+            return Err(ToleranceError::Malformed(format!(
+                "the header's pass_probability_min {p_min} is not in 0 … 1"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Checks that `r` is a record of this run (and of this header's shard): its index
+    /// in `0..samples` (and ≡ I mod N), one offset per part within 3σ, one margin row
+    /// per target with one entry per margin, finite numbers.
+    pub fn check_record(&self, r: &SampleRecord) -> Result<(), ToleranceError> {
+        let bad = |what: String| Err(ToleranceError::Malformed(what));
+        if r.index >= self.samples {
+            return bad(format!(
+                "sample {} is beyond the run's {} samples",
+                r.index, self.samples
+            ));
+        }
+        if let Some(s) = self.shard
+            && r.index % s.count != s.index
+        {
+            return bad(format!(
+                "sample {} is not in shard {}/{} (i ≡ {} mod {})",
+                r.index, s.index, s.count, s.index, s.count
+            ));
+        }
+        if r.offsets.len() != self.parts.len() {
+            return bad(format!(
+                "sample {} has {} part offsets, the header lists {} parts",
+                r.index,
+                r.offsets.len(),
+                self.parts.len()
+            ));
+        }
+        for (p, d) in self.parts.iter().zip(&r.offsets) {
+            // The TCP's third component is a position (σ the position's); the others' a yaw.
+            let third = if p.key == "tcp" {
+                p.sigma_position_m
+            } else {
+                p.sigma_yaw_rad
+            };
+            for (x, s) in d.iter().zip([p.sigma_position_m, p.sigma_position_m, third]) {
+                if !(x.is_finite() && x.abs() <= 3.0 * s * (1.0 + 1e-9)) {
+                    return bad(format!(
+                        "sample {}: offset {x} of {} is beyond 3σ ({})",
+                        r.index,
+                        p.key,
+                        3.0 * s
+                    ));
+                }
+            }
+        }
+        if r.margins.len() != self.targets.len()
+            || r.margins.iter().any(|row| row.len() != MARGIN_KEYS.len())
+        {
+            return bad(format!(
+                "sample {} has margins for {} targets, the header lists {} targets of {} margins each",
+                r.index,
+                r.margins.len(),
+                self.targets.len(),
+                MARGIN_KEYS.len()
+            ));
+        }
+        let finite = |x: &Option<f64>| x.is_none_or(f64::is_finite);
+        if !r.margins.iter().flatten().all(finite) || !finite(&r.cycle_mean_s) {
+            return bad(format!("sample {}: a margin or cycle time is not finite", r.index));
+        }
+        if r.cycle_mean_s.is_some_and(|c| c < 0.0) {
+            return bad(format!("sample {}: a negative cycle time", r.index));
+        }
+        Ok(())
     }
 }
 
@@ -367,29 +534,23 @@ pub fn merge(
     header.shard = None;
     let mut all = Vec::new();
     for (h, recs) in shards {
-        let mut same = h.clone();
-        same.shard = None;
-        // Shards may run in different checkouts: the cell is identified by its
-        // fingerprint, not by its path.
-        same.source.clone_from(&header.source);
-        if same != header {
-            let what = if h.fingerprint != header.fingerprint {
-                "different cells"
-            } else if h.seed != header.seed {
-                "different seeds"
-            } else if h.samples != header.samples {
-                "different sample counts"
-            } else {
-                "different tolerances or sources"
-            };
-            return Err(ToleranceError::Mismatch(format!(
-                "{what} (`{}` seed {} vs `{}` seed {})",
-                header.source, header.seed, h.source, h.seed
-            )));
+        if let Some(why) = header.differs_from(&h) {
+            return Err(ToleranceError::Mismatch(why));
         }
         all.extend(recs);
     }
     summarize(&header, all)
+}
+
+/// `h` with no shard: a merged run's header takes records of every shard.
+fn header_without_shard(h: &RunHeader) -> std::borrow::Cow<'_, RunHeader> {
+    if h.shard.is_none() {
+        std::borrow::Cow::Borrowed(h)
+    } else {
+        let mut c = h.clone();
+        c.shard = None;
+        std::borrow::Cow::Owned(c)
+    }
 }
 
 /// The report from a complete set of records (any order; duplicates and gaps are errors).
@@ -397,6 +558,11 @@ pub fn summarize(
     header: &RunHeader,
     mut records: Vec<SampleRecord>,
 ) -> Result<ToleranceReport, ToleranceError> {
+    header.validate()?;
+    let whole = header_without_shard(header);
+    for r in &records {
+        whole.check_record(r)?;
+    }
     records.sort_by_key(|r| r.index);
     for (k, r) in records.iter().enumerate() {
         if r.index < k as u64 {
