@@ -1009,17 +1009,24 @@ mod mutations {
             for f in fields(name) {
                 keys.push(f.clone());
                 assert!(
-                    NEW_KEYS
-                        .iter()
-                        .any(|(t, k)| tables.contains(t) && *k == f),
+                    NEW_KEYS.iter().any(|(t, k)| tables.contains(t) && *k == f),
                     "`{name}.{f}` is not in NEW_KEYS"
                 );
             }
         }
         assert!(keys.len() >= 14, "{keys:?}");
-        for k in ["max_jerk", "max_jerk_deg_s3", "cup_diameter", "vacuum_kpa", "stall_timeout"] {
+        for k in [
+            "max_jerk",
+            "max_jerk_deg_s3",
+            "cup_diameter",
+            "vacuum_kpa",
+            "stall_timeout",
+        ] {
             assert!(raw.contains(&format!("pub {k}:")), "raw.rs lost `{k}`");
-            assert!(NEW_KEYS.iter().any(|(_, n)| *n == k), "`{k}` is not in NEW_KEYS");
+            assert!(
+                NEW_KEYS.iter().any(|(_, n)| *n == k),
+                "`{k}` is not in NEW_KEYS"
+            );
         }
     }
 

@@ -70,7 +70,14 @@ fn tolerance_sigmas_are_bounded_and_a_large_tcp_sigma_does_not_panic() {
     // the carried cube's collision cylinder had a negative height (parry's assertion).
     let o = timed(
         dir.path(),
-        &["verify", "--tolerance", "1,0", "--samples", "3", "cell.toml"],
+        &[
+            "verify",
+            "--tolerance",
+            "1,0",
+            "--samples",
+            "3",
+            "cell.toml",
+        ],
         Duration::from_secs(30),
     );
     assert!(
@@ -90,7 +97,10 @@ fn tolerance_sigmas_are_bounded_and_a_large_tcp_sigma_does_not_panic() {
             "allowed: 0 … 1 m",
         ],
     );
-    let text = format!("{}\n[tolerance.bins.red]\nangle_deg = 720\n", default_toml());
+    let text = format!(
+        "{}\n[tolerance.bins.red]\nangle_deg = 720\n",
+        default_toml()
+    );
     check_bad(
         &text,
         &["key `tolerance.bins.red.angle_deg`", "allowed: 0 … 180°"],
@@ -132,9 +142,15 @@ fn tolerance_optimize_and_view_runs_beyond_the_work_limit_are_refused_at_once() 
     let cases: Vec<(Vec<String>, &[&str])> = vec![
         // `--samples 18446744073709551615` aborted allocating the index list.
         (
-            ["verify", "--tolerance", "0.005,1", "--samples", "18446744073709551615"]
-                .map(String::from)
-                .to_vec(),
+            [
+                "verify",
+                "--tolerance",
+                "0.005,1",
+                "--samples",
+                "18446744073709551615",
+            ]
+            .map(String::from)
+            .to_vec(),
             &["--samples", "1 … 1000000000"],
         ),
         (
@@ -158,7 +174,10 @@ fn tolerance_optimize_and_view_runs_beyond_the_work_limit_are_refused_at_once() 
             &["--shard 0/2", "--max-work"],
         ),
         // `--restarts 1000000000` aborted; `--iterations 1000000` ran unbounded.
-        (opt(&["--restarts", "1000000000"]), &["--restarts", "1 … 1000"]),
+        (
+            opt(&["--restarts", "1000000000"]),
+            &["--restarts", "1 … 1000"],
+        ),
         (opt(&["--restarts", "-1"]), &["--restarts", "1 … 1000"]),
         (opt(&["--iterations", "100000"]), &["--max-work"]),
         (
@@ -169,12 +188,20 @@ fn tolerance_optimize_and_view_runs_beyond_the_work_limit_are_refused_at_once() 
             opt(&["--tolerance", "0.005,1", "--search-samples", "1000"]),
             &["--search-samples 1000", "--max-work"],
         ),
-        (opt(&["--seed", "-1", "--tolerance", "0.005,1"]), &["--seed", "0 …"]),
+        (
+            opt(&["--seed", "-1", "--tolerance", "0.005,1"]),
+            &["--seed", "0 …"],
+        ),
         // `view --workspace`: no limit at all before.
         (
-            ["view", "--workspace", "--directions", "18446744073709551615"]
-                .map(String::from)
-                .to_vec(),
+            [
+                "view",
+                "--workspace",
+                "--directions",
+                "18446744073709551615",
+            ]
+            .map(String::from)
+            .to_vec(),
             &["--directions", "1 … 100000"],
         ),
         (
@@ -210,7 +237,10 @@ fn tolerance_optimize_and_view_runs_beyond_the_work_limit_are_refused_at_once() 
     let line = "{\"bins\": {\"red\": [0.9, 0.0, 0.0]}}\n";
     std::fs::write(d.join("c.jsonl"), line.repeat(30_000)).unwrap();
     let o = fast(d, &["optimize", "cell.toml", "--evaluate", "c.jsonl"]);
-    assert_exit2(&o, &["--evaluate `c.jsonl`: 30000 candidates", "--max-work"]);
+    assert_exit2(
+        &o,
+        &["--evaluate `c.jsonl`: 30000 candidates", "--max-work"],
+    );
     assert!(stdout(&o).is_empty(), "{}", stdout(&o));
     assert!(!d.join("n.toml").exists());
 }
@@ -236,7 +266,14 @@ fn negative_values_of_the_new_options_name_the_option() {
             &["--tolerance `-0.005,1`", "non-negative"],
         ),
         (
-            &["optimize", "cell.toml", "--out", "n.toml", "--tolerance", "-1,1"],
+            &[
+                "optimize",
+                "cell.toml",
+                "--out",
+                "n.toml",
+                "--tolerance",
+                "-1,1",
+            ],
             &["--tolerance `-1,1`", "non-negative"],
         ),
         (
@@ -268,7 +305,10 @@ fn optimize_outputs_are_checked_before_the_search_and_never_overwrite_the_cell()
     };
     for (args, phrases) in [
         // Each of these ran the whole search, then wrote over the input or over itself.
-        (with(&["--out", "cell.toml"]), &["--out `cell.toml`", "is an input"][..]),
+        (
+            with(&["--out", "cell.toml"]),
+            &["--out `cell.toml`", "is an input"][..],
+        ),
         (
             with(&["--out", "./isdir/../cell.toml"]),
             &["--out", "is an input"],
@@ -287,11 +327,21 @@ fn optimize_outputs_are_checked_before_the_search_and_never_overwrite_the_cell()
             &["--out and --plot both name"],
         ),
         (with(&["--out", "isdir"]), &["--out `isdir`"]),
-        (with(&["--out", "n.toml", "--plot", "isdir"]), &["--plot `isdir`"]),
+        (
+            with(&["--out", "n.toml", "--plot", "isdir"]),
+            &["--plot `isdir`"],
+        ),
         (with(&["--out", "file/n.toml"]), &["--out `file/n.toml`"]),
         // `--plot` was silently ignored with `--evaluate`.
         (
-            vec!["optimize", "cell.toml", "--evaluate", "c.jsonl", "--plot", "p.png"],
+            vec![
+                "optimize",
+                "cell.toml",
+                "--evaluate",
+                "c.jsonl",
+                "--plot",
+                "p.png",
+            ],
             &["--plot", "--evaluate"],
         ),
     ] {
@@ -355,7 +405,10 @@ fn verify_outputs_that_collide_or_name_an_input_are_refused_before_the_work() {
             v(&["cell.toml", "--junit", "cell.toml"]),
             &["--junit `cell.toml` is an input"],
         ),
-        (v(&["cell.toml", "--html", "isdir/../file/r.html"]), &["--html"]),
+        (
+            v(&["cell.toml", "--html", "isdir/../file/r.html"]),
+            &["--html"],
+        ),
         (v(&["cell.toml", "--gltf", "isdir"]), &["--gltf `isdir`"]),
         // The tolerance run found a bad --junit only after every sample.
         (
@@ -448,11 +501,7 @@ fn merge_refuses_shards_that_do_not_fit_and_names_the_file() {
     let s1 = shard(d, "1/2", "1", "s1");
     shard(d, "1/2", "2", "seed2");
     let o = fast(d, &["merge", "s0", "s1"]);
-    assert!(
-        matches!(o.status.code(), Some(0 | 1)),
-        "{}",
-        stderr(&o)
-    );
+    assert!(matches!(o.status.code(), Some(0 | 1)), "{}", stderr(&o));
     let lines: Vec<&str> = s1.lines().collect();
     let header: serde_json::Value = serde_json::from_str(lines[0]).unwrap();
     let record: serde_json::Value = serde_json::from_str(lines[1]).unwrap();
@@ -521,7 +570,13 @@ fn merge_refuses_shards_that_do_not_fit_and_names_the_file() {
     let o = fast(d, &["merge", "s0", "s1", "s1"]);
     assert_exit2(&o, &["is in both `s1` and `s1`"]);
     let o = fast(d, &["merge", "s0", "seed2"]);
-    assert_exit2(&o, &["`s0` and `seed2` are not shards of one run", "different seeds"]);
+    assert_exit2(
+        &o,
+        &[
+            "`s0` and `seed2` are not shards of one run",
+            "different seeds",
+        ],
+    );
     let o = fast(d, &["merge", "s0", "s1", "--junit", "s1"]);
     assert_exit2(&o, &["--junit `s1` is an input"]);
     let o = fast(d, &["merge", "s0", "s1", "--junit", "isdir"]);

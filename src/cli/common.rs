@@ -223,7 +223,8 @@ pub fn check_not_an_input(opt: &str, out: &Path, inputs: &[&Path]) -> anyhow::Re
 /// `max` (the value of `flag`), before any of it is done, naming the flag that raises
 /// the limit.
 pub fn check_work(work: f64, max: u64, what: &str, unit: &str, flag: &str) -> anyhow::Result<()> {
-    if !(work <= max as f64) {
+    // NaN counts as too much.
+    if work.is_nan() || work > max as f64 {
         bail!(
             "{what} is about {work:.3e} {unit}, more than {flag} {max}; make it smaller, or raise {flag}"
         );
@@ -362,7 +363,10 @@ pub fn numbered_lines(path: &Path, what: &str) -> anyhow::Result<Vec<(usize, Str
             break;
         }
         let Ok(line) = String::from_utf8(std::mem::take(&mut buf)) else {
-            bail!("`{}` line {n}: not UTF-8 text (expected {what}: JSON lines)", path.display());
+            bail!(
+                "`{}` line {n}: not UTF-8 text (expected {what}: JSON lines)",
+                path.display()
+            );
         };
         out.push((n, line));
     }

@@ -3,7 +3,7 @@
 //! prints. Exit 0 when the requirement holds, 1 when not, 2 for shards that do not make
 //! up one whole run.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
@@ -25,7 +25,7 @@ pub struct MergeArgs {
     pub junit: Option<PathBuf>,
 }
 
-fn read_shard(path: &PathBuf) -> anyhow::Result<(RunHeader, Vec<SampleRecord>)> {
+fn read_shard(path: &Path) -> anyhow::Result<(RunHeader, Vec<SampleRecord>)> {
     let lines = numbered_lines(path, "the shard file")?;
     let mut lines = lines.into_iter();
     let (_, first) = lines
@@ -54,9 +54,9 @@ fn read_shard(path: &PathBuf) -> anyhow::Result<(RunHeader, Vec<SampleRecord>)> 
         }
         let r: SampleRecord = serde_json::from_str(&line)
             .with_context(|| format!("`{}` line {n}: not a sample record", path.display()))?;
-        header
-            .check_record(&r)
-            .with_context(|| format!("`{}` line {n}: not a record of its header", path.display()))?;
+        header.check_record(&r).with_context(|| {
+            format!("`{}` line {n}: not a record of its header", path.display())
+        })?;
         records.push(r);
     }
     Ok((header, records))
@@ -72,7 +72,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<Status> {
     let shards = args
         .files
         .iter()
-        .map(read_shard)
+        .map(|p| read_shard(p))
         .collect::<anyhow::Result<Vec<_>>>()?;
     // Name the files of a mismatch or a duplicate (the library names only samples).
     let mut seen: std::collections::HashMap<u64, usize> = std::collections::HashMap::new();

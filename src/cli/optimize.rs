@@ -13,8 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::Status;
 use super::common::{
-    TextOrJson, check_not_an_input, check_outputs, check_work, int_in, numbered_lines,
-    write_atomic,
+    TextOrJson, check_not_an_input, check_outputs, check_work, int_in, numbered_lines, write_atomic,
 };
 use super::verify::MAX_SAMPLES;
 use crate::optimize::{
@@ -400,10 +399,13 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             "a search of --restarts {} × --iterations {}{}",
             budget.restarts,
             budget.iterations,
-            problem.tolerance.as_ref().map_or(String::new(), |g| format!(
-                " with --search-samples {} and --samples {}",
-                g.search_samples, g.opts.samples
-            ))
+            problem
+                .tolerance
+                .as_ref()
+                .map_or(String::new(), |g| format!(
+                    " with --search-samples {} and --samples {}",
+                    g.search_samples, g.opts.samples
+                ))
         ),
         "static verifications",
         "--max-work",

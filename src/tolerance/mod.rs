@@ -354,7 +354,10 @@ impl RunHeader {
             } else {
                 p.sigma_yaw_rad
             };
-            for (x, s) in d.iter().zip([p.sigma_position_m, p.sigma_position_m, third]) {
+            for (x, s) in d
+                .iter()
+                .zip([p.sigma_position_m, p.sigma_position_m, third])
+            {
                 if !(x.is_finite() && x.abs() <= 3.0 * s * (1.0 + 1e-9)) {
                     return bad(format!(
                         "sample {}: offset {x} of {} is beyond 3σ ({})",
@@ -378,7 +381,10 @@ impl RunHeader {
         }
         let finite = |x: &Option<f64>| x.is_none_or(f64::is_finite);
         if !r.margins.iter().flatten().all(finite) || !finite(&r.cycle_mean_s) {
-            return bad(format!("sample {}: a margin or cycle time is not finite", r.index));
+            return bad(format!(
+                "sample {}: a margin or cycle time is not finite",
+                r.index
+            ));
         }
         if r.cycle_mean_s.is_some_and(|c| c < 0.0) {
             return bad(format!("sample {}: a negative cycle time", r.index));
