@@ -10,6 +10,7 @@ mod motion_profile;
 mod optimize;
 mod readme_reference;
 mod robust;
+mod robust_commands;
 mod schema;
 mod sim;
 mod snapshot;
