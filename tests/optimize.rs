@@ -68,7 +68,6 @@ fn optimised_bins_cut_the_cycle_and_the_simulation_follows() {
 }
 
 #[test]
-#[ignore = "regression, open: with the blends through the pick approach the optimiser picks another base pose, and in its 120 s verify simulation 1 of 27 cubes lands on the blue bin's wall top (26 mm drift while falling from a corner drop cell) and falls out: accuracy 96.3 %"]
 fn a_robot_moved_back_gets_a_base_pose_where_every_check_passes() {
     let path = repo("tests/data/optimize/robot_back.toml");
     let text = std::fs::read_to_string(&path).unwrap();

@@ -11,6 +11,10 @@ use crate::kinematics::dh_transform;
 use crate::math::{Iso3, Joints, PPose, PVec, Point3, Vector3, from_parry, to_parry, vec_to_parry};
 use crate::model::{Cell, GripperKind, PartColor};
 
+/// How long a cube the cup let go of stays out of contact with the tool (s): in
+/// 0.1 s it falls 49 mm, clear of the lip ([`World::vacuum_release`]).
+const LET_GO_S: f64 = 0.1;
+
 /// Collision group of the cubes.
 const G_CUBE: Group = Group::GROUP_1;
 /// Collision group of the static cell (floor, belt, rails, bins, base).
@@ -183,6 +187,9 @@ pub struct World {
     held_prev_vel: Option<PVec>,
     /// Vacuum: the last seal that broke under load: (time s, load N).
     seal_broke: Option<(f64, f64)>,
+    /// A cube the cup has just let go of, and when (s): its contacts with the tool
+    /// come back [`LET_GO_S`] later, once it has fallen clear of the lip.
+    letting_go: Option<(usize, f64)>,
     /// Vacuum: the largest load the seal carried (N).
     max_seal_load_n: f64,
     cup_tolerance_m: f64,
@@ -500,6 +507,7 @@ impl World {
             hold_force_n: cell.tool.gripper.vacuum_hold_force_n(),
             held_prev_vel: None,
             seal_broke: None,
+            letting_go: None,
             max_seal_load_n: 0.0,
             cup_tolerance_m: cell.tool.gripper.cup_tolerance_m,
             steps: 0,
@@ -542,6 +550,12 @@ impl World {
                 }
             }
         }
+        if let Some((c, t0)) = self.letting_go
+            && self.time_s() - t0 >= LET_GO_S
+        {
+            self.set_cube_touches_tool(c, true);
+            self.letting_go = None;
+        }
         self.pw.step_with_events(&hooks, &());
         self.steps += 1;
         self.update_seal();
@@ -571,8 +585,7 @@ impl World {
                 let load_n = self.cube_mass_kg * (a - g).length();
                 self.max_seal_load_n = self.max_seal_load_n.max(load_n);
                 if load_n > self.hold_force_n {
-                    self.pw.remove_impulse_joint(joint);
-                    self.pw.bodies[self.cubes[cube].body].wake_up(true);
+                    self.let_go(cube, joint);
                     self.hold = Hold::None;
                     self.held_prev_vel = None;
                     self.seal_broke = Some((self.time_s(), load_n));
@@ -953,6 +966,10 @@ impl World {
         if let Hold::Vacuum { joint, .. } = self.hold {
             self.pw.remove_impulse_joint(joint);
         }
+        if let Some((c, _)) = self.letting_go.take() {
+            self.set_cube_touches_tool(c, true);
+        }
+        self.set_cube_touches_tool(i, false);
         let flange = self.links[5];
         let world_from_flange = from_parry(self.pw.bodies[flange].position());
         let world_from_cube = self.world_from_cube(i);
@@ -986,10 +1003,34 @@ impl World {
         self.suction_on = false;
         self.held_prev_vel = None;
         if let Hold::Vacuum { cube, joint } = self.hold {
-            self.pw.remove_impulse_joint(joint);
-            self.pw.bodies[self.cubes[cube].body].wake_up(true);
+            self.let_go(cube, joint);
         }
         self.hold = Hold::None;
+    }
+
+    /// Whether cube `i` collides with the tool (the cup). Off while the cup holds it:
+    /// the fixed joint is the hold, and the cup–cube contact solved beside it stored a
+    /// push that, at release, kicked the cube 0.11 m/s sideways and 2.3 rad/s (measured)
+    /// and carried it 26 mm off its drop cell during the fall, onto a bin wall's top.
+    fn set_cube_touches_tool(&mut self, i: usize, on: bool) {
+        let mut filter = G_CUBE | G_STATIC | G_ARM;
+        if on {
+            filter |= G_TOOL;
+        }
+        let c = self.cubes[i].collider;
+        self.pw.colliders[c].set_collision_groups(InteractionGroups::new(
+            G_CUBE,
+            filter,
+            InteractionTestMode::And,
+        ));
+    }
+
+    /// Ends the cup's hold on `cube`: the cube falls free and meets the tool again
+    /// [`LET_GO_S`] later.
+    fn let_go(&mut self, cube: usize, joint: ImpulseJointHandle) {
+        self.pw.remove_impulse_joint(joint);
+        self.pw.bodies[self.cubes[cube].body].wake_up(true);
+        self.letting_go = Some((cube, self.time_s()));
     }
 
     /// The cube the vacuum cup holds: the simulator's truth, for the observer and the
