@@ -428,7 +428,13 @@ pub struct ToleranceSpec {
 pub struct SimParams {
     /// Physics time step (s).
     pub dt_s: f64,
-    /// Solver iterations per step.
+    /// Solver iterations per step: rapier's substeps, each re-solving the arm's
+    /// multibody, its joint servos and every contact at `dt_s / solver_iterations`.
+    ///
+    /// Default 2 (4 until session 5). Two substeps make a 300 s vacuum run cost ~0.6 of
+    /// four; the servos then track a little less stiffly (vacuum TCP tracking error rms
+    /// 7.5 mm instead of 6.4 mm, 5.9 mm with 8 substeps) and the outcomes of seeds 1–5
+    /// (both grippers) stay within one cube of four substeps'.
     pub solver_iterations: usize,
     /// Default simulated duration of a run (s).
     pub duration_s: f64,
@@ -455,7 +461,7 @@ impl Default for SimParams {
     fn default() -> Self {
         Self {
             dt_s: 1.0 / 120.0,
-            solver_iterations: 4,
+            solver_iterations: 2,
             duration_s: 300.0,
             kp_nm_rad: [40_000.0, 40_000.0, 20_000.0, 4_000.0, 4_000.0, 2_000.0],
             kd_nm_s_rad: [800.0, 800.0, 400.0, 80.0, 80.0, 40.0],

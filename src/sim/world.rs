@@ -213,6 +213,10 @@ impl World {
         let mut pw = PhysicsWorld::new();
         pw.gravity = PVec::new(0.0, 0.0, -9.81);
         pw.integration_parameters.dt = sim.dt_s;
+        // rapier's solver iterations are substeps (TGS soft): each re-assembles and
+        // factors the arm's multibody mass matrix and re-solves every contact and joint
+        // servo, so the step's cost is about proportional to them. `[sim]
+        // solver_iterations` (default 2; see [`crate::model::SimParams`]).
         pw.integration_parameters.num_solver_iterations = sim.solver_iterations;
         // Contacts between two moving bodies (cube–cube, cube–finger pad): rapier's
         // default (30 Hz, ζ = 10) is tuned for piles and, for a 0.1 kg cube squeezed
@@ -223,8 +227,14 @@ impl World {
         // The squeeze impulses (40 N) are ~40× the cube's weight: with one PGS sweep per
         // solver iteration the two opposing pad contacts and their friction did not
         // converge and the held cube crept along and around the pads (slip of 3 cm and
-        // 30° per lift measured). Four sweeps converge them.
-        pw.integration_parameters.num_internal_pgs_iterations = 4;
+        // 30° per lift measured). Four sweeps converge them. The vacuum cup squeezes
+        // nothing: two sweeps converge its joint servos and the cube piles (rapier's
+        // default is one), at 0.57 of the four sweeps' instructions per 60 s run
+        // together with the two substeps (README, "Performance").
+        pw.integration_parameters.num_internal_pgs_iterations = match gripper {
+            GripperKind::Rg2 => 4,
+            GripperKind::Vacuum => 2,
+        };
 
         // The static cell: exactly the collision model's bodies (floor, conveyor belt
         // beam, rails and legs, bin floors and walls, camera body and mount, every
