@@ -236,8 +236,8 @@ impl World {
         // converge and the held cube crept along and around the pads (slip of 3 cm and
         // 30° per lift measured). Four sweeps converge them. The vacuum cup squeezes
         // nothing: two sweeps converge its joint servos and the cube piles (rapier's
-        // default is one), at 0.57 of the four sweeps' instructions per 60 s run
-        // together with the two substeps (README, "Performance").
+        // default is one). With the two substeps, a 60 s vacuum run takes 0.61 of the
+        // instructions of four substeps and four sweeps (README, "Performance").
         pw.integration_parameters.num_internal_pgs_iterations = match gripper {
             GripperKind::Rg2 => 4,
             GripperKind::Vacuum => 2,
