@@ -24,6 +24,16 @@ const G_TOOL: Group = Group::GROUP_3;
 /// Collision group of the arm's housings and the gripper body.
 const G_ARM: Group = Group::GROUP_4;
 
+/// What a cube collides with: other cubes, the static cell, the arm and, unless the cup
+/// holds it or has just let go of it, the tool.
+fn cube_groups(touches_tool: bool) -> InteractionGroups {
+    let mut filter = G_CUBE | G_STATIC | G_ARM;
+    if touches_tool {
+        filter |= G_TOOL;
+    }
+    InteractionGroups::new(G_CUBE, filter, InteractionTestMode::And)
+}
+
 /// Mass (kg) of the tool mounted on the flange: the seed's Baxter vacuum cup on a stem,
 /// or the RG2 body (OnRobot data sheet: 0.78 kg) without its fingers.
 fn tool_mass_kg(kind: GripperKind) -> f64 {
@@ -731,11 +741,7 @@ impl World {
             .user_data(id as u128 + 1)
             .mass(self.cube_mass_kg)
             .friction(self.cube_friction)
-            .collision_groups(InteractionGroups::new(
-                G_CUBE,
-                G_CUBE | G_STATIC | G_TOOL | G_ARM,
-                InteractionTestMode::And,
-            ));
+            .collision_groups(cube_groups(true));
         let collider = self
             .pw
             .colliders
@@ -1023,16 +1029,8 @@ impl World {
     /// push that, at release, kicked the cube 0.11 m/s sideways and 2.3 rad/s (measured)
     /// and carried it 26 mm off its drop cell during the fall, onto a bin wall's top.
     fn set_cube_touches_tool(&mut self, i: usize, on: bool) {
-        let mut filter = G_CUBE | G_STATIC | G_ARM;
-        if on {
-            filter |= G_TOOL;
-        }
         let c = self.cubes[i].collider;
-        self.pw.colliders[c].set_collision_groups(InteractionGroups::new(
-            G_CUBE,
-            filter,
-            InteractionTestMode::And,
-        ));
+        self.pw.colliders[c].set_collision_groups(cube_groups(on));
     }
 
     /// Ends the cup's hold on `cube`: the cube falls free and meets the tool again
