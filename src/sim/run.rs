@@ -537,7 +537,7 @@ struct Simulation<'c> {
     frames: Vec<PickFrames>,
     detect_backoff_until_s: f64,
     drops_per_bin: std::collections::BTreeMap<String, usize>,
-    /// Per bin, the release offsets (bin frame, m) of [`drop_offset_m`]'s grid that are
+    /// Per bin, the release offsets (bin frame, m) of [`drop_offset_m`]'s pattern that are
     /// reachable and collision-free, in its visiting order ([`reachable_drop_cells`]).
     drop_cells: std::collections::BTreeMap<String, Vec<Vector3<f64>>>,
     /// The contact observer (collision model on the simulated joints).
