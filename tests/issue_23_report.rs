@@ -3,6 +3,8 @@
 //! - Per-target clearance: every target's clearance was 0.052 m, the shoulder against
 //!   the floor, a pair no configuration changes. Now each target reports its closest
 //!   pair that can change, and the constant pairs are checked once, as a layout check.
+//!   With the real geometry every target then read the upper arm's housing on the
+//!   joint-2 axis over the floor (0.050–0.052 m): the rule now goes piece by piece.
 //! - Plot labels overlapped each other and the outlines ("bin green", "the conveyor"
 //!   and "bin red" printed on top of each other). The layout (both sizes), the
 //!   pick-height section, the histogram and the report's charts are measured here for
@@ -159,6 +161,48 @@ fn issue_23_no_per_target_clearance_is_a_constant_pair() {
         "{}",
         m.message
     );
+}
+
+/// With the real geometry every target of the default cell read "upper arm ↔ the floor",
+/// 0.050–0.052 m: the upper arm's shoulder-side housing, centred on the joint-2 axis,
+/// which hardly moves with the configuration. The rule goes piece by piece: the housing
+/// is left out (checked once, under layout), the rest of the upper arm still counts, and
+/// each target names what moves near it.
+#[test]
+fn issue_23_per_target_clearance_is_not_the_housing_on_the_joint_2_axis() {
+    let ev = evaluate(&default_cell(), false).unwrap();
+    let row = |label: &str| {
+        let t = ev
+            .targets
+            .iter()
+            .find(|t| t.label == label)
+            .unwrap_or_else(|| panic!("no target {label}"));
+        (
+            t.margins.clearance_pair.clone().expect("a pair"),
+            t.margins.clearance_m.expect("a clearance"),
+        )
+    };
+    let (pick_pair, pick_m) = row("pick");
+    assert_eq!(pick_pair, "tcp tip ↔ the conveyor (belt)");
+    assert!((pick_m - 0.060).abs() < 0.005, "pick {pick_m}");
+    let (home_pair, home_m) = row("home");
+    assert!(
+        home_pair.starts_with("tcp tip ↔ the conveyor"),
+        "{home_pair}"
+    );
+    assert!((home_m - 0.172).abs() < 0.01, "home {home_m}");
+    // The drops: the upper arm's tube over the floor, 0.2 m, not its housing at 0.05 m.
+    let (drop_pair, drop_m) = row("bin 'red' drop");
+    assert_eq!(drop_pair, "upper arm ↔ the floor");
+    assert!((0.15..0.3).contains(&drop_m), "drop {drop_m}");
+    let values: Vec<f64> = ev
+        .targets
+        .iter()
+        .map(|t| t.margins.clearance_m.unwrap())
+        .collect();
+    let spread = values.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - values.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(spread > 0.1, "{values:?}");
 }
 
 /// A robot mounted so low that its shoulder clears the floor by less than the

@@ -782,6 +782,65 @@ impl CollisionModel {
         }
         best
     }
+
+    /// [`Self::min_clearance_where`] piece by piece: the smallest robot–cell clearance
+    /// at `q` (rad) among the (link, piece, body) triples `keep` accepts, with the
+    /// piece's index in the link's [`RobotLink::pieces`] (a link that is its primitive
+    /// has the one piece 0). Reports use it to leave out one piece of a link (a housing
+    /// centred on a joint's axis) while the link's other pieces still count.
+    pub fn closest_piece_where(
+        &self,
+        q: &Joints,
+        scratch: &mut Scratch,
+        keep: impl Fn(LinkId, usize, &CellBody) -> bool,
+    ) -> Option<(CellPair, usize)> {
+        self.place(q, scratch);
+        let mut best: Option<(CellPair, usize)> = None;
+        for (k, l) in scratch.links.iter().enumerate() {
+            let link = LinkId::ALL[k];
+            let n_pieces = self.links[k].pieces.len().max(1);
+            for (b, body) in self.bodies.iter().enumerate() {
+                for piece in 0..n_pieces {
+                    if !keep(link, piece, body) {
+                        continue;
+                    }
+                    if body.floor_z_m.is_none() {
+                        let bounds = &self.bounds[b];
+                        let gap_m = aabb_gap_m(&l.lo, &l.hi, &bounds.lo, &bounds.hi);
+                        if gap_m > 0.0 && best.is_some_and(|(p, _)| p.clearance_m <= gap_m) {
+                            continue;
+                        }
+                    }
+                    let c = self.piece_body(k, piece, scratch, body);
+                    if best.is_none_or(|(p, _)| c < p.clearance_m) {
+                        let pair = CellPair {
+                            link,
+                            body: b,
+                            clearance_m: c,
+                        };
+                        best = Some((pair, piece));
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Exact clearance (m) between piece `piece` of link `k`, placed in `s`, and `body`
+    /// (the link's primitive when it has no pieces).
+    fn piece_body(&self, k: usize, piece: usize, s: &Scratch, body: &CellBody) -> f64 {
+        let link = &self.links[k];
+        let Some(p) = link.pieces.get(piece) else {
+            return link_body_m(&s.links[k], &*link.shape, body, Need::Exact);
+        };
+        let one = std::slice::from_ref(p);
+        let (rot, pos) = (&s.rot[link.frame], &s.pos[link.frame]);
+        if let Some(z) = body.floor_z_m {
+            return pieces_min_z_m(one, rot, pos) - z;
+        }
+        let frame_pose = pose_to_parry_from_rt(rot, pos);
+        pieces_body_m(one, &frame_pose, rot, pos, body, Need::Exact)
+    }
 }
 
 /// Slack (m) taken off every bound a [`PathMemo`] derives, for the rounding of the

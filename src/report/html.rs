@@ -392,7 +392,7 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras, he
     );
     let _ = writeln!(
         h,
-        "<figure>{}<figcaption>Per target, the closest approach of the parts that move (m), against the threshold; the pairs no configuration changes are checked once, under layout.</figcaption></figure>",
+        "<figure>{}<figcaption>Per target, the closest approach of the parts that move (m), against the threshold; the pairs no configuration changes, or hardly (a housing on a joint's axis), are checked once, under layout.</figcaption></figure>",
         clearance_svg(r)
     );
     h.push_str("</div>\n");

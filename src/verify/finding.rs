@@ -105,7 +105,8 @@ pub enum Subject {
     Overlap(BodyKind, BodyKind),
     /// A cell body that overlaps the robot's base column.
     BaseOverlap(BodyKind),
-    /// The robot's mounting: the closest robot–cell pair no configuration changes.
+    /// The robot's mounting: the closest robot–cell pair no configuration changes (or
+    /// hardly, at home).
     RobotMounting,
     /// A target of the cycle.
     Target(TargetId),

@@ -4,7 +4,7 @@
 //! |---|---|---|
 //! | `reach_slack_m` | the shoulder → wrist-1 distance `r = |o3 − o1|` (DH frame origins; the planar 2R part of the arm) against the annulus it must lie in: `min(|a2|+|a3| − r, r − ||a2|−|a3||)`; for an unreachable target, minus the analytic IK's `Unreachable::by_m` | `reach_slack_m` |
 //! | `joint_slack_rad` (+ `joint_slack_joint`, 1-based) | `JointLimits::slack_rad`: the smallest distance of a joint to its lower or upper limit | `joint_slack_rad` |
-//! | `clearance_m` (+ `clearance_pair`) | `CollisionModel::min_clearance_where`: smallest robot–cell clearance among the pairs a configuration can change ([`pair_is_constant`] is false), named by [`pair_name`] (`wrist 2 ↔ the camera (mount)`); the constant pairs are checked once, by the layout check | `clearance_m` |
+//! | `clearance_m` (+ `clearance_pair`) | [`closest_moving_pair`]: smallest robot–cell clearance, piece by piece, among the pairs a configuration changes ([`pair_is_constant`] is false, and turning the joints that move the piece changes it by more than [`HELD_TOL_M`]), named by [`pair_name`] (`wrist 2 ↔ the camera (mount)`); the others are checked once, by the layout check | `clearance_m` |
 //! | `self_clearance_m` (+ `self_clearance_pair`) | smallest clearance between non-adjacent links | `self_clearance_m` |
 //! | `manipulability` | Yoshikawa `|det J|` of the TCP Jacobian | `manipulability_min` |
 //! | `singularity_wrist`, `singularity_elbow`, `singularity_shoulder_m` | `singularity_distances`: `|sin q5|`, `|sin q3|`, wrist-centre distance from the shoulder plane | — |
@@ -73,47 +73,99 @@ pub fn pair_is_constant(col: &CollisionModel, link: LinkId, body: &CellBody) -> 
     }
 }
 
-/// How far each joint is moved to see whether a pair's clearance depends on it (rad).
-const PROBE_RAD: f64 = 0.05;
+/// How far, at most, each joint that moves a piece is turned to see whether the piece's
+/// clearance depends on the configuration (rad, ≈ 29°); [`HELD_PROBES`] fractions of it,
+/// both ways.
+const PROBE_RAD: f64 = 0.5;
 
-/// The closest robot–cell pair at `q` whose distance the configuration changes: pairs
-/// that are constant for every configuration ([`pair_is_constant`]) are left out, and
-/// so is a pair that at `q` is held by a part no joint but the base moves (the upper
-/// arm's end on the joint-2 axis over the floor): one whose clearance stays the same,
-/// to 1e-9 m, when each joint that moves its link turns by ±[`PROBE_RAD`]. Those
-/// read the same for every target and say nothing about it. `None` for a cell with no
-/// bodies; when every pair is held that way, the closest of them.
+/// The fractions of [`PROBE_RAD`] probed.
+const HELD_PROBES: [f64; 4] = [0.25, 0.5, 0.75, 1.0];
+
+/// A piece–body clearance that no probe changes by more than this (m) hardly moves with
+/// the configuration. The UR housings centred on joint 2's axis are round underneath to
+/// 3.4 mm (their hulls' facets) while the upper arm is within about 65° of vertical, so
+/// over the floor they read the same at every target. A piece that does move changes by
+/// at least `ρ (1 − cos PROBE_RAD)` = 0.12 ρ, even at the bottom of its swing (its lowest
+/// point right under the joint's axis, ρ from it): more than this unless ρ < 41 mm.
+pub const HELD_TOL_M: f64 = 5e-3;
+
+/// The closest robot–cell pairs at a configuration, split by whether it moves them.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct SplitPairs {
+    /// The closest pair, piece by piece, that the configuration changes.
+    pub moving: Option<CellPair>,
+    /// The closest pair held by a piece the configuration hardly changes (see
+    /// [`closest_moving_pair`]), when it is closer than `moving`.
+    pub held: Option<CellPair>,
+}
+
+/// The closest robot–cell pair at `q` whose distance the configuration changes, piece by
+/// piece. Left out are the pairs constant for every configuration ([`pair_is_constant`])
+/// and a piece–body pair that at `q` hardly changes: turning any joint that moves the
+/// piece by up to ±[`PROBE_RAD`] changes its clearance by at most [`HELD_TOL_M`] (the
+/// upper arm's shoulder-side housing, centred on the joint-2 axis, over the floor; the
+/// rest of the upper arm still counts). Those read the same for every target and say
+/// nothing about it; the layout check reports them once. `None` for a cell with no
+/// bodies; when every pair is held, the closest of them.
 pub fn closest_moving_pair(
     col: &CollisionModel,
     q: &Joints,
     scratch: &mut Scratch,
 ) -> Option<CellPair> {
+    let s = split_pairs(col, q, scratch);
+    s.moving.or(s.held)
+}
+
+/// [`closest_moving_pair`], with the closest held pair beside it.
+pub(crate) fn split_pairs(col: &CollisionModel, q: &Joints, scratch: &mut Scratch) -> SplitPairs {
     let bodies = col.bodies();
-    let mut held: Vec<CellPair> = Vec::new();
+    let mut held: Vec<(CellPair, usize)> = Vec::new();
     loop {
-        let found = col.min_clearance_where(q, scratch, |l, b| {
+        let found = col.closest_piece_where(q, scratch, |l, piece, b| {
             !pair_is_constant(col, l, b)
                 && !held
                     .iter()
-                    .any(|h| h.link == l && std::ptr::eq(b, &bodies[h.body]))
+                    .any(|(h, k)| h.link == l && *k == piece && std::ptr::eq(b, &bodies[h.body]))
         });
-        let Some(p) = found else {
-            return held.first().copied();
+        let Some((p, piece)) = found else {
+            return SplitPairs {
+                moving: None,
+                held: held.first().map(|h| h.0),
+            };
         };
-        let only = |l: LinkId, b: &CellBody| l == p.link && std::ptr::eq(b, &bodies[p.body]);
-        let moves = (0..p.link.frame()).any(|j| {
-            [-PROBE_RAD, PROBE_RAD].iter().any(|d| {
-                let mut q2 = *q;
-                q2[j] += d;
-                col.min_clearance_where(&q2, scratch, only)
-                    .is_some_and(|c| (c.clearance_m - p.clearance_m).abs() > 1e-9)
-            })
-        });
-        if moves {
-            return Some(p);
+        if !is_held(col, q, scratch, &p, piece) {
+            return SplitPairs {
+                moving: Some(p),
+                held: held.first().map(|h| h.0),
+            };
         }
-        held.push(p);
+        held.push((p, piece));
     }
+}
+
+/// Whether piece `piece` of `pair.link` against `pair.body`, `pair.clearance_m` apart
+/// at `q`, hardly changes: no joint that moves the piece, turned by any of the probes
+/// up to ±[`PROBE_RAD`], changes that clearance by more than [`HELD_TOL_M`].
+fn is_held(
+    col: &CollisionModel,
+    q: &Joints,
+    scratch: &mut Scratch,
+    pair: &CellPair,
+    piece: usize,
+) -> bool {
+    let body = &col.bodies()[pair.body];
+    let only =
+        |l: LinkId, k: usize, b: &CellBody| l == pair.link && k == piece && std::ptr::eq(b, body);
+    !(0..pair.link.frame()).any(|j| {
+        HELD_PROBES.iter().any(|f| {
+            [-1.0, 1.0].iter().any(|sign| {
+                let mut q2 = *q;
+                q2[j] += sign * f * PROBE_RAD;
+                col.closest_piece_where(&q2, scratch, only)
+                    .is_some_and(|(c, _)| (c.clearance_m - pair.clearance_m).abs() > HELD_TOL_M)
+            })
+        })
+    })
 }
 
 /// Whether the base column stands on `body` (see [`pair_is_constant`]).
@@ -472,5 +524,129 @@ mod tests {
             )
         );
         assert!(Margins::default().violations(&t).is_empty());
+    }
+
+    /// The upper arm's shoulder-side housing is centred on joint 2's axis. Over the floor
+    /// at home no probe of joints 1 and 2 changes its clearance by more than
+    /// `HELD_TOL_M`, so it is held (the layout check reports it) and the closest moving
+    /// pair is the tip over the conveyor. It is no constant pair: a full turn of joint 2
+    /// brings the tube's end under the axis. Decided from the hulls for every preset.
+    #[test]
+    fn the_housing_on_the_joint_2_axis_is_held_not_constant() {
+        use crate::model::{RobotModel, RobotPreset};
+        for preset in [
+            RobotPreset::Ur3,
+            RobotPreset::Ur5,
+            RobotPreset::Ur10,
+            RobotPreset::Ur10e,
+        ] {
+            let mut cell = crate::spec::default_cell();
+            let world_from_base = cell.robot.world_from_base;
+            cell.robot = RobotModel::from_preset(preset);
+            cell.robot.world_from_base = world_from_base;
+            let col = CollisionModel::new(&cell).unwrap();
+            let mut s = Scratch::default();
+            let home = cell.targets.home;
+            let split = split_pairs(&col, &home, &mut s);
+            let held = split
+                .held
+                .unwrap_or_else(|| panic!("{preset:?}: {split:?}"));
+            let floor = &col.bodies()[held.body];
+            assert_eq!(held.link, LinkId::UpperArm, "{preset:?}");
+            assert_eq!(floor.kind, BodyKind::Floor, "{preset:?}");
+            assert!(!pair_is_constant(&col, held.link, floor), "{preset:?}");
+            let moving = split.moving.expect("a moving pair");
+            assert!(
+                moving.clearance_m > held.clearance_m + 0.05,
+                "{preset:?}: {moving:?} {held:?}"
+            );
+            // Piece 0 of the upper arm is the housing.
+            let housing_m = |q: &Joints, s: &mut Scratch| {
+                col.closest_piece_where(q, s, |l, k, b| {
+                    l == LinkId::UpperArm && k == 0 && std::ptr::eq(b, floor)
+                })
+                .unwrap()
+                .0
+                .clearance_m
+            };
+            assert_eq!(housing_m(&home, &mut s), held.clearance_m, "{preset:?}");
+            let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+            for i in 0..360 {
+                let mut q = home;
+                q[1] += f64::from(i).to_radians();
+                let c = housing_m(&q, &mut s);
+                (lo, hi) = (lo.min(c), hi.max(c));
+                if i <= 28 || i >= 332 {
+                    assert!(
+                        (c - held.clearance_m).abs() <= HELD_TOL_M,
+                        "{preset:?}: {i}°: {c} vs {}",
+                        held.clearance_m
+                    );
+                }
+            }
+            assert!(hi - lo > 0.03, "{preset:?}: {lo}..{hi}");
+        }
+    }
+
+    /// A piece that swings is never held: the tube of the upper arm, at the bottom of
+    /// its swing over the floor (its lowest point straight under the joint-2 axis, where
+    /// the clearance is stationary), still changes by more than `HELD_TOL_M` within the
+    /// probes.
+    #[test]
+    fn a_swinging_piece_is_never_held() {
+        let cell = crate::spec::default_cell();
+        let col = CollisionModel::new(&cell).unwrap();
+        let mut s = Scratch::default();
+        let home = cell.targets.home;
+        let floor = col
+            .bodies()
+            .iter()
+            .find(|b| b.kind == BodyKind::Floor)
+            .unwrap();
+        let tube_m = |q: &Joints, s: &mut Scratch| {
+            col.closest_piece_where(q, s, |l, k, b| {
+                l == LinkId::UpperArm && k == 1 && std::ptr::eq(b, floor)
+            })
+            .unwrap()
+            .0
+            .clearance_m
+        };
+        // The joint-2 angle where the tube is lowest (the bottom of its swing).
+        let bottom = (0..3600)
+            .map(|i| {
+                let mut q = home;
+                q[1] = f64::from(i).to_radians() / 10.0;
+                (tube_m(&q, &mut s), q)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+            .unwrap()
+            .1;
+        let c0 = tube_m(&bottom, &mut s);
+        let mut q = bottom;
+        q[1] += PROBE_RAD;
+        assert!(tube_m(&q, &mut s) - c0 > HELD_TOL_M);
+        let floor_index = col
+            .bodies()
+            .iter()
+            .position(|b| std::ptr::eq(b, floor))
+            .unwrap();
+        let tube = CellPair {
+            link: LinkId::UpperArm,
+            body: floor_index,
+            clearance_m: c0,
+        };
+        assert!(!is_held(&col, &bottom, &mut s, &tube, 1));
+        // The housing at home, for contrast.
+        let housing = CellPair {
+            clearance_m: col
+                .closest_piece_where(&home, &mut s, |l, k, b| {
+                    l == LinkId::UpperArm && k == 0 && std::ptr::eq(b, floor)
+                })
+                .unwrap()
+                .0
+                .clearance_m,
+            ..tube
+        };
+        assert!(is_held(&col, &home, &mut s, &housing, 0));
     }
 }

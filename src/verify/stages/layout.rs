@@ -3,8 +3,10 @@
 //!
 //! The robot's mounting: the robot–cell pairs no configuration changes
 //! ([`super::super::margins::pair_is_constant`]: the base column against anything, the
-//! shoulder against the floor or the plate the base stands on) are checked here, once,
-//! against the clearance threshold, and left out of every target's clearance. The base
+//! shoulder against the floor or the plate the base stands on), and the pieces the
+//! configuration hardly moves at home (the upper arm's housing on the joint-2 axis over
+//! the floor: [`super::super::margins::HELD_TOL_M`]), are checked here, once, against
+//! the clearance threshold, and left out of every target's clearance. The base
 //! column against the floor or plate it stands on is by design and not checked.
 //!
 //! Checked pairs: every bin against every other fixture (conveyor, other bins, camera
@@ -185,34 +187,60 @@ pub fn check_layout(cell: &Cell, col: &CollisionModel) -> Vec<Finding> {
     out
 }
 
-/// The closest robot–cell pair whose distance no configuration changes, against the
-/// clearance threshold: one finding, or none for a cell with no such pair.
+/// The closest robot–cell pair whose distance no configuration changes, or hardly
+/// changes at home (a piece that is left out of the targets' clearance:
+/// [`super::super::margins::HELD_TOL_M`]), against the clearance threshold: one
+/// finding, or none for a cell with no such pair.
 fn mounting_finding(cell: &Cell, col: &CollisionModel) -> Option<Finding> {
-    let seat = |b: &crate::collision::CellBody| {
-        b.kind == BodyKind::Floor || super::super::margins::is_seat(col, b)
+    use super::super::margins::{HELD_TOL_M, is_seat, pair_is_constant, pair_name, split_pairs};
+    let seat = |b: &crate::collision::CellBody| b.kind == BodyKind::Floor || is_seat(col, b);
+    let home = &cell.targets.home;
+    let mut scratch = Scratch::default();
+    let constant = col.min_clearance_where(home, &mut scratch, |l, b| {
+        pair_is_constant(col, l, b) && !(l == LinkId::Base && seat(b))
+    });
+    let held = split_pairs(col, home, &mut scratch).held;
+    let (p, is_held) = match (constant, held) {
+        (Some(c), Some(h)) if h.clearance_m < c.clearance_m => (h, true),
+        (Some(c), _) => (c, false),
+        (None, Some(h)) => (h, true),
+        (None, None) => return None,
     };
-    let p = col.min_clearance_where(&cell.targets.home, &mut Scratch::default(), |l, b| {
-        super::super::margins::pair_is_constant(col, l, b) && !(l == LinkId::Base && seat(b))
-    })?;
     let need_m = cell.thresholds.clearance_m;
-    let name = super::super::margins::pair_name(col, &p);
+    let name = pair_name(col, &p);
+    let tol_mm = 1e3 * HELD_TOL_M;
     let f = if p.clearance_m >= need_m {
+        let what = if is_held {
+            format!(
+                "the closest pair the configuration hardly changes (within {tol_mm:.0} mm) is {name}, {:.3} m at home",
+                p.clearance_m
+            )
+        } else {
+            format!(
+                "the closest pair no configuration changes is {name}, {:.3} m",
+                p.clearance_m
+            )
+        };
         Finding::new(
             CheckKind::Layout,
             Subject::RobotMounting,
             Outcome::Pass,
             format!(
-                "robot mounting: the closest pair no configuration changes is {name}, {:.3} m ≥ {need_m:.3} m (checked once, left out of the targets' clearance)",
-                p.clearance_m
+                "robot mounting: {what} ≥ {need_m:.3} m (checked once, left out of the targets' clearance)"
             ),
         )
     } else {
+        let how = if is_held {
+            format!("at home (a piece the configuration hardly moves: within {tol_mm:.0} mm)")
+        } else {
+            "in every configuration".into()
+        };
         Finding::new(
             CheckKind::Layout,
             Subject::RobotMounting,
             Outcome::Fail,
             format!(
-                "robot mounting: {name} is {:.3} m apart in every configuration, < {need_m:.3} m required",
+                "robot mounting: {name} is {:.3} m apart {how}, < {need_m:.3} m required",
                 p.clearance_m
             ),
         )
