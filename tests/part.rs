@@ -111,3 +111,57 @@ fn issue_20_a_trajectory_over_a_joints_rated_torque_names_joint_torque_move_and_
     let out = check("torque_within.toml");
     assert!(fail_lines(&out).is_empty(), "{out}");
 }
+
+/// The moves that carry the part, from a report: every `move … carrying the part` line.
+fn carrying_moves(out: &str) -> Vec<&str> {
+    out.lines()
+        .filter(|l| l.contains("move ") && l.contains("carrying the part"))
+        .collect()
+}
+
+#[test]
+fn issue_20_raised_rails_send_the_carried_cube_around_the_conveyor_or_fail_naming_the_rail() {
+    let out = check("rail.toml");
+    assert!(fail_lines(&out).is_empty(), "{out}");
+    // The lift and the three transfers carry the part; the transfers go around the
+    // conveyor, which the bare tool would have cleared on the straight move.
+    let carried = carrying_moves(&out);
+    assert_eq!(carried.len(), 4, "{out}");
+    for bin in ["red", "green", "blue"] {
+        let line = carried
+            .iter()
+            .find(|l| l.contains(&format!("pick/approach -> bin:{bin}/drop")))
+            .unwrap_or_else(|| panic!("no carried transfer to {bin} in\n{out}"));
+        assert!(line.contains("planned around the conveyor"), "{line}");
+    }
+    let out = check("rail_no_detour.toml");
+    let fails = fail_lines(&out);
+    let transfers: Vec<_> = fails
+        .iter()
+        .filter(|l| {
+            l.contains("carrying the part") && l.contains("the carried part hits the conveyor")
+        })
+        .collect();
+    assert_eq!(transfers.len(), 3, "{out}");
+}
+
+#[test]
+fn issue_20_a_deep_tote_takes_the_carried_cube_over_its_rim_or_fails_naming_the_rim() {
+    let out = check("tote.toml");
+    assert!(fail_lines(&out).is_empty(), "{out}");
+    assert!(
+        out.contains("bin 'red': at the drop pose the hanging part is 590 mm above the floor (10 mm inside the walls)"),
+        "{out}"
+    );
+    let out = check("tote_no_detour.toml");
+    let fails = fail_lines(&out);
+    assert!(
+        fails.iter().any(
+            |l| l.contains("move pick/approach -> bin:red/drop: carrying the part")
+                && l.contains("tcp tip with the carried part hits bin 'red'")
+        ),
+        "{out}"
+    );
+    // Every failure is the red tote in the way (the blue moves pass over it too).
+    assert!(fails.iter().all(|l| l.contains("red")), "{out}");
+}

@@ -11,7 +11,9 @@ const PASSING: &[&str] = &[
     "motion/guard_wall.toml",
     "motion/robot_on_plate.toml",
     "part/heavy_block_big_cup.toml",
+    "part/rail.toml",
     "part/small_cube_small_cup.toml",
+    "part/tote.toml",
 ];
 
 /// Cells that pass the static checks while their simulation does not (it drops cubes):
@@ -30,8 +32,10 @@ const NOT_PASSING: &[&str] = &[
     "optimize/robot_back.toml",
     "part/heavy_block.toml",
     "part/over_payload.toml",
+    "part/rail_no_detour.toml",
     "part/small_cube.toml",
     "part/torque_over.toml",
+    "part/tote_no_detour.toml",
     "part/tray_low_drop.toml",
     "tolerance/failing.toml",
     "verify/bin_on_conveyor.toml",

@@ -15,7 +15,9 @@ use super::narrow::{
     pieces_min_z_m, solids_m,
 };
 use super::report::{CellPair, CollisionReport, LinkPair};
-use super::robot_links::{LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links};
+use super::robot_links::{
+    CarriedPart, LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links,
+};
 
 /// Bodies farther than a link's reach plus this (m) are never tested against it by the
 /// boolean queries; margins larger than this fall back to testing every body.
@@ -106,11 +108,11 @@ impl CollisionModel {
         Self::from_parts(&cell.robot, links, cell_bodies(cell)?)
     }
 
-    /// The model of a cell whose tool carries a part of `length_m` × `radius_m`
-    /// beyond the TCP ([`super::robot_links_carrying`]): for the moves that carry it.
-    pub fn carrying(cell: &Cell, length_m: f64, radius_m: f64) -> Result<Self, CollisionError> {
-        let links = super::robot_links_carrying(&cell.robot, &cell.tool, length_m, radius_m)?;
-        Self::from_parts(&cell.robot, links, cell_bodies(cell)?)
+    /// This model with the tool carrying `part` ([`super::robot_links_carrying`]): for
+    /// the moves that carry it. The cell's bodies are shared.
+    pub fn carrying(&self, cell: &Cell, part: &CarriedPart) -> Result<Self, CollisionError> {
+        let links = super::robot_links_carrying(&cell.robot, &cell.tool, part)?;
+        Self::from_parts(&cell.robot, links, self.bodies.clone())
     }
 
     /// Builds the model of the robot alone: the cell's robot and tool, and its floor
@@ -377,6 +379,12 @@ impl CollisionModel {
     /// A one-line description of a robot–cell pair: "forearm hits bin 'red'
     /// (bin:red/wall+x), clearance −0.012 m".
     pub fn describe(&self, pair: &CellPair) -> String {
+        self.describe_as(pair, pair.link.name())
+    }
+
+    /// [`CollisionModel::describe`] with the link named `link` (the tool tip holding
+    /// a part is named for both).
+    pub fn describe_as(&self, pair: &CellPair, link: &str) -> String {
         let body = &self.bodies[pair.body];
         let verb = if pair.clearance_m <= 0.0 {
             "hits"
@@ -384,8 +392,8 @@ impl CollisionModel {
             "is clear of"
         };
         format!(
-            "{} {verb} {} ({}), clearance {:.4} m",
-            pair.link, body.kind, body.id, pair.clearance_m
+            "{link} {verb} {} ({}), clearance {:.4} m",
+            body.kind, body.id, pair.clearance_m
         )
     }
 

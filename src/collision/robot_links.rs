@@ -76,7 +76,7 @@ use parry3d_f64::shape::SharedShape;
 use crate::math::{
     Iso3, Point3, Translation3, UnitQuaternion, Vector3, point_to_parry, vec_to_parry,
 };
-use crate::model::{Gripper, GripperKind, LinkShapes, RobotModel, Tool};
+use crate::model::{Cell, Gripper, GripperKind, LinkShapes, RobotModel, Tool};
 
 use super::CollisionError;
 use super::error::positive;
@@ -419,7 +419,7 @@ pub fn robot_links(
         LinkShapes::Published => published_links(model, links)?,
     };
     links[LinkId::Gripper.index()] = gripper_body(r_grip, l_grip)?;
-    links[LinkId::Tip.index()] = tool_tip(tool, &[])?;
+    links[LinkId::Tip.index()] = tool_tip(tool, None)?;
     Ok(links)
 }
 
@@ -482,8 +482,9 @@ fn piece(what: &str, vertices_m: Vec<Vector3<f64>>) -> Result<LinkPiece, Collisi
 
 /// The tool beyond its body cylinder, in the flange frame, as the simulation builds it
 /// (`sim::world`): the vacuum cup (lip included) on a stem from the body, or the RG2's
-/// two finger pads at the full opening; plus `extra` pieces (a carried part).
-fn tool_tip(tool: &Tool, extra: &[Vec<Vector3<f64>>]) -> Result<RobotLink, CollisionError> {
+/// two finger pads, at the full opening or closed on the `carried` part, which is then
+/// one more piece ([`CarriedPart`]).
+fn tool_tip(tool: &Tool, carried: Option<&CarriedPart>) -> Result<RobotLink, CollisionError> {
     let g = &tool.gripper;
     let flange_from_tcp = &tool.flange_from_tcp;
     let tcp_z = flange_from_tcp.translation.vector.z;
@@ -510,7 +511,7 @@ fn tool_tip(tool: &Tool, extra: &[Vec<Vector3<f64>>]) -> Result<RobotLink, Colli
             }
         }
         GripperKind::Rg2 => {
-            let open_m = 0.5 * g.stroke_m;
+            let open_m = carried.map_or(0.5 * g.stroke_m, |p| 0.5 * p.side_m);
             let (t, w, l) = (
                 Gripper::FINGER_THICKNESS_M,
                 Gripper::FINGER_WIDTH_M,
@@ -529,8 +530,11 @@ fn tool_tip(tool: &Tool, extra: &[Vec<Vector3<f64>>]) -> Result<RobotLink, Colli
             }
         }
     }
-    for e in extra {
-        pieces.push(piece("tool/carried part", e.clone())?);
+    if let Some(part) = carried {
+        pieces.push(piece(
+            "tool/carried part",
+            part.vertices_m(flange_from_tcp)?,
+        )?);
     }
     Ok(pieces_link(LinkId::Tip, pieces))
 }
@@ -684,31 +688,87 @@ pub(crate) fn bounding_capsule(points: &[Vector3<f64>]) -> (Vector3<f64>, Vector
     (centre + u * a, centre + u * b, radius_m)
 }
 
-/// The links of [`robot_links`] with a carried part: the tool tip gains a prism around
-/// the cylinder on the flange axis from the gripper body's end (or the TCP, if nearer)
-/// to `length_m` beyond the TCP, of radius `radius_m` plus the TCP's distance from the
-/// flange axis (so it covers the part wherever the TCP sits) and at least the tip's
-/// radius. A cube of side `s` held at its top face's centre, at any yaw, lies within
-/// `length_m = s`, `radius_m = s/√2`.
+/// A part held by the tool, a cube in the TCP frame: what the moves that carry it are
+/// certified with ([`robot_links_carrying`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CarriedPart {
+    /// The cube's side (m).
+    pub side_m: f64,
+    /// How far the TCP sits below the part's top face along the tool axis (m):
+    /// [`GripperKind::tcp_below_top_m`].
+    pub tcp_below_top_m: f64,
+    /// The part's yaw about the tool axis is not known: the vacuum cup holds a cube at
+    /// the yaw it had on the belt, so the piece is the prism around it at every yaw
+    /// (radius `side/√2`). Otherwise its faces are square to the TCP's x and y, as the
+    /// RG2 holds a cube squared between its fingers.
+    pub any_yaw: bool,
+    /// The slab of the part's bottom left out (m): 0, except on the lift off the belt,
+    /// where the part starts resting on it.
+    pub bottom_trim_m: f64,
+}
+
+impl CarriedPart {
+    /// The cell's cube as its gripper holds it.
+    pub fn of_cell(cell: &Cell) -> Self {
+        let kind = cell.tool.gripper.kind;
+        let side_m = cell.producer.cube_size_m;
+        Self {
+            side_m,
+            tcp_below_top_m: kind.tcp_below_top_m(side_m),
+            any_yaw: kind == GripperKind::Vacuum,
+            bottom_trim_m: 0.0,
+        }
+    }
+
+    /// The same part without the bottom `trim_m` of it.
+    pub fn trimmed(self, trim_m: f64) -> Self {
+        Self {
+            bottom_trim_m: trim_m,
+            ..self
+        }
+    }
+
+    /// Where its bottom face is below the TCP, along the tool axis (m).
+    pub fn bottom_below_tcp_m(&self) -> f64 {
+        self.side_m - self.tcp_below_top_m - self.bottom_trim_m
+    }
+
+    /// The piece's vertices in the flange frame.
+    fn vertices_m(&self, flange_from_tcp: &Iso3) -> Result<Vec<Vector3<f64>>, CollisionError> {
+        let half = 0.5 * positive("carried part", "side", self.side_m)?;
+        let top_m = -self.tcp_below_top_m;
+        let bottom_m = self.bottom_below_tcp_m();
+        positive(
+            "carried part",
+            "height left after the trim",
+            bottom_m - top_m,
+        )?;
+        Ok(if self.any_yaw {
+            prism(
+                flange_from_tcp,
+                half * std::f64::consts::SQRT_2,
+                top_m,
+                bottom_m,
+            )
+        } else {
+            boxed(
+                flange_from_tcp,
+                Vector3::new(-half, -half, top_m),
+                Vector3::new(half, half, bottom_m),
+            )
+        })
+    }
+}
+
+/// The links of [`robot_links`] with a carried part: the tool tip gains the part as one
+/// more piece, and the RG2's pads close on it.
 pub fn robot_links_carrying(
     model: &RobotModel,
     tool: &Tool,
-    length_m: f64,
-    radius_m: f64,
+    part: &CarriedPart,
 ) -> Result<[RobotLink; N_LINKS], CollisionError> {
     let mut links = robot_links(model, tool)?;
-    positive("carried part", "length", length_m)?;
-    positive("carried part", "radius", radius_m)?;
-    let tcp = tool.flange_from_tcp.translation.vector;
-    let l_grip = tool.gripper.body_length_m;
-    let z0_m = l_grip.min(tcp.z.max(0.0));
-    let z1_m = tcp.z + length_m;
-    // A TCP more than the part's length behind the flange face (a displaced tool in a
-    // tolerance sample) would give a part of negative height.
-    positive("carried part", "extent beyond the flange face", z1_m - z0_m)?;
-    let r = (radius_m + tcp.x.hypot(tcp.y)).max(TIP_RADIUS_M);
-    let part = prism(&Iso3::identity(), r, z0_m, z1_m);
-    links[LinkId::Tip.index()] = tool_tip(tool, &[part])?;
+    links[LinkId::Tip.index()] = tool_tip(tool, Some(part))?;
     Ok(links)
 }
 

@@ -58,6 +58,16 @@ pub enum GripperKind {
 }
 
 impl GripperKind {
+    /// Where the TCP sits below the part's top face at the grasp, along the tool axis
+    /// (m): the vacuum cup on the face (0); the RG2's fingertips 2 cm above the part's
+    /// bottom, so the pads cover its sides (`side − 0.02`).
+    pub fn tcp_below_top_m(self, side_m: f64) -> f64 {
+        match self {
+            Self::Vacuum => 0.0,
+            Self::Rg2 => (side_m - 0.02).max(0.0),
+        }
+    }
+
     /// The cell-file name.
     pub fn name(self) -> &'static str {
         match self {
@@ -661,11 +671,28 @@ impl Cell {
         self.bins.iter().find(|b| b.color == color)
     }
 
-    /// The nominal pick pose, `world_from_tcp`: TCP on the top face of a cube resting at
-    /// the stop point, tool pointing down.
+    /// The centre of the top face of a cube resting at the stop point.
+    pub fn cube_top_world(&self) -> Point3<f64> {
+        self.conveyor.stop_point_world() + Vector3::z() * self.producer.cube_size_m
+    }
+
+    /// The nominal pick pose, `world_from_tcp`, tool pointing down: the TCP where the
+    /// gripper holds a cube resting at the stop point (the vacuum cup on its top face,
+    /// the RG2's fingertips 2 cm above the belt: [`GripperKind::tcp_below_top_m`]).
     pub fn pick_pose_world(&self) -> Iso3 {
-        let p = self.conveyor.stop_point_world() + Vector3::z() * self.producer.cube_size_m;
+        let s = self.producer.cube_size_m;
+        let p = self.cube_top_world() - Vector3::z() * self.tool.gripper.kind.tcp_below_top_m(s);
         Iso3::from_parts(p.coords.into(), self.targets.world_from_tcp_down)
+    }
+
+    /// The pick approach, `world_from_tcp`: the pick pose `targets.approach_height`
+    /// higher, so the part is lifted by that much whichever gripper holds it.
+    pub fn pick_approach_pose_world(&self) -> Iso3 {
+        let pick = self.pick_pose_world();
+        Iso3::from_parts(
+            (pick.translation.vector + Vector3::z() * self.targets.approach_height_m).into(),
+            pick.rotation,
+        )
     }
 
     /// The drop pose of a bin, `world_from_tcp`, tool pointing down.

@@ -8,9 +8,8 @@
 //! within every joint's speed, acceleration and jerk limit) and certifies that timed
 //! trajectory itself ([`certify_timed`](super::path::certify_timed): samples in time,
 //! the lever-arm step bound, the cell's clearances). The carrying blend (pick → drop)
-//! is certified with the carried cube on the tool ([`CollisionModel::carrying`]: a
-//! cylinder of the cube's side beyond the TCP and its half-diagonal in radius, less
-//! the bottom [`carried_bottom_m`] it rests on the belt with at the pick). The overlap
+//! is certified with the part on the tool, as the lift and the transfer are
+//! ([`super::carry`]). The overlap
 //! is at most [`PICK_SIDE_OVERLAP`] of the vertical pick move, so the arm moves sideways
 //! only
 //! once the part (lift) or the cup (descent) is at least half the approach height
@@ -20,9 +19,10 @@
 //! built for the vacuum gripper only: the RG2 stops above the pick to turn to the
 //! cube's yaw and waits there for its fingers to settle before the transfer.
 
-use crate::collision::{CollisionModel, Scratch};
+use crate::collision::Scratch;
 use crate::model::MotionProfile;
 
+use super::carry::Load;
 use super::id::{BlendId, TargetId};
 use super::ik::CellIk;
 use super::moves::{CycleMove, MoveMethod, Timing};
@@ -72,12 +72,6 @@ impl CycleBlend {
     }
 }
 
-/// The bottom of the carried cube left out of its collision shape (m): what a check at
-/// the pick needs below it, `max(clearance, step/2)`, plus 2 mm.
-pub fn carried_bottom_m(t: &crate::model::Thresholds) -> f64 {
-    t.clearance_m.max(0.5 * t.path_check_step_m) + 0.002
-}
-
 /// The blends through the pick approach of a vacuum cycle (module docs).
 pub(super) fn blends(
     ik: &CellIk,
@@ -90,18 +84,8 @@ pub(super) fn blends(
     if timing.kind != MotionProfile::TimeOptimal {
         return Vec::new();
     }
-    // The carried cube: its side beyond the TCP, less the bottom that rests on the
-    // belt at the pick (the clearance the pick must keep, plus 2 mm for rounding: else
-    // the pick itself could never pass), and its face's half-diagonal in radius (any
-    // yaw).
-    let s_m = cell.producer.cube_size_m;
-    let carry = CollisionModel::carrying(
-        cell,
-        (s_m - carried_bottom_m(t)).max(1e-3),
-        s_m * std::f64::consts::FRAC_1_SQRT_2,
-    )
-    .ok();
-    let carry_lever = carry.as_ref().map(lever_arms_m);
+    let carry = ik.carry();
+    let bare_lever_m = lever_arms_m(ik.col());
     let find = |from: &TargetId, to: &TargetId| {
         moves
             .iter()
@@ -121,10 +105,9 @@ pub(super) fn blends(
             let (Some(m1), Some(m2)) = (first, second) else {
                 continue;
             };
-            let (col, lever) = match (carrying, &carry, &carry_lever) {
-                (true, Some(c), Some(l)) => (c, l),
-                (true, _, _) => continue,
-                (false, _, _) => (ik.col(), &lever_arms_m(ik.col())),
+            let (col, lever) = match carry.model(Load::of(&m1.from, &m2.to)) {
+                Some(g) => g,
+                None => (ik.col(), &bare_lever_m),
             };
             let w = [
                 m1.trajectory.start(),
@@ -154,6 +137,11 @@ pub(super) fn blends(
                     t.path_check_step_m,
                     scratch,
                 );
+                let cert = if carrying {
+                    carry.certify_lift(cell, timing, &tr, cert, scratch)
+                } else {
+                    cert
+                };
                 if cert.passes() {
                     out.push(CycleBlend {
                         from: m1.from.clone(),

@@ -73,7 +73,7 @@ impl CycleTargets {
         let h = cell.targets.approach_height_m;
         Self {
             home: cell.targets.home,
-            pick_approach: lifted(cell.pick_pose_world(), h),
+            pick_approach: cell.pick_approach_pose_world(),
             pick: cell.pick_pose_world(),
             bins: cell
                 .bins

@@ -28,12 +28,13 @@
 //!
 //! The blends through the pick approach are built by [`super::blend`].
 
-use crate::collision::Scratch;
+use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::Branch;
 use crate::math::Joints;
 use crate::model::GripperKind;
 
 use super::blend::{CycleBlend, PICK_SIDE_OVERLAP, blends};
+use super::carry::Load;
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::id::{MoveId, TargetId};
 use super::ik::CellIk;
@@ -121,15 +122,32 @@ impl CyclePlan {
             &mut clear,
             scratch,
         );
+        let carry = ik.carry();
         let mut moves: Vec<CycleMove> = Vec::new();
         for (k, (id, a, b)) in configs.moves(cell).into_iter().enumerate() {
-            // The reverse of a move already planned: the same path backwards.
+            let load = Load::of(&id.from, &id.to);
+            let g = match carry.model(load) {
+                Some((col, lever_m)) => Geometry { col, lever_m },
+                None => Geometry {
+                    col,
+                    lever_m: &lever_m,
+                },
+            };
+            // The reverse of a move already planned: the same path backwards, certified
+            // with this move's load; planned afresh when that load does not pass on it.
             let reverse = moves
                 .iter()
                 .find(|m| m.from == id.to && m.to == id.from)
-                .map(|m| reversed(m, &timing, ik, &lever_m, scratch));
-            let m = reverse
-                .unwrap_or_else(|| plan_move(ik, &lever_m, &timing, id, (&a, &b), k, scratch));
+                .and_then(|m| {
+                    let same = Load::of(&m.from, &m.to) == load;
+                    let r = reversed(m, &timing, ik, g, same, scratch);
+                    (same || r.certified()).then_some(r)
+                });
+            let mut m =
+                reverse.unwrap_or_else(|| plan_move(ik, g, &timing, id, (&a, &b), k, scratch));
+            if load == Load::Lift && !matches!(m.method, MoveMethod::Blocked { .. }) {
+                m.cert = carry.certify_lift(cell, &timing, &m.trajectory, m.cert, scratch);
+            }
             moves.push(m);
         }
         let blends = if cell.tool.gripper.kind == GripperKind::Vacuum {
@@ -234,17 +252,25 @@ impl CyclePlan {
     }
 }
 
+/// The geometry a move is certified and planned with: the cell's own model, or the
+/// tool holding the part ([`super::carry`]).
+#[derive(Clone, Copy)]
+struct Geometry<'g> {
+    col: &'g CollisionModel,
+    lever_m: &'g [f64; 6],
+}
+
 fn certify(
     ik: &CellIk,
-    lever_m: &[f64; 6],
+    g: Geometry,
     waypoints: &[Joints],
     deviation_rad: &Joints,
     scratch: &mut Scratch,
 ) -> SegmentCheck {
     let t = &ik.cell().thresholds;
     certify_polyline_within(
-        ik.col(),
-        lever_m,
+        g.col,
+        g.lever_m,
         waypoints,
         deviation_rad,
         t.clearance_m,
@@ -260,7 +286,7 @@ fn certify(
 /// ([`certify_timed`](super::path::certify_timed): samples in time, no allowance needed).
 fn certify_trajectory(
     ik: &CellIk,
-    lever_m: &[f64; 6],
+    g: Geometry,
     timing: &Timing,
     waypoints: &[Joints],
     tr: &Trajectory,
@@ -268,19 +294,19 @@ fn certify_trajectory(
 ) -> SegmentCheck {
     let dev = tr.max_deviation_rad();
     if dev.iter().all(|d| *d == 0.0) {
-        return certify(ik, lever_m, waypoints, &dev, scratch);
+        return certify(ik, g, waypoints, &dev, scratch);
     }
     // Verdicts first (each stops at its first failing check); the full failing
     // certificate of the polyline only when both fail.
     let spec = CheckSpec::of_cell(&ik.cell().thresholds);
     if let Some(cert) =
-        certify_polyline_within_or_fail(ik.col(), lever_m, waypoints, &dev, spec, scratch)
+        certify_polyline_within_or_fail(g.col, g.lever_m, waypoints, &dev, spec, scratch)
     {
         return cert;
     }
     certify_timed_or_fail(
-        ik.col(),
-        lever_m,
+        g.col,
+        g.lever_m,
         |t_s| tr.sample(t_s).q,
         tr.duration_s(),
         // The move's own peak speeds (rounding allowance 1e-9): a synchronised move's
@@ -290,32 +316,32 @@ fn certify_trajectory(
         spec,
         scratch,
     )
-    .unwrap_or_else(|| certify(ik, lever_m, waypoints, &dev, scratch))
+    .unwrap_or_else(|| certify(ik, g, waypoints, &dev, scratch))
 }
 
 /// A timed, certified point-to-point move on the straight segment `a → b`: the
 /// profile's move when its deviation fits, else the straight-line timing.
 fn direct(
     ik: &CellIk,
-    lever_m: &[f64; 6],
+    g: Geometry,
     timing: &Timing,
     a: &Joints,
     b: &Joints,
     scratch: &mut Scratch,
 ) -> (Trajectory, SegmentCheck) {
     let tr = timing.ptp(a, b);
-    let cert = certify_trajectory(ik, lever_m, timing, &[*a, *b], &tr, scratch);
+    let cert = certify_trajectory(ik, g, timing, &[*a, *b], &tr, scratch);
     if cert.passes() || tr.max_deviation_rad().iter().all(|d| *d == 0.0) {
         return (tr, cert);
     }
     let tr = timing.straight(a, b);
-    let cert = certify(ik, lever_m, &[*a, *b], &[0.0; 6], scratch);
+    let cert = certify(ik, g, &[*a, *b], &[0.0; 6], scratch);
     (tr, cert)
 }
 
 fn plan_move(
     ik: &CellIk,
-    lever_m: &[f64; 6],
+    g: Geometry,
     timing: &Timing,
     MoveId { from, to }: MoveId,
     (a, b): (&Joints, &Joints),
@@ -324,7 +350,7 @@ fn plan_move(
 ) -> CycleMove {
     let cell = ik.cell();
     let t = &cell.thresholds;
-    let (tr, cert) = direct(ik, lever_m, timing, a, b, scratch);
+    let (tr, cert) = direct(ik, g, timing, a, b, scratch);
     let mut mv = CycleMove {
         from,
         to,
@@ -343,8 +369,8 @@ fn plan_move(
         budget_ms: cell.motion.plan_budget_ms as f64,
     };
     let request = |clearance_m: f64, seed: u64| PlanRequest {
-        col: ik.col(),
-        lever_m,
+        col: g.col,
+        lever_m: g.lever_m,
         limits: &cell.robot.limits,
         start: *a,
         goal: *b,
@@ -359,7 +385,7 @@ fn plan_move(
         PlanOutcome::Planned {
             waypoints, avoided, ..
         } => {
-            let (tr, cert, blended) = timed_path(ik, lever_m, timing, &waypoints, scratch);
+            let (tr, cert, blended) = timed_path(ik, g, timing, &waypoints, scratch);
             mv.limiting = timing.limiting(&tr);
             mv.trajectory = tr;
             mv.cert = cert;
@@ -386,20 +412,20 @@ fn plan_move(
 /// allowance passes, else the timing with stops.
 fn timed_path(
     ik: &CellIk,
-    lever_m: &[f64; 6],
+    g: Geometry,
     timing: &Timing,
     waypoints: &[Joints],
     scratch: &mut Scratch,
 ) -> (Trajectory, SegmentCheck, bool) {
     let blended = |t: &Trajectory| matches!(t, Trajectory::Path(p) if p.is_blended());
     let tr = timing.path(waypoints, true);
-    let cert = certify_trajectory(ik, lever_m, timing, waypoints, &tr, scratch);
+    let cert = certify_trajectory(ik, g, timing, waypoints, &tr, scratch);
     if cert.passes() || !blended(&tr) {
         let b = blended(&tr);
         return (tr, cert, b);
     }
     let tr = timing.path(waypoints, false);
-    let cert = certify_trajectory(ik, lever_m, timing, waypoints, &tr, scratch);
+    let cert = certify_trajectory(ik, g, timing, waypoints, &tr, scratch);
     (tr, cert, false)
 }
 
@@ -449,14 +475,15 @@ fn reversed(
     m: &CycleMove,
     timing: &Timing,
     ik: &CellIk,
-    lever_m: &[f64; 6],
+    g: Geometry,
+    same_geometry: bool,
     scratch: &mut Scratch,
 ) -> CycleMove {
     let (a, b) = (m.trajectory.goal(), m.trajectory.start());
     let (method, trajectory, cert) = match &m.method {
         MoveMethod::Planned { waypoints, .. } => {
             let w: Vec<Joints> = waypoints.iter().rev().copied().collect();
-            let (tr, cert, blended) = timed_path(ik, lever_m, timing, &w, scratch);
+            let (tr, cert, blended) = timed_path(ik, g, timing, &w, scratch);
             (
                 MoveMethod::Planned {
                     waypoints: w,
@@ -468,10 +495,10 @@ fn reversed(
         }
         other => {
             let tr = timing.ptp(&a, &b);
-            match mirrored(&m.cert, &m.trajectory, &tr) {
+            match mirrored(&m.cert, &m.trajectory, &tr).filter(|_| same_geometry) {
                 Some(cert) => (other.clone(), tr, cert),
                 None => {
-                    let (tr, cert) = direct(ik, lever_m, timing, &a, &b, scratch);
+                    let (tr, cert) = direct(ik, g, timing, &a, &b, scratch);
                     (other.clone(), tr, cert)
                 }
             }

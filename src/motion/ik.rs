@@ -24,6 +24,7 @@ use crate::math::{Iso3, Joints};
 use crate::model::Cell;
 
 use super::MotionError;
+use super::carry::Carry;
 
 /// One configuration of a target: joint values inside the limits and their branch.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,6 +40,7 @@ pub struct Config {
 pub struct CellIk<'a> {
     cell: &'a Cell,
     col: CollisionModel,
+    carry: Carry,
     ik: UrIk,
     base_from_world: Iso3,
 }
@@ -52,9 +54,11 @@ impl<'a> CellIk<'a> {
     /// The IK of `cell`: fails when its robot has no closed-form IK or its items
     /// cannot be turned into collision geometry.
     pub fn new(cell: &'a Cell) -> Result<Self, MotionError> {
+        let col = CollisionModel::new(cell)?;
         Ok(Self {
             cell,
-            col: CollisionModel::new(cell)?,
+            carry: Carry::new(cell, &col)?,
+            col,
             ik: UrIk::new(&cell.robot)?,
             base_from_world: cell.robot.world_from_base.inverse(),
         })
@@ -68,6 +72,11 @@ impl<'a> CellIk<'a> {
     /// The cell's collision model.
     pub fn col(&self) -> &CollisionModel {
         &self.col
+    }
+
+    /// The collision models of the carried part.
+    pub fn carry(&self) -> &Carry {
+        &self.carry
     }
 
     /// `base_from_flange` for a `world_from_tcp` target.

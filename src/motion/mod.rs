@@ -20,6 +20,7 @@
 //!   collides.
 
 pub mod blend;
+pub mod carry;
 pub mod config;
 pub mod cycle;
 mod error;
@@ -30,7 +31,8 @@ pub mod path;
 pub mod planner;
 pub mod profile;
 
-pub use blend::{CycleBlend, PICK_SIDE_OVERLAP, carried_bottom_m};
+pub use blend::{CycleBlend, PICK_SIDE_OVERLAP};
+pub use carry::{Carry, Load, lift_trim_m};
 pub use config::{
     CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs, landed_branch, seed_branch,
     seed_pose_world,

@@ -374,6 +374,63 @@ impl SegmentCheck {
         self.blocking.dedup();
     }
 
+    /// Two certificates of one motion (parts of it, or two models of it) as one, which
+    /// passes exactly when both pass: the checks add up, and each minimum is the one
+    /// nearer its own requirement, with that requirement.
+    pub fn and(mut self, other: SegmentCheck) -> SegmentCheck {
+        self.checks += other.checks;
+        self.step_bound_m = self.step_bound_m.max(other.step_bound_m);
+        self.deviation_m = self.deviation_m.max(other.deviation_m);
+        let spare = |c: f64, req: f64| c - req;
+        if let Some(o) = other.min_clearance {
+            let theirs = spare(o.pair.clearance_m, other.required_clearance_m);
+            if self
+                .min_clearance
+                .is_none_or(|m| theirs < spare(m.pair.clearance_m, self.required_clearance_m))
+            {
+                self.min_clearance = Some(o);
+                self.required_clearance_m = other.required_clearance_m;
+            }
+        }
+        if let Some(o) = other.min_self_clearance {
+            let theirs = spare(o.pair.clearance_m, other.required_self_clearance_m);
+            if self
+                .min_self_clearance
+                .is_none_or(|m| theirs < spare(m.pair.clearance_m, self.required_self_clearance_m))
+            {
+                self.min_self_clearance = Some(o);
+                self.required_self_clearance_m = other.required_self_clearance_m;
+            }
+        }
+        if self.first_contact.is_none() {
+            self.first_contact = other.first_contact;
+        }
+        self.blocking.extend(other.blocking);
+        self.self_blocked |= other.self_blocked;
+        self.tidy();
+        self
+    }
+
+    /// The certificate with its times moved by `dt_s`: for a timed check that started
+    /// `dt_s` into the trajectory.
+    pub fn delayed(mut self, dt_s: f64) -> SegmentCheck {
+        let shift = |at: &mut PathAt| {
+            if let PathAt::Time { t_s } = at {
+                *t_s += dt_s;
+            }
+        };
+        if let Some(c) = &mut self.min_clearance {
+            shift(&mut c.at);
+        }
+        if let Some(c) = &mut self.min_self_clearance {
+            shift(&mut c.at);
+        }
+        if let Some(c) = &mut self.first_contact {
+            shift(&mut c.at);
+        }
+        self
+    }
+
     /// One line for a report: the first contact, else the binding clearance shortfall,
     /// else "collision-free" with the margins and the check density.
     pub fn describe(&self, col: &CollisionModel) -> String {

@@ -25,16 +25,6 @@ use super::G_M_S2;
 /// bellows cup's lip (Schmalz SPB1 / Piab BL series, 40 mm: 4 mm).
 pub const CUP_LIP_WIDTH_M: f64 = 0.004;
 
-/// Where the TCP sits relative to the part's top face at the grasp, along the tool
-/// axis (m, into the part): the vacuum cup on the face (0); the RG2's fingertips 2 cm
-/// above the part's bottom, so the pads cover its sides (`side − 0.02`).
-pub fn tcp_below_top_m(kind: GripperKind, side_m: f64) -> f64 {
-    match kind {
-        GripperKind::Vacuum => 0.0,
-        GripperKind::Rg2 => (side_m - 0.02).max(0.0),
-    }
-}
-
 /// The gripper's mass on the flange (kg), the simulation's and the dynamics': the seed's
 /// vacuum cup on a stem (0.3 kg), or the RG2 body (OnRobot data sheet: 0.78 kg) without
 /// its fingers (0.7 kg; the simulation adds its two 0.04 kg fingers).

@@ -2,7 +2,7 @@
 //! bin's floor, lies inside its walls and lands inside the inner footprint with a
 //! margin; and how many parts the bin takes before it is full.
 //!
-//! The part hangs below the TCP by `side − tcp_below_top` ([`super::tcp_below_top_m`]):
+//! The part hangs below the TCP by `side − tcp_below_top` ([`GripperKind::tcp_below_top_m`](crate::model::GripperKind::tcp_below_top_m)):
 //! a whole side under the vacuum cup, 2 cm under the RG2's fingertips. In plan it
 //! reaches its half-diagonal from the drop point (any yaw). The margin asked for, on
 //! the floor and on every wall, is the cell's `thresholds.clearance`.
@@ -12,8 +12,6 @@
 //! volume holds before parts stand above its rim.
 
 use crate::model::{Bin, Cell};
-
-use super::tcp_below_top_m;
 
 /// The release at one bin.
 #[derive(Clone, Debug, PartialEq)]
@@ -94,7 +92,7 @@ pub fn bin_capacity(inner_m: [f64; 2], wall_height_m: f64, side_m: f64) -> u64 {
 /// certified rate of parts into this bin, for the fill time.
 pub fn release_at(cell: &Cell, bin: &Bin, rate_per_min: Option<f64>) -> ReleaseCheck {
     let s = cell.producer.cube_size_m;
-    let hang_m = s - tcp_below_top_m(cell.tool.gripper.kind, s);
+    let hang_m = s - cell.tool.gripper.kind.tcp_below_top_m(s);
     let bottom = bin.drop_height_m - hang_m;
     let half_diag = s * std::f64::consts::FRAC_1_SQRT_2;
     let wall_gap_m = 0.5 * bin.inner_size_m[0].min(bin.inner_size_m[1]) - half_diag;

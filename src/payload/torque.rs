@@ -12,9 +12,9 @@
 use crate::kinematics::{ArmDynamics, FlangeLoad, G_M_S2, inverse_dynamics};
 use crate::math::{Iso3, Joints, Vector3};
 use crate::model::Cell;
-use crate::motion::{CyclePlan, TargetId, Trajectory};
+use crate::motion::{CyclePlan, Load, Trajectory};
 
-use super::{tcp_below_top_m, tool_mass_kg};
+use super::tool_mass_kg;
 
 /// Time between torque samples along a trajectory (s).
 pub const SAMPLE_DT_S: f64 = 0.002;
@@ -42,7 +42,7 @@ impl Loads {
         let tool =
             FlangeLoad::cylinder(tool_mass_kg(g.kind), g.body_radius_m, 0.0, g.body_length_m);
         let s = cell.producer.cube_size_m;
-        let centre_tcp = Vector3::new(0.0, 0.0, 0.5 * s - tcp_below_top_m(g.kind, s));
+        let centre_tcp = Vector3::new(0.0, 0.0, 0.5 * s - g.kind.tcp_below_top_m(s));
         let part_centre_flange_m =
             cell.tool.flange_from_tcp * crate::math::Point3::from(centre_tcp);
         let part = FlangeLoad::cube(cell.producer.cube_mass_kg, s, part_centre_flange_m.coords);
@@ -175,12 +175,6 @@ pub fn leg_torque(
     out
 }
 
-/// Whether the move `from → to` of the cycle carries the part: from the pick up to the
-/// drop (the lift, the transfer, and a blend from the pick).
-pub fn carries(from: &TargetId, to: &TargetId) -> bool {
-    *from == TargetId::Pick || (*from == TargetId::PickApproach && to.bin().is_some())
-}
-
 /// The torque check along every timed trajectory of the certified cycle: each move
 /// (home → pick approach included) and each blend.
 pub fn torque_along_plan(cell: &Cell, plan: &CyclePlan) -> TorqueCheck {
@@ -188,7 +182,7 @@ pub fn torque_along_plan(cell: &Cell, plan: &CyclePlan) -> TorqueCheck {
     let loads = Loads::of_cell(cell);
     let mut legs = Vec::new();
     for m in &plan.moves {
-        let c = carries(&m.from, &m.to);
+        let c = Load::of(&m.from, &m.to).carries();
         legs.push(leg_torque(
             cell,
             &arm,

@@ -6,10 +6,10 @@
 
 use serde::Serialize;
 
-use crate::collision::CollisionModel;
+use crate::collision::{CollisionModel, LinkId};
 use crate::math::Joints;
 use crate::motion::path::{ContactPair, SegmentCheck};
-use crate::motion::{CycleMove, LimitKind, MoveId, MoveKind, MoveMethod, TargetId};
+use crate::motion::{CycleMove, LimitKind, Load, MoveId, MoveKind, MoveMethod, TargetId};
 
 use super::Subject;
 
@@ -70,13 +70,28 @@ pub struct MoveCheck {
     pub min_self_clearance_at: Option<String>,
     /// The first contact along the path, in words, when there is one.
     pub first_contact: Option<String>,
+    /// Certified with the part on the tool (the lift and the transfer).
+    pub carrying: bool,
 }
 
-fn contact(col: &CollisionModel, c: &SegmentCheck) -> Option<String> {
+/// A link's name in a move's report: the tool tip of a move that carries the part is
+/// named with it (the part is one of the tip's pieces).
+pub fn link_name(link: LinkId, carrying: bool) -> &'static str {
+    match link {
+        LinkId::Tip if carrying => "tcp tip with the carried part",
+        l => l.name(),
+    }
+}
+
+fn contact(col: &CollisionModel, c: &SegmentCheck, carrying: bool) -> Option<String> {
     c.first_contact.as_ref().map(|c| {
         let what = match &c.pair {
-            ContactPair::Cell(p) => col.describe(p),
-            ContactPair::Links(p) => format!("{} hits {}", p.a, p.b),
+            ContactPair::Cell(p) => col.describe_as(p, link_name(p.link, carrying)),
+            ContactPair::Links(p) => format!(
+                "{} hits {}",
+                link_name(p.a, carrying),
+                link_name(p.b, carrying)
+            ),
         };
         format!("{what} {}", c.at)
     })
@@ -86,6 +101,8 @@ impl MoveCheck {
     /// The report of a move of the certified cycle.
     pub fn of(mv: &CycleMove, col: &CollisionModel) -> Self {
         let c = &mv.cert;
+        let carrying = Load::of(&mv.from, &mv.to).carries();
+        let name = |l: LinkId| link_name(l, carrying);
         let (a, b) = (mv.trajectory.start(), mv.trajectory.goal());
         let (path_rad, blended, budget) = match &mv.method {
             MoveMethod::Planned { waypoints, blended } => (waypoints.clone(), *blended, None),
@@ -117,17 +134,21 @@ impl MoveCheck {
             min_clearance_m: c.min_clearance.map(|p| p.pair.clearance_m),
             min_clearance_at: c
                 .min_clearance
-                .map(|p| format!("{} {}", col.describe(&p.pair), p.at)),
+                .map(|p| format!("{} {}", col.describe_as(&p.pair, name(p.pair.link)), p.at)),
             min_clearance_body: c.min_clearance.map(|p| p.pair.body),
             blocking_body: mv.avoided.first().copied(),
             min_self_clearance_m: c.min_self_clearance.map(|p| p.pair.clearance_m),
             min_self_clearance_at: c.min_self_clearance.map(|p| {
                 format!(
                     "{} – {}, clearance {:.4} m, {}",
-                    p.pair.a, p.pair.b, p.pair.clearance_m, p.at
+                    name(p.pair.a),
+                    name(p.pair.b),
+                    p.pair.clearance_m,
+                    p.at
                 )
             }),
-            first_contact: contact(col, c),
+            first_contact: contact(col, c, carrying),
+            carrying,
         }
     }
 

@@ -133,7 +133,7 @@ fn controller_time_with(
             .map_or(0.0, |m| plan.retarget(m, a, b).duration_s())
     };
     let lateral = cell.conveyor.world_from_conveyor.rotation * Vector3::y();
-    let top0 = cell.pick_pose_world().translation.vector;
+    let top0 = cell.cube_top_world().coords;
     let drop0 = cell.drop_pose_world(bin);
     let n_cells = crate::sim::drop_pattern_len(bin.inner_size_m, s).max(1);
     let mut total = 0.0;
@@ -171,12 +171,12 @@ fn controller_time_with(
                 }
             }
             GripperKind::Rg2 => {
-                let depth = crate::payload::tcp_below_top_m(kind, s);
-                let grasp = on(&pose_at(cell, &(top - Vector3::z() * depth), yaw), &pick);
+                let grasp_p = top - Vector3::z() * kind.tcp_below_top_m(s);
+                let grasp = on(&pose_at(cell, &grasp_p, yaw), &pick);
                 let pre = on(
                     &pose_at(
                         cell,
-                        &(top + Vector3::z() * cell.targets.approach_height_m),
+                        &(grasp_p + Vector3::z() * cell.targets.approach_height_m),
                         yaw,
                     ),
                     &pa,

@@ -215,18 +215,18 @@ impl Simulation<'_> {
     ) -> Option<VecDeque<Action>> {
         let cell = self.cell;
         let g = &cell.tool.gripper;
-        let (yaw, grasp_depth_m) = match self.opts.gripper {
-            GripperKind::Vacuum => (0.0, 0.0),
-            GripperKind::Rg2 => (
-                target.yaw_rad + self.yaw_error_rad(),
-                // Fingertips 2 cm above the belt: the pads cover the cube's sides. At
-                // 1 cm the collision model's TCP tip (8 mm radius) touched the belt in
-                // every grasp (1.2 mm deep with the servos' 3 mm sag).
-                crate::payload::tcp_below_top_m(GripperKind::Rg2, cell.producer.cube_size_m),
-            ),
+        let yaw = match self.opts.gripper {
+            GripperKind::Vacuum => 0.0,
+            GripperKind::Rg2 => target.yaw_rad + self.yaw_error_rad(),
         };
+        // The certified pick's depth below the top face and its approach above it
+        // (`Cell::pick_pose_world`, `Cell::pick_approach_pose_world`): the RG2's
+        // fingertips 2 cm above the belt, so the pads cover the cube's sides. At 1 cm
+        // the collision model's TCP tip (8 mm radius) touched the belt in every grasp
+        // (1.2 mm deep with the servos' 3 mm sag).
+        let grasp_depth_m = self.opts.gripper.tcp_below_top_m(cell.producer.cube_size_m);
         let grasp_p = target.top_world - Vector3::z() * grasp_depth_m;
-        let pre_p = target.top_world + Vector3::z() * cell.targets.approach_height_m;
+        let pre_p = grasp_p + Vector3::z() * cell.targets.approach_height_m;
         let grasp = Self::pose_at(cell, &grasp_p, yaw);
         let pre = Self::pose_at(cell, &pre_p, yaw);
         let bi = cell.bins.iter().position(|b| b.id == bin_id)?;

@@ -303,7 +303,10 @@ impl Simulation<'_> {
             let on_belt = self.sensors.on_belt(&at, len);
             let mut in_bin = None;
             let mut in_two_bins = false;
-            for (b, bin) in self.cell.bins.iter().enumerate() {
+            // A held cube is in the gripper, also where a deep bin's volume reaches up
+            // around the drop pose; it is in the bin once let go.
+            let held = carried == Some(i);
+            for (b, bin) in self.cell.bins.iter().enumerate().filter(|_| !held) {
                 let q = bin.world_from_bin.inverse() * at;
                 if q.x.abs() <= 0.5 * bin.inner_size_m[0]
                     && q.y.abs() <= 0.5 * bin.inner_size_m[1]

@@ -47,9 +47,15 @@ fn timing_words(m: &MoveCheck) -> String {
     )
 }
 
-/// How the move goes, in words (`direct, ` or `planned around … (…), `).
+/// How the move goes, in words (`direct, ` or `planned around … (…), `), after what it
+/// carries (`carrying the part, `).
 fn method_words(m: &MoveCheck) -> String {
-    match m.method {
+    let load = if m.carrying {
+        "carrying the part, "
+    } else {
+        ""
+    };
+    let how: String = match m.method {
         MoveKind::Planned => format!(
             "planned around {} ({} waypoint{}, {}), ",
             m.avoided_list(),
@@ -62,7 +68,8 @@ fn method_words(m: &MoveCheck) -> String {
             }
         ),
         MoveKind::Direct | MoveKind::Blocked => "direct, ".into(),
-    }
+    };
+    format!("{load}{how}")
 }
 
 /// The finding of a blocked move: no path within the budget, what blocks the direct one.
@@ -85,8 +92,9 @@ fn blocked(m: &MoveCheck) -> Finding {
         Subject::Move(m.id()),
         Outcome::Fail,
         format!(
-            "move {}: no collision-free path found within the {:.0} ms planning budget; in the direct path: {} ({why})",
+            "move {}: {}no collision-free path found within the {:.0} ms planning budget; in the direct path: {} ({why})",
             m.id(),
+            if m.carrying { "carrying the part, " } else { "" },
             m.plan_budget_ms.unwrap_or(0.0),
             m.avoided_list()
         ),
