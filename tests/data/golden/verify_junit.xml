@@ -86,40 +86,40 @@
             <system-out>move pick/approach -&gt; pick: direct, collision-free, clearance ≥ 0.038 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; pick/approach" classname="cell.toml">
-            <system-out>move pick -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
+            <system-out>move pick -&gt; pick/approach: carrying the part, direct, collision-free, clearance ≥ 0.012 m; 0.42 s, slowest joint 4 (acceleration-limited), 85 checks ≤ 0.0099 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:red/drop" classname="cell.toml">
-            <system-out>move pick/approach -&gt; bin:red/drop: direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:red/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 472 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:red/drop -&gt; pick/approach" classname="cell.toml">
             <system-out>move bin:red/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:blue/drop" classname="cell.toml">
-            <system-out>move pick/approach -&gt; bin:blue/drop: direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:blue/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 829 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick/approach" classname="cell.toml">
             <system-out>move bin:blue/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:green/drop" classname="cell.toml">
-            <system-out>move pick/approach -&gt; bin:green/drop: direct, collision-free, clearance ≥ 0.038 m; 1.29 s, slowest joint 1 (speed-limited), 467 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:green/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 1.29 s, slowest joint 1 (speed-limited), 483 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick/approach" classname="cell.toml">
             <system-out>move bin:green/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.29 s, slowest joint 1 (speed-limited), 467 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:red/drop (through pick/approach)" classname="cell.toml">
-            <system-out>blend pick -&gt; bin:red/drop (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 2302 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend pick -&gt; bin:red/drop (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 4485 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:red/drop -&gt; pick (through pick/approach)" classname="cell.toml">
             <system-out>blend bin:red/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 2232 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:blue/drop (through pick/approach)" classname="cell.toml">
-            <system-out>blend pick -&gt; bin:blue/drop (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 3476 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend pick -&gt; bin:blue/drop (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 6855 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick (through pick/approach)" classname="cell.toml">
             <system-out>blend bin:blue/drop -&gt; pick (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 3370 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:green/drop (through pick/approach)" classname="cell.toml">
-            <system-out>blend pick -&gt; bin:green/drop (through pick/approach): no stop at pick/approach, 1.49 s instead of 1.70 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 2337 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend pick -&gt; bin:green/drop (through pick/approach): no stop at pick/approach, 1.49 s instead of 1.70 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 4555 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick (through pick/approach)" classname="cell.toml">
             <system-out>blend bin:green/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.49 s instead of 1.70 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 2266 checks ≤ 0.0100 m apart</system-out>
@@ -157,8 +157,8 @@
     </testsuite>
     <testsuite name="obstacle_in_path.toml" tests="45" skipped="1" errors="0" failures="3">
         <testcase name="motion:pick/approach -&gt; bin:red/drop" classname="obstacle_in_path.toml">
-            <failure message="move pick/approach -&gt; bin:red/drop: no collision-free path found within the 1 ms planning budget; in the direct path: obstacle &apos;pillar&apos; (collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0005 m at 42 % of the move)">move pick/approach -&gt; bin:red/drop: no collision-free path found within the 1 ms planning budget; in the direct path: obstacle &apos;pillar&apos; (collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0005 m at 42 % of the move)
-binding: collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0005 m at 42 % of the move
+            <failure message="move pick/approach -&gt; bin:red/drop: carrying the part, no collision-free path found within the 1 ms planning budget; in the direct path: obstacle &apos;pillar&apos; (collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0011 m at 42 % of the move)">move pick/approach -&gt; bin:red/drop: carrying the part, no collision-free path found within the 1 ms planning budget; in the direct path: obstacle &apos;pillar&apos; (collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0011 m at 42 % of the move)
+binding: collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0011 m at 42 % of the move
 fix: moving obstacle &apos;pillar&apos; 0.14 m (by x -0.00 m, y -0.14 m) fixes this</failure>
         </testcase>
         <testcase name="motion:bin:red/drop -&gt; pick/approach" classname="obstacle_in_path.toml">
@@ -244,28 +244,28 @@ binding: pick/approach -&gt; bin:red/drop: no collision-free path, the cycle can
             <system-out>move pick/approach -&gt; pick: direct, collision-free, clearance ≥ 0.038 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; pick/approach" classname="obstacle_in_path.toml">
-            <system-out>move pick -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
+            <system-out>move pick -&gt; pick/approach: carrying the part, direct, collision-free, clearance ≥ 0.012 m; 0.42 s, slowest joint 4 (acceleration-limited), 85 checks ≤ 0.0099 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:blue/drop" classname="obstacle_in_path.toml">
-            <system-out>move pick/approach -&gt; bin:blue/drop: direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:blue/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 829 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick/approach" classname="obstacle_in_path.toml">
             <system-out>move bin:blue/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:green/drop" classname="obstacle_in_path.toml">
-            <system-out>move pick/approach -&gt; bin:green/drop: direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:green/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 472 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick/approach" classname="obstacle_in_path.toml">
             <system-out>move bin:green/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:blue/drop (through pick/approach)" classname="obstacle_in_path.toml">
-            <system-out>blend pick -&gt; bin:blue/drop (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 3476 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend pick -&gt; bin:blue/drop (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 6855 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick (through pick/approach)" classname="obstacle_in_path.toml">
             <system-out>blend bin:blue/drop -&gt; pick (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 3370 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:green/drop (through pick/approach)" classname="obstacle_in_path.toml">
-            <system-out>blend pick -&gt; bin:green/drop (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 2302 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend pick -&gt; bin:green/drop (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 4485 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick (through pick/approach)" classname="obstacle_in_path.toml">
             <system-out>blend bin:green/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 2232 checks ≤ 0.0100 m apart</system-out>
