@@ -579,3 +579,35 @@ fn sim_runs_summary_gives_each_grippers_means_beside_the_seeds() {
         "{json}"
     );
 }
+
+/// Issue 20 item 6: the held part touching anything but its gripper is a contact of
+/// its own, named by what it hit: in the tray whose drop pose is 20 mm too low the
+/// hanging cube is pushed into the tray's floor (and the accounting still closes); the
+/// neighbour with the higher drop has no contact at all.
+#[test]
+fn sim_reports_the_held_cube_pushed_into_a_trays_floor() {
+    use celldesign::sim::ContactKind;
+    let load = |rel: &str| {
+        celldesign::spec::load_cell_file(&crate::cli::repo(rel)).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let low = load("tests/data/part/tray_low_drop.toml");
+    let r = run(&low, GripperKind::Vacuum, 40.0, 1, 0.0);
+    assert!(r.contacts.part_steps > 0, "{}", brief(&r));
+    let floor_hits: Vec<_> = r
+        .contacts
+        .events
+        .iter()
+        .filter(|e| e.kind == ContactKind::Part && e.body.ends_with("/floor"))
+        .collect();
+    assert!(!floor_hits.is_empty(), "{:?}", r.contacts.events);
+    assert!(
+        floor_hits.iter().all(|e| e.link.starts_with("held cube")),
+        "{:?}",
+        floor_hits
+    );
+    assert!(r.accounted(), "{}", brief(&r));
+    let ok = load("tests/data/part/tray.toml");
+    let r = run(&ok, GripperKind::Vacuum, 40.0, 1, 0.0);
+    assert_eq!(r.contacts.part_steps, 0, "{:?}", r.contacts.events);
+    assert!(!r.contacts.any(), "{:?}", r.contacts.events);
+}

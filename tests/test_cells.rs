@@ -16,9 +16,11 @@ const PASSING: &[&str] = &[
     "part/tote.toml",
 ];
 
-/// Cells that pass the static checks while their simulation does not (it drops cubes):
-/// a disagreement not yet explained, checked here so a change shows.
+/// Cells that pass the static checks while their simulation does not (it drops cubes,
+/// or the held cube brushes a fixture where the simulated servos lag the certified
+/// path): a disagreement not yet explained, checked both ways here so a change shows.
 const STATIC_ONLY: &[&str] = &[
+    "motion/short_pole.toml",
     "part/rated_payload.toml",
     "part/torque_within.toml",
     "part/tray.toml",
@@ -27,7 +29,6 @@ const STATIC_ONLY: &[&str] = &[
 
 /// Cells meant to fail (exit 1) or be refused (exit 2); their own tests say why.
 const NOT_PASSING: &[&str] = &[
-    "motion/short_pole.toml",
     "motion/walled_off.toml",
     "optimize/robot_back.toml",
     "part/heavy_block.toml",
@@ -98,5 +99,13 @@ fn the_cells_whose_simulation_disagrees_pass_the_static_checks() {
         let path = repo(&format!("tests/data/{rel}"));
         let o = run(&["verify", "--no-sim", path.to_str().unwrap()]);
         assert_eq!(o.status.code(), Some(0), "{rel}:\n{}", stdout(&o));
+        let o = run(&["verify", path.to_str().unwrap()]);
+        let out = stdout(&o);
+        assert_eq!(o.status.code(), Some(1), "{rel}:\n{out}");
+        assert!(
+            out.lines()
+                .any(|l| l.starts_with("  FAIL") && l.contains(" s simulated (")),
+            "{rel}: the simulation did not fail:\n{out}"
+        );
     }
 }

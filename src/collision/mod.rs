@@ -32,7 +32,7 @@ pub use cell_bodies::{
 };
 pub use error::CollisionError;
 pub use model::{AlongNeed, CollisionModel, PathMemo, Scratch};
-pub use report::{CellPair, CollisionReport, LinkPair};
+pub use report::{CellPair, CollisionReport, LinkPair, depth_words};
 pub use robot_links::{
     BASE_LIFT_M, CarriedPart, LinkId, LinkPiece, LinkPrimitive, N_LINKS, RobotLink, TIP_RADIUS_M,
     adjacent, robot_links, robot_links_carrying,

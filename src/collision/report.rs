@@ -57,3 +57,15 @@ impl CollisionReport {
             .any(|p| (p.a == a && p.b == b) || (p.a == b && p.b == a))
     }
 }
+
+/// A penetration depth in words: `touching` under half a millimetre, else in mm.
+pub fn depth_words(depth_m: f64) -> String {
+    let mm = 1e3 * depth_m.abs();
+    if mm < 0.5 {
+        "touching".into()
+    } else if mm < 10.0 {
+        format!("{mm:.1} mm deep")
+    } else {
+        format!("{mm:.0} mm deep")
+    }
+}

@@ -29,6 +29,9 @@ pub enum ContactKind {
     SelfContact,
     /// The arm or the tool against a cube it is not handling.
     Cube,
+    /// The part the gripper holds against a cell body (the belt it is lifted off left
+    /// out).
+    Part,
 }
 
 /// One contact: a pair touching over consecutive steps.
@@ -59,6 +62,8 @@ pub struct Contacts {
     pub self_steps: u64,
     /// Steps in which the arm or tool touched a cube it was not handling.
     pub cube_steps: u64,
+    /// Steps in which the part the gripper holds touched a cell body.
+    pub part_steps: u64,
     /// Number of contact events (pairs touching over consecutive steps).
     pub events_total: usize,
     /// The first [`MAX_CONTACT_EVENTS`] events, in order of their start.
@@ -111,14 +116,16 @@ impl ContactObserver {
     }
 
     /// Observes one step at time `t_s`: the simulated joints `q` (rad) against the
-    /// cell and themselves, and the arm–cube touches `cube_touches`
-    /// (`(part, cube, depth m)`) minus those with the cube being handled.
+    /// cell and themselves, the arm–cube touches `cube_touches` (`(part, cube, depth
+    /// m)`) minus those with the cube being handled, and the touches `held_touches`
+    /// (`(body index, depth m)`) of the cube the gripper holds, `held`.
     pub fn observe(
         &mut self,
         t_s: f64,
         q: &Joints,
         cube_touches: &[(&'static str, usize, f64)],
         handled: Option<usize>,
+        (held, held_touches): (Option<usize>, &[(usize, f64)]),
     ) {
         self.touched.clear();
         let wall = std::time::Instant::now();
@@ -162,6 +169,17 @@ impl ContactObserver {
         }
         if any_cube {
             self.out.cube_steps += 1;
+        }
+        if let Some(cube) = held.filter(|_| !held_touches.is_empty()) {
+            self.out.part_steps += 1;
+            for &(body, depth_m) in held_touches {
+                let key = (
+                    ContactKind::Part,
+                    format!("held cube {cube}"),
+                    self.model.bodies()[body].id.clone(),
+                );
+                self.touch(t_s, key, depth_m);
+            }
         }
         // Close the events whose pair no longer touches.
         let touched = &self.touched;
@@ -217,13 +235,28 @@ mod tests {
         // the wrist sinks into it.
         let mut down = home;
         down[1] += std::f64::consts::FRAC_PI_2;
-        o.observe(0.0, &home, &[], None);
-        o.observe(0.1, &down, &[], None);
-        o.observe(0.2, &down, &[("suction cup", 3, 0.002)], Some(3));
-        o.observe(0.3, &home, &[("suction cup", 4, 0.001)], Some(3));
+        let none = (None, &[][..]);
+        o.observe(0.0, &home, &[], None, none);
+        o.observe(0.1, &down, &[], None, none);
+        o.observe(0.2, &down, &[("suction cup", 3, 0.002)], Some(3), none);
+        o.observe(0.3, &home, &[("suction cup", 4, 0.001)], Some(3), none);
+        // The held cube 3 on a rail for two steps: one event, named by the body.
+        o.observe(0.4, &home, &[], Some(3), (Some(3), &[(2, 0.004)]));
+        o.observe(0.5, &home, &[], Some(3), (Some(3), &[(2, 0.003)]));
+        o.observe(0.6, &home, &[], Some(3), (Some(3), &[]));
         let c = o.finish();
         assert_eq!(c.cell_steps, 2, "{c:#?}");
         assert_eq!(c.cube_steps, 1);
+        assert_eq!(c.part_steps, 2);
+        let part: Vec<_> = c
+            .events
+            .iter()
+            .filter(|e| e.kind == ContactKind::Part)
+            .collect();
+        assert_eq!(part.len(), 1, "{c:#?}");
+        assert_eq!(part[0].link, "held cube 3");
+        assert_eq!(part[0].body, o.model().bodies()[2].id);
+        assert!(part[0].steps == 2 && (part[0].max_depth_m - 0.004).abs() < 1e-12);
         let floor: Vec<_> = c
             .events
             .iter()

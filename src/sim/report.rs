@@ -301,16 +301,16 @@ impl SimReport {
         c.any().then(|| {
             let first = c.events.first().map_or(String::new(), |e| {
                 format!(
-                    "; first at {:.2} s: {} touches {} ({:.1} mm deep)",
+                    "; first at {:.2} s: {} touches {} ({})",
                     e.start_s,
                     e.link,
                     e.body,
-                    1e3 * e.max_depth_m
+                    crate::collision::depth_words(e.max_depth_m)
                 )
             });
             format!(
-                "{} contacts (cell {} steps, self {} steps, other cubes {} steps){first}",
-                c.events_total, c.cell_steps, c.self_steps, c.cube_steps
+                "{} contacts (cell {} steps, self {} steps, other cubes {} steps, held part {} steps){first}",
+                c.events_total, c.cell_steps, c.self_steps, c.cube_steps, c.part_steps
             )
         })
     }

@@ -4,6 +4,7 @@
 
 use serde::Serialize;
 
+use crate::collision::depth_words;
 use crate::model::GripperKind;
 use crate::report::fmt_f;
 
@@ -201,21 +202,22 @@ impl SimReport {
         );
         let c = &r.contacts;
         s += &format!(
-            "  contacts          {} (cell {} steps, self {} steps, other cubes {} steps; deepest {} mm)\n",
+            "  contacts          {} (cell {} steps, self {} steps, other cubes {} steps, held part {} steps; deepest {} mm)\n",
             c.events_total,
             c.cell_steps,
             c.self_steps,
             c.cube_steps,
+            c.part_steps,
             fmt_f(1e3 * c.max_depth_m, 1)
         );
         for e in c.events.iter().take(10) {
             s += &format!(
-                "    {:>8} s … {:>8} s  {} touches {} ({} mm deep, {} steps)\n",
+                "    {:>8} s … {:>8} s  {} touches {} ({}, {} steps)\n",
                 fmt_f(e.start_s, 2),
                 fmt_f(e.end_s, 2),
                 e.link,
                 e.body,
-                fmt_f(1e3 * e.max_depth_m, 1),
+                depth_words(e.max_depth_m),
                 e.steps
             );
         }

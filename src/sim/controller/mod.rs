@@ -78,6 +78,8 @@ struct Books {
     frames: Vec<PickFrames>,
     /// The arm–cube touches of the last step: `(part, cube, depth m)`.
     touches: Vec<(&'static str, usize, f64)>,
+    /// The held cube's touches of cell bodies in the last step: `(body, depth m)`.
+    held_touches: Vec<(usize, f64)>,
     /// The last seal break already booked.
     seal_broke_seen: Option<(f64, f64)>,
 }
@@ -96,6 +98,7 @@ impl Books {
             cycles: Vec::new(),
             frames: Vec::new(),
             touches: Vec::new(),
+            held_touches: Vec::new(),
             seal_broke_seen: None,
         }
     }

@@ -328,8 +328,19 @@ impl Simulation<'_> {
             self.books.ledger.observe(t, i, &o);
         }
         self.world.arm_cube_contacts(&mut self.books.touches);
+        match carried {
+            Some(i) => self
+                .world
+                .cube_cell_contacts(i, &mut self.books.held_touches),
+            None => self.books.held_touches.clear(),
+        }
         let q = self.world.joint_positions();
-        self.observer
-            .observe(t, &q, &self.books.touches, self.grasp.handled);
+        self.observer.observe(
+            t,
+            &q,
+            &self.books.touches,
+            self.grasp.handled,
+            (carried, &self.books.held_touches),
+        );
     }
 }

@@ -434,7 +434,7 @@ impl World {
                 let Some(c) = self.pw.colliders.get(other) else {
                     continue;
                 };
-                if c.user_data == 0 {
+                if c.user_data == 0 || c.user_data >= static_cell::STATIC_TAG {
                     continue;
                 }
                 let cube = (c.user_data - 1) as usize;
@@ -442,6 +442,40 @@ impl World {
                     .find_deepest_contact()
                     .map_or(0.0, |(_, k)| (-k.dist).max(0.0));
                 out.push((name, cube, depth_m));
+            }
+        }
+    }
+
+    /// Every touch between cube `cube` and a cell body other than the belt's top (which
+    /// a part rests on until it is lifted): `(index into the collision model's bodies,
+    /// depth m)`, appended to `out` (cleared first). For the part the gripper holds.
+    pub fn cube_cell_contacts(&self, cube: usize, out: &mut Vec<(usize, f64)>) {
+        out.clear();
+        let Some(c) = self.cubes.get(cube) else {
+            return;
+        };
+        for pair in self.pw.narrow_phase.contact_pairs_with(c.collider) {
+            if !pair.has_any_active_contact() {
+                continue;
+            }
+            let other = if pair.collider1 == c.collider {
+                pair.collider2
+            } else {
+                pair.collider1
+            };
+            if other == self.belt {
+                continue;
+            }
+            let Some(o) = self.pw.colliders.get(other) else {
+                continue;
+            };
+            // Rapier's solver also keeps speculative contacts a little apart: only a
+            // point at or below zero distance is a touch.
+            let deepest_m = pair.find_deepest_contact().map(|(_, k)| k.dist);
+            if let Some(dist_m) = deepest_m.filter(|&d| d <= 0.0)
+                && o.user_data >= static_cell::STATIC_TAG
+            {
+                out.push(((o.user_data - static_cell::STATIC_TAG) as usize, -dist_m));
             }
         }
     }

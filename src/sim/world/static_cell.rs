@@ -7,6 +7,10 @@ use crate::math::to_parry;
 
 use super::{G_CUBE, G_STATIC};
 
+/// `user_data` of the static collider of the collision model's body `i`: this tag plus
+/// `i` (a cube's is its id plus one, below the tag).
+pub(super) const STATIC_TAG: u128 = 1 << 64;
+
 /// Inserts the collision model's bodies as fixed colliders, the belt with its friction
 /// and the contact hook that moves parts along it; returns the belt's collider.
 pub(super) fn insert_static_cell(
@@ -21,9 +25,10 @@ pub(super) fn insert_static_cell(
     let static_groups = InteractionGroups::new(G_STATIC, G_CUBE, InteractionTestMode::And);
     let ground = pw.insert_body(RigidBodyBuilder::fixed());
     let mut belt = None;
-    for body in collision.bodies() {
+    for (i, body) in collision.bodies().iter().enumerate() {
         let mut c = ColliderBuilder::new(body.shape.clone())
             .position(to_parry(&body.world_from_body))
+            .user_data(STATIC_TAG + i as u128)
             .collision_groups(static_groups)
             .friction(0.6);
         let is_belt = body.kind == BodyKind::Conveyor && body.part == BodyPart::Belt;

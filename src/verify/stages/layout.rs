@@ -24,6 +24,7 @@
 
 use std::collections::BTreeMap;
 
+use crate::collision::depth_words;
 use crate::collision::{BodyKind, CollisionModel, LinkId, Scratch, body_clearance_m};
 use crate::model::Cell;
 
@@ -67,18 +68,6 @@ fn mover(a: Option<Fixture>, b: Option<Fixture>) -> Option<Fixture> {
         Some(Fixture::RobotBase) | None => 4,
     };
     if rank(&a) < rank(&b) { a } else { b }
-}
-
-/// A penetration depth in words: `touching` under half a millimetre, else in mm.
-pub fn depth_words(depth_m: f64) -> String {
-    let mm = 1e3 * depth_m.abs();
-    if mm < 0.5 {
-        "touching".into()
-    } else if mm < 10.0 {
-        format!("{mm:.1} mm deep")
-    } else {
-        format!("{mm:.0} mm deep")
-    }
 }
 
 /// The layout findings: one per overlapping pair, or one pass with the smallest gap.
