@@ -21,7 +21,7 @@ use celldesign::math::Joints;
 use celldesign::model::Cell;
 use celldesign::report::{LabelBox, Plot, PlotScene, SectionData, SectionPlane};
 use celldesign::spec::{default_cell, load_cell_file};
-use celldesign::verify::{CheckKind, Outcome, Subject, evaluate, pair_is_constant, pair_name};
+use celldesign::verify::{CheckKind, Outcome, Subject, evaluate, pair_name};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -59,7 +59,7 @@ fn issue_23_constant_pairs_do_not_change_with_the_configuration() {
         let mut constant = 0;
         for link in LinkId::ALL {
             for (b, body) in col.bodies().iter().enumerate() {
-                if !pair_is_constant(&col, link, body) {
+                if !col.pair_is_constant(link, body) {
                     continue;
                 }
                 constant += 1;
@@ -102,7 +102,7 @@ fn issue_23_no_per_target_clearance_is_a_constant_pair() {
         let mut constant: Vec<String> = Vec::new();
         for &l in &LinkId::ALL {
             for (i, b) in col.bodies().iter().enumerate() {
-                if pair_is_constant(&col, l, b) {
+                if col.pair_is_constant(l, b) {
                     let p = celldesign::collision::CellPair {
                         link: l,
                         body: i,

@@ -295,9 +295,8 @@ fn a_low_guard_wall_is_planned_around_and_the_cycle_gets_longer() {
 
 /// A short pole beside the blue transfer. Planned with the cube on the cup, the blue
 /// transfer goes round the pole and the return does too; the static checks pass. The
-/// red transfer stays direct. (The simulation's servos lag the certified path by up to
-/// 29 mm while carrying, and its held cube brushes the pole: `tests/test_cells.rs` lists
-/// the cell as passing the static checks only.)
+/// red transfer stays direct. (Its simulation passes too, `tests/test_cells.rs`: the
+/// controller drops only into cells whose corrected moves certify.)
 #[test]
 fn a_short_pole_is_planned_around() {
     let (code, out) = verify_cell("tests/data/motion/short_pole.toml");

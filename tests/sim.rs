@@ -611,3 +611,75 @@ fn sim_reports_the_held_cube_pushed_into_a_trays_floor() {
     assert_eq!(r.contacts.part_steps, 0, "{:?}", r.contacts.events);
     assert!(!r.contacts.any(), "{:?}", r.contacts.events);
 }
+
+/// Issue 20 item 5: `verify`'s cycle is the controller's, so its certified throughput
+/// bound predicts the simulated rate within 3 % (mean of seeds 1–5, 300 s from an empty
+/// belt), on the default cell with either gripper, arm-limited, and on a
+/// producer-limited variant of each.
+#[test]
+fn sim_rate_is_within_3_percent_of_verifys_certified_throughput() {
+    use celldesign::verify::{SimSetting, VerifyOptions, verify_cell};
+    let opts = VerifyOptions {
+        simulation: SimSetting::Skip,
+        suggest_fixes: false,
+    };
+    for (gripper, interval_s) in [
+        (GripperKind::Vacuum, None),
+        (GripperKind::Rg2, None),
+        (GripperKind::Vacuum, Some(5.0)),
+        (GripperKind::Rg2, Some(7.0)),
+    ] {
+        let text = std::fs::read_to_string(crate::cli::repo("cells/default.toml")).unwrap();
+        let mut text = text.replace(
+            "gripper = \"vacuum\"",
+            &format!("gripper = \"{}\"", gripper.name()),
+        );
+        if let Some(s) = interval_s {
+            text = text.replace("interval = 4.0 ", &format!("interval = {s:.1} "));
+        }
+        let cell = celldesign::spec::parse_cell(&text, "default variant", None).unwrap();
+        assert_eq!(cell.tool.gripper.kind, gripper);
+        assert!(interval_s.is_none_or(|s| cell.producer.interval_s == s));
+        let report = verify_cell(&cell, "default", &opts).unwrap();
+        let bound = report.throughput_bound_per_min.expect("a certified cycle");
+        let rates: Vec<f64> = (1..=5)
+            .map(|seed| run(&cell, gripper, 300.0, seed, 0.0).cubes_per_min)
+            .collect();
+        let mean = rates.iter().sum::<f64>() / 5.0;
+        let gap = (mean - bound) / bound;
+        assert!(
+            gap.abs() <= 0.03,
+            "{gripper:?}, interval {interval_s:?}: certified {bound:.2}/min, simulated {rates:?} (mean {mean:.2}, {:+.1} %)",
+            100.0 * gap
+        );
+    }
+}
+
+/// The controller drops only into cells whose corrected moves pass the certificate
+/// `verify` holds its own to (the part on the tool): the default cell uses every cell
+/// of each bin's pattern; in `short_pole.toml` the blue bin's corner cells behind the
+/// pole are left out, and the run has no contact (its held cube had brushed the pole on
+/// the way to one of them).
+#[test]
+fn sim_drops_only_into_cells_whose_corrected_moves_certify() {
+    let mut o = SimOptions::for_cell(&default_cell());
+    o.duration_s = 1.0;
+    let cell = default_cell();
+    let run = simulate(&cell, &o).unwrap();
+    for (bin, [used, of]) in &run.motion.drop_cells {
+        assert_eq!(used, of, "default cell, bin {bin}");
+    }
+    let pole =
+        celldesign::spec::load_cell_file(&crate::cli::repo("tests/data/motion/short_pole.toml"))
+            .unwrap();
+    let mut o = SimOptions::for_cell(&pole);
+    o.duration_s = 120.0;
+    let run = simulate(&pole, &o).unwrap();
+    let [used, of] = run.motion.drop_cells["blue"];
+    assert!(0 < used && used < of, "blue: {used} of {of}");
+    assert!(
+        !run.report.contacts.any(),
+        "{:?}",
+        run.report.contacts.events
+    );
+}

@@ -10,6 +10,7 @@ use crate::cli::{repo, run, stdout};
 const PASSING: &[&str] = &[
     "motion/guard_wall.toml",
     "motion/robot_on_plate.toml",
+    "motion/short_pole.toml",
     "part/heavy_block_big_cup.toml",
     "part/rail.toml",
     "part/small_cube_small_cup.toml",
@@ -17,10 +18,9 @@ const PASSING: &[&str] = &[
 ];
 
 /// Cells that pass the static checks while their simulation does not (it drops cubes,
-/// or the held cube brushes a fixture where the simulated servos lag the certified
-/// path): a disagreement not yet explained, checked both ways here so a change shows.
+/// the arm touches a cube in a shallow tray, a bin's sensor count disagrees): a
+/// disagreement not yet explained, checked both ways here so a change shows.
 const STATIC_ONLY: &[&str] = &[
-    "motion/short_pole.toml",
     "part/rated_payload.toml",
     "part/torque_within.toml",
     "part/tray.toml",

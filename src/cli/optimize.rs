@@ -456,7 +456,10 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         let png = top_view(
             &problem.cell,
             &new_cell,
-            &format!("{}: before (grey) and after (blue)", problem.cell.name),
+            &format!(
+                "{}: before (grey outlines) and after (filled, in colour)",
+                problem.cell.name
+            ),
         )?;
         write_atomic(&plot, &png)?;
     } else {

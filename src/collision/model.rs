@@ -8,7 +8,7 @@ use crate::math::{Iso3, Joints, Matrix3, Point3, Vector3, pose_to_parry_from_rt}
 use crate::model::{Cell, Obstacle, RobotModel};
 
 use super::CollisionError;
-use super::cell_bodies::{CellBody, cell_bodies, obstacle_body};
+use super::cell_bodies::{BodyKind, CellBody, cell_bodies, obstacle_body};
 use super::hull::{AxisMemo, axis_bound_m, gjk_m};
 use super::narrow::{
     Need, Solid, WorldLink, aabb_gap_m, aabb_overlap, link_body_m, link_link_m, pieces_body_m,
@@ -16,7 +16,7 @@ use super::narrow::{
 };
 use super::report::{CellPair, CollisionReport, LinkPair};
 use super::robot_links::{
-    CarriedPart, LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links,
+    BASE_LIFT_M, CarriedPart, LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links,
 };
 
 /// Bodies farther than a link's reach plus this (m) are never tested against it by the
@@ -87,6 +87,9 @@ pub struct CollisionModel {
     /// Cell bodies in collision with the static base column (never the floor).
     base_contacts: Vec<CellPair>,
     base_clearance: Option<CellPair>,
+    /// Per link, per body (`link · bodies + body`): whether no configuration changes
+    /// the pair's distance ([`CollisionModel::pair_is_constant`]).
+    constant: Vec<bool>,
     /// Per link, per joint: the lever arm `rᵢ` (m), a bound on the distance from joint
     /// `i`'s axis to any point of the link (0 for the joints that do not move it); the
     /// bound of `crate::motion::path`, link by link.
@@ -220,6 +223,7 @@ impl CollisionModel {
             base_world: WorldLink::default(),
             base_contacts: Vec::new(),
             base_clearance: None,
+            constant: Vec::new(),
         };
         let mut scratch = Scratch::default();
         model.place(&[0.0; 6], &mut scratch);
@@ -295,6 +299,40 @@ impl CollisionModel {
         self.is_floor.push(body.floor_z_m.is_some());
         self.bodies.push(body);
         self.bounds.push(bounds);
+        let nb = self.bodies.len();
+        self.constant = (0..N_LINKS * nb)
+            .map(|i| self.pair_is_constant(LinkId::ALL[i / nb], &self.bodies[i % nb]))
+            .collect();
+    }
+
+    /// Whether no configuration changes the distance between robot link `link` and cell
+    /// body `body`: the link is fixed in the base frame (the base column, DH frame 0), or
+    /// the base stands upright and only joint 1 (about the vertical) moves the link while
+    /// the body is a horizontal plane under it: the floor, or the body the base column
+    /// stands on ([`Self::is_seat`]). Decided from the link's DH frame and the body's
+    /// kind, never from names. Paths leave these pairs out
+    /// ([`Self::report_along`]): they are checked once, as the layout.
+    pub fn pair_is_constant(&self, link: LinkId, body: &CellBody) -> bool {
+        match link.frame() {
+            0 => true,
+            1 => {
+                let z_world = self.robot.world_from_base.rotation * crate::math::Vector3::z();
+                let upright = z_world.x.abs() < 1e-12 && z_world.y.abs() < 1e-12 && z_world.z > 0.0;
+                upright && (body.kind == BodyKind::Floor || self.is_seat(body))
+            }
+            _ => false,
+        }
+    }
+
+    /// Whether the base column stands on `body`: the nearest body to the column, within
+    /// [`BASE_LIFT_M`] of it (a mounting plate or pedestal, whose top face the column's
+    /// axis passes through).
+    pub fn is_seat(&self, body: &CellBody) -> bool {
+        self.base_clearance.is_some_and(|p| {
+            p.clearance_m > 0.0
+                && p.clearance_m <= BASE_LIFT_M + 1e-6
+                && std::ptr::eq(&self.bodies[p.body], body)
+        })
     }
 
     /// The robot model the links were built for.
@@ -1001,6 +1039,9 @@ impl CollisionModel {
             // are updated, in body order, for the next check's row test.
             let mut mins = [f64::INFINITY; 2];
             for (b, &is_floor) in self.is_floor.iter().enumerate() {
+                if self.constant[k * nb + b] {
+                    continue;
+                }
                 let moved_m = if is_floor { floor_moved_m } else { moved_m };
                 let key = &mut memo.keys[row.start + b];
                 'pair: {

@@ -215,6 +215,36 @@ impl CyclePlan {
         }
     }
 
+    /// Whether `tr`, executed for the move or blend `from -> to`, is collision-free with
+    /// the cell's margins, with the geometry its load needs (the part on the tool from
+    /// the pick to a drop, a lift's bottom slab as [`Carry::certify_lift`] leaves it):
+    /// the check the simulation holds its corrected moves to before it uses them.
+    ///
+    /// [`Carry::certify_lift`]: super::carry::Carry::certify_lift
+    pub fn executes_clear(
+        &self,
+        ik: &CellIk,
+        from: &TargetId,
+        to: &TargetId,
+        tr: &Trajectory,
+        scratch: &mut Scratch,
+    ) -> bool {
+        let load = Load::of(from, to);
+        let (col, lever_m) = ik.carry().model(load).unwrap_or((ik.col(), &self.lever_m));
+        let waypoints: Vec<Joints> = match tr {
+            Trajectory::Path(p) => p.waypoints().to_vec(),
+            _ => vec![tr.start(), tr.goal()],
+        };
+        let g = Geometry { col, lever_m };
+        let cert = certify_trajectory(ik, g, &self.timing, &waypoints, tr, scratch);
+        cert.passes()
+            && (load != Load::Lift
+                || ik
+                    .carry()
+                    .certify_lift(ik.cell(), &self.timing, tr, cert, scratch)
+                    .passes())
+    }
+
     /// [`CyclePlan::new`] preferring the branch the cell's seeds agree on
     /// ([`seed_branch`]): the plan `verify` certifies.
     pub fn for_cell(ik: &CellIk, scratch: &mut Scratch) -> Self {

@@ -812,9 +812,20 @@ mod tests {
                 ));
             }
         }
+        let bodies = col.bodies();
         for (q, at) in qs {
             out.checks += 1;
-            out.file(&col.report(&q, scratch), at);
+            // Paths leave out the pairs no configuration changes (the layout checks
+            // them): the reference does too, the base column's contacts kept.
+            let mut rep = col.report(&q, scratch);
+            rep.cell_contacts.retain(|c| {
+                c.link == crate::collision::LinkId::Base
+                    || !col.pair_is_constant(c.link, &bodies[c.body])
+            });
+            rep.min_clearance =
+                col.min_clearance_where(&q, scratch, |l, b| !col.pair_is_constant(l, b));
+            rep.in_collision = !rep.cell_contacts.is_empty() || !rep.self_contacts.is_empty();
+            out.file(&rep, at);
         }
         out.tidy();
         out

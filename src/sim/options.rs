@@ -134,4 +134,7 @@ pub struct MotionTrace {
     /// Targets and moves executed without a certificate (also in
     /// [`SimReport::uncertified_motion`]).
     pub uncertified: Vec<UncertifiedMotion>,
+    /// Per bin id: how many cells of its release pattern the controller uses (their
+    /// corrected moves pass the certificate), and the pattern's length.
+    pub drop_cells: std::collections::BTreeMap<String, [usize; 2]>,
 }

@@ -4,7 +4,7 @@
 //! |---|---|---|
 //! | `reach_slack_m` | the shoulder → wrist-1 distance `r = |o3 − o1|` (DH frame origins; the planar 2R part of the arm) against the annulus it must lie in: `min(|a2|+|a3| − r, r − ||a2|−|a3||)`; for an unreachable target, minus the analytic IK's `Unreachable::by_m` | `reach_slack_m` |
 //! | `joint_slack_rad` (+ `joint_slack_joint`, 1-based) | `JointLimits::slack_rad`: the smallest distance of a joint to its lower or upper limit | `joint_slack_rad` |
-//! | `clearance_m` (+ `clearance_pair`) | [`closest_moving_pair`]: smallest robot–cell clearance, piece by piece, among the pairs a configuration changes ([`pair_is_constant`] is false, and turning the joints that move the piece changes it by more than [`HELD_TOL_M`]), named by [`pair_name`] (`wrist 2 ↔ the camera (mount)`); the others are checked once, by the layout check | `clearance_m` |
+//! | `clearance_m` (+ `clearance_pair`) | [`closest_moving_pair`]: smallest robot–cell clearance, piece by piece, among the pairs a configuration changes ([`CollisionModel::pair_is_constant`] is false, and turning the joints that move the piece changes it by more than [`HELD_TOL_M`]), named by [`pair_name`] (`wrist 2 ↔ the camera (mount)`); the others are checked once, by the layout check | `clearance_m` |
 //! | `self_clearance_m` (+ `self_clearance_pair`) | smallest clearance between non-adjacent links | `self_clearance_m` |
 //! | `manipulability` | Yoshikawa `|det J|` of the TCP Jacobian | `manipulability_min` |
 //! | `singularity_wrist`, `singularity_elbow`, `singularity_shoulder_m` | `singularity_distances`: `|sin q5|`, `|sin q3|`, wrist-centre distance from the shoulder plane | — |
@@ -12,9 +12,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::collision::{
-    BASE_LIFT_M, BodyKind, CellBody, CellPair, CollisionModel, LinkId, Scratch,
-};
+use crate::collision::{CellBody, CellPair, CollisionModel, LinkId, Scratch};
 use crate::kinematics::{jacobian_tcp, link_frames, manipulability, singularity_distances};
 use crate::math::Joints;
 use crate::model::{Cell, Thresholds};
@@ -54,25 +52,6 @@ pub struct Margins {
     pub singularity_binding: Option<String>,
 }
 
-/// Whether no configuration changes the distance between robot link `link` and cell
-/// body `body`: the link is fixed in the base frame (the base column, DH frame 0), or
-/// the base stands upright and only joint 1 (about the vertical) moves the link while
-/// the body is a horizontal plane under it: the floor, or the body the base column
-/// stands on (the nearest body to the column, within [`BASE_LIFT_M`] of it: a
-/// mounting plate or pedestal, whose top face the column's axis passes through).
-/// Decided from the link's DH frame and the body's kind, never from names.
-pub fn pair_is_constant(col: &CollisionModel, link: LinkId, body: &CellBody) -> bool {
-    match link.frame() {
-        0 => true,
-        1 => {
-            let z_world = col.robot().world_from_base.rotation * crate::math::Vector3::z();
-            let upright = z_world.x.abs() < 1e-12 && z_world.y.abs() < 1e-12 && z_world.z > 0.0;
-            upright && (body.kind == BodyKind::Floor || is_seat(col, body))
-        }
-        _ => false,
-    }
-}
-
 /// How far, at most, each joint that moves a piece is turned to see whether the piece's
 /// clearance depends on the configuration (rad, ≈ 29°); [`HELD_PROBES`] fractions of it,
 /// both ways.
@@ -100,7 +79,7 @@ pub(crate) struct SplitPairs {
 }
 
 /// The closest robot–cell pair at `q` whose distance the configuration changes, piece by
-/// piece. Left out are the pairs constant for every configuration ([`pair_is_constant`])
+/// piece. Left out are the pairs constant for every configuration ([`CollisionModel::pair_is_constant`])
 /// and a piece–body pair that at `q` hardly changes: turning any joint that moves the
 /// piece by up to ±[`PROBE_RAD`] changes its clearance by at most [`HELD_TOL_M`] (the
 /// upper arm's shoulder-side housing, centred on the joint-2 axis, over the floor; the
@@ -122,7 +101,7 @@ pub(crate) fn split_pairs(col: &CollisionModel, q: &Joints, scratch: &mut Scratc
     let mut held: Vec<(CellPair, usize)> = Vec::new();
     loop {
         let found = col.closest_piece_where(q, scratch, |l, piece, b| {
-            !pair_is_constant(col, l, b)
+            !col.pair_is_constant(l, b)
                 && !held
                     .iter()
                     .any(|(h, k)| h.link == l && *k == piece && std::ptr::eq(b, &bodies[h.body]))
@@ -165,15 +144,6 @@ fn is_held(
                     .is_some_and(|(c, _)| (c.clearance_m - pair.clearance_m).abs() > HELD_TOL_M)
             })
         })
-    })
-}
-
-/// Whether the base column stands on `body` (see [`pair_is_constant`]).
-pub(crate) fn is_seat(col: &CollisionModel, body: &CellBody) -> bool {
-    col.base_clearance().is_some_and(|p| {
-        p.clearance_m > 0.0
-            && p.clearance_m <= BASE_LIFT_M + 1e-6
-            && std::ptr::eq(&col.bodies()[p.body], body)
     })
 }
 
@@ -483,6 +453,7 @@ impl Margins {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::collision::BodyKind;
 
     /// The violations of a margin set are values (kind, value, limit, subject); the words
     /// are made only by `Display`, and a margin at or above its threshold is no violation.
@@ -554,7 +525,7 @@ mod tests {
             let floor = &col.bodies()[held.body];
             assert_eq!(held.link, LinkId::UpperArm, "{preset:?}");
             assert_eq!(floor.kind, BodyKind::Floor, "{preset:?}");
-            assert!(!pair_is_constant(&col, held.link, floor), "{preset:?}");
+            assert!(!col.pair_is_constant(held.link, floor), "{preset:?}");
             let moving = split.moving.expect("a moving pair");
             assert!(
                 moving.clearance_m > held.clearance_m + 0.05,

@@ -128,9 +128,7 @@ pub use fix::{
 };
 pub use fixture::{Fixture, describe_offset};
 pub use limits::{LimitViolation, nearest_to_range_rad, wound_angle};
-pub use margins::{
-    HELD_TOL_M, MarginKind, Margins, Violation, closest_moving_pair, pair_is_constant, pair_name,
-};
+pub use margins::{HELD_TOL_M, MarginKind, Margins, Violation, closest_moving_pair, pair_name};
 pub use motion::{CycleTime, MoveCheck};
 pub use part::{BinRelease, JOINT_NAMES, PartReport, grasp_findings, part_findings};
 pub use report::{CellReport, RunOutcome, SCHEMA, Section, VerifyReport};

@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 
 use crate::math::{Iso3, Translation3, Vector3};
 use crate::model::Cell;
-use crate::motion::{CellIk, Config};
+use rayon::prelude::*;
+
+use crate::motion::{CellIk, Config, CyclePlan, TargetId};
 
 /// How many releases one round of [`drop_offset_m`]'s pattern takes: the `n × n`
 /// grid, then the `(n − 1) × (n − 1)` staggered layer over its gaps.
@@ -67,25 +69,39 @@ pub fn drop_offset_m(inner_size_m: [f64; 2], cube_size_m: f64, k: usize) -> Vect
 }
 
 /// Per bin, the cells of the release pattern ([`drop_offset_m`], one round, in its
-/// visiting order) whose drop pose has a solution on the drop configuration's branch, near it
-/// (the controller's correction), that is collision-free. A bin with no such cell keeps
-/// its centre (the drop configuration itself).
+/// visiting order) the controller may use: the drop pose has a solution on the drop
+/// configuration's branch, near it (the controller's correction), that is
+/// collision-free, and the moves the controller executes to and from it — the certified
+/// blends and moves of the cycle retargeted to that configuration
+/// ([`CyclePlan::retarget_blend`], [`CyclePlan::retarget`]) — pass the certificate with
+/// the part on the tool ([`CyclePlan::executes_clear`]). A bin with no such cell keeps
+/// its centre (the drop configuration itself). The simulation then runs only motion
+/// `verify` certified or that passes the same check.
 ///
-/// The RG2 run lost 14 picks per 300 s to IK failures at the far row of the grid before.
+/// The RG2 run lost 14 picks per 300 s to IK failures at the far row of the grid before;
+/// `short_pole.toml`'s held cube brushed its pole on the way to a corner cell.
 pub(super) fn reachable_drop_cells(
     cell: &Cell,
     collision: &crate::collision::CollisionModel,
     ik: &CellIk,
+    plan: &CyclePlan,
     drops: &[Config],
-) -> std::collections::BTreeMap<String, Vec<Vector3<f64>>> {
-    let mut scratch = crate::collision::Scratch::default();
-    let mut out = std::collections::BTreeMap::new();
+) -> BTreeMap<String, Vec<Vector3<f64>>> {
     let s = cell.producer.cube_size_m;
+    let (pa, pick) = (TargetId::PickApproach, TargetId::Pick);
+    let q_of = |id: &TargetId| {
+        plan.moves
+            .iter()
+            .find(|m| &m.from == id)
+            .map(|m| m.trajectory.start())
+    };
+    let (q_pa, q_pick) = (q_of(&pa), q_of(&pick));
+    let mut out = BTreeMap::new();
     for (bin, certified) in cell.bins.iter().zip(drops) {
         let n = drop_pattern_len(bin.inner_size_m, s);
         let base = cell.drop_pose_world(bin);
-        let mut cells = Vec::new();
-        for k in 0..n {
+        let drop_id = TargetId::BinDrop(bin.id.clone());
+        let usable = |k: usize, scratch: &mut crate::collision::Scratch| {
             let offset = drop_offset_m(bin.inner_size_m, s, k);
             let drop = Iso3::from_parts(
                 Translation3::from(base.translation.vector + bin.world_from_bin.rotation * offset),
@@ -93,13 +109,48 @@ pub(super) fn reachable_drop_cells(
             );
             // On the certified branch, near the certified drop (the controller's
             // correction), and free of collision.
-            let ok = certified.branch.map_or(Some(certified.q), |b| {
+            let q = certified.branch.map_or(Some(certified.q), |b| {
                 ik.nearest_on_branch(&drop, b, &certified.q)
-            });
-            if ok.is_some_and(|q| !collision.in_collision(&q, &mut scratch)) {
-                cells.push(offset);
+            })?;
+            if collision.in_collision(&q, scratch) {
+                return None;
             }
-        }
+            if q == certified.q {
+                return Some(offset);
+            }
+            let mut executed = Vec::new();
+            for (from, to) in [(&pa, &drop_id), (&drop_id, &pa)] {
+                if let (Some(mv), Some(qa)) = (plan.find(from, to), q_pa)
+                    && mv.certified()
+                {
+                    let (a, b) = if from == &pa { (qa, q) } else { (q, qa) };
+                    executed.push((from, to, plan.retarget(mv, &a, &b)));
+                }
+            }
+            for (from, to) in [(&pick, &drop_id), (&drop_id, &pick)] {
+                if let (Some(bl), Some(qa), Some(qp)) = (plan.blend(from, to), q_pa, q_pick) {
+                    let w = if from == &pick {
+                        [qp, qa, q]
+                    } else {
+                        [q, qa, qp]
+                    };
+                    executed.push((from, to, plan.retarget_blend(bl, &w)));
+                }
+            }
+            executed
+                .iter()
+                .all(|(from, to, tr)| plan.executes_clear(ik, from, to, tr, scratch))
+                .then_some(offset)
+        };
+        let mut cells: Vec<Vector3<f64>> = (0..n)
+            .into_par_iter()
+            .map_init(crate::collision::Scratch::default, |scratch, k| {
+                usable(k, scratch)
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .flatten()
+            .collect();
         if cells.is_empty() {
             cells.push(Vector3::zeros());
         }
@@ -126,10 +177,11 @@ impl DropCells {
         cell: &Cell,
         collision: &crate::collision::CollisionModel,
         ik: &CellIk<'_>,
+        plan: &CyclePlan,
         drops: &[Config],
     ) -> Self {
         Self {
-            cells: reachable_drop_cells(cell, collision, ik, drops),
+            cells: reachable_drop_cells(cell, collision, ik, plan, drops),
             used: BTreeMap::new(),
         }
     }

@@ -145,6 +145,17 @@ impl<'c> Simulation<'c> {
         let mut uncertified = Vec::new();
         let targets = resolve_targets(cell, &ik, &cycle_plan, &mut uncertified)?;
         let q_wait = targets.pa.q;
+        let collision = crate::collision::CollisionModel::new(cell)?;
+        let drops = DropCells::new(cell, &collision, &ik, &cycle_plan, &targets.drops);
+        let drop_cells = cell
+            .bins
+            .iter()
+            .map(|b| {
+                let of = drop_pattern_len(b.inner_size_m, cell.producer.cube_size_m);
+                let used = drops.cells.get(&b.id).map_or(0, Vec::len);
+                (b.id.clone(), [used, of])
+            })
+            .collect();
         let trace = MotionTrace {
             branch: cycle_plan.configs.branch,
             pick_approach: targets.pa.q,
@@ -154,9 +165,8 @@ impl<'c> Simulation<'c> {
             corrected_moves: 0,
             blended_moves: 0,
             uncertified,
+            drop_cells,
         };
-        let collision = crate::collision::CollisionModel::new(cell)?;
-        let drops = DropCells::new(cell, &collision, &ik, &targets.drops);
         let world = World::build(
             cell,
             &collision,

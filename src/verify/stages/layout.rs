@@ -2,7 +2,7 @@
 //! overlap, and nothing may overlap the robot's base column.
 //!
 //! The robot's mounting: the robot–cell pairs no configuration changes
-//! ([`super::super::margins::pair_is_constant`]: the base column against anything, the
+//! ([`crate::collision::CollisionModel::pair_is_constant`]: the base column against anything, the
 //! shoulder against the floor or the plate the base stands on), and the pieces the
 //! configuration hardly moves at home (the upper arm's housing on the joint-2 axis over
 //! the floor: [`super::super::margins::HELD_TOL_M`]), are checked here, once, against
@@ -181,12 +181,12 @@ pub fn check_layout(cell: &Cell, col: &CollisionModel) -> Vec<Finding> {
 /// [`super::super::margins::HELD_TOL_M`]), against the clearance threshold: one
 /// finding, or none for a cell with no such pair.
 fn mounting_finding(cell: &Cell, col: &CollisionModel) -> Option<Finding> {
-    use super::super::margins::{HELD_TOL_M, is_seat, pair_is_constant, pair_name, split_pairs};
-    let seat = |b: &crate::collision::CellBody| b.kind == BodyKind::Floor || is_seat(col, b);
+    use super::super::margins::{HELD_TOL_M, pair_name, split_pairs};
+    let seat = |b: &crate::collision::CellBody| b.kind == BodyKind::Floor || col.is_seat(b);
     let home = &cell.targets.home;
     let mut scratch = Scratch::default();
     let constant = col.min_clearance_where(home, &mut scratch, |l, b| {
-        pair_is_constant(col, l, b) && !(l == LinkId::Base && seat(b))
+        col.pair_is_constant(l, b) && !(l == LinkId::Base && seat(b))
     });
     let held = split_pairs(col, home, &mut scratch).held;
     let (p, is_held) = match (constant, held) {

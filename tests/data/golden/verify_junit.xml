@@ -80,49 +80,49 @@
             <system-out>branch R-U-N (the branch the cell&apos;s IK seeds converge to) serves the pick and all 3 drops without a wrist flip; joints 2–5 change by at most 38° between the pick and a drop</system-out>
         </testcase>
         <testcase name="motion:home -&gt; pick/approach" classname="cell.toml">
-            <system-out>move home -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.93 s, slowest joint 1 (speed-limited), 1544 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move home -&gt; pick/approach: direct, collision-free, clearance ≥ 0.050 m; 1.93 s, slowest joint 1 (speed-limited), 1544 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; pick" classname="cell.toml">
-            <system-out>move pick/approach -&gt; pick: direct, collision-free, clearance ≥ 0.038 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
+            <system-out>move pick/approach -&gt; pick: direct, collision-free, clearance ≥ 0.051 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; pick/approach" classname="cell.toml">
             <system-out>move pick -&gt; pick/approach: carrying the part, direct, collision-free, clearance ≥ 0.012 m; 0.42 s, slowest joint 4 (acceleration-limited), 85 checks ≤ 0.0099 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:red/drop" classname="cell.toml">
-            <system-out>move pick/approach -&gt; bin:red/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 472 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:red/drop: carrying the part, direct, collision-free, clearance ≥ 0.051 m; 1.26 s, slowest joint 1 (speed-limited), 472 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:red/drop -&gt; pick/approach" classname="cell.toml">
-            <system-out>move bin:red/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move bin:red/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.051 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:blue/drop" classname="cell.toml">
-            <system-out>move pick/approach -&gt; bin:blue/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 829 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:blue/drop: carrying the part, direct, collision-free, clearance ≥ 0.051 m; 2.01 s, slowest joint 1 (speed-limited), 829 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick/approach" classname="cell.toml">
-            <system-out>move bin:blue/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move bin:blue/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.051 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:green/drop" classname="cell.toml">
-            <system-out>move pick/approach -&gt; bin:green/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 1.29 s, slowest joint 1 (speed-limited), 483 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:green/drop: carrying the part, direct, collision-free, clearance ≥ 0.051 m; 1.29 s, slowest joint 1 (speed-limited), 483 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick/approach" classname="cell.toml">
-            <system-out>move bin:green/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.29 s, slowest joint 1 (speed-limited), 467 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move bin:green/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.051 m; 1.29 s, slowest joint 1 (speed-limited), 467 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:red/drop (through pick/approach)" classname="cell.toml">
             <system-out>blend pick -&gt; bin:red/drop (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 4485 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:red/drop -&gt; pick (through pick/approach)" classname="cell.toml">
-            <system-out>blend bin:red/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 2232 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend bin:red/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.051 m; 2232 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:blue/drop (through pick/approach)" classname="cell.toml">
             <system-out>blend pick -&gt; bin:blue/drop (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 6855 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick (through pick/approach)" classname="cell.toml">
-            <system-out>blend bin:blue/drop -&gt; pick (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 3370 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend bin:blue/drop -&gt; pick (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.051 m; 3370 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:green/drop (through pick/approach)" classname="cell.toml">
             <system-out>blend pick -&gt; bin:green/drop (through pick/approach): no stop at pick/approach, 1.49 s instead of 1.70 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 4555 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick (through pick/approach)" classname="cell.toml">
-            <system-out>blend bin:green/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.49 s instead of 1.70 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 2266 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend bin:green/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.49 s instead of 1.70 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.051 m; 2266 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="cycle:throughput" classname="cell.toml">
             <system-out>cycle time red 3.79 s, green 3.82 s, blue 5.19 s (mean 4.27 s incl. 2 × 0.20 s gripper actuation and 0.41 s the controller adds: settle waits, perception, its corrections to the cube and the drop cell): the arm moves at most 14.1 cubes/min, the producer supplies 15.0/min; throughput bound 14.1/min (set by the arm; required 10.0/min)</system-out>
@@ -238,37 +238,37 @@ binding: pick/approach -&gt; bin:red/drop: no collision-free path, the cycle can
             <system-out>branch L-U-F (the branch with the shortest cycle that serves every target) serves the pick and all 3 drops without a wrist flip; joints 2–5 change by at most 38° between the pick and a drop</system-out>
         </testcase>
         <testcase name="motion:home -&gt; pick/approach" classname="obstacle_in_path.toml">
-            <system-out>move home -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.33 s, slowest joint 6 (acceleration-limited), 124 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move home -&gt; pick/approach: direct, collision-free, clearance ≥ 0.050 m; 1.33 s, slowest joint 6 (acceleration-limited), 124 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; pick" classname="obstacle_in_path.toml">
-            <system-out>move pick/approach -&gt; pick: direct, collision-free, clearance ≥ 0.038 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
+            <system-out>move pick/approach -&gt; pick: direct, collision-free, clearance ≥ 0.052 m; 0.42 s, slowest joint 4 (acceleration-limited), 33 checks ≤ 0.0098 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; pick/approach" classname="obstacle_in_path.toml">
             <system-out>move pick -&gt; pick/approach: carrying the part, direct, collision-free, clearance ≥ 0.012 m; 0.42 s, slowest joint 4 (acceleration-limited), 85 checks ≤ 0.0099 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:blue/drop" classname="obstacle_in_path.toml">
-            <system-out>move pick/approach -&gt; bin:blue/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 829 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:blue/drop: carrying the part, direct, collision-free, clearance ≥ 0.051 m; 2.01 s, slowest joint 1 (speed-limited), 829 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick/approach" classname="obstacle_in_path.toml">
-            <system-out>move bin:blue/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move bin:blue/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.051 m; 2.01 s, slowest joint 1 (speed-limited), 801 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick/approach -&gt; bin:green/drop" classname="obstacle_in_path.toml">
-            <system-out>move pick/approach -&gt; bin:green/drop: carrying the part, direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 472 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move pick/approach -&gt; bin:green/drop: carrying the part, direct, collision-free, clearance ≥ 0.051 m; 1.26 s, slowest joint 1 (speed-limited), 472 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick/approach" classname="obstacle_in_path.toml">
-            <system-out>move bin:green/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.038 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
+            <system-out>move bin:green/drop -&gt; pick/approach: direct, collision-free, clearance ≥ 0.051 m; 1.26 s, slowest joint 1 (speed-limited), 457 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:blue/drop (through pick/approach)" classname="obstacle_in_path.toml">
             <system-out>blend pick -&gt; bin:blue/drop (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 6855 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:blue/drop -&gt; pick (through pick/approach)" classname="obstacle_in_path.toml">
-            <system-out>blend bin:blue/drop -&gt; pick (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 3370 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend bin:blue/drop -&gt; pick (through pick/approach): no stop at pick/approach, 2.22 s instead of 2.43 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.051 m; 3370 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:pick -&gt; bin:green/drop (through pick/approach)" classname="obstacle_in_path.toml">
             <system-out>blend pick -&gt; bin:green/drop (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free with the carried cube, clearance ≥ 0.012 m; 4485 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="motion:bin:green/drop -&gt; pick (through pick/approach)" classname="obstacle_in_path.toml">
-            <system-out>blend bin:green/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.038 m; 2232 checks ≤ 0.0100 m apart</system-out>
+            <system-out>blend bin:green/drop -&gt; pick (through pick/approach): no stop at pick/approach, 1.47 s instead of 1.68 s (0.21 s overlap); the timed trajectory collision-free, clearance ≥ 0.051 m; 2232 checks ≤ 0.0100 m apart</system-out>
         </testcase>
         <testcase name="grasp:take" classname="obstacle_in_path.toml">
             <system-out>grasp: the 40 mm cup&apos;s lip seals on the 60 mm face with 6.0 mm to spare on each side</system-out>
