@@ -422,11 +422,10 @@ fn issue_23_report_charts_have_no_overlapping_text() {
     assert!(n > 60, "{n} texts");
 }
 
-/// `workspace --plots`: the three views and the sections. Not passing yet: in the side
-/// views of a coarse map the bins' labels find no free spot within the placer's reach
-/// (350 px), so they are placed over the data and this test says so.
+/// `workspace --plots`: the three views and the sections. In the side views of a coarse
+/// map the data leaves the bins' labels no room inside the plot: they go to the
+/// picture's margins, with a leader line.
 #[test]
-#[ignore = "issue 23: workspace side-view labels can cover data (no free spot within 350 px)"]
 fn issue_23_workspace_plot_labels_overlap_nothing() {
     use celldesign::workspace::{OrientationSet, compute_reach_map, map_grid};
     let mut total = 0;

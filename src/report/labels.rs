@@ -154,18 +154,30 @@ pub(crate) fn place(
             0.5 * f64::from(own[2] - own[0]),
             0.5 * f64::from(own[3] - own[1]),
         );
-        let free = |r: PxRect| {
-            r[0] >= area[0]
-                && r[1] >= area[1]
-                && r[2] <= area[2]
-                && r[3] <= area[3]
+        let free_in = |r: PxRect, within: PxRect| {
+            r[0] >= within[0]
+                && r[1] >= within[1]
+                && r[2] <= within[2]
+                && r[3] <= within[3]
                 && ink.count(grow(r, 2)) == 0
                 && !placed.iter().any(|p| intersects(grow(r, 2), *p))
         };
+        // Inside the plot first; where the data leaves no room there, anywhere on the
+        // picture (its margins), with a leader line.
+        let picture = [0, 0, w as i32, h as i32];
         let mut best: Option<PxRect> = None;
-        'search: for gap in [
+        'search: for (within, gap) in [
             3, 6, 10, 16, 24, 34, 46, 60, 78, 100, 130, 170, 220, 280, 350,
-        ] {
+        ]
+        .map(|g| (area, g))
+        .into_iter()
+        .chain(
+            [
+                3, 6, 10, 16, 24, 34, 46, 60, 78, 100, 130, 170, 220, 280, 350, 450, 600, 800,
+            ]
+            .map(|g| (picture, g)),
+        ) {
+            let free = |r: PxRect| free_in(r, within);
             for &(dx, dy) in &dirs {
                 // The label's box just outside `own`, `gap` px away along (dx, dy).
                 let ex = hw + 0.5 * f64::from(tw) + f64::from(gap);
