@@ -72,17 +72,29 @@ impl CycleBlend {
     }
 }
 
+/// A blend through the pick approach that was tried and did not certify: the cycle
+/// stops at the pick approach there, on its two moves (certified on their own).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RejectedBlend {
+    /// Which blend.
+    pub id: BlendId,
+    /// Tried with the carried cube on the tool.
+    pub carrying: bool,
+    /// The certificate of its last try (the smallest overlap tried).
+    pub cert: SegmentCheck,
+}
+
 /// The blends through the pick approach of a vacuum cycle (module docs).
 pub(super) fn blends(
     ik: &CellIk,
     moves: &[CycleMove],
     timing: &Timing,
     scratch: &mut Scratch,
-) -> Vec<CycleBlend> {
+) -> (Vec<CycleBlend>, Vec<RejectedBlend>) {
     let cell = ik.cell();
     let t = &cell.thresholds;
     if timing.kind != MotionProfile::TimeOptimal {
-        return Vec::new();
+        return (Vec::new(), Vec::new());
     }
     let carry = ik.carry();
     let bare_lever_m = lever_arms_m(ik.col());
@@ -94,6 +106,7 @@ pub(super) fn blends(
     };
     let (pa, pick) = (&TargetId::PickApproach, &TargetId::Pick);
     let mut out = Vec::new();
+    let mut rejected = Vec::new();
     for bin in &cell.bins {
         let drop = TargetId::BinDrop(bin.id.clone());
         for carrying in [true, false] {
@@ -117,6 +130,7 @@ pub(super) fn blends(
             let pick_side = if carrying { m1 } else { m2 };
             let mut cap_s = PICK_SIDE_OVERLAP * pick_side.duration_s();
             let stop_and_go_s = m1.duration_s() + m2.duration_s();
+            let mut last_fail = None;
             for _try in 0..3 {
                 let Ok(p) = PathTrajectory::overlapped(&w, &timing.limits, &[cap_s]) else {
                     break;
@@ -153,11 +167,24 @@ pub(super) fn blends(
                         cert,
                         carrying,
                     });
+                    last_fail = None;
                     break;
                 }
+                last_fail = Some(cert);
                 cap_s = 0.5 * overlap_s;
+            }
+            if let Some(cert) = last_fail {
+                rejected.push(RejectedBlend {
+                    id: BlendId {
+                        from: m1.from.clone(),
+                        via: m1.to.clone(),
+                        to: m2.to.clone(),
+                    },
+                    carrying,
+                    cert,
+                });
             }
         }
     }
-    out
+    (out, rejected)
 }

@@ -33,7 +33,7 @@ use crate::kinematics::Branch;
 use crate::math::Joints;
 use crate::model::GripperKind;
 
-use super::blend::{CycleBlend, PICK_SIDE_OVERLAP, blends};
+use super::blend::{CycleBlend, PICK_SIDE_OVERLAP, RejectedBlend, blends};
 use super::carry::Load;
 use super::config::{CycleConfigs, CycleTargets, choose_configs, seed_branch};
 use super::id::{MoveId, TargetId};
@@ -85,6 +85,9 @@ pub struct CyclePlan {
     /// The certified blends through the pick approach (module docs): per bin, the lift
     /// into the transfer and the return into the descent, where they certify.
     pub blends: Vec<CycleBlend>,
+    /// The blends tried that did not certify (the cycle stops at the pick approach
+    /// there).
+    pub rejected_blends: Vec<RejectedBlend>,
 }
 
 impl CyclePlan {
@@ -150,10 +153,10 @@ impl CyclePlan {
             }
             moves.push(m);
         }
-        let blends = if cell.tool.gripper.kind == GripperKind::Vacuum {
+        let (blends, rejected_blends) = if cell.tool.gripper.kind == GripperKind::Vacuum {
             blends(ik, &moves, &timing, scratch)
         } else {
-            Vec::new()
+            (Vec::new(), Vec::new())
         };
         Self {
             configs,
@@ -161,6 +164,7 @@ impl CyclePlan {
             lever_m,
             timing,
             blends,
+            rejected_blends,
         }
     }
 

@@ -97,6 +97,39 @@ fn contact(col: &CollisionModel, c: &SegmentCheck, carrying: bool) -> Option<Str
     })
 }
 
+/// Why a path's certificate `c` fails, in words: its first contact, else its smallest
+/// clearance or self-clearance under the requirement; `None` when it passes.
+pub fn why_uncertified(col: &CollisionModel, c: &SegmentCheck, carrying: bool) -> Option<String> {
+    if let Some(hit) = contact(col, c, carrying) {
+        return Some(format!("collision: {hit}"));
+    }
+    let name = |l: LinkId| link_name(l, carrying);
+    if let Some(p) = c
+        .min_clearance
+        .filter(|p| p.pair.clearance_m < c.required_clearance_m)
+    {
+        return Some(format!(
+            "clearance {:.4} m < {:.4} m required: {} {}",
+            p.pair.clearance_m,
+            c.required_clearance_m,
+            col.describe_as(&p.pair, name(p.pair.link)),
+            p.at
+        ));
+    }
+    c.min_self_clearance
+        .filter(|p| p.pair.clearance_m < c.required_self_clearance_m)
+        .map(|p| {
+            format!(
+                "self-clearance {:.4} m < {:.4} m required: {} – {} {}",
+                p.pair.clearance_m,
+                c.required_self_clearance_m,
+                name(p.pair.a),
+                name(p.pair.b),
+                p.at
+            )
+        })
+}
+
 impl MoveCheck {
     /// The report of a move of the certified cycle.
     pub fn of(mv: &CycleMove, col: &CollisionModel) -> Self {

@@ -1,8 +1,11 @@
 //! The blends stage: each blend through the pick approach
 //! ([`crate::motion::CycleBlend`]), certified on its timed trajectory. Only certified
 //! blends are kept by the plan; a pair whose blend does not certify stops at the pick
-//! approach and is timed so (the moves stage covers its two moves).
+//! approach and is timed so (the moves stage covers its two moves, with the part where
+//! they carry it), and a note says which blend and why
+//! ([`crate::motion::RejectedBlend`]).
 
+use super::super::motion::why_uncertified;
 use super::super::{CheckKind, Finding, Outcome, Subject};
 use super::{Context, Stage};
 
@@ -12,7 +15,7 @@ pub(super) const STAGE: Stage = Stage {
 };
 
 fn run(cx: &mut Context) -> Vec<Finding> {
-    let (cycle, _, _) = cx.plan();
+    let (cycle, ik, _) = cx.plan();
     let mut out = Vec::new();
     for b in &cycle.blends {
         let c = &b.cert;
@@ -31,6 +34,21 @@ fn run(cx: &mut Context) -> Vec<Finding> {
                 c.min_clearance.map_or(f64::INFINITY, |p| p.pair.clearance_m),
                 c.checks,
                 c.step_bound_m
+            ),
+        ));
+    }
+    for r in &cycle.rejected_blends {
+        let why = why_uncertified(ik.col(), &r.cert, r.carrying)
+            .unwrap_or_else(|| "its certificate did not pass".into());
+        out.push(Finding::new(
+            CheckKind::Motion,
+            Subject::Blend(r.id.clone()),
+            Outcome::Warn,
+            format!(
+                "blend {}: not used: the timed trajectory{} does not certify ({why}); the cycle stops at {} there, on its two certified moves",
+                r.id,
+                if r.carrying { " with the carried cube" } else { "" },
+                r.id.via,
             ),
         ));
     }
