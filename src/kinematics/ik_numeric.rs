@@ -61,7 +61,7 @@ pub struct NumericIkResult {
 impl NumericIkResult {
     /// The result at `q`, whose flange pose is `(rot, pos)`, for the target
     /// `(rot_t, pos_t)`: the residuals are measured, never estimated.
-    fn at(
+    pub(crate) fn at(
         q: Joints,
         (rot, pos): (&Matrix3<f64>, &Vector3<f64>),
         (rot_t, pos_t): (&Matrix3<f64>, &Vector3<f64>),

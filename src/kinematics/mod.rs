@@ -1,10 +1,15 @@
 //! UR kinematics: forward kinematics, Jacobian and singularities, analytic IK (every
 //! branch), numeric IK (BFGS as the seed did it, damped least squares) and QP
-//! refinement with clarabel.
+//! refinement with clarabel. For any 6R arm (a URDF's chain): the general [`Chain`]
+//! with its FK, the classification of its geometry ([`classify_chain`]) and the
+//! closed-form IK of ortho-parallel arms with a spherical wrist ([`OpwIk`]).
 //!
 //! Loops run `for i in 0..6` over joints because several same-length arrays (DH rows,
 //! limits, joint values, Jacobian columns) are indexed together.
 
+mod chain;
+mod chain_ik;
+mod classify;
 mod dynamics;
 mod error;
 mod fk;
@@ -12,7 +17,11 @@ mod ik_analytic;
 mod ik_numeric;
 mod ik_refine;
 mod jacobian;
+mod opw;
 
+pub use chain::*;
+pub use chain_ik::*;
+pub use classify::*;
 pub use dynamics::*;
 pub use error::*;
 pub use fk::*;
@@ -20,6 +29,7 @@ pub use ik_analytic::*;
 pub use ik_numeric::*;
 pub use ik_refine::*;
 pub use jacobian::*;
+pub use opw::*;
 
 /// The CSV column names of a joint vector, `q1` … `q6` (rad): the one header every
 /// table of joint values uses.

@@ -1,0 +1,517 @@
+//! Closed-form IK of ortho-parallel arms with a spherical wrist (OPW), every branch.
+//!
+//! Method: M. Brandstötter, A. Angerer, M. Hofbaur, "An Analytical Solution of the
+//! Inverse Kinematics Problem of Industrial Serial Manipulators with an Ortho-parallel
+//! Basis and a Spherical Wrist", Austrian Robotics Workshop 2014; parameter and sign
+//! conventions as in ROS-Industrial's `opw_kinematics` (J. Meyer), whose example
+//! parameter sets (KUKA KR6 R700 sixx, ABB IRB 2400) the tests use.
+//!
+//! ## The model
+//! Seven lengths: `c1` shoulder height, `a1` shoulder forward offset, `b` lateral offset,
+//! `c2` upper arm, `c3` forearm along axis 4, `a2` elbow offset across it, `c4` wrist
+//! centre to flange. In the OPW frame (z up along axis 1), at the internal angles θ:
+//! the wrist centre is `Rz(θ1)·(a1 + c2·sin θ2 + k·sin(θ2+θ3+ψ3), b, c1 + c2·cos θ2 +
+//! k·cos(θ2+θ3+ψ3))` with `k = √(a2² + c3²)`, `ψ3 = atan2(a2, c3)`; the flange rotation
+//! is `Rz(θ1)·Ry(θ2+θ3)·Rz(θ4)·Ry(θ5)·Rz(θ6)` and the flange origin lies `c4` along its
+//! z axis from the wrist centre. A robot's joint values are `q = (θ + offset)·sign`,
+//! `θ = sign·q − offset` per joint.
+//!
+//! ## The solution
+//! 1. **θ1**: the wrist centre `C = p − c4·z_flange` seen from above; two shoulder
+//!    branches, facing it (`Front`) and reaching back over the base axis (`Back`).
+//! 2. **θ3, θ2**: a planar two-link problem from the shoulder to `C`; the law of cosines
+//!    gives θ3 (elbow up/down); θ2 follows by `atan2` from θ3 without a second `acos`.
+//! 3. **θ4, θ5, θ6**: `Rz(θ4)·Ry(θ5)·Rz(θ6) = (Rz(θ1)·Ry(θ2+θ3))ᵀ·R`; θ5 =
+//!    `atan2(±√(m02² + m12²), m22)` (wrist no-flip/flip), θ4 = `atan2(m12, m02)`, then θ6
+//!    from the remaining rotation, so the flange rotation is reproduced whatever θ4 is.
+//!
+//! ## Degenerate cases (flagged, never NaN)
+//! - **Wrist singular** (`|sin θ5| <` [`WRIST_SINGULAR_TOL`]): only θ4 ± θ6 is determined;
+//!   θ6 is the caller's `q6_hint_rad` and θ4 takes the rest; both wrist branches coincide.
+//! - **Shoulder**: the wrist centre on axis 1 (with `b = 0`) leaves θ1 free; the
+//!   direction of the flange's x axis is used, flagged. Inside the cylinder of radius
+//!   `|b|` about axis 1 the target is unreachable.
+//! - **Elbow** (`|sin(θ3 + ψ3)| <` [`ELBOW_SINGULAR_TOL`]): stretched or folded, both
+//!   elbow branches coincide; flagged.
+//! - `acos` arguments up to [`CLAMP_TOL`] beyond ±1 are clamped; beyond, the branch is
+//!   unreachable, reported with the distance as [`Unreachable`].
+
+use std::f64::consts::PI;
+
+use crate::math::{Iso3, Joints, Matrix3, Vector3, wrap_pi};
+
+use super::{
+    CLAMP_TOL, Degeneracy, ELBOW_SINGULAR_TOL, Elbow, Unreachable, UnreachableCause,
+    WRIST_SINGULAR_TOL, Wrist, iso_from_rt,
+};
+
+/// The OPW parameters of an arm (see the module docs), lengths in metres.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwParameters {
+    /// Shoulder (axis 2) offset from axis 1, along the arm.
+    pub a1_m: f64,
+    /// Elbow offset, across axis 4.
+    pub a2_m: f64,
+    /// Lateral offset of the wrist centre, along axis 2.
+    pub b_m: f64,
+    /// Shoulder height along axis 1.
+    pub c1_m: f64,
+    /// Upper arm, axis 2 to axis 3.
+    pub c2_m: f64,
+    /// Forearm, axis 3 to the wrist centre along axis 4.
+    pub c3_m: f64,
+    /// Wrist centre to flange along axis 6.
+    pub c4_m: f64,
+    /// Joint offsets (rad): `θ = sign·q − offset`.
+    pub offsets_rad: [f64; 6],
+    /// Joint senses, each `1.0` or `-1.0`.
+    pub signs: [f64; 6],
+}
+
+/// Shoulder branch of an OPW solution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum OpwShoulder {
+    /// The arm faces the wrist centre.
+    Front,
+    /// The arm reaches back over axis 1 (θ1 turned by π).
+    Back,
+}
+
+/// One of the eight OPW branches: index `4·shoulder + 2·elbow + wrist` (Front, Up,
+/// NoFlip = 0). `Up` puts the elbow above the shoulder–wrist line (towards +z of the OPW
+/// frame when the arm reaches forward); `NoFlip` is internal θ5 ≥ 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct OpwBranch {
+    /// Front or back.
+    pub shoulder: OpwShoulder,
+    /// Elbow up or down.
+    pub elbow: Elbow,
+    /// Wrist flip or not.
+    pub wrist: Wrist,
+}
+
+const OPW_LABELS: [&str; 8] = [
+    "F-U-N", "F-U-F", "F-D-N", "F-D-F", "B-U-N", "B-U-F", "B-D-N", "B-D-F",
+];
+
+impl OpwBranch {
+    /// The branch index `0..8`.
+    pub fn index(self) -> usize {
+        let s = usize::from(self.shoulder == OpwShoulder::Back);
+        let e = usize::from(self.elbow == Elbow::Down);
+        let w = usize::from(self.wrist == Wrist::Flip);
+        4 * s + 2 * e + w
+    }
+
+    /// Short stable label: shoulder `F`/`B`, elbow `U`/`D`, wrist `N`/`F` (`"F-U-N"`).
+    pub fn label(self) -> &'static str {
+        OPW_LABELS[self.index()]
+    }
+}
+
+/// One OPW solution: joint values in (−π, π], branch and flags.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwSolution {
+    /// Joint values (rad), the robot's own (offsets and signs applied), in (−π, π].
+    pub q: Joints,
+    /// Which branch.
+    pub branch: OpwBranch,
+    /// Degenerate cases it sits on.
+    pub degeneracy: Degeneracy,
+}
+
+/// Up to eight OPW solutions, fixed capacity, in branch-index order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwSolutions {
+    solutions: [OpwSolution; 8],
+    len: usize,
+    /// `Some` when no branch reaches the target (then there are no solutions).
+    pub unreachable: Option<Unreachable>,
+}
+
+impl OpwSolutions {
+    fn empty() -> Self {
+        Self {
+            solutions: [OpwSolution {
+                q: [0.0; 6],
+                branch: OpwBranch {
+                    shoulder: OpwShoulder::Front,
+                    elbow: Elbow::Up,
+                    wrist: Wrist::NoFlip,
+                },
+                degeneracy: Degeneracy::default(),
+            }; 8],
+            len: 0,
+            unreachable: None,
+        }
+    }
+
+    /// The solutions found.
+    pub fn as_slice(&self) -> &[OpwSolution] {
+        &self.solutions[..self.len]
+    }
+
+    /// Number of solutions (0..=8).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// `true` when no branch reaches the target.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+}
+
+/// The OPW solver of one arm: its parameters plus where the OPW frames sit in the
+/// chain's base and tip frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OpwIk {
+    params: OpwParameters,
+    base_from_opw: Iso3,
+    flange_from_tip: Iso3,
+    opw_from_base_rot: Matrix3<f64>,
+    opw_from_base_pos: Vector3<f64>,
+    tip_from_flange_rot: Matrix3<f64>,
+    tip_from_flange_pos: Vector3<f64>,
+}
+
+/// Flange rotation and position in the OPW frame at internal angles `theta` (rad).
+pub fn opw_fk_internal(p: &OpwParameters, theta: &Joints) -> (Matrix3<f64>, Vector3<f64>) {
+    let [s1, s2, s3, s4, s5, s6] = theta.map(f64::sin);
+    let [c1, c2, c3, c4, c5, c6] = theta.map(f64::cos);
+    let psi3 = p.a2_m.atan2(p.c3_m);
+    let k = p.a2_m.hypot(p.c3_m);
+    let (s23p, c23p) = (theta[1] + theta[2] + psi3).sin_cos();
+    let cx1 = p.c2_m * s2 + k * s23p + p.a1_m;
+    let cz1 = p.c2_m * c2 + k * c23p;
+    let cx0 = cx1 * c1 - p.b_m * s1;
+    let cy0 = cx1 * s1 + p.b_m * c1;
+    let cz0 = cz1 + p.c1_m;
+    let (s23, c23) = (s2 * c3 + c2 * s3, c2 * c3 - s2 * s3);
+    let r0c = Matrix3::new(
+        c1 * c23,
+        -s1,
+        c1 * s23,
+        s1 * c23,
+        c1,
+        s1 * s23,
+        -s23,
+        0.0,
+        c23,
+    );
+    let rce = Matrix3::new(
+        c4 * c5 * c6 - s4 * s6,
+        -c4 * c5 * s6 - s4 * c6,
+        c4 * s5,
+        s4 * c5 * c6 + c4 * s6,
+        -s4 * c5 * s6 + c4 * c6,
+        s4 * s5,
+        -s5 * c6,
+        s5 * s6,
+        c5,
+    );
+    let r = r0c * rce;
+    let pos = Vector3::new(cx0, cy0, cz0) + r.column(2) * p.c4_m;
+    (r, pos)
+}
+
+/// `(θ2, θ3)` for the law-of-cosines signs `+` and `−`, and the elbow-singular flag.
+type PlanarPairs = ([(f64, f64); 2], bool);
+
+/// The planar shoulder-to-wrist problem for one shoulder branch: [`PlanarPairs`], or the
+/// distance (m) by which the wrist centre is out of reach and why.
+#[inline]
+fn planar(p: &OpwParameters, x_m: f64, z_m: f64) -> Result<PlanarPairs, (f64, UnreachableCause)> {
+    let k2 = p.a2_m * p.a2_m + p.c3_m * p.c3_m;
+    let k = k2.sqrt();
+    let s2 = x_m * x_m + z_m * z_m;
+    let cos_g = (s2 - p.c2_m * p.c2_m - k2) / (2.0 * p.c2_m * k);
+    if cos_g.abs() > 1.0 + CLAMP_TOL {
+        let s = s2.sqrt();
+        return Err(if cos_g > 0.0 {
+            (s - (p.c2_m + k), UnreachableCause::BeyondArmReach)
+        } else {
+            ((p.c2_m - k).abs() - s, UnreachableCause::InsideArmReach)
+        });
+    }
+    let cos_g = cos_g.clamp(-1.0, 1.0);
+    let sin_g = (1.0 - cos_g * cos_g).sqrt();
+    let psi3 = p.a2_m.atan2(p.c3_m);
+    let dir = x_m.atan2(z_m);
+    let mut out = [(0.0, 0.0); 2];
+    for (slot, sg) in out.iter_mut().zip([sin_g, -sin_g]) {
+        let theta2 = dir - (k * sg).atan2(p.c2_m + k * cos_g);
+        let theta3 = sg.atan2(cos_g) - psi3;
+        *slot = (theta2, theta3);
+    }
+    Ok((out, sin_g < ELBOW_SINGULAR_TOL))
+}
+
+impl OpwIk {
+    /// A solver for `params`, with the OPW frame at `base_from_opw` in the chain's base
+    /// frame and the chain's tip at `flange_from_tip` in the OPW flange frame.
+    pub fn new(params: OpwParameters, base_from_opw: Iso3, flange_from_tip: Iso3) -> Self {
+        let opw_from_base = base_from_opw.inverse();
+        let tip_from_flange = flange_from_tip.inverse();
+        Self {
+            params,
+            base_from_opw,
+            flange_from_tip,
+            opw_from_base_rot: opw_from_base.rotation.to_rotation_matrix().into_inner(),
+            opw_from_base_pos: opw_from_base.translation.vector,
+            tip_from_flange_rot: tip_from_flange.rotation.to_rotation_matrix().into_inner(),
+            tip_from_flange_pos: tip_from_flange.translation.vector,
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &OpwParameters {
+        &self.params
+    }
+
+    /// Pose of the OPW frame (origin on axis 1, z along it) in the chain's base frame.
+    pub fn base_from_opw(&self) -> &Iso3 {
+        &self.base_from_opw
+    }
+
+    /// Pose of the chain's tip in the OPW flange frame.
+    pub fn flange_from_tip(&self) -> &Iso3 {
+        &self.flange_from_tip
+    }
+
+    /// The internal angles θ of joint values `q` (`θ = sign·q − offset`).
+    pub fn internal(&self, q: &Joints) -> Joints {
+        std::array::from_fn(|i| self.params.signs[i] * q[i] - self.params.offsets_rad[i])
+    }
+
+    /// FK through the OPW model: `base_from_tip` at joint values `q`.
+    pub fn base_from_tip(&self, q: &Joints) -> Iso3 {
+        let (r, p) = opw_fk_internal(&self.params, &self.internal(q));
+        let opw_from_flange = iso_from_rt(&r, &p);
+        self.base_from_opw * opw_from_flange * self.flange_from_tip
+    }
+
+    /// Every branch for the tip target `base_from_tip` (chain base frame). At a wrist
+    /// singularity q6 is `q6_hint_rad` (pass the current q6, or 0).
+    pub fn solve(&self, base_from_tip: &Iso3, q6_hint_rad: f64) -> OpwSolutions {
+        let rt = base_from_tip.rotation.to_rotation_matrix().into_inner();
+        self.solve_rt(&rt, &base_from_tip.translation.vector, q6_hint_rad)
+    }
+
+    /// [`OpwIk::solve`] for a target given as rotation matrix and position (base frame).
+    pub fn solve_rt(
+        &self,
+        rot_base_tip: &Matrix3<f64>,
+        pos_base_tip: &Vector3<f64>,
+        q6_hint_rad: f64,
+    ) -> OpwSolutions {
+        let p = &self.params;
+        // opw_from_flange = opw_from_base · base_from_tip · tip_from_flange.
+        let rot_bf = rot_base_tip * self.tip_from_flange_rot;
+        let pos_bf = rot_base_tip * self.tip_from_flange_pos + pos_base_tip;
+        let r = self.opw_from_base_rot * rot_bf;
+        let pos = self.opw_from_base_rot * pos_bf + self.opw_from_base_pos;
+        let c = pos - r.column(2) * p.c4_m;
+        let mut out = OpwSolutions::empty();
+        let rho2 = c.x * c.x + c.y * c.y - p.b_m * p.b_m;
+        if rho2 < -CLAMP_TOL {
+            out.unreachable = Some(Unreachable {
+                by_m: p.b_m.abs() - (c.x * c.x + c.y * c.y).sqrt(),
+                cause: UnreachableCause::InsideShoulderCylinder,
+            });
+            return out;
+        }
+        let rho = rho2.max(0.0).sqrt();
+        let shoulder_singular = rho < super::SHOULDER_SINGULAR_TOL_M && p.b_m.abs() < 1e-12;
+        let base_dir = if shoulder_singular {
+            // θ1 is free: face the flange's x axis so the result is well defined.
+            r[(1, 0)].atan2(r[(0, 0)])
+        } else {
+            c.y.atan2(c.x)
+        };
+        let tilt = p.b_m.atan2(rho);
+        let nx1 = rho - p.a1_m;
+        let z = c.z - p.c1_m;
+        let theta1 = [base_dir - tilt, base_dir + tilt - PI];
+        let xs = [nx1, -(nx1 + 2.0 * p.a1_m)];
+        let mut closest: Option<Unreachable> = None;
+        for sh in 0..2 {
+            let (pairs, elbow_singular) = match planar(p, xs[sh], z) {
+                Ok(v) => v,
+                Err((by_m, cause)) => {
+                    if closest.is_none_or(|u| by_m < u.by_m) {
+                        closest = Some(Unreachable { by_m, cause });
+                    }
+                    continue;
+                }
+            };
+            let (s1, c1) = theta1[sh].sin_cos();
+            for (el, &(theta2, theta3)) in pairs.iter().enumerate() {
+                let (s23, c23) = (theta2 + theta3).sin_cos();
+                // R_0c = Rz(θ1)·Ry(θ2+θ3); m = R_0cᵀ·R.
+                let row0 = Vector3::new(c1 * c23, s1 * c23, -s23);
+                let row1 = Vector3::new(-s1, c1, 0.0);
+                let row2 = Vector3::new(c1 * s23, s1 * s23, c23);
+                let m =
+                    Matrix3::from_rows(&[row0.transpose(), row1.transpose(), row2.transpose()]) * r;
+                let s5 = m[(0, 2)].hypot(m[(1, 2)]);
+                let wrist_singular = s5 < WRIST_SINGULAR_TOL;
+                let theta5_pos = s5.atan2(m[(2, 2)]);
+                let theta4_pos = m[(1, 2)].atan2(m[(0, 2)]);
+                for (wr, sign5) in [1.0, -1.0].into_iter().enumerate() {
+                    let theta5 = sign5 * theta5_pos;
+                    let (sn5, cs5) = theta5.sin_cos();
+                    let (theta4, theta6) = if wrist_singular {
+                        let theta6 = p.signs[5] * q6_hint_rad - p.offsets_rad[5];
+                        // Rz(θ4)·Ry(θ5) = m·Rz(θ6)ᵀ: its second column is (−s4, c4, 0).
+                        let (sn6, cs6) = theta6.sin_cos();
+                        let n01 = m[(0, 0)] * sn6 + m[(0, 1)] * cs6;
+                        let n11 = m[(1, 0)] * sn6 + m[(1, 1)] * cs6;
+                        ((-n01).atan2(n11), theta6)
+                    } else {
+                        let theta4 = if wr == 0 { theta4_pos } else { theta4_pos + PI };
+                        // Rz(θ6) = (Rz(θ4)·Ry(θ5))ᵀ·m: its first column is (c6, s6, 0).
+                        let (sn4, cs4) = theta4.sin_cos();
+                        let m0 = m.column(0);
+                        let u = cs4 * m0[0] + sn4 * m0[1];
+                        let c6 = cs5 * u - sn5 * m0[2];
+                        let s6 = -sn4 * m0[0] + cs4 * m0[1];
+                        (theta4, s6.atan2(c6))
+                    };
+                    let theta = [theta1[sh], theta2, theta3, theta4, theta5, theta6];
+                    let q = std::array::from_fn(|i| {
+                        wrap_pi((theta[i] + p.offsets_rad[i]) * p.signs[i])
+                    });
+                    // Elbow `Up` is the `+` law-of-cosines pair in front and `−` behind.
+                    let up = (el == 0) == (sh == 0);
+                    let branch = OpwBranch {
+                        shoulder: if sh == 0 {
+                            OpwShoulder::Front
+                        } else {
+                            OpwShoulder::Back
+                        },
+                        elbow: if up { Elbow::Up } else { Elbow::Down },
+                        wrist: if wr == 0 { Wrist::NoFlip } else { Wrist::Flip },
+                    };
+                    out.solutions[out.len] = OpwSolution {
+                        q,
+                        branch,
+                        degeneracy: Degeneracy {
+                            wrist: wrist_singular,
+                            elbow: elbow_singular,
+                            shoulder: shoulder_singular,
+                        },
+                    };
+                    out.len += 1;
+                }
+            }
+        }
+        out.solutions[..out.len].sort_unstable_by_key(|s| s.branch.index());
+        if out.len == 0 {
+            out.unreachable = closest;
+        }
+        out
+    }
+}
+
+/// ROS-Industrial `opw_kinematics`' parameters of the KUKA KR6 R700 sixx
+/// (`makeKukaKR6_R700_sixx`): the published example the tests build a URDF from.
+pub fn opw_kuka_kr6_r700_sixx() -> OpwParameters {
+    OpwParameters {
+        a1_m: 0.025,
+        a2_m: -0.035,
+        b_m: 0.0,
+        c1_m: 0.400,
+        c2_m: 0.315,
+        c3_m: 0.365,
+        c4_m: 0.080,
+        offsets_rad: [0.0, -std::f64::consts::FRAC_PI_2, 0.0, 0.0, 0.0, 0.0],
+        signs: [-1.0, 1.0, 1.0, -1.0, 1.0, -1.0],
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::pose_error;
+    use rand::{Rng, SeedableRng};
+
+    fn check_round_trip(params: OpwParameters, seed: u64) -> (f64, usize) {
+        let ik = OpwIk::new(params, Iso3::identity(), Iso3::identity());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut worst: f64 = 0.0;
+        let mut count = 0;
+        for _ in 0..500 {
+            let q: Joints = std::array::from_fn(|_| rng.random_range(-PI..PI));
+            let target = ik.base_from_tip(&q);
+            let sols = ik.solve(&target, q[5]);
+            assert!(!sols.is_empty(), "q {q:?}");
+            let mut found = false;
+            for s in sols.as_slice() {
+                let (ep, er) = pose_error(&ik.base_from_tip(&s.q), &target);
+                worst = worst.max(ep).max(er);
+                count += 1;
+                let d = (0..6)
+                    .map(|i| wrap_pi(s.q[i] - q[i]).abs())
+                    .fold(0.0, f64::max);
+                found |= d < 1e-7;
+            }
+            assert!(found, "q {q:?} not among {:?}", sols.as_slice());
+        }
+        (worst, count)
+    }
+
+    #[test]
+    fn kr6_round_trip_every_branch() {
+        let (worst, count) = check_round_trip(opw_kuka_kr6_r700_sixx(), 1);
+        assert!(worst < 1e-9, "worst {worst}");
+        assert!(count >= 500 * 4, "{count}");
+    }
+
+    #[test]
+    fn lateral_offset_and_negative_lengths_round_trip() {
+        let p = OpwParameters {
+            a1_m: -0.1,
+            a2_m: 0.07,
+            b_m: 0.05,
+            c1_m: 0.5,
+            c2_m: 0.6,
+            c3_m: 0.55,
+            c4_m: -0.1,
+            offsets_rad: [0.1, -0.2, 0.3, -0.4, 0.5, -0.6],
+            signs: [1.0, -1.0, 1.0, -1.0, -1.0, 1.0],
+        };
+        let (worst, _) = check_round_trip(p, 2);
+        assert!(worst < 1e-9, "worst {worst}");
+    }
+
+    #[test]
+    fn wrist_singular_target_uses_the_hint_and_stays_exact() {
+        let params = opw_kuka_kr6_r700_sixx();
+        let ik = OpwIk::new(params, Iso3::identity(), Iso3::identity());
+        // Internal θ5 = 0: q5 = offset5 / sign5 = 0.
+        let q = [0.3, -1.2, 0.8, 0.4, 0.0, -0.2];
+        let target = ik.base_from_tip(&q);
+        let sols = ik.solve(&target, 0.7);
+        assert_eq!(sols.len(), 8);
+        for s in sols.as_slice() {
+            let (ep, er) = pose_error(&ik.base_from_tip(&s.q), &target);
+            assert!(ep < 1e-9 && er < 1e-9, "{s:?}: {ep} {er}");
+            if s.degeneracy.wrist {
+                assert!((s.q[5] - 0.7).abs() < 1e-12, "{s:?}");
+            }
+        }
+        assert!(sols.as_slice().iter().any(|s| s.degeneracy.wrist));
+    }
+
+    #[test]
+    fn a_far_target_is_unreachable_by_its_distance() {
+        let ik = OpwIk::new(opw_kuka_kr6_r700_sixx(), Iso3::identity(), Iso3::identity());
+        let target = crate::math::iso_from_xyz_rpy([3.0, 0.0, 0.4], [0.0, 0.0, 0.0]);
+        let sols = ik.solve(&target, 0.0);
+        assert!(sols.is_empty());
+        let u = sols.unreachable.unwrap();
+        assert_eq!(u.cause, UnreachableCause::BeyondArmReach);
+        assert!(u.by_m > 2.0 && u.by_m < 3.0, "{u:?}");
+    }
+}
