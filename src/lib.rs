@@ -19,6 +19,7 @@ pub mod motion;
 pub mod optimize;
 pub mod payload;
 pub mod report;
+pub mod robot_desc;
 pub mod scene3d;
 pub mod sim;
 pub mod spec;

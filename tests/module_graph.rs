@@ -10,7 +10,7 @@
 //! | 0 | `math` |
 //! | 1 | `model`, `spec` |
 //! | 2 | `kinematics` |
-//! | 3 | `collision` |
+//! | 3 | `collision`, `robot_desc` (URDF → kinematics chain and collision shapes) |
 //! | 4 | `motion` |
 //! | 5 | `payload` (part and torque rules over the certified cycle), `workspace`, `verify`, `sim`, `vision`, `tolerance` (Monte-Carlo over verify) |
 //! | 6 | `report`, `scene3d`, `optimize` (searches with verify, writes reports) |
@@ -30,6 +30,7 @@ const LAYERS: &[(&str, u8)] = &[
     ("spec", 1),
     ("kinematics", 2),
     ("collision", 3),
+    ("robot_desc", 3),
     ("motion", 4),
     ("payload", 5),
     ("workspace", 5),
