@@ -22,6 +22,7 @@ mod sim;
 mod snapshot;
 mod test_cells;
 mod tolerance;
+mod urdf;
 mod verify;
 mod vision;
 mod visual;
