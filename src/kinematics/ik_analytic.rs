@@ -325,7 +325,7 @@ pub struct UrIk {
 /// form produces: for |a| ∈ [π, 3π] the single `a ∓ 2π` is exact (Sterbenz), so the
 /// result equals `wrap_pi`'s; anything else falls back to `wrap_pi`.
 #[inline]
-fn wrap_pi_fast(a: f64) -> f64 {
+pub(crate) fn wrap_pi_fast(a: f64) -> f64 {
     use std::f64::consts::PI;
     if a > -PI && a <= PI {
         a

@@ -38,11 +38,11 @@
 
 use std::f64::consts::PI;
 
-use crate::math::{Iso3, Joints, Matrix3, Vector3, wrap_pi};
+use crate::math::{Iso3, Joints, Matrix3, Vector3};
 
 use super::{
     CLAMP_TOL, Degeneracy, ELBOW_SINGULAR_TOL, Elbow, Unreachable, UnreachableCause,
-    WRIST_SINGULAR_TOL, Wrist, iso_from_rt,
+    WRIST_SINGULAR_TOL, Wrist, ik_analytic::wrap_pi_fast, iso_from_rt,
 };
 
 /// The OPW parameters of an arm (see the module docs), lengths in metres.
@@ -173,6 +173,12 @@ pub struct OpwIk {
     opw_from_base_pos: Vector3<f64>,
     tip_from_flange_rot: Matrix3<f64>,
     tip_from_flange_pos: Vector3<f64>,
+    /// `√(a2² + c3²)`, the shoulder-side length of the forearm.
+    k_m: f64,
+    /// `a2² + c3²`.
+    k2_m2: f64,
+    /// `atan2(a2, c3)`.
+    psi3_rad: f64,
 }
 
 /// Flange rotation and position in the OPW frame at internal angles `theta` (rad).
@@ -215,44 +221,54 @@ pub fn opw_fk_internal(p: &OpwParameters, theta: &Joints) -> (Matrix3<f64>, Vect
     (r, pos)
 }
 
-/// `(θ2, θ3)` for the law-of-cosines signs `+` and `−`, and the elbow-singular flag.
-type PlanarPairs = ([(f64, f64); 2], bool);
-
-/// The planar shoulder-to-wrist problem for one shoulder branch: [`PlanarPairs`], or the
-/// distance (m) by which the wrist centre is out of reach and why.
-#[inline]
-fn planar(p: &OpwParameters, x_m: f64, z_m: f64) -> Result<PlanarPairs, (f64, UnreachableCause)> {
-    let k2 = p.a2_m * p.a2_m + p.c3_m * p.c3_m;
-    let k = k2.sqrt();
-    let s2 = x_m * x_m + z_m * z_m;
-    let cos_g = (s2 - p.c2_m * p.c2_m - k2) / (2.0 * p.c2_m * k);
-    if cos_g.abs() > 1.0 + CLAMP_TOL {
-        let s = s2.sqrt();
-        return Err(if cos_g > 0.0 {
-            (s - (p.c2_m + k), UnreachableCause::BeyondArmReach)
-        } else {
-            ((p.c2_m - k).abs() - s, UnreachableCause::InsideArmReach)
-        });
-    }
-    let cos_g = cos_g.clamp(-1.0, 1.0);
-    let sin_g = (1.0 - cos_g * cos_g).sqrt();
-    let psi3 = p.a2_m.atan2(p.c3_m);
-    let dir = x_m.atan2(z_m);
-    let mut out = [(0.0, 0.0); 2];
-    for (slot, sg) in out.iter_mut().zip([sin_g, -sin_g]) {
-        let theta2 = dir - (k * sg).atan2(p.c2_m + k * cos_g);
-        let theta3 = sg.atan2(cos_g) - psi3;
-        *slot = (theta2, theta3);
-    }
-    Ok((out, sin_g < ELBOW_SINGULAR_TOL))
+/// The planar shoulder-to-wrist problem for one shoulder branch, solved once for both
+/// elbows: `θ2 = dir ∓ β`, `θ3 = ±γ − ψ3`.
+#[derive(Clone, Copy)]
+struct Planar {
+    dir_rad: f64,
+    beta_rad: f64,
+    gamma_rad: f64,
+    elbow_singular: bool,
 }
 
 impl OpwIk {
+    /// [`Planar`] for the wrist centre at `(x, z)` from the shoulder, or the distance (m)
+    /// by which it is out of reach and why.
+    #[inline]
+    fn planar(&self, x_m: f64, z_m: f64) -> Result<Planar, Unreachable> {
+        let p = &self.params;
+        let s2 = x_m * x_m + z_m * z_m;
+        let cos_g = (s2 - p.c2_m * p.c2_m - self.k2_m2) / (2.0 * p.c2_m * self.k_m);
+        if cos_g.abs() > 1.0 + CLAMP_TOL {
+            let s = s2.sqrt();
+            return Err(if cos_g > 0.0 {
+                Unreachable {
+                    by_m: s - (p.c2_m + self.k_m),
+                    cause: UnreachableCause::BeyondArmReach,
+                }
+            } else {
+                Unreachable {
+                    by_m: (p.c2_m - self.k_m).abs() - s,
+                    cause: UnreachableCause::InsideArmReach,
+                }
+            });
+        }
+        let cos_g = cos_g.clamp(-1.0, 1.0);
+        let sin_g = (1.0 - cos_g * cos_g).sqrt();
+        Ok(Planar {
+            dir_rad: x_m.atan2(z_m),
+            beta_rad: (self.k_m * sin_g).atan2(p.c2_m + self.k_m * cos_g),
+            gamma_rad: sin_g.atan2(cos_g),
+            elbow_singular: sin_g < ELBOW_SINGULAR_TOL,
+        })
+    }
+
     /// A solver for `params`, with the OPW frame at `base_from_opw` in the chain's base
     /// frame and the chain's tip at `flange_from_tip` in the OPW flange frame.
     pub fn new(params: OpwParameters, base_from_opw: Iso3, flange_from_tip: Iso3) -> Self {
         let opw_from_base = base_from_opw.inverse();
         let tip_from_flange = flange_from_tip.inverse();
+        let k2_m2 = params.a2_m * params.a2_m + params.c3_m * params.c3_m;
         Self {
             params,
             base_from_opw,
@@ -261,6 +277,9 @@ impl OpwIk {
             opw_from_base_pos: opw_from_base.translation.vector,
             tip_from_flange_rot: tip_from_flange.rotation.to_rotation_matrix().into_inner(),
             tip_from_flange_pos: tip_from_flange.translation.vector,
+            k_m: k2_m2.sqrt(),
+            k2_m2,
+            psi3_rad: params.a2_m.atan2(params.c3_m),
         }
     }
 
@@ -313,10 +332,11 @@ impl OpwIk {
         let pos = self.opw_from_base_rot * pos_bf + self.opw_from_base_pos;
         let c = pos - r.column(2) * p.c4_m;
         let mut out = OpwSolutions::empty();
-        let rho2 = c.x * c.x + c.y * c.y - p.b_m * p.b_m;
+        let r_xy2 = c.x * c.x + c.y * c.y;
+        let rho2 = r_xy2 - p.b_m * p.b_m;
         if rho2 < -CLAMP_TOL {
             out.unreachable = Some(Unreachable {
-                by_m: p.b_m.abs() - (c.x * c.x + c.y * c.y).sqrt(),
+                by_m: p.b_m.abs() - r_xy2.sqrt(),
                 cause: UnreachableCause::InsideShoulderCylinder,
             });
             return out;
@@ -330,83 +350,108 @@ impl OpwIk {
             c.y.atan2(c.x)
         };
         let tilt = p.b_m.atan2(rho);
-        let nx1 = rho - p.a1_m;
-        let z = c.z - p.c1_m;
         let theta1 = [base_dir - tilt, base_dir + tilt - PI];
-        let xs = [nx1, -(nx1 + 2.0 * p.a1_m)];
+        let xs = [rho - p.a1_m, -(rho + p.a1_m)];
+        let z = c.z - p.c1_m;
         let mut closest: Option<Unreachable> = None;
         for sh in 0..2 {
-            let (pairs, elbow_singular) = match planar(p, xs[sh], z) {
+            let pl = match self.planar(xs[sh], z) {
                 Ok(v) => v,
-                Err((by_m, cause)) => {
-                    if closest.is_none_or(|u| by_m < u.by_m) {
-                        closest = Some(Unreachable { by_m, cause });
+                Err(u) => {
+                    if closest.is_none_or(|c| u.by_m < c.by_m) {
+                        closest = Some(u);
                     }
                     continue;
                 }
             };
-            let (s1, c1) = theta1[sh].sin_cos();
-            for (el, &(theta2, theta3)) in pairs.iter().enumerate() {
+            // sin/cos of θ1 = base_dir ∓ tilt (− π behind) from the wrist centre's
+            // coordinates, without the trigonometric calls.
+            let (s1, c1) = if r_xy2 > 1e-18 && !shoulder_singular {
+                let (x, y, b) = (c.x / r_xy2, c.y / r_xy2, p.b_m);
+                if sh == 0 {
+                    (y * rho - x * b, x * rho + y * b)
+                } else {
+                    (-(y * rho + x * b), -(x * rho - y * b))
+                }
+            } else {
+                theta1[sh].sin_cos()
+            };
+            // In front the `+` law-of-cosines sign is elbow up, behind it is down: visit
+            // them so the solutions come out in branch-index order.
+            let elbows = if sh == 0 { [1.0, -1.0] } else { [-1.0, 1.0] };
+            for sg in elbows {
+                let theta2 = pl.dir_rad - sg * pl.beta_rad;
+                let theta3 = sg * pl.gamma_rad - self.psi3_rad;
                 let (s23, c23) = (theta2 + theta3).sin_cos();
-                // R_0c = Rz(θ1)·Ry(θ2+θ3); m = R_0cᵀ·R.
+                // m = R_0cᵀ·R with R_0c = Rz(θ1)·Ry(θ2+θ3); columns 0 and 2 suffice.
                 let row0 = Vector3::new(c1 * c23, s1 * c23, -s23);
                 let row1 = Vector3::new(-s1, c1, 0.0);
                 let row2 = Vector3::new(c1 * s23, s1 * s23, c23);
-                let m =
-                    Matrix3::from_rows(&[row0.transpose(), row1.transpose(), row2.transpose()]) * r;
-                let s5 = m[(0, 2)].hypot(m[(1, 2)]);
+                let (r0, r2) = (r.column(0), r.column(2));
+                let m0 = Vector3::new(row0.dot(&r0), row1.dot(&r0), row2.dot(&r0));
+                let m2 = Vector3::new(row0.dot(&r2), row1.dot(&r2), row2.dot(&r2));
+                let s5 = (m2.x * m2.x + m2.y * m2.y).sqrt();
                 let wrist_singular = s5 < WRIST_SINGULAR_TOL;
-                let theta5_pos = s5.atan2(m[(2, 2)]);
-                let theta4_pos = m[(1, 2)].atan2(m[(0, 2)]);
-                for (wr, sign5) in [1.0, -1.0].into_iter().enumerate() {
-                    let theta5 = sign5 * theta5_pos;
-                    let (sn5, cs5) = theta5.sin_cos();
-                    let (theta4, theta6) = if wrist_singular {
-                        let theta6 = p.signs[5] * q6_hint_rad - p.offsets_rad[5];
-                        // Rz(θ4)·Ry(θ5) = m·Rz(θ6)ᵀ: its second column is (−s4, c4, 0).
-                        let (sn6, cs6) = theta6.sin_cos();
-                        let n01 = m[(0, 0)] * sn6 + m[(0, 1)] * cs6;
-                        let n11 = m[(1, 0)] * sn6 + m[(1, 1)] * cs6;
-                        ((-n01).atan2(n11), theta6)
-                    } else {
-                        let theta4 = if wr == 0 { theta4_pos } else { theta4_pos + PI };
-                        // Rz(θ6) = (Rz(θ4)·Ry(θ5))ᵀ·m: its first column is (c6, s6, 0).
-                        let (sn4, cs4) = theta4.sin_cos();
-                        let m0 = m.column(0);
-                        let u = cs4 * m0[0] + sn4 * m0[1];
-                        let c6 = cs5 * u - sn5 * m0[2];
-                        let s6 = -sn4 * m0[0] + cs4 * m0[1];
-                        (theta4, s6.atan2(c6))
-                    };
-                    let theta = [theta1[sh], theta2, theta3, theta4, theta5, theta6];
+                let (theta4, theta5, theta6) = if wrist_singular {
+                    let theta6 = p.signs[5] * q6_hint_rad - p.offsets_rad[5];
+                    // Rz(θ4)·Ry(θ5) = m·Rz(θ6)ᵀ, whose second column is (−s4, c4, 0).
+                    let r1 = r.column(1);
+                    let m1 = Vector3::new(row0.dot(&r1), row1.dot(&r1), row2.dot(&r1));
+                    let (sn6, cs6) = theta6.sin_cos();
+                    let n01 = m0.x * sn6 + m1.x * cs6;
+                    let n11 = m0.y * sn6 + m1.y * cs6;
+                    ((-n01).atan2(n11), s5.atan2(m2.z), theta6)
+                } else {
+                    // cos/sin of θ4 = atan2(m12, m02) and θ5 = atan2(s5, m22), then
+                    // Rz(θ6) = (Rz(θ4)·Ry(θ5))ᵀ·m, whose first column is (c6, s6, 0).
+                    let (cs4, sn4) = (m2.x / s5, m2.y / s5);
+                    let n5 = (s5 * s5 + m2.z * m2.z).sqrt();
+                    let (sn5, cs5) = (s5 / n5, m2.z / n5);
+                    let u = cs4 * m0.x + sn4 * m0.y;
+                    let c6 = cs5 * u - sn5 * m0.z;
+                    let s6 = -sn4 * m0.x + cs4 * m0.y;
+                    (m2.y.atan2(m2.x), s5.atan2(m2.z), s6.atan2(c6))
+                };
+                let up = (sg > 0.0) == (sh == 0);
+                let shoulder = if sh == 0 {
+                    OpwShoulder::Front
+                } else {
+                    OpwShoulder::Back
+                };
+                let elbow = if up { Elbow::Up } else { Elbow::Down };
+                let degeneracy = Degeneracy {
+                    wrist: wrist_singular,
+                    elbow: pl.elbow_singular,
+                    shoulder: shoulder_singular,
+                };
+                // The flipped wrist: Rz(θ4 + π)·Ry(−θ5)·Rz(θ6 + π) is the same rotation
+                // (a wrist-singular solution keeps θ6 at the hint instead).
+                let flipped = if wrist_singular {
+                    (theta4, -theta5, theta6)
+                } else {
+                    (theta4 + PI, -theta5, theta6 + PI)
+                };
+                for (wrist, (t4, t5, t6)) in [
+                    (Wrist::NoFlip, (theta4, theta5, theta6)),
+                    (Wrist::Flip, flipped),
+                ] {
+                    let theta = [theta1[sh], theta2, theta3, t4, t5, t6];
                     let q = std::array::from_fn(|i| {
-                        wrap_pi((theta[i] + p.offsets_rad[i]) * p.signs[i])
+                        wrap_pi_fast((theta[i] + p.offsets_rad[i]) * p.signs[i])
                     });
-                    // Elbow `Up` is the `+` law-of-cosines pair in front and `−` behind.
-                    let up = (el == 0) == (sh == 0);
-                    let branch = OpwBranch {
-                        shoulder: if sh == 0 {
-                            OpwShoulder::Front
-                        } else {
-                            OpwShoulder::Back
-                        },
-                        elbow: if up { Elbow::Up } else { Elbow::Down },
-                        wrist: if wr == 0 { Wrist::NoFlip } else { Wrist::Flip },
-                    };
                     out.solutions[out.len] = OpwSolution {
                         q,
-                        branch,
-                        degeneracy: Degeneracy {
-                            wrist: wrist_singular,
-                            elbow: elbow_singular,
-                            shoulder: shoulder_singular,
+                        branch: OpwBranch {
+                            shoulder,
+                            elbow,
+                            wrist,
                         },
+                        degeneracy,
                     };
                     out.len += 1;
                 }
             }
         }
-        out.solutions[..out.len].sort_unstable_by_key(|s| s.branch.index());
         if out.len == 0 {
             out.unreachable = closest;
         }
@@ -433,7 +478,7 @@ pub fn opw_kuka_kr6_r700_sixx() -> OpwParameters {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::pose_error;
+    use crate::math::{pose_error, wrap_pi};
     use rand::{Rng, SeedableRng};
 
     fn check_round_trip(params: OpwParameters, seed: u64) -> (f64, usize) {
