@@ -228,3 +228,32 @@ fn urdf_offset_wrist_is_solved_numerically() {
         .count();
     assert!(best > 5, "{best} of 50 seeds converged");
 }
+
+#[test]
+fn urdf_robots_have_a_dh_form_and_the_ur10_one_is_the_preset() {
+    let ur10 = load("ur10");
+    let form = dh_from_chain(&ur10.chain);
+    let preset = RobotModel::ur10();
+    assert_eq!(form.dh, preset.dh, "{form:?}");
+    for iso in [form.base_from_dh0, form.flange_from_tip] {
+        let (p, r) = celldesign::math::pose_error(&iso, &Iso3::identity());
+        assert!(p < 1e-15 && r < 1e-7, "{iso:?}");
+    }
+    assert!(UrIk::new(&preset).is_ok());
+    let mut rng = ChaCha8Rng::seed_from_u64(2105);
+    for name in ["kr6_r700", "offset_wrist"] {
+        let d = load(name);
+        let form = dh_from_chain(&d.chain);
+        let mut model = RobotModel::ur10();
+        model.dh = form.dh;
+        let mut worst = 0.0f64;
+        for _ in 0..500 {
+            let q = random_q(&mut rng, 2.0 * PI);
+            let via_dh = form.base_from_dh0 * base_from_flange(&model, &q) * form.flange_from_tip;
+            let (p, r) = celldesign::math::pose_error(&via_dh, &chain_base_from_tip(&d.chain, &q));
+            worst = worst.max(p).max(r);
+        }
+        println!("{name}: DH form vs chain FK, worst {worst:e}");
+        assert!(worst < 1e-11, "{name}: {worst:e}");
+    }
+}

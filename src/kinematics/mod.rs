@@ -8,6 +8,7 @@
 //! limits, joint values, Jacobian columns) are indexed together.
 
 mod chain;
+mod chain_dh;
 mod chain_ik;
 mod classify;
 mod dynamics;
@@ -20,6 +21,7 @@ mod jacobian;
 mod opw;
 
 pub use chain::*;
+pub use chain_dh::*;
 pub use chain_ik::*;
 pub use classify::*;
 pub use dynamics::*;
