@@ -293,7 +293,7 @@ fn issue_14_each_failure_gets_a_fix_that_reverifies_when_applied() {
         .unwrap();
     let fence_fix = fence.fix.clone().unwrap();
     assert!(fence_fix.contains("fixes this"), "{fence_fix}");
-    assert!(!fence_fix.contains("no translation"), "{fence_fix}");
+    assert!(!fence_fix.contains("no move of"), "{fence_fix}");
 
     // Apply each fix: the findings it is for pass on the moved cell, nothing new fails.
     let fence_i = cell.obstacles.iter().position(|o| o.id == "fence").unwrap();

@@ -46,6 +46,8 @@ const NOT_PASSING: &[&str] = &[
     "verify/joint1_limited.toml",
     "verify/matlab_seeds.toml",
     "verify/obstacle_in_path.toml",
+    "verify/throughput_arm.toml",
+    "verify/throughput_producer.toml",
 ];
 
 fn cell_files(dir: &Path, out: &mut Vec<String>) {

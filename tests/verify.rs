@@ -66,6 +66,67 @@ fn verify_camera_mount_in_the_arms_way_names_it_and_moves_it() {
     assert!(out.contains("fix: moving the camera mount"), "{out}");
 }
 
+/// Issue 20 item 7: a throughput the arm limits names its slowest cycle and gets a
+/// re-verified move of that colour's bin; moved so, the cell passes its static checks.
+#[test]
+fn issue_20_a_throughput_the_arm_limits_is_fixed_by_moving_the_slowest_bin() {
+    let out = broken("throughput_arm.toml");
+    assert!(out.contains("set by the arm; required 14.5/min"), "{out}");
+    assert!(out.contains("(blue cycle 5.19 s)"), "{out}");
+    let line = out
+        .lines()
+        .find(|l| l.contains("fix: moving bin 'blue'"))
+        .unwrap_or_else(|| panic!("{out}"));
+    assert!(line.ends_with("fixes this"), "{line}");
+}
+
+/// Issue 20 item 7: a throughput the producer limits says no fixture move changes it
+/// and what producer interval meets the requirement; no search runs.
+#[test]
+fn issue_20_a_throughput_the_producer_limits_names_the_producers_rate() {
+    let out = broken("throughput_producer.toml");
+    assert!(
+        out.contains("set by the producer; required 14.5/min"),
+        "{out}"
+    );
+    assert!(out.contains("no fixture move changes it"), "{out}");
+    assert!(!out.contains("fix: moving"), "{out}");
+}
+
+/// Issue 20 item 7: the move into a drop whose release fails (the hanging part ends in
+/// the tray's floor) follows from the release, and no floor-plane move is searched for
+/// it: the release's own fix is the fix.
+#[test]
+fn issue_20_a_move_into_a_drop_the_release_fails_follows_from_it_and_starts_no_search() {
+    let path = repo("tests/data/part/tray_low_drop.toml");
+    let o = run(&["verify", "--no-sim", path.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(1), "{out}");
+    assert!(out.contains("fix: raise drop_height by 30 mm"), "{out}");
+    assert!(
+        out.contains("follows from: release:bin:red (above)"),
+        "{out}"
+    );
+    assert!(!out.contains("fix: moving"), "{out}");
+    assert!(!out.contains("fix: no single-fixture move"), "{out}");
+}
+
+/// Issue 20 item 7: a fix search that finds nothing says what it tried (how many
+/// moves, how far, and the cut planning budget when it is below the cell's), never
+/// that no move exists.
+#[test]
+fn issue_20_a_fix_search_that_finds_nothing_says_what_it_tried() {
+    let path = repo("tests/data/part/rail_no_detour.toml");
+    let o = run(&["verify", "--no-sim", path.to_str().unwrap()]);
+    let out = stdout(&o);
+    assert!(
+        out.contains("no move of the conveyor among the 306 moves tried up to 1.5 m"),
+        "{out}"
+    );
+    assert!(out.contains("nor does any robot-base move tried"), "{out}");
+    assert!(!out.contains("no translation"), "{out}");
+}
+
 #[test]
 fn verify_matlab_seeds_converge_to_the_wrong_branch_and_a_local_minimum() {
     let out = broken("matlab_seeds.toml");
@@ -97,7 +158,7 @@ fn verify_every_broken_cell_states_its_expectation() {
             n += 1;
         }
     }
-    assert_eq!(n, 7);
+    assert_eq!(n, 9);
 }
 
 #[test]

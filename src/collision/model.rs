@@ -115,6 +115,20 @@ impl CollisionModel {
         Self::from_parts(&cell.robot, links, self.bodies.clone())
     }
 
+    /// This model's robot links (the robot's and the tool's geometry, as built) in
+    /// `cell`: the cell's base pose and bodies. For a cell that differs from this
+    /// model's only in where its fixtures or the robot's base stand (a fix candidate),
+    /// this equals [`CollisionModel::new`] of it without rebuilding the links.
+    pub fn relocated(&self, cell: &Cell) -> Result<Self, CollisionError> {
+        Self::from_parts(&cell.robot, self.links.clone(), cell_bodies(cell)?)
+    }
+
+    /// This model's robot links with `other`'s base pose and bodies (shared, not
+    /// rebuilt): [`CollisionModel::relocated`] when the bodies are built already.
+    pub fn with_bodies_of(&self, other: &CollisionModel) -> Result<Self, CollisionError> {
+        Self::from_parts(&other.robot, self.links.clone(), other.bodies.clone())
+    }
+
     /// Builds the model of the robot alone: the cell's robot and tool, and its floor
     /// (when the cell has one) as the only body; the fixtures are left out
     /// (`workspace --robot-only`).

@@ -89,6 +89,21 @@ impl Carry {
         })
     }
 
+    /// These carried-part models with the bodies and base pose of `col` (a relocated
+    /// cell model, [`CollisionModel::relocated`]): equal to [`Carry::new`] of that cell,
+    /// without rebuilding the tool's geometry.
+    pub fn relocated(&self, col: &CollisionModel) -> Result<Self, CollisionError> {
+        let whole = self.whole.with_bodies_of(col)?;
+        let lifting = self.lifting.with_bodies_of(col)?;
+        Ok(Self {
+            whole_lever_m: lever_arms_m(&whole),
+            lifting_lever_m: lever_arms_m(&lifting),
+            whole,
+            lifting,
+            trim_m: self.trim_m,
+        })
+    }
+
     /// The model a move with `load` is certified with (over the whole move; the lift
     /// also needs [`Carry::certify_lift`]), and its lever arms; `None` for
     /// [`Load::Empty`] (the cell's own model).

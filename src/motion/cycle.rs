@@ -85,6 +85,9 @@ pub struct CyclePlan {
     /// The certified blends through the pick approach (module docs): per bin, the lift
     /// into the transfer and the return into the descent, where they certify.
     pub blends: Vec<CycleBlend>,
+    /// Every move was planned (`false`: [`CyclePlan::with_configs`] was told to stop
+    /// after a move, and the moves after it and the blends are missing).
+    pub complete: bool,
 }
 
 impl CyclePlan {
@@ -92,6 +95,12 @@ impl CyclePlan {
     /// cycle. `forced`: the branch the seeds agree on, preferred when it serves every
     /// target.
     pub fn new(ik: &CellIk, forced: Option<Branch>, scratch: &mut Scratch) -> Self {
+        let configs = Self::configs(ik, forced, scratch);
+        Self::with_configs(ik, configs, scratch, &[], &mut |_| true)
+    }
+
+    /// The configurations [`CyclePlan::new`] plans the moves between.
+    pub fn configs(ik: &CellIk, forced: Option<Branch>, scratch: &mut Scratch) -> CycleConfigs {
         let cell = ik.cell();
         let col = ik.col();
         let t = &cell.thresholds;
@@ -114,17 +123,55 @@ impl CyclePlan {
                 &mut path_scratch,
             )
         };
-        let configs = choose_configs(
+        choose_configs(
             ik,
             &CycleTargets::of_cell(cell),
             forced,
             &duration,
             &mut clear,
             scratch,
-        );
+        )
+    }
+
+    /// Plans, times and certifies every move between `configs` (and the blends), as
+    /// [`CyclePlan::new`] does; after each move, `keep_going` sees it, and when it says
+    /// `false` the plan stops there ([`CyclePlan::complete`] `false`): a fix candidate
+    /// rejected at its first new failure plans no further. The moves in `first` are
+    /// planned first (each after the earlier move it is the reverse of): where a
+    /// candidate fails is found sooner. Each move is planned from the moves before it in
+    /// the cycle's order only, so the order changes no move.
+    pub fn with_configs(
+        ik: &CellIk,
+        configs: CycleConfigs,
+        scratch: &mut Scratch,
+        first: &[MoveId],
+        keep_going: &mut dyn FnMut(&CycleMove) -> bool,
+    ) -> Self {
+        let cell = ik.cell();
+        let col = ik.col();
+        let lever_m = lever_arms_m(col);
+        let timing = Timing::of_cell(cell);
         let carry = ik.carry();
-        let mut moves: Vec<CycleMove> = Vec::new();
-        for (k, (id, a, b)) in configs.moves(cell).into_iter().enumerate() {
+        let list = configs.moves(cell);
+        let reverse_of = |k: usize| {
+            list[..k]
+                .iter()
+                .position(|(m, _, _)| m.from == list[k].0.to && m.to == list[k].0.from)
+        };
+        let mut order: Vec<usize> = Vec::new();
+        for k in (0..list.len()).filter(|&k| first.contains(&list[k].0)) {
+            for j in reverse_of(k).into_iter().chain([k]) {
+                if !order.contains(&j) {
+                    order.push(j);
+                }
+            }
+        }
+        let rest: Vec<usize> = (0..list.len()).filter(|k| !order.contains(k)).collect();
+        order.extend(rest);
+        let mut planned: Vec<Option<CycleMove>> = (0..list.len()).map(|_| None).collect();
+        let mut complete = true;
+        for k in order {
+            let (id, a, b) = list[k].clone();
             let load = Load::of(&id.from, &id.to);
             let g = match carry.model(load) {
                 Some((col, lever_m)) => Geometry { col, lever_m },
@@ -135,9 +182,8 @@ impl CyclePlan {
             };
             // The reverse of a move already planned: the same path backwards, certified
             // with this move's load; planned afresh when that load does not pass on it.
-            let reverse = moves
-                .iter()
-                .find(|m| m.from == id.to && m.to == id.from)
+            let reverse = reverse_of(k)
+                .and_then(|j| planned[j].as_ref())
                 .and_then(|m| {
                     let same = Load::of(&m.from, &m.to) == load;
                     let r = reversed(m, &timing, ik, g, same, scratch);
@@ -148,9 +194,17 @@ impl CyclePlan {
             if load == Load::Lift && !matches!(m.method, MoveMethod::Blocked { .. }) {
                 m.cert = carry.certify_lift(cell, &timing, &m.trajectory, m.cert, scratch);
             }
-            moves.push(m);
+            let go_on = keep_going(&m);
+            planned[k] = Some(m);
+            if !go_on {
+                complete = false;
+                break;
+            }
         }
-        let blends = if cell.tool.gripper.kind == GripperKind::Vacuum {
+        let moves: Vec<CycleMove> = planned.into_iter().flatten().collect();
+        let blends = if !complete {
+            Vec::new()
+        } else if cell.tool.gripper.kind == GripperKind::Vacuum {
             blends(ik, &moves, &timing, scratch)
         } else {
             Vec::new()
@@ -161,6 +215,7 @@ impl CyclePlan {
             lever_m,
             timing,
             blends,
+            complete,
         }
     }
 

@@ -64,6 +64,20 @@ impl<'a> CellIk<'a> {
         })
     }
 
+    /// The IK of `cell`, a relocation of this one's cell (the same robot and tool, its
+    /// fixtures or base moved: a fix candidate): equal to [`CellIk::new`] of it, with
+    /// the robot's and the tool's collision geometry reused.
+    pub fn relocated<'b>(&self, cell: &'b Cell) -> Result<CellIk<'b>, MotionError> {
+        let col = self.col.relocated(cell)?;
+        Ok(CellIk {
+            cell,
+            carry: self.carry.relocated(&col)?,
+            col,
+            ik: UrIk::new(&cell.robot)?,
+            base_from_world: cell.robot.world_from_base.inverse(),
+        })
+    }
+
     /// The cell.
     pub fn cell(&self) -> &'a Cell {
         self.cell

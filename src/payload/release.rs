@@ -50,6 +50,26 @@ impl ReleaseCheck {
         self.clears_floor() && self.inside_footprint()
     }
 
+    /// The fix the check itself knows, when it fails: raise the drop point by what the
+    /// floor lacks (a floor-plane move of the bin changes nothing here), or a larger
+    /// inner footprint.
+    pub fn fix(&self) -> Option<String> {
+        let mm = |m: f64| 1e3 * m;
+        if !self.clears_floor() {
+            return Some(format!(
+                "raise drop_height by {:.0} mm",
+                mm(self.margin_m - self.bottom_above_floor_m).ceil()
+            ));
+        }
+        if !self.inside_footprint() {
+            return Some(format!(
+                "an inner footprint at least {:.0} mm wider (both sides), or a smaller part",
+                mm(2.0 * (self.margin_m - self.wall_gap_m)).ceil()
+            ));
+        }
+        None
+    }
+
     /// What fails, in words with the numbers (mm).
     pub fn failure(&self) -> Option<String> {
         let mm = |m: f64| 1e3 * m;

@@ -270,6 +270,12 @@ impl Finding {
         self
     }
 
+    /// With a fix of the check's own (not searched: a change no fixture move makes).
+    pub fn fix(mut self, fix: Option<String>) -> Self {
+        self.fix = fix;
+        self
+    }
+
     /// With the fixture whose move could fix it.
     pub fn fixture(mut self, fixture: Option<super::Fixture>) -> Self {
         self.fixture = fixture;

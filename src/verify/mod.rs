@@ -204,7 +204,9 @@ pub fn verify_cell(
 }
 
 /// Gives every failing finding with a fixture to blame the fix found for that
-/// fixture's failures (searched once per fixture).
+/// fixture's failures (searched once per fixture). A finding that follows from a
+/// failure no floor-plane move changes (the part at a drop pose inside the bin: the
+/// release check, with its own fix) starts no search: it is listed after its cause.
 fn suggest_fixes(cell: &Cell, findings: &mut [Finding]) {
     // The cell's own overlap notes may stay; a fix may not add one.
     let failing: BTreeSet<CaseName> = findings
@@ -212,20 +214,31 @@ fn suggest_fixes(cell: &Cell, findings: &mut [Finding]) {
         .filter(|f| counts_against_fix(f))
         .map(Finding::case_name)
         .collect();
-    let fixtures: BTreeSet<Fixture> = findings
+    let unmovable = |c: &CaseName| {
+        matches!(
+            c.check,
+            CheckKind::Release | CheckKind::Grasp | CheckKind::Torque
+        )
+    };
+    let blame: Vec<Option<Fixture>> = ranking::roots(findings)
         .iter()
-        .filter(|f| f.outcome == Outcome::Fail)
-        .filter_map(|f| f.fixture)
+        .zip(findings.iter())
+        .map(|(root, f)| {
+            let searched = f.outcome == Outcome::Fail && !root.as_ref().is_some_and(unmovable);
+            f.fixture.filter(|_| searched)
+        })
         .collect();
+    let fixtures: BTreeSet<Fixture> = blame.iter().flatten().copied().collect();
     for fx in fixtures {
-        let is_for = |f: &Finding| f.outcome == Outcome::Fail && f.fixture == Some(fx);
+        let is_for: Vec<bool> = blame.iter().map(|b| *b == Some(fx)).collect();
         let targets = findings
             .iter()
-            .filter(|f| is_for(f))
-            .map(Finding::case_name)
+            .zip(&is_for)
+            .filter(|(_, b)| **b)
+            .map(|(f, _)| f.case_name())
             .collect();
         let text = suggest_fix(cell, fx, &FixGoal::new(targets, &failing));
-        for f in findings.iter_mut().filter(|f| is_for(f)) {
+        for (f, _) in findings.iter_mut().zip(&is_for).filter(|(_, b)| **b) {
             f.fix = Some(text.clone());
         }
     }

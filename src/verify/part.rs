@@ -204,7 +204,8 @@ fn release_findings(cell: &Cell, rate_per_min: Option<f64>) -> (Vec<ReleaseCheck
                 format!("bin '{}': {why}", bin.id),
             )
             .binding(why)
-            .fixture(None),
+            .fixture(None)
+            .fix(r.fix()),
             None => {
                 let fill = match (r.fill_time_s, r.rate_per_min) {
                     (Some(t), Some(rate)) => format!(

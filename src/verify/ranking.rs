@@ -11,7 +11,7 @@
 //! | reach of a bin's target | layout finding of that bin (an overlap blocks it) |
 //! | seed `name` | reach of its target (`pick`, `bin:name/drop`) |
 //! | branch | reach of any target, else layout |
-//! | motion `a -> b` | reach of `a` or `b` |
+//! | motion `a -> b` | reach of `a` or `b`, else release into `b`'s bin (`b` a drop: the carried part ends where the release check says it does not fit) |
 //! | cycle | motion, else reach, else branch |
 //! | simulation | any static check |
 //!
@@ -83,6 +83,15 @@ fn direct_cause(f: &Finding, all: &[Finding]) -> Option<usize> {
                     .target()
                     .is_some_and(|t| *t == mv.from || *t == mv.to)
             })
+            .or_else(|| {
+                let TargetId::BinDrop(bin) = &mv.to else {
+                    return None;
+                };
+                failing(
+                    CheckKind::Release,
+                    &|g| matches!(&g.subject, Subject::Bin(b) if b == bin),
+                )
+            })
         }
         CheckKind::Cycle => failing(CheckKind::Motion, &|_| true)
             .or_else(|| failing(CheckKind::Reach, &|_| true))
@@ -103,29 +112,7 @@ fn direct_cause(f: &Finding, all: &[Finding]) -> Option<usize> {
 /// Sets `caused_by` on every failing finding (the root of its chain; `None` for a
 /// cause) and orders the findings: causes before consequences (see the module docs).
 pub fn rank(findings: &mut Vec<Finding>) {
-    let direct: Vec<Option<usize>> = findings
-        .iter()
-        .map(|f| {
-            if f.outcome == Outcome::Fail {
-                direct_cause(f, findings)
-            } else {
-                None
-            }
-        })
-        .collect();
-    let roots: Vec<Option<CaseName>> = (0..findings.len())
-        .map(|i| {
-            let mut at = direct[i]?;
-            // Each step goes to an earlier stage, so a chain is at most 9 long.
-            for _ in 0..findings.len() {
-                match direct[at] {
-                    Some(next) if next != at => at = next,
-                    _ => break,
-                }
-            }
-            (at != i).then(|| findings[at].case_name())
-        })
-        .collect();
+    let roots = roots(findings);
     for (f, root) in findings.iter_mut().zip(roots) {
         f.caused_by = root;
     }
@@ -141,6 +128,34 @@ pub fn rank(findings: &mut Vec<Finding>) {
         )
     });
     findings.extend(keyed.into_iter().map(|(_, f)| f));
+}
+
+/// Per finding, the root failure it follows from (`None` for a cause and for every
+/// finding that did not fail), by the rules of the module docs.
+pub fn roots(findings: &[Finding]) -> Vec<Option<CaseName>> {
+    let direct: Vec<Option<usize>> = findings
+        .iter()
+        .map(|f| {
+            if f.outcome == Outcome::Fail {
+                direct_cause(f, findings)
+            } else {
+                None
+            }
+        })
+        .collect();
+    (0..findings.len())
+        .map(|i| {
+            let mut at = direct[i]?;
+            // Each step goes to an earlier stage, so a chain is at most 9 long.
+            for _ in 0..findings.len() {
+                match direct[at] {
+                    Some(next) if next != at => at = next,
+                    _ => break,
+                }
+            }
+            (at != i).then(|| findings[at].case_name())
+        })
+        .collect()
 }
 
 #[cfg(test)]

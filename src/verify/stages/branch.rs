@@ -19,8 +19,8 @@ pub(super) const STAGE: Stage = Stage {
 
 fn run(cx: &mut Context) -> Vec<Finding> {
     let seeds = std::mem::take(&mut cx.ev.seeds);
-    let (cycle, solver, scratch) = cx.plan();
-    let f = branch_finding(solver, &cycle.configs, &seeds, scratch);
+    let (configs, solver, scratch) = cx.configs();
+    let f = branch_finding(solver, configs, &seeds, scratch);
     cx.ev.seeds = seeds;
     vec![f]
 }

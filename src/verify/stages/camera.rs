@@ -11,7 +11,7 @@ use crate::math::{Point3, Vector3};
 use crate::model::Cell;
 use crate::vision::PinholeCamera;
 
-use super::super::{CheckKind, Finding, Outcome, Subject};
+use super::super::{CheckKind, Finding, Fixture, Outcome, Subject};
 use super::{Context, Stage};
 
 pub(super) const STAGE: Stage = Stage {
@@ -105,6 +105,9 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
             ),
         )
         .binding(outside[0].clone())
+        // Moving the camera (with its mount) in the floor plane moves its view: the fix
+        // search tries that, re-verified like every fix.
+        .fixture(Some(Fixture::CameraMount))
     });
     // Line of sight.
     let bodies = match cell_bodies(cell) {
@@ -121,6 +124,7 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
     };
     let eye = Point3::from(cell.camera.world_from_camera.translation.vector);
     let mut hidden = Vec::new();
+    let mut first_body: Option<BodyKind> = None;
     for (name, p) in &points {
         // Stop 1 mm short of the face: the face itself is not an obstruction.
         let d = p - eye;
@@ -134,6 +138,7 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
                     BodyKind::Obstacle(id) => format!("obstacle '{id}'"),
                     k => k.to_string(),
                 };
+                first_body.get_or_insert_with(|| b.kind.clone());
                 hidden.push(format!(
                     "{name} ({:.3}, {:.3}, {:.3}) is hidden behind {what} ({}), {:.3} m from the camera",
                     p.x,
@@ -169,6 +174,15 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
             ),
         )
         .binding(hidden[0].clone())
+        .fixture(
+            first_body
+                .as_ref()
+                .filter(|k| **k != BodyKind::Camera)
+                .and_then(|k| Fixture::of_body(cell, k)),
+        )
+        .fix(first_body.filter(|k| *k == BodyKind::Camera).map(|_| {
+            "the camera's own mount hides the pick point, which no floor-plane move changes: aim the camera past its mount, or mount it beside the line of sight".to_string()
+        }))
     });
     out
 }

@@ -14,7 +14,7 @@ use crate::model::{Cell, PartColor};
 use crate::motion::{CellIk, CyclePlan, MoveId, MoveKind, TargetId};
 
 use super::super::timing::{controller_time, stop_and_go_controller_time};
-use super::super::{CheckKind, CycleTime, Finding, MoveCheck, Outcome, Subject};
+use super::super::{CheckKind, CycleTime, Finding, Fixture, MoveCheck, Outcome, Subject};
 use super::{Context, Evaluation, Stage};
 
 pub(super) const STAGE: Stage = Stage { name: "cycle", run };
@@ -194,17 +194,31 @@ fn throughput(cell: &Cell, ev: &mut Evaluation, blocked: &[MoveId]) -> Finding {
     } else if outcome != Outcome::Fail {
         f
     } else if producer < arm {
+        // No fixture move changes the producer's rate: the fix is the producer's.
         f.binding(format!(
             "the producer supplies {producer:.1}/min (one cube every {:.2} s)",
             cell.producer.interval_s
         ))
+        .fix(Some(format!(
+            "raise the producer's rate: one cube every {:.2} s or less (producer.interval) gives the required {:.1}/min; no fixture move changes it",
+            60.0 / t.throughput_min_per_min,
+            t.throughput_min_per_min
+        )))
     } else {
         let slowest = ev
             .cycles
             .iter()
-            .max_by(|a, b| a.cycle_s.total_cmp(&b.cycle_s))
-            .map(|c| c.slowest.clone())
-            .unwrap_or_default();
-        f.binding(format!("slowest move: {slowest}"))
+            .max_by(|a, b| a.cycle_s.total_cmp(&b.cycle_s));
+        let words = slowest.map(|c| c.slowest.clone()).unwrap_or_default();
+        // The slowest colour's bin is the fixture whose move shortens the mean cycle
+        // most directly: the fix search moves it (toward the robot, mostly) until the
+        // bound meets the requirement, re-verified like every fix.
+        let bin = slowest.and_then(|c| cell.bins.iter().position(|b| b.id == c.bin));
+        f.binding(format!(
+            "slowest move: {words} ({} cycle {:.2} s)",
+            slowest.map_or("", |c| c.color.as_str()),
+            slowest.map_or(0.0, |c| c.cycle_s)
+        ))
+        .fixture(bin.map(Fixture::Bin))
     }
 }

@@ -42,14 +42,14 @@ use std::collections::BTreeSet;
 use crate::collision::Scratch;
 use crate::kinematics::Branch;
 use crate::model::Cell;
-use crate::motion::{CellIk, CyclePlan};
+use crate::motion::{CellIk, CycleConfigs, CyclePlan, seed_branch};
 
 use super::{CaseName, CycleTime, Finding, MoveCheck, Outcome, VerifyError};
 
 pub use branch::{BranchDiagnosis, OffBranch, RECONFIG_MAX_RAD, diagnose_branches};
 pub use camera::camera_view;
 pub use layout::OBSTACLE_OVERLAP_TOL_M;
-pub use seeds::{SeedResult, check_seeds};
+pub use seeds::{SeedMemo, SeedResult, check_seeds, check_seeds_with};
 pub use simulation::{SimSetting, SimSummary, judge as judge_simulation};
 pub use targets::TargetRow;
 
@@ -99,15 +99,33 @@ pub struct Context<'a> {
     pub simulation: SimSetting,
     /// The results so far.
     pub ev: Evaluation,
+    /// The branch the seeds agree on, once the seeds stage found it (the same rule as
+    /// [`seed_branch`], which is run when the stage did not).
+    seed_branch: Option<Option<crate::kinematics::Branch>>,
+    configs: Option<CycleConfigs>,
     cycle: Option<CyclePlan>,
+    /// Set by [`run`] with `allowed`: the failures a stage may report without stopping
+    /// the run; the cycle's planning stops at the first move that fails otherwise.
+    allowed: Option<BTreeSet<CaseName>>,
+    /// The seeds' results by flange target, reused by the seeds stage
+    /// ([`Context::reuse_seeds`]).
+    seed_memo: Vec<seeds::SeedMemo>,
+    /// Moves the cycle's planning takes first ([`CyclePlan::with_configs`]).
+    first_moves: Vec<crate::motion::MoveId>,
 }
 
 impl<'a> Context<'a> {
     /// A fresh context for `cell`.
     pub fn new(cell: &'a Cell, simulation: SimSetting) -> Result<Self, VerifyError> {
-        let solver = CellIk::new(cell)?;
+        Ok(Self::with_solver(CellIk::new(cell)?, simulation))
+    }
+
+    /// A fresh context with a solver built already (a fix candidate's,
+    /// [`CellIk::relocated`]).
+    pub fn with_solver(solver: CellIk<'a>, simulation: SimSetting) -> Self {
+        let cell = solver.cell();
         let lever_arms_m = crate::motion::lever_arms_m(solver.col());
-        Ok(Self {
+        Self {
             cell,
             solver,
             scratch: Scratch::default(),
@@ -127,18 +145,65 @@ impl<'a> Context<'a> {
                 simulation: None,
                 findings: Vec::new(),
             },
+            seed_branch: None,
+            configs: None,
             cycle: None,
-        })
+            allowed: None,
+            first_moves: Vec::new(),
+            seed_memo: Vec::new(),
+        }
     }
 
-    /// The certified cycle (planned on first use, the seeds' branch preferred), with
-    /// the solver and the scratch space, borrowed apart.
+    /// Reuse `memo` ([`check_seeds_with`] of the cell as given) for every seed whose
+    /// flange target is unchanged.
+    pub fn reuse_seeds(&mut self, memo: Vec<seeds::SeedMemo>) {
+        self.seed_memo = memo;
+    }
+
+    /// Plan these moves of the cycle first (a fix candidate's target moves: where it
+    /// still fails shows soonest). The plan is the same in any order.
+    pub fn plan_first(&mut self, moves: Vec<crate::motion::MoveId>) {
+        self.first_moves = moves;
+    }
+
+    /// The cycle's configurations (chosen on first use, the seeds' branch preferred),
+    /// with the solver and the scratch space, borrowed apart: what the target checks
+    /// need, before any move is planned.
+    pub fn configs(&mut self) -> (&CycleConfigs, &CellIk<'a>, &mut Scratch) {
+        if let Some(c) = &self.cycle {
+            return (&c.configs, &self.solver, &mut self.scratch);
+        }
+        let (solver, scratch, seeds) = (&self.solver, &mut self.scratch, self.seed_branch);
+        let configs = self.configs.get_or_insert_with(|| {
+            let forced = seeds.unwrap_or_else(|| seed_branch(solver));
+            CyclePlan::configs(solver, forced, scratch)
+        });
+        (configs, &self.solver, &mut self.scratch)
+    }
+
+    /// The certified cycle (planned on first use from [`Context::configs`]), with the
+    /// solver and the scratch space, borrowed apart. Under [`run`] with `allowed`, the
+    /// planning stops after the first move that fails outside `allowed`
+    /// ([`CyclePlan::complete`]): the run stops at the moves stage then.
     pub fn plan(&mut self) -> (&CyclePlan, &CellIk<'a>, &mut Scratch) {
-        let (solver, scratch) = (&self.solver, &mut self.scratch);
-        let cycle = self
-            .cycle
-            .get_or_insert_with(|| CyclePlan::for_cell(solver, scratch));
-        (cycle, &self.solver, &mut self.scratch)
+        let (solver, scratch, cell) = (&self.solver, &mut self.scratch, self.cell);
+        let (configs, allowed, seeds) =
+            (&mut self.configs, self.allowed.as_ref(), self.seed_branch);
+        let first = &self.first_moves;
+        let cycle = self.cycle.get_or_insert_with(|| {
+            let configs = configs.take().unwrap_or_else(|| {
+                let forced = seeds.unwrap_or_else(|| seed_branch(solver));
+                CyclePlan::configs(solver, forced, scratch)
+            });
+            let mut keep_going = |m: &crate::motion::CycleMove| {
+                allowed.is_none_or(|a| {
+                    let f = moves::judge(m, cell, solver.col());
+                    f.outcome != Outcome::Fail || a.contains(&f.case_name())
+                })
+            };
+            CyclePlan::with_configs(solver, configs, scratch, first, &mut keep_going)
+        });
+        (cycle, &self.solver, scratch)
     }
 }
 
@@ -195,13 +260,14 @@ pub const ALL: [Stage; 10] = [
 /// not in `allowed` (a fix candidate is rejected at its first new failure); `None` runs
 /// every stage.
 pub fn run(cx: &mut Context, stages: &[Stage], allowed: Option<&BTreeSet<CaseName>>) {
+    cx.allowed = allowed.cloned();
     for stage in stages {
         let found = (stage.run)(cx);
         let stop = allowed.is_some_and(|a| {
             found
                 .iter()
                 .any(|f| f.outcome == Outcome::Fail && !a.contains(&f.case_name()))
-        });
+        }) || cx.cycle.as_ref().is_some_and(|c| !c.complete);
         cx.ev.findings.extend(found);
         if stop {
             return;

@@ -8,7 +8,7 @@
 
 use crate::collision::CollisionModel;
 use crate::model::Cell;
-use crate::motion::MoveKind;
+use crate::motion::{CycleMove, MoveKind};
 
 use super::super::{CheckKind, Finding, Fixture, MoveCheck, Outcome, Subject};
 use super::{Context, Stage};
@@ -28,6 +28,11 @@ fn run(cx: &mut Context) -> Vec<Finding> {
     }
     cx.ev.moves = checks;
     findings
+}
+
+/// The finding of one planned move, as this stage words it.
+pub(super) fn judge(mv: &CycleMove, cell: &Cell, col: &CollisionModel) -> Finding {
+    move_finding(&MoveCheck::of(mv, col), cell, col)
 }
 
 /// Duration, slowest joint, checks and allowance, in words.

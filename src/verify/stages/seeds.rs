@@ -66,8 +66,10 @@ fn fmt_q(q: &Joints) -> String {
 pub(super) const STAGE: Stage = Stage { name: "seeds", run };
 
 fn run(cx: &mut Context) -> Vec<Finding> {
-    let (seeds, findings, _) = check_seeds(&cx.solver);
+    let (seeds, findings, shared, memos) = check_seeds_with(&cx.solver, &cx.seed_memo);
+    cx.seed_memo = memos;
     cx.ev.seeds = seeds;
+    cx.seed_branch = Some(shared);
     findings
 }
 
@@ -98,18 +100,50 @@ fn outside_limits(cell: &Cell, name: &str, q: &Joints, instead: &str) -> Finding
     ))
 }
 
+/// One seed's result and finding with the flange target (base frame) it was run for:
+/// a fix candidate whose move leaves that target where it was reuses them
+/// ([`Context::reuse_seeds`](super::Context::reuse_seeds)).
+#[derive(Clone, Debug)]
+pub struct SeedMemo {
+    target: crate::math::Iso3,
+    seed: Joints,
+    result: SeedResult,
+    finding: Finding,
+}
+
 /// Runs every seed. Returns the results, the findings, and the branch all converged
 /// seeds share (`None` when there are no seeds or they disagree).
 pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Branch>) {
+    let (results, findings, shared, _) = check_seeds_with(solver, &[]);
+    (results, findings, shared)
+}
+
+/// [`check_seeds`], reusing the `memo` entry of a seed whose flange target is the same
+/// to the bit (the same inputs give the same result), and returning every seed's memo.
+pub fn check_seeds_with(
+    solver: &CellIk,
+    memo: &[SeedMemo],
+) -> (Vec<SeedResult>, Vec<Finding>, Option<Branch>, Vec<SeedMemo>) {
     let cell: &Cell = solver.cell();
     let mut results = Vec::new();
     let mut findings = Vec::new();
+    let mut memos = Vec::new();
     for (name, seed) in &cell.targets.seeds {
         let Some(pose) = seed_pose_world(cell, name) else {
             continue;
         };
         let subject = Subject::Seed(name.to_string());
         let target = solver.base_from_flange(&pose);
+        if let Some(m) = memo.iter().find(|m| {
+            m.result.name == *name
+                && m.seed == *seed
+                && m.target.to_homogeneous() == target.to_homogeneous()
+        }) {
+            findings.push(m.finding.clone());
+            results.push(m.result.clone());
+            memos.push(m.clone());
+            continue;
+        }
         let res = ik_bfgs(&cell.robot, &target, seed, &BfgsSettings::default());
         let sols = solver.solve(&pose, seed[5]);
         let near = nearest_solution(&sols, &cell.robot.limits, seed, &[1.0; 6]);
@@ -184,6 +218,12 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
                 ),
             )
         };
+        memos.push(SeedMemo {
+            target,
+            seed: *seed,
+            result: r.clone(),
+            finding: f.clone(),
+        });
         findings.push(f);
         results.push(r);
     }
@@ -197,5 +237,5 @@ pub fn check_seeds(solver: &CellIk) -> (Vec<SeedResult>, Vec<Finding>, Option<Br
     } else {
         None
     };
-    (results, findings, shared)
+    (results, findings, shared, memos)
 }

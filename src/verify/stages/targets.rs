@@ -25,8 +25,7 @@ pub(super) const STAGE: Stage = Stage {
 
 fn run(cx: &mut Context) -> Vec<Finding> {
     let targets = cell_targets(cx.cell);
-    let (cycle, solver, scratch) = cx.plan();
-    let plan = &cycle.configs;
+    let (plan, solver, scratch) = cx.configs();
     let (branch, reason) = (plan.branch, plan.reason.clone());
     let mut rows = Vec::new();
     let mut findings = Vec::new();
