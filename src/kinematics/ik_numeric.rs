@@ -295,10 +295,27 @@ pub fn ik_dls(
     q0: &Joints,
     settings: &DlsSettings,
 ) -> NumericIkResult {
-    let rt = base_from_flange.rotation.to_rotation_matrix().into_inner();
-    let pt = base_from_flange.translation.vector;
+    dls_with(
+        |q| jacobian_flange_with_pose(model, q),
+        base_from_flange,
+        q0,
+        settings,
+    )
+}
+
+/// [`ik_dls`] for any arm: `jacobian_with_pose(q)` gives the geometric Jacobian at `q`
+/// and the pose it is taken at (rotation, position, base frame), `target` the pose that
+/// pose must reach.
+pub(crate) fn dls_with(
+    jacobian_with_pose: impl Fn(&Joints) -> (Matrix6<f64>, Matrix3<f64>, Vector3<f64>),
+    target: &Iso3,
+    q0: &Joints,
+    settings: &DlsSettings,
+) -> NumericIkResult {
+    let rt = target.rotation.to_rotation_matrix().into_inner();
+    let pt = target.translation.vector;
     let mut q = *q0;
-    let (mut j, mut r, mut p) = jacobian_flange_with_pose(model, &q);
+    let (mut j, mut r, mut p) = jacobian_with_pose(&q);
     let mut e = pose_error_twist(&r, &p, &rt, &pt);
     let mut cost = e.norm_squared();
     let mut lambda = settings.damping_initial;
@@ -323,7 +340,7 @@ pub fn ik_dls(
             continue;
         };
         let qn = add(&q, &dq, 1.0);
-        let (jn, rn, pn) = jacobian_flange_with_pose(model, &qn);
+        let (jn, rn, pn) = jacobian_with_pose(&qn);
         let en = pose_error_twist(&rn, &pn, &rt, &pt);
         let cn = en.norm_squared();
         if cn < cost {
