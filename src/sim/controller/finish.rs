@@ -90,6 +90,10 @@ impl Simulation<'_> {
     /// The run's report, after `steps` physics steps in `wall_s` of wall time.
     pub(super) fn finish(mut self, steps: u64, wall_s: f64) -> SimRun {
         let sim_time_s = self.world.time_s();
+        // The sensors read the state before each step and the books the state after
+        // it: one last reading, so both judge the final state (a cube entering a bin
+        // on the last step is an arrival for both).
+        self.sense();
         let bin_sensor = self.books.bin_sensor.clone();
         self.books.ledger.check_bins(sim_time_s, &bin_sensor);
         if let Some(c) = self.cycle.take() {
