@@ -56,6 +56,46 @@ fn issue_20_a_drop_into_a_tray_ends_in_its_floor_and_a_higher_drop_clears() {
 }
 
 #[test]
+fn issue_20_a_low_drop_into_a_small_tray_stops_at_the_first_cube_it_would_come_down_on() {
+    let out = check("tray_small.toml");
+    let fails = fail_lines(&out);
+    assert_eq!(fails.len(), 1, "{out}");
+    assert!(
+        fails[0].contains("bin 'red': it holds 2 parts")
+            && fails[0].contains(
+                "(the pile 60 mm high under it, the hanging part's bottom 20 mm above the floor)"
+            )
+            && fails[0].contains("the 120 s certification run can bring it 18"),
+        "{out}"
+    );
+    let out = check("tray.toml");
+    assert!(
+        out.contains("bin 'red': at the drop pose the hanging part is 40 mm above the floor")
+            && out.contains("it holds 28 parts"),
+        "{out}"
+    );
+}
+
+#[test]
+fn issue_20_a_bin_too_small_for_the_certification_run_fails_naming_what_it_holds() {
+    let out = check("bin_full.toml");
+    let fails = fail_lines(&out);
+    // Every bin, and nothing else: the blocks are within the payload and the torques.
+    assert_eq!(fails.len(), 3, "{out}");
+    for bin in ["red", "blue", "green"] {
+        assert!(
+            fails
+                .iter()
+                .any(|l| l.contains(&format!("bin '{bin}': it holds 5 parts"))
+                    && l.contains("the 120 s certification run can bring it 19")),
+            "{bin}: {out}"
+        );
+    }
+    let out = check("rated_payload.toml");
+    assert!(out.contains("it holds 21 parts"), "{out}");
+}
+
+#[test]
 fn issue_20_a_small_cube_under_a_large_cup_does_not_seal_and_a_small_cup_does() {
     let out = check("small_cube.toml");
     assert!(

@@ -612,6 +612,33 @@ fn sim_reports_the_held_cube_pushed_into_a_trays_floor() {
     assert!(!r.contacts.any(), "{:?}", r.contacts.events);
 }
 
+/// A bin the releases overfill is named by the simulation: bin_full.toml's 100 mm
+/// blocks fill a 0.3 m bin after five (the pile `verify` stacks), and the sixth would
+/// stand above its rim; rated_payload.toml's 0.5 m bins take the same run.
+#[test]
+fn sim_names_the_bin_its_releases_fill_and_a_bigger_bin_takes_the_run() {
+    let load = |rel: &str| {
+        celldesign::spec::load_cell_file(&crate::cli::repo(rel)).unwrap_or_else(|e| panic!("{e}"))
+    };
+    let full = load("tests/data/part/bin_full.toml");
+    let r = run(&full, GripperKind::Vacuum, 120.0, 0, 0.0);
+    let f = r
+        .bins_filled
+        .first()
+        .unwrap_or_else(|| panic!("{}", brief(&r)));
+    assert_eq!(f.parts, 5, "{f:?}");
+    assert!(f.why.contains("50 mm above the rim"), "{f:?}");
+    let said = r.problems().join("; ");
+    assert!(
+        said.contains(&format!("bin '{}' full at ", f.bin)) && said.contains("after 5 parts"),
+        "{said}"
+    );
+    let big = load("tests/data/part/rated_payload.toml");
+    let r = run(&big, GripperKind::Vacuum, 120.0, 0, 0.0);
+    assert!(r.bins_filled.is_empty(), "{:?}", r.bins_filled);
+    assert!(r.problems().is_empty(), "{:?}", r.problems());
+}
+
 /// Issue 20 item 5: `verify`'s cycle is the controller's, so its certified throughput
 /// bound predicts the simulated rate within 3 % (mean of seeds 1–5, 300 s from an empty
 /// belt), on the default cell with either gripper, arm-limited, and on a

@@ -13,18 +13,12 @@ const PASSING: &[&str] = &[
     "motion/short_pole.toml",
     "part/heavy_block_big_cup.toml",
     "part/rail.toml",
-    "part/small_cube_small_cup.toml",
-    "part/tote.toml",
-    "tolerance/near_reach.toml",
-];
-
-/// Cells that pass the static checks while their simulation does not (it drops cubes,
-/// the arm touches a cube in a shallow tray, a bin's sensor count disagrees): a
-/// disagreement not yet explained, checked both ways here so a change shows.
-const STATIC_ONLY: &[&str] = &[
     "part/rated_payload.toml",
+    "part/small_cube_small_cup.toml",
     "part/torque_within.toml",
+    "part/tote.toml",
     "part/tray.toml",
+    "tolerance/near_reach.toml",
 ];
 
 /// Cells meant to fail (exit 1) or be refused (exit 2); their own tests say why.
@@ -32,12 +26,14 @@ const NOT_PASSING: &[&str] = &[
     "motion/walled_off.toml",
     "optimize/robot_back.toml",
     "part/heavy_block.toml",
+    "part/bin_full.toml",
     "part/over_payload.toml",
     "part/rail_no_detour.toml",
     "part/small_cube.toml",
     "part/torque_over.toml",
     "part/tote_no_detour.toml",
     "part/tray_low_drop.toml",
+    "part/tray_small.toml",
     "tolerance/failing.toml",
     "verify/bin_on_conveyor.toml",
     "verify/bin_out_of_reach.toml",
@@ -69,7 +65,6 @@ fn every_test_cell_has_a_stated_verdict() {
     files.sort();
     let mut stated: Vec<String> = PASSING
         .iter()
-        .chain(STATIC_ONLY)
         .chain(NOT_PASSING)
         .map(|s| s.to_string())
         .collect();
@@ -95,19 +90,19 @@ fn every_test_cell_meant_to_pass_passes_verify_with_its_simulation() {
     }
 }
 
+/// The certificate predicts the simulation: a cell meant to fail fails its static checks
+/// already (exit 1 or 2 with `--no-sim`), so no failure is one only the simulation
+/// finds.
 #[test]
-fn the_cells_whose_simulation_disagrees_pass_the_static_checks() {
-    for rel in STATIC_ONLY {
+fn every_test_cell_meant_to_fail_fails_without_the_simulation() {
+    for rel in NOT_PASSING {
         let path = repo(&format!("tests/data/{rel}"));
-        let o = run(&["verify", "--no-sim", path.to_str().unwrap()]);
-        assert_eq!(o.status.code(), Some(0), "{rel}:\n{}", stdout(&o));
-        let o = run(&["verify", path.to_str().unwrap()]);
-        let out = stdout(&o);
-        assert_eq!(o.status.code(), Some(1), "{rel}:\n{out}");
+        let o = run(&["verify", "--no-sim", "--no-fix", path.to_str().unwrap()]);
         assert!(
-            out.lines()
-                .any(|l| l.starts_with("  FAIL") && l.contains(" s simulated (")),
-            "{rel}: the simulation did not fail:\n{out}"
+            matches!(o.status.code(), Some(1 | 2)),
+            "{rel}: {:?}\n{}",
+            o.status.code(),
+            stdout(&o)
         );
     }
 }

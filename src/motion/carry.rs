@@ -20,7 +20,7 @@ use crate::model::Cell;
 
 use super::id::TargetId;
 use super::moves::Timing;
-use super::path::{SegmentCheck, certify_timed, lever_arms_m};
+use super::path::{CheckSpec, SegmentCheck, certify_timed, certify_timed_or_fail, lever_arms_m};
 use super::profile::Trajectory;
 
 /// What a move of the cycle carries.
@@ -159,6 +159,40 @@ impl Carry {
             scratch,
         );
         start.and(whole.delayed(t1))
+    }
+
+    /// Whether a lift along `tr` is clear with the part it carries at each time: until
+    /// [`Carry::whole_from_s`] the part less its bottom slab, from then on the whole
+    /// part, each checked in time and stopped at its first failing check. The same
+    /// geometry as [`Carry::certify_lift`], which also checks the trimmed part after
+    /// that time, where the whole part's clearance bounds it (the trimmed part is
+    /// inside the whole one).
+    pub fn lift_passes(
+        &self,
+        cell: &Cell,
+        timing: &Timing,
+        tr: &Trajectory,
+        scratch: &mut Scratch,
+    ) -> bool {
+        let t1 = self.whole_from_s(cell, tr);
+        let speeds = tr
+            .speed_bound_rad_s(&timing.limits)
+            .map(|v| v * (1.0 + 1e-9));
+        let spec = CheckSpec::of_cell(&cell.thresholds);
+        let mut timed = |model: &CollisionModel, lever_m: &[f64; 6], from_s: f64, to_s: f64| {
+            certify_timed_or_fail(
+                model,
+                lever_m,
+                |t_s| tr.sample(from_s + t_s).q,
+                to_s - from_s,
+                &speeds,
+                spec,
+                scratch,
+            )
+            .is_some()
+        };
+        timed(&self.lifting, &self.lifting_lever_m, 0.0, t1)
+            && timed(&self.whole, &self.whole_lever_m, t1, tr.duration_s())
     }
 }
 

@@ -276,10 +276,11 @@ impl CyclePlan {
 
     /// Whether `tr`, executed for the move or blend `from -> to`, is collision-free with
     /// the cell's margins, with the geometry its load needs (the part on the tool from
-    /// the pick to a drop, a lift's bottom slab as [`Carry::certify_lift`] leaves it):
-    /// the check the simulation holds its corrected moves to before it uses them.
+    /// the pick to a drop, a lift's bottom slab as [`Carry::lift_passes`] leaves it):
+    /// the check the simulation holds its corrected moves to before it uses them. A
+    /// verdict: each check stops at its first failing sample.
     ///
-    /// [`Carry::certify_lift`]: super::carry::Carry::certify_lift
+    /// [`Carry::lift_passes`]: super::carry::Carry::lift_passes
     pub fn executes_clear(
         &self,
         ik: &CellIk,
@@ -289,19 +290,16 @@ impl CyclePlan {
         scratch: &mut Scratch,
     ) -> bool {
         let load = Load::of(from, to);
+        if load == Load::Lift {
+            return ik.carry().lift_passes(ik.cell(), &self.timing, tr, scratch);
+        }
         let (col, lever_m) = ik.carry().model(load).unwrap_or((ik.col(), &self.lever_m));
         let waypoints: Vec<Joints> = match tr {
             Trajectory::Path(p) => p.waypoints().to_vec(),
             _ => vec![tr.start(), tr.goal()],
         };
         let g = Geometry { col, lever_m };
-        let cert = certify_trajectory(ik, g, &self.timing, &waypoints, tr, scratch);
-        cert.passes()
-            && (load != Load::Lift
-                || ik
-                    .carry()
-                    .certify_lift(ik.cell(), &self.timing, tr, cert, scratch)
-                    .passes())
+        trajectory_passes(ik, g, &self.timing, &waypoints, tr, scratch)
     }
 
     /// [`CyclePlan::new`] preferring the branch the cell's seeds agree on
@@ -406,6 +404,35 @@ fn certify_trajectory(
         scratch,
     )
     .unwrap_or_else(|| certify(ik, g, waypoints, &dev, scratch))
+}
+
+/// [`certify_trajectory`]'s verdict, each check stopped at its first failing sample
+/// (no failing certificate is measured).
+fn trajectory_passes(
+    ik: &CellIk,
+    g: Geometry,
+    timing: &Timing,
+    waypoints: &[Joints],
+    tr: &Trajectory,
+    scratch: &mut Scratch,
+) -> bool {
+    let dev = tr.max_deviation_rad();
+    let spec = CheckSpec::of_cell(&ik.cell().thresholds);
+    if certify_polyline_within_or_fail(g.col, g.lever_m, waypoints, &dev, spec, scratch).is_some() {
+        return true;
+    }
+    dev.iter().any(|d| *d != 0.0)
+        && certify_timed_or_fail(
+            g.col,
+            g.lever_m,
+            |t_s| tr.sample(t_s).q,
+            tr.duration_s(),
+            &tr.speed_bound_rad_s(&timing.limits)
+                .map(|v| v * (1.0 + 1e-9)),
+            spec,
+            scratch,
+        )
+        .is_some()
 }
 
 /// A timed, certified point-to-point move on the straight segment `a → b`: the

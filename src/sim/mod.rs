@@ -21,7 +21,7 @@ mod trajectory;
 mod watch;
 mod world;
 
-pub use controller::{drop_offset_m, drop_pattern_len};
+pub use controller::{BinFilled, drop_offset_m, drop_pattern_len, release_cells};
 pub use observer::MAX_CONTACT_EVENTS;
 pub use options::*;
 pub use perception::*;

@@ -275,6 +275,9 @@ pub struct SimReport {
     /// certified cycle (a target with no collision-free configuration, a move `verify`
     /// could not certify). Empty when the run executed the certified motion only.
     pub uncertified_motion: Vec<UncertifiedMotion>,
+    /// Bins the releases filled: per bin, the first release that did not fit its pile
+    /// ([`crate::payload::Pile`]: above the rim, or lowered onto the parts there).
+    pub bins_filled: Vec<super::BinFilled>,
     /// Wall-clock fields.
     pub timing: Timing,
 }
@@ -327,6 +330,12 @@ impl SimReport {
     /// `verify`'s simulation stage.
     pub fn problems(&self) -> Vec<String> {
         let mut out = Vec::new();
+        if let Some(f) = self.bins_filled.first() {
+            out.push(format!(
+                "bin '{}' full at {:.1} s after {} parts: {}",
+                f.bin, f.time_s, f.parts, f.why
+            ));
+        }
         if let Some(c) = self.contact_summary() {
             out.push(c);
         }

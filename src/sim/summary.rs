@@ -234,6 +234,15 @@ impl SimReport {
         for u in &r.uncertified_motion {
             s += &format!("  UNCERTIFIED       {}: {}\n", u.what, u.why);
         }
+        for f in &r.bins_filled {
+            s += &format!(
+                "  BIN FULL          bin '{}' at {} s after {} parts: {}\n",
+                f.bin,
+                fmt_f(f.time_s, 1),
+                f.parts,
+                f.why
+            );
+        }
         if let Some(st) = &r.stall {
             s += &format!(
                 "  STALLED           at {} s, nothing progressed for {} s: {}\n",

@@ -113,9 +113,11 @@ fn failures(
     goal: &FixGoal,
     seeds: Vec<stages::SeedMemo>,
     with_camera: bool,
+    release_cells: bool,
 ) -> Option<BTreeSet<CaseName>> {
     let allowed = &goal.allowed;
     let mut cx = stages::Context::with_solver(solver, stages::SimSetting::Skip);
+    cx.release_cells = release_cells;
     cx.reuse_seeds(seeds);
     cx.plan_first(
         goal.targets
@@ -161,7 +163,7 @@ fn passes(base: &Base, goal: &FixGoal, fixture: Fixture, dx: f64, dy: f64) -> bo
     base.ik
         .relocated(&moved)
         .ok()
-        .and_then(|solver| failures(solver, goal, base.seeds.clone(), camera))
+        .and_then(|solver| failures(solver, goal, base.seeds.clone(), camera, false))
         .is_some()
 }
 
@@ -169,7 +171,7 @@ fn passes(base: &Base, goal: &FixGoal, fixture: Fixture, dx: f64, dy: f64) -> bo
 pub fn reverify(cell: &Cell, goal: &FixGoal, fixture: Fixture, dx: f64, dy: f64) -> Option<Fix> {
     let moved = fixture.moved(cell, dx, dy);
     let solver = CellIk::new(&moved).ok()?;
-    failures(solver, goal, Vec::new(), true).map(|remaining| Fix {
+    failures(solver, goal, Vec::new(), true, true).map(|remaining| Fix {
         fixture,
         dx_m: dx,
         dy_m: dy,

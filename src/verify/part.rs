@@ -7,7 +7,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::model::Cell;
-use crate::motion::CyclePlan;
+use std::collections::BTreeMap;
+
+use crate::motion::{CellIk, CyclePlan};
 use crate::payload::{GraspCheck, ReleaseCheck, TorqueCheck, release_at, torque_along_plan};
 
 use super::{CheckKind, Finding, Outcome, Subject};
@@ -185,16 +187,28 @@ fn torque_findings(t: &TorqueCheck) -> Vec<Finding> {
         .collect()
 }
 
-/// The release findings, one per bin; `rate_per_min` the certified throughput (split
-/// evenly over the produced colours for each bin's fill time).
-fn release_findings(cell: &Cell, rate_per_min: Option<f64>) -> (Vec<ReleaseCheck>, Vec<Finding>) {
+/// The release findings, one per bin; `cells` the release offsets the controller uses
+/// per bin ([`crate::sim::release_cells`]); `rate_per_min` the certified throughput
+/// (split evenly over the produced colours for each bin's fill time; at the bin's
+/// largest share for what the `run_s` certification run can bring it).
+fn release_findings(
+    cell: &Cell,
+    cells: &BTreeMap<String, Vec<[f64; 2]>>,
+    rate_per_min: Option<f64>,
+    run_s: f64,
+) -> (Vec<ReleaseCheck>, Vec<Finding>) {
     let mut checks = Vec::new();
     let mut out = Vec::new();
     let colours = cell.producer.colors.len().max(1) as f64;
+    let centre = vec![[0.0, 0.0]];
     for bin in &cell.bins {
         let produced = cell.producer.colors.contains(&bin.color);
         let rate = rate_per_min.filter(|_| produced).map(|r| r / colours);
-        let r = release_at(cell, bin, rate);
+        let at = cells
+            .get(&bin.id)
+            .filter(|c| !c.is_empty())
+            .unwrap_or(&centre);
+        let r = release_at(cell, bin, at, rate, rate_per_min.map(|r| (r, run_s)));
         let subject = Subject::Bin(bin.id.clone());
         let f = match r.failure() {
             Some(why) => Finding::new(
@@ -214,12 +228,15 @@ fn release_findings(cell: &Cell, rate_per_min: Option<f64>) -> (Vec<ReleaseCheck
                     ),
                     _ => String::new(),
                 };
+                let run = r.run_parts.map_or(String::new(), |(n, t)| {
+                    format!("; the {t:.0} s certification run can bring it {n}")
+                });
                 Finding::new(
                     CheckKind::Release,
                     subject,
                     Outcome::Pass,
                     format!(
-                        "bin '{}': at the drop pose the hanging part is {:.0} mm above the floor ({}), {:.0} mm from the walls in plan; it holds {} parts{fill}",
+                        "bin '{}': at the drop pose the hanging part is {:.0} mm above the floor ({}), {:.0} mm from the walls in plan; it holds {} parts{fill}{run}",
                         bin.id,
                         1e3 * r.bottom_above_floor_m,
                         if r.bottom_above_walls_m >= 0.0 {
@@ -239,17 +256,48 @@ fn release_findings(cell: &Cell, rate_per_min: Option<f64>) -> (Vec<ReleaseCheck
     (checks, out)
 }
 
-/// Every part finding of a planned cycle, and the report section.
+/// Every part finding of a planned cycle, and the report section; `run_s` the
+/// certification run's length (s), which every bin must hold the parts of. With `ik`
+/// each bin's parts are stacked over the release cells the controller uses
+/// ([`crate::sim::release_cells`]), without (or when the simulation cannot resolve its
+/// targets) over its whole release pattern.
 pub fn part_findings(
     cell: &Cell,
     plan: &CyclePlan,
+    ik: Option<&CellIk>,
     rate_per_min: Option<f64>,
+    run_s: f64,
 ) -> (PartReport, Vec<Finding>) {
     let t = torque_along_plan(cell, plan);
     let (g, mut findings) = grasp_findings(cell, t.peak_part_accel_m_s2());
     findings.push(payload_finding(cell, &t));
     findings.extend(torque_findings(&t));
-    let (rel, f) = release_findings(cell, rate_per_min);
+    let s = cell.producer.cube_size_m;
+    let pattern = || -> BTreeMap<String, Vec<[f64; 2]>> {
+        cell.bins
+            .iter()
+            .map(|b| {
+                let n = crate::sim::drop_pattern_len(b.inner_size_m, s);
+                let v = (0..n)
+                    .map(|k| {
+                        let o = crate::sim::drop_offset_m(b.inner_size_m, s, k);
+                        [o.x, o.y]
+                    })
+                    .collect();
+                (b.id.clone(), v)
+            })
+            .collect()
+    };
+    // Without the controller's cells (no solver given, or a target the simulation
+    // cannot reach, which other checks report), the bin's whole pattern.
+    let cells = match ik.map(|ik| crate::sim::release_cells(cell, ik, plan)) {
+        Some(Ok(m)) => m
+            .into_iter()
+            .map(|(b, v)| (b, v.iter().map(|o| [o.x, o.y]).collect()))
+            .collect(),
+        _ => pattern(),
+    };
+    let (rel, f) = release_findings(cell, &cells, rate_per_min, run_s);
     findings.extend(f);
     let peaks = t.peaks();
     let report = PartReport {

@@ -312,7 +312,7 @@ impl Simulation<'_> {
             }
         }
         a.push_back(Action::Settle(settle));
-        a.push_back(Action::Release);
+        a.push_back(Action::Release(Some((bin.id.clone(), offset))));
         a.push_back(Action::Dwell(act));
         a.push_back(Action::Return(drop_id.clone(), q_drop));
         Some(a)

@@ -158,6 +158,7 @@ impl Simulation<'_> {
             cycles: self.books.cycles,
             stall: self.watchdog.stall,
             uncertified_motion: self.trace.uncertified.clone(),
+            bins_filled: self.drops.filled.clone(),
         };
         SimRun {
             report,

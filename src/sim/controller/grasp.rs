@@ -202,7 +202,7 @@ impl Simulation<'_> {
         let from = self.servo.q_ref;
         let q_wait = self.targets.pa.q;
         let back = self.move_to(&from, &q_wait);
-        self.queue.actions.push_back(Action::Release);
+        self.queue.actions.push_back(Action::Release(None));
         self.queue
             .actions
             .push_back(Action::Dwell(self.cell.tool.gripper.actuation_time_s));

@@ -34,7 +34,7 @@ use super::producer::PartSequence;
 use super::report::{CycleLog, Failures, GraspRecord, UncertifiedMotion};
 use super::world::World;
 
-pub use drop_cells::{drop_offset_m, drop_pattern_len};
+pub use drop_cells::{BinFilled, drop_offset_m, drop_pattern_len};
 
 use cycle::Cycle;
 use drop_cells::DropCells;
@@ -199,6 +199,26 @@ impl<'c> Simulation<'c> {
             observer: ContactObserver::new(collision),
         })
     }
+}
+
+/// Per bin id, the release offsets the controller uses in turn (bin frame, m):
+/// [`drop_cells::reachable_drop_cells`] for the cell's own gripper and `plan`, as a run
+/// of the simulation chooses them. `verify` stacks its parts over them
+/// ([`crate::payload::Pile`]) for each bin's capacity.
+pub fn release_cells(
+    cell: &Cell,
+    ik: &CellIk<'_>,
+    plan: &CyclePlan,
+) -> Result<std::collections::BTreeMap<String, Vec<Vector3<f64>>>, SimError> {
+    let targets = resolve_targets(cell, ik, plan, &mut Vec::new())?;
+    let collision = crate::collision::CollisionModel::new(cell)?;
+    Ok(drop_cells::reachable_drop_cells(
+        cell,
+        &collision,
+        ik,
+        plan,
+        &targets.drops,
+    ))
 }
 
 /// Each target's certified configuration; where the cycle plan has none (no

@@ -4,7 +4,7 @@
 use std::collections::VecDeque;
 use std::sync::Arc;
 
-use crate::math::Joints;
+use crate::math::{Joints, Vector3};
 use crate::model::GripperKind;
 use crate::motion::TargetId;
 use crate::motion::profile::Trajectory;
@@ -45,7 +45,9 @@ pub(super) enum Action {
     Grip,
     /// RG2: the fingers have closed; hold the part ([`World::hold_fingers`]).
     HoldGrip,
-    Release,
+    /// Let go; over a bin, its id and the release offset (bin frame, m) the part
+    /// lands at in the bin's pile.
+    Release(Option<(String, Vector3<f64>)>),
     Verify,
     Finish,
 }
@@ -85,7 +87,7 @@ pub(super) fn action_name(a: &Action) -> &'static str {
         Action::Settle(_) => "the settle before a grasp or release",
         Action::Grip => "a grip",
         Action::HoldGrip => "a hold",
-        Action::Release => "a release",
+        Action::Release(_) => "a release",
         Action::Verify => "the grasp check",
         Action::Finish => "the cycle's end",
     }
@@ -257,7 +259,12 @@ impl Simulation<'_> {
                 self.world.hold_fingers();
                 true
             }
-            Action::Release => {
+            Action::Release(into) => {
+                if let Some((bin, offset)) = into
+                    && self.grasp.holding
+                {
+                    self.drops.landed(bin, offset, t);
+                }
                 self.release();
                 true
             }

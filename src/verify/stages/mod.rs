@@ -112,6 +112,11 @@ pub struct Context<'a> {
     seed_memo: Vec<seeds::SeedMemo>,
     /// Moves the cycle's planning takes first ([`CyclePlan::with_configs`]).
     first_moves: Vec<crate::motion::MoveId>,
+    /// The release check stacks each bin's parts over the cells the controller's
+    /// corrected moves reach ([`crate::sim::release_cells`]); without, over its whole
+    /// release pattern (the fix search's screening of candidates; a fix found is
+    /// re-verified with them).
+    pub release_cells: bool,
 }
 
 impl<'a> Context<'a> {
@@ -150,6 +155,7 @@ impl<'a> Context<'a> {
             cycle: None,
             allowed: None,
             first_moves: Vec::new(),
+            release_cells: true,
             seed_memo: Vec::new(),
         }
     }

@@ -36,6 +36,21 @@ pub enum SimSetting {
     },
 }
 
+impl SimSetting {
+    /// The certification run's length (s): the simulated one, or without the
+    /// simulation the run `verify` simulates by default ([`DEFAULT_RUN_S`]). The
+    /// static checks certify the cell for it (each bin holds what it can bring).
+    pub fn run_s(&self) -> f64 {
+        match self {
+            Self::Skip => DEFAULT_RUN_S,
+            Self::Run { duration_s } => *duration_s,
+        }
+    }
+}
+
+/// The certification run's default length (s).
+pub const DEFAULT_RUN_S: f64 = 120.0;
+
 /// The simulation's numbers, as the verify report gives them.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SimSummary {
