@@ -4,10 +4,12 @@
 //! the simulation, and the simulation's seal and grip apply the same ones.
 
 mod grasp;
+mod pattern;
 mod release;
 mod torque;
 
 pub use crate::kinematics::G_M_S2;
 pub use grasp::*;
+pub use pattern::*;
 pub use release::*;
 pub use torque::*;

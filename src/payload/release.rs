@@ -357,9 +357,9 @@ mod tests {
     /// One round of the controller's release pattern over `bin` (bin frame, m).
     fn pattern(cell: &Cell, bin: &Bin) -> Vec<[f64; 2]> {
         let s = cell.producer.cube_size_m;
-        (0..crate::sim::drop_pattern_len(bin.inner_size_m, s))
+        (0..crate::payload::drop_pattern_len(bin.inner_size_m, s))
             .map(|k| {
-                let o = crate::sim::drop_offset_m(bin.inner_size_m, s, k);
+                let o = crate::payload::drop_offset_m(bin.inner_size_m, s, k);
                 [o.x, o.y]
             })
             .collect()

@@ -277,10 +277,10 @@ pub fn part_findings(
         cell.bins
             .iter()
             .map(|b| {
-                let n = crate::sim::drop_pattern_len(b.inner_size_m, s);
+                let n = crate::payload::drop_pattern_len(b.inner_size_m, s);
                 let v = (0..n)
                     .map(|k| {
-                        let o = crate::sim::drop_offset_m(b.inner_size_m, s, k);
+                        let o = crate::payload::drop_offset_m(b.inner_size_m, s, k);
                         [o.x, o.y]
                     })
                     .collect();

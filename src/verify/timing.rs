@@ -11,7 +11,7 @@
 //! - and moves along the certified trajectories *corrected* to where the cube is: the
 //!   grasp over the detected cube (lateral spread on the belt, and for the RG2 its yaw:
 //!   it turns to the cube above it), the drop over the bin's next free cell
-//!   ([`crate::sim::drop_offset_m`]) and, for the vacuum cup, turned back by the cube's
+//!   ([`crate::payload::drop_offset_m`]) and, for the vacuum cup, turned back by the cube's
 //!   yaw so it lands square. These corrections change the moves' durations: a yaw of up
 //!   to ±45° on the last joint can make it the slowest.
 //! - Every action ends at a physics step: on average half a step later than its time
@@ -135,13 +135,13 @@ fn controller_time_with(
     let lateral = cell.conveyor.world_from_conveyor.rotation * Vector3::y();
     let top0 = cell.cube_top_world().coords;
     let drop0 = cell.drop_pose_world(bin);
-    let n_cells = crate::sim::drop_pattern_len(bin.inner_size_m, s).max(1);
+    let n_cells = crate::payload::drop_pattern_len(bin.inner_size_m, s).max(1);
     let mut total = 0.0;
     for k in 0..EXPECTED_SAMPLES {
         let yaw = cell.producer.yaw_spread_rad * spread(k);
         let side = cell.producer.lateral_spread_m * spread(k + 7 * EXPECTED_SAMPLES);
         let top = top0 + lateral * side;
-        let offset = crate::sim::drop_offset_m(bin.inner_size_m, s, k % n_cells);
+        let offset = crate::payload::drop_offset_m(bin.inner_size_m, s, k % n_cells);
         let at_drop = drop0.translation.vector + bin.world_from_bin.rotation * offset;
         let motion = match kind {
             GripperKind::Vacuum => {

@@ -34,7 +34,8 @@ use super::producer::PartSequence;
 use super::report::{CycleLog, Failures, GraspRecord, UncertifiedMotion};
 use super::world::World;
 
-pub use drop_cells::{BinFilled, drop_offset_m, drop_pattern_len};
+pub use crate::payload::{drop_offset_m, drop_pattern_len};
+pub use drop_cells::BinFilled;
 
 use cycle::Cycle;
 use drop_cells::DropCells;

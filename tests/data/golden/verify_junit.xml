@@ -140,13 +140,13 @@
             <system-out>joint torques along every certified trajectory, peak/rated N·m (inverse dynamics, arm inertias: UR&apos;s published tensors): base 24/330, shoulder 96/330, elbow 66/150, wrist 1 5/56, wrist 2 1/56, wrist 3 0/56; highest 44 % of rating at joint 3 (elbow)</system-out>
         </testcase>
         <testcase name="release:bin:red" classname="cell.toml">
-            <system-out>bin &apos;red&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 100 parts, full after 21.3 min at the certified 4.7/min</system-out>
+            <system-out>bin &apos;red&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 50 parts, full after 10.7 min at the certified 4.7/min; the 120 s certification run can bring it 19</system-out>
         </testcase>
         <testcase name="release:bin:blue" classname="cell.toml">
-            <system-out>bin &apos;blue&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 100 parts, full after 21.3 min at the certified 4.7/min</system-out>
+            <system-out>bin &apos;blue&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 50 parts, full after 10.7 min at the certified 4.7/min; the 120 s certification run can bring it 19</system-out>
         </testcase>
         <testcase name="release:bin:green" classname="cell.toml">
-            <system-out>bin &apos;green&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 100 parts, full after 21.3 min at the certified 4.7/min</system-out>
+            <system-out>bin &apos;green&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 50 parts, full after 10.7 min at the certified 4.7/min; the 120 s certification run can bring it 19</system-out>
         </testcase>
         <testcase name="camera:camera/field-of-view" classname="cell.toml">
             <system-out>the top face of a cube at the pick point is in view: u 109…147 px, v 45…83 px of 256×128</system-out>
@@ -283,13 +283,13 @@ binding: pick/approach -&gt; bin:red/drop: no collision-free path, the cycle can
             <system-out>joint torques along every certified trajectory, peak/rated N·m (inverse dynamics, arm inertias: UR&apos;s published tensors): base 24/330, shoulder 94/330, elbow 54/150, wrist 1 4/56, wrist 2 1/56, wrist 3 0/56; highest 36 % of rating at joint 3 (elbow)</system-out>
         </testcase>
         <testcase name="release:bin:red" classname="obstacle_in_path.toml">
-            <system-out>bin &apos;red&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 100 parts, full after 21.7 min at the certified 4.6/min</system-out>
+            <system-out>bin &apos;red&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 50 parts, full after 10.9 min at the certified 4.6/min; the 120 s certification run can bring it 19</system-out>
         </testcase>
         <testcase name="release:bin:blue" classname="obstacle_in_path.toml">
-            <system-out>bin &apos;blue&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 100 parts, full after 21.7 min at the certified 4.6/min</system-out>
+            <system-out>bin &apos;blue&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 50 parts, full after 10.9 min at the certified 4.6/min; the 120 s certification run can bring it 19</system-out>
         </testcase>
         <testcase name="release:bin:green" classname="obstacle_in_path.toml">
-            <system-out>bin &apos;green&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 100 parts, full after 21.7 min at the certified 4.6/min</system-out>
+            <system-out>bin &apos;green&apos;: at the drop pose the hanging part is 590 mm above the floor (340 mm above the walls), 108 mm from the walls in plan; it holds 50 parts, full after 10.9 min at the certified 4.6/min; the 120 s certification run can bring it 19</system-out>
         </testcase>
         <testcase name="camera:camera/field-of-view" classname="obstacle_in_path.toml">
             <system-out>the top face of a cube at the pick point is in view: u 109…147 px, v 45…83 px of 256×128</system-out>
