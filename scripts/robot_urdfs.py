@@ -16,6 +16,16 @@
   axes 4 and 6 -x, tool0 turned so its z axis points out of the flange. Simple box and
   cylinder collision shapes, one STL mesh found through package://, no inertials; joint
   ranges and speeds illustrative (near KUKA's data sheet, not checked against it).
+- cells/robots/abb_irb2400.urdf: the ABB IRB 2400/10 from its OPW parameters as
+  opw_kinematics lists them (makeIrb2400_10, the one it tests against IKFast: c1 0.615,
+  c2 0.705, c3 0.755, c4 0.085, a1 0.100, a2 -0.135, b 0), laid out as ROS-Industrial's
+  ABB descriptions are (link frames parallel to the base at q = 0, upper arm up, forearm
+  forward, axes z y y x y x, tool0 with z out of the flange). Joint ranges and speeds
+  from ABB's IRB 2400 product specification (axis 1 ±180°, 2 −100…+110°, 3 −60…+65°,
+  4 ±200°, 5 ±120°, 6 ±400°; 150, 150, 150, 360, 360, 450 °/s). Simple boxes and
+  cylinders that enclose the arm's outline as drawn in the specification, rounded up;
+  no inertials and no efforts (ABB publishes neither per link), so the torque check is
+  skipped and the cell states the 10 kg rated payload.
 - offset_wrist.urdf: the same arm with the wrist axes moved apart (axis 5 0.03 m from
   axis 4, axis 6 0.02 m from axis 5): no closed form, the numeric IK's case.
 
@@ -76,13 +86,13 @@ def box(x, y, z):
     return '<box size="%s %s %s"/>' % (f(x), f(y), f(z))
 
 
-def write(name, comment, robot, parts):
+def write(name, comment, robot, parts, out_dir=OUT):
     text = '<?xml version="1.0"?>\n<!-- %s -->\n<robot name="%s">\n%s\n</robot>\n' % (
         comment,
         robot,
         "\n".join(parts),
     )
-    with open(os.path.join(OUT, name), "w") as fh:
+    with open(os.path.join(out_dir, name), "w") as fh:
         fh.write(text)
 
 
@@ -140,7 +150,7 @@ def kr6(offset_wrist):
         link("base"),
         joint("base_link-base", "fixed", "base_link", "base", (0, 0, 0)),
         link("link_1", [(origin((0, 0, 0.1)), cyl(0.09, 0.2))]),
-        link("link_2", [(origin((0.1575, 0, 0)), box(0.4, 0.12, 0.12))]),
+        link("link_2", [(origin((0.13, 0, 0)), box(0.34, 0.12, 0.12))]),
         link("link_3", [(origin((0.0, 0, 0.0175)), box(0.12, 0.12, 0.12))]),
         link("link_4", [(origin((0.18, 0, 0), (0, pi / 2, 0)), cyl(0.045, 0.3))]),
         link("link_5", [(origin((0, 0, 0), (pi / 2, 0, 0)), cyl(0.04, 0.09))]),
@@ -170,6 +180,43 @@ def kr6(offset_wrist):
     write(name, comment, robot, parts)
 
 
+def irb2400():
+    deg = pi / 180
+    lims = [(-180, 180, 150), (-100, 110, 150), (-60, 65, 150), (-200, 200, 360), (-120, 120, 360), (-400, 400, 450)]
+    lim = [(lo * deg, hi * deg, v * deg, 0) for lo, hi, v in lims]
+    parts = [
+        link("base_link", [(origin((-0.05, 0, 0.2)), box(0.6, 0.5, 0.4))]),
+        link("link_1", [
+            (origin((0, 0, 0.48)), cyl(0.22, 0.16)),
+            (origin((0.1, 0, 0.615), (pi / 2, 0, 0)), cyl(0.16, 0.42)),
+        ]),
+        link("link_2", [(origin((0, 0, 0.315)), box(0.18, 0.22, 0.81))]),
+        link("link_3", [(origin((0, 0, 0.06)), box(0.24, 0.26, 0.32))]),
+        link("link_4", [(origin((0.37, 0, 0), (0, pi / 2, 0)), cyl(0.07, 0.5))]),
+        link("link_5", [(origin((0, 0, 0), (pi / 2, 0, 0)), cyl(0.065, 0.14)), (origin((0.04, 0, 0), (0, pi / 2, 0)), cyl(0.05, 0.08))]),
+        link("link_6", [(origin((-0.01, 0, 0), (0, pi / 2, 0)), cyl(0.04, 0.02))]),
+        link("tool0"),
+        joint("joint_1", "revolute", "base_link", "link_1", (0, 0, 0), axis=(0, 0, 1), limit=lim[0]),
+        joint("joint_2", "revolute", "link_1", "link_2", (0.1, 0, 0.615), axis=(0, 1, 0), limit=lim[1]),
+        joint("joint_3", "revolute", "link_2", "link_3", (0, 0, 0.705), axis=(0, 1, 0), limit=lim[2]),
+        joint("joint_4", "revolute", "link_3", "link_4", (0, 0, 0.135), axis=(1, 0, 0), limit=lim[3]),
+        joint("joint_5", "revolute", "link_4", "link_5", (0.755, 0, 0), axis=(0, 1, 0), limit=lim[4]),
+        joint("joint_6", "revolute", "link_5", "link_6", (0.085, 0, 0), axis=(1, 0, 0), limit=lim[5]),
+        joint("joint_6-tool0", "fixed", "link_6", "tool0", (0, 0, 0), (0, pi / 2, 0)),
+    ]
+    out_dir = os.path.join(os.path.dirname(__file__), "..", "cells", "robots")
+    os.makedirs(out_dir, exist_ok=True)
+    write(
+        "abb_irb2400.urdf",
+        "ABB IRB 2400/10 from its published OPW parameters (opw_kinematics makeIrb2400_10), "
+        "written by scripts/robot_urdfs.py: ROS-Industrial-style frames, simple collision "
+        "shapes, joint ranges and speeds of ABB's product specification, no inertials.",
+        "abb_irb2400",
+        parts,
+        out_dir,
+    )
+
+
 def flange_stl():
     # A square plate 0.1 m across and 0.01 m thick, in millimetres (scaled by 0.001 in the URDF).
     h, t = 50.0, 10.0
@@ -191,4 +238,5 @@ if __name__ == "__main__":
     ur10()
     kr6(False)
     kr6(True)
+    irb2400()
     flange_stl()

@@ -23,6 +23,7 @@ mod snapshot;
 mod test_cells;
 mod tolerance;
 mod urdf;
+mod urdf_cells;
 mod verify;
 mod vision;
 mod visual;

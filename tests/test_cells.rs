@@ -15,16 +15,16 @@ const PASSING: &[&str] = &[
     "part/rail.toml",
     "part/small_cube_small_cup.toml",
     "part/tote.toml",
+    "tolerance/near_reach.toml",
 ];
 
 /// Cells that pass the static checks while their simulation does not (it drops cubes,
-/// the arm touches a cube in a shallow tray, a bin's sensor count disagrees): a
+/// the arm touches a cube in a shallow tray): a
 /// disagreement not yet explained, checked both ways here so a change shows.
 const STATIC_ONLY: &[&str] = &[
     "part/rated_payload.toml",
     "part/torque_within.toml",
     "part/tray.toml",
-    "tolerance/near_reach.toml",
 ];
 
 /// Cells meant to fail (exit 1) or be refused (exit 2); their own tests say why.

@@ -65,13 +65,30 @@ pub fn summary_text(cell: &Cell) -> String {
     let base = r.world_from_base.translation.vector;
     s += &format!(
         "  robot     {} at ({}, {}, {}), reach {} m, limits {}\n",
-        r.preset.name(),
+        r.name(),
         fmt_f(base.x, 3),
         fmt_f(base.y, 3),
         fmt_f(base.z, 3),
         fmt_f(r.arm_reach_m(), 3),
         limits_text(&r.limits.lower_rad, &r.limits.upper_rad)
     );
+    if let Some(a) = r.urdf() {
+        let class = crate::kinematics::ArmIk::new(r)
+            .map_or("no IK (the DH table is not usable)", |ik| {
+                ik.class().describe()
+            });
+        s += &format!(
+            "  urdf      {} (robot `{}`, {} → {}, joints {})\n  ik        {class}\n",
+            a.file.display(),
+            a.robot_name,
+            a.base_link,
+            a.tip_link,
+            a.joint_names.join(", ")
+        );
+        for n in &a.notes {
+            s += &format!("  note      {n}\n");
+        }
+    }
     let t = cell.tool.flange_from_tcp.translation.vector;
     s += &format!(
         "  tool      {} gripper, TCP {} m from the flange\n",
@@ -136,7 +153,7 @@ fn summary_json(cell: &Cell) -> serde_json::Value {
         "name": cell.name,
         "source": cell.source.as_ref().map(|p| p.display().to_string()),
         "valid": true,
-        "robot": cell.robot.preset.name(),
+        "robot": cell.robot.name(),
         "gripper": cell.tool.gripper.kind.name(),
         "pick_tcp_world_m": [pick.x, pick.y, pick.z],
         "bins": cell.bins.iter().map(|b| {
@@ -145,5 +162,14 @@ fn summary_json(cell: &Cell) -> serde_json::Value {
         }).collect::<Vec<_>>(),
         "obstacles": cell.obstacles.iter().map(|o| o.id.clone()).collect::<Vec<_>>(),
         "seeds": cell.targets.seeds.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>(),
+        "ik": crate::kinematics::ArmIk::new(&cell.robot).ok().map(|ik| ik.class().name()),
+        "urdf": cell.robot.urdf().map(|a| serde_json::json!({
+            "file": a.file.display().to_string(),
+            "robot_name": a.robot_name,
+            "base_link": a.base_link,
+            "tip_link": a.tip_link,
+            "joints": a.joint_names,
+            "notes": a.notes,
+        })),
     })
 }

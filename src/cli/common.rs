@@ -23,7 +23,7 @@ pub enum Format {
 /// Loads `--cell`, or the built-in default cell when none is given.
 pub fn load_cell(path: Option<&Path>) -> anyhow::Result<Cell> {
     match path {
-        Some(p) => Ok(spec::load_cell_file(p)?),
+        Some(p) => Ok(crate::robot_desc::load_cell_file(p)?),
         None => Ok(spec::default_cell()),
     }
 }

@@ -173,7 +173,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             |p| p.display().to_string(),
         );
         let cell = match input {
-            Some(p) => crate::spec::load_cell_file(p),
+            Some(p) => crate::robot_desc::load_cell_file(p),
             None => Ok(crate::spec::default_cell()),
         };
         let cell = match cell {

@@ -360,8 +360,10 @@ pub fn run(args: &WorkspaceArgs) -> anyhow::Result<Status> {
     };
     // Every output is checked before the work starts.
     let mut outputs: Vec<(String, PathBuf)> = vec![("--out".into(), args.out_path().to_path_buf())];
+    let branches =
+        crate::kinematics::ArmIk::new(&cell.robot).map_or(Branch::ALL, |ik| ik.branches());
     if args.per_branch {
-        for b in Branch::ALL {
+        for b in branches {
             outputs.push((
                 format!("--per-branch ({})", b.label()),
                 sibling(args.out_path(), b.label()),
@@ -607,7 +609,7 @@ fn run_map(
     }
     let mut meshes = vec![write_mesh(args.out_path(), &grid, &occ, args.smooth)?];
     if args.per_branch {
-        for b in Branch::ALL {
+        for b in Branch::ALL.map(|b| b.with_style(map.branch_style)) {
             let occ_b = map.reachable_by_branch(b.index());
             meshes.push(write_mesh(
                 &sibling(args.out_path(), b.label()),

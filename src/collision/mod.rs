@@ -34,6 +34,6 @@ pub use error::CollisionError;
 pub use model::{AlongNeed, CollisionModel, PathMemo, Scratch};
 pub use report::{CellPair, CollisionReport, LinkPair, depth_words};
 pub use robot_links::{
-    BASE_LIFT_M, CarriedPart, LinkId, LinkPiece, LinkPrimitive, N_LINKS, RobotLink, TIP_RADIUS_M,
-    adjacent, robot_links, robot_links_carrying,
+    BASE_LIFT_M, CarriedPart, EMPTY_BODY_RADIUS_M, LinkId, LinkPiece, LinkPrimitive, N_LINKS,
+    RobotLink, TIP_RADIUS_M, adjacent, allowed_pairs, link_body, robot_links, robot_links_carrying,
 };

@@ -16,7 +16,7 @@ use super::narrow::{
 };
 use super::report::{CellPair, CollisionReport, LinkPair};
 use super::robot_links::{
-    BASE_LIFT_M, CarriedPart, LinkId, LinkPrimitive, N_LINKS, RobotLink, adjacent, robot_links,
+    BASE_LIFT_M, CarriedPart, LinkId, LinkPrimitive, N_LINKS, RobotLink, allowed_pairs, robot_links,
 };
 
 /// Bodies farther than a link's reach plus this (m) are never tested against it by the
@@ -184,14 +184,18 @@ impl CollisionModel {
             }
         });
         let mut self_pairs = Vec::new();
+        let allowed = allowed_pairs(robot, &links);
         for i in 0..N_LINKS {
             for j in i + 1..N_LINKS {
-                if !adjacent(LinkId::ALL[i], LinkId::ALL[j]) {
+                if !allowed[i][j] {
                     self_pairs.push((i as u8, j as u8));
                 }
             }
         }
-        let step_m: Vec<f64> = robot.dh.iter().map(|r| r.a_m.abs() + r.d_m.abs()).collect();
+        let mut step_m: Vec<f64> = robot.dh.iter().map(|r| r.a_m.abs() + r.d_m.abs()).collect();
+        if let Some(f) = &robot.dh6_from_flange {
+            step_m[5] += f.translation.vector.norm();
+        }
         let lever_m: [[f64; 6]; N_LINKS] = links.each_ref().map(|l| {
             let f = l.frame;
             std::array::from_fn(|i| {
@@ -269,16 +273,7 @@ impl CollisionModel {
         };
         // Reach of each moving link from the shoulder: |shoulder → frame origin| is at
         // most the sum of the DH lengths up to that frame; add the primitive's extent.
-        let [_, a2, a3, d4, d5, d6] = self.robot.lengths_m();
-        let origin_reach_m = [
-            0.0,
-            0.0,
-            a2.abs(),
-            a2.abs() + a3.abs(),
-            a2.abs() + a3.abs() + d4.abs(),
-            a2.abs() + a3.abs() + d4.abs() + d5.abs(),
-            a2.abs() + a3.abs() + d4.abs() + d5.abs() + d6.abs(),
-        ];
+        let origin_reach_m = self.robot.frame_reach_from_shoulder_m();
         let shoulder_world =
             self.robot.world_from_base * Point3::from(Vector3::from(self.robot.shoulder_base_m()));
         let s = shoulder_world.coords;
@@ -455,10 +450,17 @@ impl CollisionModel {
         let wb = &self.robot.world_from_base;
         let mut rot = *wb.rotation.to_rotation_matrix().matrix();
         let mut pos = wb.translation.vector;
+        if let Some(b) = &self.robot.base_from_dh0 {
+            pos += rot * b.translation.vector;
+            rot *= b.rotation.to_rotation_matrix().matrix();
+        }
         s.rot[0] = rot;
         s.pos[0] = pos;
         for i in 0..6 {
             crate::kinematics::dh_step(&mut rot, &mut pos, &self.robot.dh[i], q[i]);
+            if i == 5 {
+                crate::kinematics::dh_finish(&self.robot, &mut rot, &mut pos);
+            }
             s.rot[i + 1] = rot;
             s.pos[i + 1] = pos;
         }

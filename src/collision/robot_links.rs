@@ -76,7 +76,9 @@ use parry3d_f64::shape::SharedShape;
 use crate::math::{
     Iso3, Point3, Translation3, UnitQuaternion, Vector3, point_to_parry, vec_to_parry,
 };
-use crate::model::{Cell, Gripper, GripperKind, LinkShapes, RobotModel, Tool};
+use crate::model::{
+    Cell, Gripper, GripperKind, LinkShapes, RobotModel, RobotSource, Tool, UrdfArm,
+};
 
 use super::CollisionError;
 use super::error::positive;
@@ -340,6 +342,201 @@ pub fn robot_links(
     model: &RobotModel,
     tool: &Tool,
 ) -> Result<[RobotLink; N_LINKS], CollisionError> {
+    let r_grip = positive("gripper", "body_radius_m", tool.gripper.body_radius_m)?;
+    let l_grip = positive("gripper", "body_length_m", tool.gripper.body_length_m)?;
+    let mut links = match &model.source {
+        RobotSource::Urdf(arm) => urdf_links(model, arm, r_grip, l_grip)?,
+        RobotSource::Preset(_) => {
+            let links = capsule_links(model, tool)?;
+            match model.link_shapes {
+                LinkShapes::Capsules => links,
+                LinkShapes::Published => published_links(model, links)?,
+            }
+        }
+    };
+    links[LinkId::Gripper.index()] = gripper_body(r_grip, l_grip)?;
+    links[LinkId::Tip.index()] = tool_tip(tool, None)?;
+    Ok(links)
+}
+
+/// Which body of a URDF arm each arm link is (module docs, "A URDF arm").
+const URDF_BODY: [usize; 8] = [0, 1, 2, 2, 3, 4, 5, 6];
+
+/// The body a link moves with: 0 the base, `i` the body after joint `i`, the tool on
+/// the flange's body 6.
+pub fn link_body(id: LinkId) -> usize {
+    match id {
+        LinkId::Gripper | LinkId::Tip => 6,
+        _ => URDF_BODY[id.index()],
+    }
+}
+
+/// The pairs of links never checked against each other, `[a][b]`: [`adjacent`] for the
+/// presets. For a URDF arm: links on the same body, and links on bodies one joint
+/// apart that are within [`JOINT_GAP_M`] of each other at `q = 0` (they meet at their
+/// joint, as the presets' table pairs do); links one joint apart with a wider gap (the
+/// UR's upper arm and forearm, 31 mm) are checked.
+pub fn allowed_pairs(
+    model: &RobotModel,
+    links: &[RobotLink; N_LINKS],
+) -> [[bool; N_LINKS]; N_LINKS] {
+    let mut out = [[false; N_LINKS]; N_LINKS];
+    let frames = crate::kinematics::link_frames(model, &[0.0; 6]);
+    for (i, a) in LinkId::ALL.iter().enumerate() {
+        for (j, b) in LinkId::ALL.iter().enumerate() {
+            out[i][j] = match model.source {
+                RobotSource::Preset(_) => adjacent(*a, *b),
+                RobotSource::Urdf(_) => match link_body(*a).abs_diff(link_body(*b)) {
+                    0 => true,
+                    1 => links_touch(&links[i], &links[j], &frames),
+                    _ => false,
+                },
+            };
+        }
+    }
+    out
+}
+
+/// Links one joint apart closer than this at `q = 0` are taken to meet at the joint (m).
+pub const JOINT_GAP_M: f64 = 0.01;
+
+/// Whether two links are within [`JOINT_GAP_M`] at the link frames `frames`.
+fn links_touch(a: &RobotLink, b: &RobotLink, frames: &[Iso3; 7]) -> bool {
+    let a_shapes = a.solid_shapes();
+    let b_shapes = b.solid_shapes();
+    a_shapes.iter().any(|(sa, fa)| {
+        b_shapes.iter().any(|(sb, fb)| {
+            let pa = crate::math::to_parry(&(frames[a.frame] * fa));
+            let pb = crate::math::to_parry(&(frames[b.frame] * fb));
+            parry3d_f64::query::distance(&pa, &***sa, &pb, &***sb)
+                .is_ok_and(|d| d.distance <= JOINT_GAP_M)
+        })
+    })
+}
+
+/// Radius of the point that stands for a URDF body without collision geometry (m).
+pub const EMPTY_BODY_RADIUS_M: f64 = 0.001;
+
+/// A URDF arm's links: each body's convex pieces ([`crate::model::UrdfArm::pieces`],
+/// in the body's frame of `link_frames`), under their bounding capsule. Body 2 is two
+/// links, the upper arm and the elbow: the elbow takes its last piece when it has more
+/// than one; otherwise (and for any body without geometry) the link is a
+/// [`EMPTY_BODY_RADIUS_M`] sphere inside the body's first piece, or at its frame's
+/// origin when the body has none.
+fn urdf_links(
+    model: &RobotModel,
+    arm: &UrdfArm,
+    r_grip: f64,
+    l_grip: f64,
+) -> Result<[RobotLink; N_LINKS], CollisionError> {
+    let mut per_body: [Vec<LinkPiece>; 7] = Default::default();
+    for p in &arm.pieces {
+        let mut v: Vec<Vector3<f64>> = p.vertices_m.iter().map(|v| Vector3::from(*v)).collect();
+        if p.body == 0 {
+            v = clip_below_in_base(model, &v);
+        }
+        per_body[p.body.min(6)].push(hull_piece(&p.name, v)?);
+    }
+    let elbow = if per_body[2].len() > 1 {
+        per_body[2].pop()
+    } else {
+        None
+    };
+    let mut slots: [Option<Vec<LinkPiece>>; 8] = Default::default();
+    slots[LinkId::Elbow.index()] = elbow.map(|p| vec![p]);
+    for (k, id) in LinkId::ALL[..8].iter().enumerate() {
+        if *id == LinkId::Elbow {
+            continue;
+        }
+        let b = URDF_BODY[k];
+        slots[k] = Some(std::mem::take(&mut per_body[b])).filter(|v| !v.is_empty());
+    }
+    let gripper = gripper_body(r_grip, l_grip)?;
+    let mut out: Vec<RobotLink> = Vec::with_capacity(N_LINKS);
+    for (k, id) in LinkId::ALL.iter().enumerate() {
+        let link = if k >= 8 {
+            gripper.clone()
+        } else {
+            let pieces = match slots[k].take() {
+                Some(p) => p,
+                None => {
+                    let centre = match out.iter().find(|l| link_body(l.id) == URDF_BODY[k]) {
+                        Some(l) => l.pieces.first().map_or(Vector3::zeros(), |p| {
+                            p.vertices_m.iter().sum::<Vector3<f64>>() / p.vertices_m.len() as f64
+                        }),
+                        None => Vector3::zeros(),
+                    };
+                    let r = EMPTY_BODY_RADIUS_M;
+                    vec![piece(
+                        &format!("{id} (no collision geometry)"),
+                        boxed(
+                            &Iso3::translation(centre.x, centre.y, centre.z),
+                            Vector3::repeat(-r),
+                            Vector3::repeat(r),
+                        ),
+                    )?]
+                }
+            };
+            let mut l = pieces_link(*id, pieces);
+            l.frame = URDF_BODY[k];
+            l
+        };
+        out.push(link);
+    }
+    out.try_into().map_err(|_| CollisionError::BadMesh {
+        id: "robot".into(),
+        reason: "link count".into(),
+    })
+}
+
+/// [`clip_below`] at [`BASE_LIFT_M`] in the robot's base frame, for vertices given in
+/// frame 0 of `link_frames` (DH frame 0, which the base frame may be turned from).
+fn clip_below_in_base(model: &RobotModel, v: &[Vector3<f64>]) -> Vec<Vector3<f64>> {
+    match &model.base_from_dh0 {
+        None => clip_below(v, BASE_LIFT_M),
+        Some(b) => {
+            let in_base: Vec<Vector3<f64>> =
+                v.iter().map(|p| (b * Point3::from(*p)).coords).collect();
+            let inv = b.inverse();
+            clip_below(&in_base, BASE_LIFT_M)
+                .iter()
+                .map(|p| (inv * Point3::from(*p)).coords)
+                .collect()
+        }
+    }
+}
+
+/// A convex piece of an arm link from any points whose hull it is: the hull's
+/// vertices on the picometre grid, deduplicated and sorted, so that the same hull given
+/// as a table or as a mesh is the same piece to the last bit.
+fn hull_piece(what: &str, points_m: Vec<Vector3<f64>>) -> Result<LinkPiece, CollisionError> {
+    let g = crate::kinematics::LENGTH_GRID_PER_M;
+    let pts: Vec<_> = points_m
+        .iter()
+        .map(|p| vec_to_parry(&p.map(|v| (v * g).round() / g + 0.0)))
+        .collect();
+    let hull = parry3d_f64::shape::ConvexPolyhedron::from_convex_hull(&pts).ok_or_else(|| {
+        CollisionError::BadMesh {
+            id: what.to_string(),
+            reason: "its vertices span no volume".into(),
+        }
+    })?;
+    let mut v: Vec<Vector3<f64>> = hull
+        .points()
+        .iter()
+        .map(|p| Vector3::new(p.x, p.y, p.z))
+        .collect();
+    v.sort_by(|a, b| {
+        a.x.total_cmp(&b.x)
+            .then(a.y.total_cmp(&b.y))
+            .then(a.z.total_cmp(&b.z))
+    });
+    v.dedup();
+    piece(what, v)
+}
+
+/// The capsule cover of a UR-layout arm, with the gripper and tip capsules.
+fn capsule_links(model: &RobotModel, tool: &Tool) -> Result<[RobotLink; N_LINKS], CollisionError> {
     let g = &model.links;
     let [d1, a2, a3, d4, d5, d6] = model.lengths_m();
     let r_base = positive("base column", "radius", g.base_radius_m)?;
@@ -414,12 +611,6 @@ pub fn robot_links(
             TIP_RADIUS_M,
         ),
     ];
-    let mut links = match model.link_shapes {
-        LinkShapes::Capsules => links,
-        LinkShapes::Published => published_links(model, links)?,
-    };
-    links[LinkId::Gripper.index()] = gripper_body(r_grip, l_grip)?;
-    links[LinkId::Tip.index()] = tool_tip(tool, None)?;
     Ok(links)
 }
 
@@ -566,7 +757,10 @@ fn published_links(
     model: &RobotModel,
     capsule_links: [RobotLink; N_LINKS],
 ) -> Result<[RobotLink; N_LINKS], CollisionError> {
-    let table = super::ur_hulls::pieces(model.preset);
+    let Some(preset) = model.preset() else {
+        return Ok(capsule_links);
+    };
+    let table = super::ur_hulls::pieces(preset);
     let mut out = capsule_links;
     for link in out.iter_mut() {
         let mine: Vec<_> = table.iter().filter(|p| p.link == link.id).collect();
@@ -585,7 +779,7 @@ fn published_links(
                 // column starts BASE_LIFT_M above it, as the capsule cover does.
                 vertices_m = clip_below(&vertices_m, BASE_LIFT_M);
             }
-            pieces.push(piece(&format!("{} hull", link.id), vertices_m)?);
+            pieces.push(hull_piece(&format!("{} hull", link.id), vertices_m)?);
         }
         let all: Vec<Vector3<f64>> = pieces
             .iter()

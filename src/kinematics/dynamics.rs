@@ -31,8 +31,8 @@
 //!   ([`RobotPreset::rated_torque_nm`], [`RobotPreset::rated_payload_kg`], with their
 //!   sources), which the simulation's servo caps also use.
 
-use crate::math::{Joints, Matrix3, Vector3};
-use crate::model::{RobotModel, RobotPreset};
+use crate::math::{Iso3, Joints, Matrix3, Vector3};
+use crate::model::{RobotModel, RobotPreset, RobotSource};
 
 use super::fk::alpha_sin_cos;
 
@@ -57,6 +57,16 @@ impl LinkInertia {
             mass_kg,
             com_m: Vector3::from(com_m),
             inertia_kg_m2: Matrix3::zeros(),
+        }
+    }
+
+    /// The same body expressed in the frame `to_from_this` maps from.
+    pub fn moved(&self, to_from_this: &Iso3) -> LinkInertia {
+        let r = *to_from_this.rotation.to_rotation_matrix().matrix();
+        LinkInertia {
+            mass_kg: self.mass_kg,
+            com_m: r * self.com_m + to_from_this.translation.vector,
+            inertia_kg_m2: r * self.inertia_kg_m2 * r.transpose(),
         }
     }
 
@@ -239,12 +249,50 @@ impl ArmDynamics {
     }
 
     /// Where the inertia tensors come from, in words.
-    pub fn inertia_source(preset: RobotPreset) -> &'static str {
-        match preset {
-            RobotPreset::Ur10 => "UR's published tensors",
-            RobotPreset::Ur10e => "the UR10's tensors scaled by link mass (estimate)",
-            RobotPreset::Ur3 | RobotPreset::Ur5 => "point masses (UR publishes no tensors)",
+    pub fn inertia_source(model: &RobotModel) -> &'static str {
+        match model.preset() {
+            Some(RobotPreset::Ur10) => "UR's published tensors",
+            Some(RobotPreset::Ur10e) => "the UR10's tensors scaled by link mass (estimate)",
+            Some(RobotPreset::Ur3 | RobotPreset::Ur5) => "point masses (UR publishes no tensors)",
+            None => "the URDF's <inertial> elements",
         }
+    }
+
+    /// The parameters of `model`: a preset's published ones, or a URDF's inertials with
+    /// the joints' efforts as rated torques and `[robot] rated_payload`. `Err` says
+    /// what the description lacks.
+    pub fn of_model(model: &RobotModel) -> Result<Self, &'static str> {
+        let arm = match &model.source {
+            RobotSource::Preset(p) => return Ok(Self::of_preset(*p)),
+            RobotSource::Urdf(a) => a,
+        };
+        let inertias = arm
+            .inertias
+            .as_ref()
+            .ok_or("the URDF has no <inertial> with mass on every moving link")?;
+        let rated_torque_nm = model
+            .rated_torque_nm
+            .ok_or("the URDF gives no <limit effort> (or 0) on some joint")?;
+        let rated_payload_kg = model
+            .rated_payload_kg
+            .ok_or("the cell gives no [robot] rated_payload for the URDF arm")?;
+        let links = std::array::from_fn(|i| {
+            let b = &inertias[i];
+            let l = LinkInertia {
+                mass_kg: b.mass_kg,
+                com_m: Vector3::from(b.com_m),
+                inertia_kg_m2: Matrix3::from_fn(|r, c| b.inertia_kg_m2[r][c]),
+            };
+            match (&model.dh6_from_flange, i) {
+                (Some(f), 5) => l.moved(f),
+                _ => l,
+            }
+        });
+        Ok(Self {
+            links,
+            rated_torque_nm,
+            rated_payload_kg,
+        })
     }
 }
 
@@ -299,7 +347,16 @@ pub fn inverse_dynamics(
         p[i] = Vector3::new(row.a_m, row.d_m * sa, row.d_m * ca);
     }
     let mut links = arm.links;
-    links[5] = links[5].combined(&load.body);
+    let load_body = match &model.dh6_from_flange {
+        None => load.body,
+        Some(f) => load.body.moved(f),
+    };
+    links[5] = links[5].combined(&load_body);
+    let gravity_dh0 = match &model.base_from_dh0 {
+        None => *gravity_base,
+        Some(b) => b.rotation.inverse() * gravity_base,
+    };
+    let gravity_base = &gravity_dh0;
     let mut w = Vector3::zeros();
     let mut wd = Vector3::zeros();
     // Gravity as an upward acceleration of the base.
@@ -335,12 +392,25 @@ pub fn inverse_dynamics(
         f = f_next + f_link[i];
         torque[i] = n.dot(&(rot[i].transpose() * z));
     }
-    InverseDynamics {
+    let at_dh6 = InverseDynamics {
         torque_nm: torque,
         flange_omega: w,
         flange_omega_dot: wd,
         flange_accel: a + g,
         gravity_flange: g,
+    };
+    match &model.dh6_from_flange {
+        None => at_dh6,
+        Some(f) => {
+            let back = f.rotation.inverse();
+            InverseDynamics {
+                torque_nm: torque,
+                flange_omega: back * w,
+                flange_omega_dot: back * wd,
+                flange_accel: back * at_dh6.point_accel(&f.translation.vector),
+                gravity_flange: back * g,
+            }
+        }
     }
 }
 

@@ -53,16 +53,44 @@ pub fn dh_step(rot: &mut Matrix3<f64>, pos: &mut Vector3<f64>, row: &DhRow, q_ra
     rot.set_column(2, &(r2 * ca - t * sa));
 }
 
-/// All link frames in the **base** frame: `frames[0]` is the base itself (identity),
-/// `frames[i]` is DH frame i (after joint i), `frames[6]` the flange.
+/// The rotation and position FK starts from: DH frame 0 in the base frame (identity for
+/// the presets, whose base is DH frame 0).
+#[inline(always)]
+pub fn dh_start(model: &RobotModel) -> (Matrix3<f64>, Vector3<f64>) {
+    match &model.base_from_dh0 {
+        None => (Matrix3::identity(), Vector3::zeros()),
+        Some(b) => (
+            *b.rotation.to_rotation_matrix().matrix(),
+            b.translation.vector,
+        ),
+    }
+}
+
+/// Moves `(rot, pos)` from DH frame 6 to the flange (nothing for the presets, whose
+/// flange is DH frame 6).
+#[inline(always)]
+pub fn dh_finish(model: &RobotModel, rot: &mut Matrix3<f64>, pos: &mut Vector3<f64>) {
+    if let Some(f) = &model.dh6_from_flange {
+        *pos += *rot * f.translation.vector;
+        *rot *= f.rotation.to_rotation_matrix().matrix();
+    }
+}
+
+/// All link frames in the **base** frame: `frames[0]` is DH frame 0 (the base itself
+/// for the presets), `frames[i]` is DH frame i (after joint i), `frames[6]` the flange.
 ///
 /// Allocation-free; rotations are composed as 3×3 matrices for accuracy and speed.
 pub fn link_frames(model: &RobotModel, q: &Joints) -> [Iso3; 7] {
-    let mut rot = Matrix3::identity();
-    let mut pos = Vector3::zeros();
+    let (mut rot, mut pos) = dh_start(model);
     let mut out = [Iso3::identity(); 7];
+    if model.base_from_dh0.is_some() {
+        out[0] = iso_from_rt(&rot, &pos);
+    }
     for i in 0..6 {
         dh_step(&mut rot, &mut pos, &model.dh[i], q[i]);
+        if i == 5 {
+            dh_finish(model, &mut rot, &mut pos);
+        }
         out[i + 1] = iso_from_rt(&rot, &pos);
     }
     out
@@ -77,11 +105,11 @@ pub fn base_from_flange(model: &RobotModel, q: &Joints) -> Iso3 {
 /// Flange rotation matrix and position in the base frame, the fastest FK form.
 #[inline]
 pub fn flange_rt(model: &RobotModel, q: &Joints) -> (Matrix3<f64>, Vector3<f64>) {
-    let mut rot = Matrix3::identity();
-    let mut pos = Vector3::zeros();
+    let (mut rot, mut pos) = dh_start(model);
     for i in 0..6 {
         dh_step(&mut rot, &mut pos, &model.dh[i], q[i]);
     }
+    dh_finish(model, &mut rot, &mut pos);
     (rot, pos)
 }
 

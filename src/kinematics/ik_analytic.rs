@@ -84,20 +84,54 @@ pub enum Wrist {
     Flip,
 }
 
+/// How a robot's branches are named: UR arms `L`/`R` for the shoulder (the UR
+/// solver's formula branch), other arms `F`/`B` (front or back: the wrist centre in front
+/// of axis 1 or reached over it).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BranchStyle {
+    /// `L-U-N` … `R-D-F`.
+    #[default]
+    Ur,
+    /// `F-U-N` … `B-D-F`.
+    FrontBack,
+}
+
 /// One of the eight IK branches, with a stable index `0..8` (`4·shoulder + 2·elbow +
-/// wrist`, Left/Up/NoFlip = 0) and a short label like `"L-U-N"`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+/// wrist`, Left/Up/NoFlip = 0) and a short label like `"L-U-N"` (or `"F-U-N"`, see
+/// [`BranchStyle`]). Two branches are equal when their indices are: the style only
+/// names them.
+#[derive(Clone, Copy, Debug)]
 pub struct Branch {
-    /// Shoulder left/right.
+    /// Shoulder left/right (front/back).
     pub shoulder: Shoulder,
     /// Elbow up/down.
     pub elbow: Elbow,
     /// Wrist flip/no-flip.
     pub wrist: Wrist,
+    /// How the branch is named.
+    pub style: BranchStyle,
+}
+
+impl PartialEq for Branch {
+    fn eq(&self, other: &Self) -> bool {
+        self.index() == other.index()
+    }
+}
+
+impl Eq for Branch {}
+
+impl std::hash::Hash for Branch {
+    fn hash<H: std::hash::Hasher>(&self, h: &mut H) {
+        self.index().hash(h);
+    }
 }
 
 const LABELS: [&str; 8] = [
     "L-U-N", "L-U-F", "L-D-N", "L-D-F", "R-U-N", "R-U-F", "R-D-N", "R-D-F",
+];
+
+const FRONT_BACK_LABELS: [&str; 8] = [
+    "F-U-N", "F-U-F", "F-D-N", "F-D-F", "B-U-N", "B-U-F", "B-D-N", "B-D-F",
 ];
 
 impl Branch {
@@ -119,7 +153,13 @@ impl Branch {
             shoulder,
             elbow,
             wrist,
+            style: BranchStyle::Ur,
         }
+    }
+
+    /// The same branch named in `style`.
+    pub const fn with_style(self, style: BranchStyle) -> Self {
+        Self { style, ..self }
     }
 
     /// Stable index `0..8`.
@@ -135,9 +175,13 @@ impl Branch {
         Self::ALL.get(i).copied()
     }
 
-    /// Short stable label: shoulder `L`/`R`, elbow `U`/`D`, wrist `N`/`F`, e.g. `"L-U-N"`.
+    /// Short stable label: shoulder `L`/`R` (or `F`/`B`), elbow `U`/`D`, wrist `N`/`F`,
+    /// e.g. `"L-U-N"`.
     pub fn label(self) -> &'static str {
-        LABELS[self.index()]
+        match self.style {
+            BranchStyle::Ur => LABELS[self.index()],
+            BranchStyle::FrontBack => FRONT_BACK_LABELS[self.index()],
+        }
     }
 }
 
@@ -150,12 +194,19 @@ impl std::fmt::Display for Branch {
 impl std::str::FromStr for Branch {
     type Err = String;
 
-    /// A branch from its label (`"L-U-N"`).
+    /// A branch from its label (`"L-U-N"`, or `"F-U-N"` for arms named front/back).
     fn from_str(s: &str) -> Result<Self, String> {
-        Branch::ALL
-            .into_iter()
+        let styled = |style| Branch::ALL.into_iter().map(move |b| b.with_style(style));
+        styled(BranchStyle::Ur)
+            .chain(styled(BranchStyle::FrontBack))
             .find(|b| b.label() == s)
-            .ok_or_else(|| format!("`{s}` is not an IK branch (allowed: {})", LABELS.join(", ")))
+            .ok_or_else(|| {
+                format!(
+                    "`{s}` is not an IK branch (allowed: {}; or {} for arms named front/back)",
+                    LABELS.join(", "),
+                    FRONT_BACK_LABELS.join(", ")
+                )
+            })
     }
 }
 
@@ -212,6 +263,9 @@ pub enum UnreachableCause {
     BeyondArmReach,
     /// The frame-4 origin is closer to the shoulder than `||a2| − |a3||`.
     InsideArmReach,
+    /// An arm without a closed form: no seed of the numeric IK converged (the target may
+    /// still be reachable).
+    NoSeedConverged,
 }
 
 impl UnreachableCause {
@@ -222,6 +276,7 @@ impl UnreachableCause {
             Self::InsideShoulderCylinder => "inside_shoulder_cylinder",
             Self::BeyondArmReach => "beyond_arm_reach",
             Self::InsideArmReach => "inside_arm_reach",
+            Self::NoSeedConverged => "no_seed_converged",
         }
     }
 }
@@ -234,6 +289,7 @@ impl std::fmt::Display for UnreachableCause {
             Self::BeyondArmReach => "beyond the arm's reach",
             Self::InsideArmReach => "too close to the shoulder",
             Self::InsideShoulderCylinder => "inside the shoulder cylinder",
+            Self::NoSeedConverged => "not reached from any seed of the numeric IK",
         })
     }
 }
@@ -258,7 +314,7 @@ pub struct IkSolutions {
 }
 
 impl IkSolutions {
-    fn empty() -> Self {
+    pub(crate) fn empty() -> Self {
         Self {
             solutions: [IkSolution {
                 q: [0.0; 6],
@@ -270,7 +326,7 @@ impl IkSolutions {
         }
     }
 
-    fn push(&mut self, s: IkSolution) {
+    pub(crate) fn push(&mut self, s: IkSolution) {
         self.solutions[self.len] = s;
         self.len += 1;
     }

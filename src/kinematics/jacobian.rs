@@ -16,8 +16,7 @@ struct Axes {
 
 #[inline]
 fn axes(model: &RobotModel, q: &Joints) -> Axes {
-    let mut rot = Matrix3::identity();
-    let mut pos = Vector3::zeros();
+    let (mut rot, mut pos) = super::fk::dh_start(model);
     let mut z = [Vector3::zeros(); 6];
     let mut o = [Vector3::zeros(); 6];
     for i in 0..6 {
@@ -25,6 +24,7 @@ fn axes(model: &RobotModel, q: &Joints) -> Axes {
         o[i] = pos;
         super::fk::dh_step(&mut rot, &mut pos, &model.dh[i], q[i]);
     }
+    super::fk::dh_finish(model, &mut rot, &mut pos);
     Axes {
         z,
         o,
@@ -127,6 +127,9 @@ impl SingularityDistances {
 /// [`SingularityDistances`] for each measure).
 pub fn singularity_distances(model: &RobotModel, q: &Joints) -> SingularityDistances {
     let ax = axes(model, q);
+    if !model.is_ur_layout() {
+        return general_singularity_distances(model, q, &ax);
+    }
     // Wrist centre = origin of frame 5 = o[5]; shoulder plane normal = x1, the x axis of
     // frame 1, which is horizontal and perpendicular to the joint-2 axis z1.
     let o5 = ax.o[5];
@@ -141,6 +144,29 @@ pub fn singularity_distances(model: &RobotModel, q: &Joints) -> SingularityDista
         elbow: (q[2] + model.dh[2].theta_offset_rad).sin().abs(),
         shoulder_m,
         wrist_centre_from_base_axis_m,
+    }
+}
+
+/// The three measures for any arm with a spherical wrist (the wrist centre is the origin
+/// of DH frame 4, where axes 4 and 5 meet): wrist `|sin θ5|`; elbow the sine of the
+/// angle at the elbow between the shoulder (frame 1's origin, on axis 2) → elbow
+/// (frame 2's, on axis 3) and elbow → wrist centre lines (0 when the arm is stretched or
+/// folded); shoulder the wrist centre's distance from axis 1.
+fn general_singularity_distances(
+    model: &RobotModel,
+    q: &Joints,
+    ax: &Axes,
+) -> SingularityDistances {
+    let wc = ax.o[4];
+    let upper = ax.o[2] - ax.o[1];
+    let fore = wc - ax.o[2];
+    let elbow = upper.cross(&fore).norm() / (upper.norm() * fore.norm()).max(f64::MIN_POSITIVE);
+    let from_axis_1 = (wc - ax.o[0]).cross(&ax.z[0]).norm();
+    SingularityDistances {
+        wrist: (q[4] + model.dh[4].theta_offset_rad).sin().abs(),
+        elbow,
+        shoulder_m: from_axis_1,
+        wrist_centre_from_base_axis_m: from_axis_1,
     }
 }
 

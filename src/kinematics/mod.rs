@@ -7,6 +7,7 @@
 //! Loops run `for i in 0..6` over joints because several same-length arrays (DH rows,
 //! limits, joint values, Jacobian columns) are indexed together.
 
+mod arm_ik;
 mod chain;
 mod chain_dh;
 mod chain_ik;
@@ -20,6 +21,7 @@ mod ik_refine;
 mod jacobian;
 mod opw;
 
+pub use arm_ik::*;
 pub use chain::*;
 pub use chain_dh::*;
 pub use chain_ik::*;

@@ -15,6 +15,8 @@
 //! [`DEFAULT_ACCEL_RAD_S2`] is a conservative choice for planning, set per cell.
 
 use std::f64::consts::FRAC_PI_2;
+use std::path::PathBuf;
+use std::sync::Arc;
 
 use crate::math::Iso3;
 
@@ -236,13 +238,80 @@ pub enum LinkShapes {
     Capsules,
 }
 
+/// Where a robot's description came from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RobotSource {
+    /// A built-in preset (`model = "ur10"`).
+    Preset(RobotPreset),
+    /// A URDF (`urdf = "…"`), read and checked by [`crate::robot_desc`].
+    Urdf(Arc<UrdfArm>),
+}
+
+/// A URDF arm's description beyond its DH table: names, collision pieces, inertials
+/// and ratings, all in the DH frames of [`RobotModel`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfArm {
+    /// The URDF file.
+    pub file: PathBuf,
+    /// `<robot name>`.
+    pub robot_name: String,
+    /// The chain's base link.
+    pub base_link: String,
+    /// The chain's tip link (the flange the tool is mounted on).
+    pub tip_link: String,
+    /// The six moving joints' names, base first.
+    pub joint_names: [String; 6],
+    /// The link that names each body: 0 the base, `i` the child link of joint `i`.
+    pub body_names: [String; 7],
+    /// Collision geometry as convex pieces, vertices in the body's frame of
+    /// [`crate::kinematics::link_frames`] (m).
+    pub pieces: Vec<BodyPiece>,
+    /// Inertials of bodies 1–6 in those frames; `None` when the URDF lacks any.
+    pub inertias: Option<[BodyInertia; 6]>,
+    /// `<limit effort>` per joint (N·m); `None` when any is 0 or missing.
+    pub effort_nm: Option<[f64; 6]>,
+    /// What the reader noted: continuous joints given ±2π, links left out.
+    pub notes: Vec<String>,
+}
+
+/// One convex collision piece of a URDF body.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyPiece {
+    /// The body, 0 (base) … 6 (flange).
+    pub body: usize,
+    /// What it is, e.g. `forearm_link collision 1 (mesh forearm.stl)`.
+    pub name: String,
+    /// Vertices of the piece in the body's frame (m).
+    pub vertices_m: Vec<[f64; 3]>,
+}
+
+/// Mass, centre of mass and inertia tensor (about the centre of mass) of one body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyInertia {
+    /// Mass (kg).
+    pub mass_kg: f64,
+    /// Centre of mass in the body's frame (m).
+    pub com_m: [f64; 3],
+    /// Inertia about the centre of mass, axes of the body's frame (kg·m²), row-major.
+    pub inertia_kg_m2: [[f64; 3]; 3],
+}
+
 /// The validated robot: kinematic table, limits, placement, geometry and masses.
+///
+/// Frames: the robot's base frame (`world_from_base`) is the preset's DH frame 0 or the
+/// URDF's base link; the flange is DH frame 6 or the URDF's tip link.
+/// [`RobotModel::base_from_dh0`] and [`RobotModel::dh6_from_flange`] carry the fixed
+/// transforms between the DH table and those frames (`None`: identity, every preset).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RobotModel {
-    /// Which preset the table came from.
-    pub preset: RobotPreset,
+    /// Where the description came from.
+    pub source: RobotSource,
     /// The six DH rows.
     pub dh: [DhRow; 6],
+    /// DH frame 0 in the base frame; `None` when they coincide.
+    pub base_from_dh0: Option<Iso3>,
+    /// The flange in DH frame 6; `None` when they coincide.
+    pub dh6_from_flange: Option<Iso3>,
     /// Joint limits.
     pub limits: JointLimits,
     /// Pose of the robot base in the cell's world frame.
@@ -254,6 +323,11 @@ pub struct RobotModel {
     pub link_shapes: LinkShapes,
     /// Link masses (kg), links 1–6.
     pub link_masses_kg: [f64; 6],
+    /// Rated (peak) torque per joint (N·m), `None` when unknown (a URDF without
+    /// efforts).
+    pub rated_torque_nm: Option<[f64; 6]>,
+    /// Rated payload, tool included (kg), `None` when unknown.
+    pub rated_payload_kg: Option<f64>,
 }
 
 impl RobotModel {
@@ -269,7 +343,7 @@ impl RobotModel {
         };
         let two_pi = std::f64::consts::TAU;
         Self {
-            preset,
+            source: RobotSource::Preset(preset),
             dh: [
                 row(0.0, d1, FRAC_PI_2),
                 row(a2, 0.0, 0.0),
@@ -288,6 +362,52 @@ impl RobotModel {
             links: preset.link_geometry(),
             link_shapes: LinkShapes::Published,
             link_masses_kg: preset.link_masses_kg(),
+            base_from_dh0: None,
+            dh6_from_flange: None,
+            rated_torque_nm: Some(preset.rated_torque_nm()),
+            rated_payload_kg: Some(preset.rated_payload_kg()),
+        }
+    }
+
+    /// The preset the model is, `None` for a URDF arm.
+    pub fn preset(&self) -> Option<RobotPreset> {
+        match &self.source {
+            RobotSource::Preset(p) => Some(*p),
+            RobotSource::Urdf(_) => None,
+        }
+    }
+
+    /// The URDF arm's description, `None` for a preset.
+    pub fn urdf(&self) -> Option<&UrdfArm> {
+        match &self.source {
+            RobotSource::Preset(_) => None,
+            RobotSource::Urdf(a) => Some(a),
+        }
+    }
+
+    /// The name a sentence uses: `UR10` for a preset, the URDF's robot name.
+    pub fn display_name(&self) -> String {
+        match &self.source {
+            RobotSource::Preset(p) => p.name().to_uppercase(),
+            RobotSource::Urdf(a) => a.robot_name.clone(),
+        }
+    }
+
+    /// Joint `j`'s name (0-based): the URDF's, or `base`, `shoulder`, `elbow`,
+    /// `wrist 1` … for the presets.
+    pub fn joint_name(&self, j: usize) -> &str {
+        const UR: [&str; 6] = ["base", "shoulder", "elbow", "wrist 1", "wrist 2", "wrist 3"];
+        match &self.source {
+            RobotSource::Preset(_) => UR[j],
+            RobotSource::Urdf(a) => &a.joint_names[j],
+        }
+    }
+
+    /// A short name for reports: the preset's (`ur10`) or the URDF's robot name.
+    pub fn name(&self) -> &str {
+        match &self.source {
+            RobotSource::Preset(p) => p.name(),
+            RobotSource::Urdf(a) => &a.robot_name,
         }
     }
 
@@ -308,23 +428,123 @@ impl RobotModel {
         ]
     }
 
-    /// Shoulder position (joint-2 axis origin) in the base frame.
-    pub fn shoulder_base_m(&self) -> [f64; 3] {
-        [0.0, 0.0, self.dh[0].d_m]
+    /// `true` when the table has UR's layout: twists `(π/2, 0, 0, π/2, −π/2, 0)`,
+    /// `a1 = d2 = d3 = a4 = a5 = a6 = 0`, no joint offsets, base and flange on DH frames 0
+    /// and 6. The UR-specific shortcuts (capsule cover, reach formulas) need it.
+    pub fn is_ur_layout(&self) -> bool {
+        let alphas = [FRAC_PI_2, 0.0, 0.0, FRAC_PI_2, -FRAC_PI_2, 0.0];
+        self.base_from_dh0.is_none()
+            && self.dh6_from_flange.is_none()
+            && self
+                .dh
+                .iter()
+                .zip(alphas)
+                .all(|(r, a)| r.alpha_rad == a && r.theta_offset_rad == 0.0)
+            && [
+                self.dh[0].a_m,
+                self.dh[1].d_m,
+                self.dh[2].d_m,
+                self.dh[3].a_m,
+                self.dh[4].a_m,
+                self.dh[5].a_m,
+            ]
+            .iter()
+            .all(|v| *v == 0.0)
     }
 
-    /// Upper bound on the distance from the shoulder to the wrist centre (m): |a2| + |a3|.
+    /// The shoulder point in the base frame: on the joint-1 axis, `d1` from DH frame 0
+    /// (for UR arms the joint-2 axis crosses the joint-1 axis there).
+    pub fn shoulder_base_m(&self) -> [f64; 3] {
+        let p = crate::math::Point3::new(0.0, 0.0, self.dh[0].d_m);
+        match &self.base_from_dh0 {
+            None => [p.x, p.y, p.z],
+            Some(b) => {
+                let q = b * p;
+                [q.x, q.y, q.z]
+            }
+        }
+    }
+
+    /// Length of each DH row's step (m), `sqrt(a² + d²)`; the last row's includes the
+    /// flange offset from DH frame 6.
+    pub fn row_steps_m(&self) -> [f64; 6] {
+        let mut s = self.dh.map(|r| r.a_m.hypot(r.d_m));
+        if let Some(f) = &self.dh6_from_flange {
+            s[5] += f.translation.vector.norm();
+        }
+        s
+    }
+
+    /// Upper bound on the distance from the shoulder point ([`Self::shoulder_base_m`])
+    /// to the origin of each frame of [`crate::kinematics::link_frames`] (m); frame 0 is
+    /// `d1` away.
+    pub fn frame_reach_from_shoulder_m(&self) -> [f64; 7] {
+        let steps = self.row_steps_m();
+        let mut out = [0.0; 7];
+        out[0] = self.dh[0].d_m.abs();
+        out[1] = self.dh[0].a_m.abs();
+        for k in 2..7 {
+            out[k] = out[k - 1] + steps[k - 1];
+        }
+        out
+    }
+
+    /// Upper bound on the distance from the shoulder to the wrist centre (m): |a2| + |a3|
+    /// for UR arms, the rows' steps from the shoulder to frame 4 otherwise.
     pub fn arm_reach_m(&self) -> f64 {
-        self.dh[1].a_m.abs() + self.dh[2].a_m.abs()
+        if self.is_ur_layout() {
+            self.dh[1].a_m.abs() + self.dh[2].a_m.abs()
+        } else {
+            self.frame_reach_from_shoulder_m()[4]
+        }
     }
 
     /// Farthest the TCP can be from the shoulder (m): every link length plus the tool
     /// (`flange_from_tcp`, the TCP in the flange frame).
     pub fn max_reach_m(&self, flange_from_tcp: &Iso3) -> f64 {
+        let tool_m = flange_from_tcp.translation.vector.norm();
+        if !self.is_ur_layout() {
+            return self.frame_reach_from_shoulder_m()[6] + tool_m;
+        }
         let [_, a2, a3, d4, d5, d6] = self.lengths_m();
-        a2.abs()
-            + a3.abs()
-            + (d4 * d4 + (d5.abs() + d6.abs() + flange_from_tcp.translation.vector.norm()).powi(2))
-                .sqrt()
+        a2.abs() + a3.abs() + (d4 * d4 + (d5.abs() + d6.abs() + tool_m).powi(2)).sqrt()
     }
 }
+
+/// What a cell asks of a URDF (`[robot] urdf`, `package_dirs`, `base_link`,
+/// `tip_link`), paths resolved against the cell file's directory.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfRequest {
+    /// The URDF file.
+    pub file: PathBuf,
+    /// Directories holding `package://` packages, first match wins.
+    pub package_dirs: Vec<PathBuf>,
+    /// The chain's root link (`None`: the URDF's root).
+    pub base_link: Option<String>,
+    /// The chain's tip link (`None`: `tool0` if below the base, else the single leaf).
+    pub tip_link: Option<String>,
+}
+
+/// A URDF arm as the cell loader needs it: the DH form of its chain, its limits and its
+/// description. Made by [`crate::robot_desc::urdf_robot`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct UrdfRobot {
+    /// The six DH rows.
+    pub dh: [DhRow; 6],
+    /// DH frame 0 in the base link's frame (`None`: identity).
+    pub base_from_dh0: Option<Iso3>,
+    /// The tip link in DH frame 6 (`None`: identity).
+    pub dh6_from_flange: Option<Iso3>,
+    /// Lower position limits (rad).
+    pub lower_rad: [f64; 6],
+    /// Upper position limits (rad).
+    pub upper_rad: [f64; 6],
+    /// `<limit velocity>` (rad/s); `None` for a joint without one (or 0).
+    pub speed_rad_s: [Option<f64>; 6],
+    /// Names, collision pieces, inertials.
+    pub arm: UrdfArm,
+}
+
+/// Reads a URDF for the cell loader: the message names the URDF file, the element
+/// and what is allowed.
+pub type UrdfLoader<'a> = &'a dyn Fn(&UrdfRequest) -> Result<UrdfRobot, String>;

@@ -256,7 +256,7 @@ pub fn choose_configs(
     let (mut all, reason) = match forced.map(|b| (b, assignments_on(b))) {
         Some((_, a)) if !a.is_empty() => (a, "the branch the cell's IK seeds converge to"),
         _ => (
-            Branch::ALL.into_iter().flat_map(assignments_on).collect(),
+            ik.branches().into_iter().flat_map(assignments_on).collect(),
             "the branch with the shortest cycle that serves every target",
         ),
     };

@@ -5,7 +5,8 @@
 //! all need:
 //! - the frame change `base_from_tcp = base_from_world · world_from_tcp`, and the flange
 //!   target `base_from_flange = base_from_tcp · tcp_from_flange`;
-//! - every analytic solution ([`UrIk`], up to eight branches);
+//! - every solution of the arm's IK ([`ArmIk`]: closed form for UR and OPW arms, up to
+//!   eight branches);
 //! - every 2π-equivalent of each inside the joint limits ([`limit_equivalents`]): with
 //!   the UR10's ±360° joints a solution has up to 2⁶ of them, and they are different
 //!   motions (joint 3 at +267° or at −93° reaches the same pose, but the move there from
@@ -19,7 +20,7 @@
 //!   `tests/kinematics.rs`), so no numeric refinement follows it.
 
 use crate::collision::{CollisionModel, Scratch};
-use crate::kinematics::{Branch, IkSolutions, UrIk, limit_equivalents, nearest_equivalent};
+use crate::kinematics::{ArmIk, Branch, IkSolutions, limit_equivalents, nearest_equivalent};
 use crate::math::{Iso3, Joints};
 use crate::model::Cell;
 
@@ -41,7 +42,7 @@ pub struct CellIk<'a> {
     cell: &'a Cell,
     col: CollisionModel,
     carry: Carry,
-    ik: UrIk,
+    ik: ArmIk,
     base_from_world: Iso3,
 }
 
@@ -59,7 +60,7 @@ impl<'a> CellIk<'a> {
             cell,
             carry: Carry::new(cell, &col)?,
             col,
-            ik: UrIk::new(&cell.robot)?,
+            ik: ArmIk::new(&cell.robot)?,
             base_from_world: cell.robot.world_from_base.inverse(),
         })
     }
@@ -73,9 +74,19 @@ impl<'a> CellIk<'a> {
             cell,
             carry: self.carry.relocated(&col)?,
             col,
-            ik: UrIk::new(&cell.robot)?,
+            ik: ArmIk::new(&cell.robot)?,
             base_from_world: cell.robot.world_from_base.inverse(),
         })
+    }
+
+    /// The eight branches in index order, named for the cell's arm.
+    pub fn branches(&self) -> [Branch; 8] {
+        self.ik.branches()
+    }
+
+    /// The arm's IK.
+    pub fn arm_ik(&self) -> &ArmIk {
+        &self.ik
     }
 
     /// The cell.

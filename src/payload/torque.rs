@@ -83,6 +83,9 @@ pub struct TorqueCheck {
     pub payload_kg: f64,
     /// Where the arm's inertias come from.
     pub inertia_source: &'static str,
+    /// Why the torques are not checked (a URDF without inertials or efforts); the
+    /// part's accelerations are still measured.
+    pub skipped: Option<&'static str>,
 }
 
 impl TorqueCheck {
@@ -178,7 +181,17 @@ pub fn leg_torque(
 /// The torque check along every timed trajectory of the certified cycle: each move
 /// (home → pick approach included) and each blend.
 pub fn torque_along_plan(cell: &Cell, plan: &CyclePlan) -> TorqueCheck {
-    let arm = ArmDynamics::of_preset(cell.robot.preset);
+    let (arm, skipped) = match ArmDynamics::of_model(&cell.robot) {
+        Ok(a) => (a, None),
+        Err(why) => (
+            ArmDynamics {
+                links: [crate::kinematics::LinkInertia::point(0.0, [0.0; 3]); 6],
+                rated_torque_nm: cell.robot.rated_torque_nm.unwrap_or([f64::INFINITY; 6]),
+                rated_payload_kg: cell.robot.rated_payload_kg.unwrap_or(f64::INFINITY),
+            },
+            Some(why),
+        ),
+    };
     let loads = Loads::of_cell(cell);
     let mut legs = Vec::new();
     for m in &plan.moves {
@@ -207,7 +220,8 @@ pub fn torque_along_plan(cell: &Cell, plan: &CyclePlan) -> TorqueCheck {
         rated_nm: arm.rated_torque_nm,
         rated_payload_kg: arm.rated_payload_kg,
         payload_kg: loads.carrying.mass_kg(),
-        inertia_source: ArmDynamics::inertia_source(cell.robot.preset),
+        inertia_source: ArmDynamics::inertia_source(&cell.robot),
+        skipped,
     }
 }
 

@@ -29,6 +29,7 @@
 //! with the line and column where the text has one. Nothing panics on bad input.
 
 mod arm;
+mod cell_robot;
 mod error;
 mod geometry;
 mod mesh;
@@ -41,6 +42,7 @@ use std::path::{Path, PathBuf};
 
 use crate::kinematics::Chain;
 
+pub use cell_robot::{load_cell_file, robot_from_description, urdf_robot};
 pub use error::{MeshProblem, TextLoc, UrdfError};
 pub use geometry::{Body, Collision, Geometry, Inertial, MeshGeometry};
 pub use mesh::{MeshLimits, read_stl_vertices};

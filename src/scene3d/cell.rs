@@ -370,12 +370,11 @@ fn add_robot(
 ) -> Result<RobotNodes, Scene3dError> {
     let links = robot_links(&cell.robot, &cell.tool)?;
     let mut frames = Vec::with_capacity(7);
-    frames.push(glb.node(
-        &frame_node_name(0),
-        &cell.robot.world_from_base,
-        None,
-        Some(world),
-    ));
+    let world_from_frame0 = match &cell.robot.base_from_dh0 {
+        None => cell.robot.world_from_base,
+        Some(b) => cell.robot.world_from_base * b,
+    };
+    frames.push(glb.node(&frame_node_name(0), &world_from_frame0, None, Some(world)));
     let mut joints = Vec::with_capacity(6);
     let theta_offset_rad = cell.robot.dh.map(|r| r.theta_offset_rad);
     for i in 0..6 {
@@ -388,7 +387,10 @@ fn add_robot(
             Some(frames[i]),
         );
         // dh_transform(row, −θ_offset) is the fixed part Tz(d)·Tx(a)·Rx(α).
-        let fixed = dh_transform(row, -row.theta_offset_rad);
+        let fixed = match (i, &cell.robot.dh6_from_flange) {
+            (5, Some(f)) => dh_transform(row, -row.theta_offset_rad) * f,
+            _ => dh_transform(row, -row.theta_offset_rad),
+        };
         frames.push(glb.node(&frame_node_name(i + 1), &fixed, None, Some(joint)));
         joints.push(joint);
     }

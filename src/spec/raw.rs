@@ -59,6 +59,13 @@ pub struct RawMotion {
 #[serde(deny_unknown_fields)]
 pub struct RawRobot {
     pub model: Option<String>,
+    pub urdf: Option<String>,
+    pub package_dirs: Option<Vec<String>>,
+    pub base_link: Option<String>,
+    pub tip_link: Option<String>,
+    pub rated_payload: Option<f64>,
+    #[serde(default, deserialize_with = "exact::opt")]
+    pub rated_torque: Option<[f64; 6]>,
     #[serde(default, deserialize_with = "exact::opt")]
     pub position: Option<[f64; 3]>,
     #[serde(default, deserialize_with = "exact::opt")]

@@ -352,10 +352,19 @@ impl Margins {
     pub fn at(cell: &Cell, col: &CollisionModel, q: &Joints, scratch: &mut Scratch) -> Self {
         let robot = &cell.robot;
         let frames = link_frames(robot, q);
-        let r_m = (frames[3].translation.vector - frames[1].translation.vector).norm();
-        let [_, a2, a3, ..] = robot.lengths_m();
-        let outer_m = a2.abs() + a3.abs();
-        let inner_m = (a2.abs() - a3.abs()).abs();
+        // The arm's triangle: shoulder (on axis 2), elbow (on axis 3) and the wrist point
+        // (UR: on axis 4 in the arm's plane; a spherical wrist: its centre, DH frame 4).
+        let o = |i: usize| frames[i].translation.vector;
+        let wrist = if robot.is_ur_layout() { 3 } else { 4 };
+        let r_m = (o(wrist) - o(1)).norm();
+        let (upper_m, fore_m) = if robot.is_ur_layout() {
+            let [_, a2, a3, ..] = robot.lengths_m();
+            (a2.abs(), a3.abs())
+        } else {
+            ((o(2) - o(1)).norm(), (o(4) - o(2)).norm())
+        };
+        let outer_m = upper_m + fore_m;
+        let inner_m = (upper_m - fore_m).abs();
         let (js, jj) = robot.limits.slack_rad(q);
         let rep = col.report(q, scratch);
         let moving = closest_moving_pair(col, q, scratch);

@@ -117,7 +117,7 @@ fn payload_finding(cell: &Cell, t: &TorqueCheck) -> Finding {
         t.payload_kg - cell.producer.cube_mass_kg,
         cell.producer.cube_mass_kg,
         t.payload_kg,
-        cell.robot.preset.name().to_uppercase(),
+        cell.robot.display_name(),
         t.rated_payload_kg
     );
     if t.payload_ok() {
@@ -134,12 +134,13 @@ fn payload_finding(cell: &Cell, t: &TorqueCheck) -> Finding {
 
 /// The joint-torque findings: one per joint over its rating (naming the joint, the
 /// torque, the move and the limit), else one pass with every joint's margin.
-fn torque_findings(t: &TorqueCheck) -> Vec<Finding> {
+fn torque_findings(cell: &Cell, t: &TorqueCheck) -> Vec<Finding> {
+    let joint_name = |j: usize| cell.robot.joint_name(j);
     let peaks = t.peaks();
     let over = t.over();
     if over.is_empty() {
         let per: Vec<String> = (0..6)
-            .map(|j| format!("{} {:.0}/{:.0}", JOINT_NAMES[j], peaks[j].0, t.rated_nm[j]))
+            .map(|j| format!("{} {:.0}/{:.0}", joint_name(j), peaks[j].0, t.rated_nm[j]))
             .collect();
         let (j, frac) = (0..6)
             .map(|j| (j, peaks[j].0 / t.rated_nm[j]))
@@ -154,7 +155,7 @@ fn torque_findings(t: &TorqueCheck) -> Vec<Finding> {
                 per.join(", "),
                 100.0 * frac,
                 j + 1,
-                JOINT_NAMES[j]
+                joint_name(j)
             ),
         )];
     }
@@ -164,7 +165,7 @@ fn torque_findings(t: &TorqueCheck) -> Vec<Finding> {
             let why = format!(
                 "joint {} ({}) needs {nm:.1} N·m on {}{} at t = {:.3} s, over its rated {:.0} N·m",
                 j + 1,
-                JOINT_NAMES[j],
+                joint_name(j),
                 mv.id,
                 if mv.carrying {
                     " carrying the part"
@@ -247,8 +248,28 @@ pub fn part_findings(
 ) -> (PartReport, Vec<Finding>) {
     let t = torque_along_plan(cell, plan);
     let (g, mut findings) = grasp_findings(cell, t.peak_part_accel_m_s2());
-    findings.push(payload_finding(cell, &t));
-    findings.extend(torque_findings(&t));
+    if t.rated_payload_kg.is_finite() {
+        findings.push(payload_finding(cell, &t));
+    } else {
+        findings.push(Finding::new(
+            CheckKind::Torque,
+            Subject::Payload,
+            Outcome::Warn,
+            format!(
+                "payload not checked: tool and part {:.2} kg, the cell gives no [robot] rated_payload for the URDF arm",
+                t.payload_kg
+            ),
+        ));
+    }
+    match t.skipped {
+        None => findings.extend(torque_findings(cell, &t)),
+        Some(why) => findings.push(Finding::new(
+            CheckKind::Torque,
+            Subject::Joints,
+            Outcome::Warn,
+            format!("joint torques not checked: {why}"),
+        )),
+    }
     let (rel, f) = release_findings(cell, rate_per_min);
     findings.extend(f);
     let peaks = t.peaks();

@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use super::grid::VoxelGrid;
 use crate::collision::{CollisionModel, Scratch};
-use crate::kinematics::{Branch, UrIk, jacobian_tcp, limit_equivalents, manipulability};
+use crate::kinematics::{ArmIk, Branch, jacobian_tcp, limit_equivalents, manipulability};
 use crate::math::{Iso3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
 
 /// A task's orientations: the tool axis (TCP z) within `half_angle_rad` of a world
@@ -224,6 +224,8 @@ pub struct ReachMap {
     pub voxels: Vec<VoxelReach>,
     /// IK solutions checked for collision in total.
     pub solutions_checked: u64,
+    /// How the arm's branches are named.
+    pub branch_style: crate::kinematics::BranchStyle,
 }
 
 impl ReachMap {
@@ -282,7 +284,7 @@ pub fn compute_reach_map(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<ReachMap, crate::kinematics::KinematicsError> {
     let robot = collision.robot();
-    let ik = UrIk::new(robot)?;
+    let ik = ArmIk::new(robot)?;
     let rotations = orientations.rotations();
     let down = orientations.tool_down(world_from_tcp_down);
     let base_from_world = robot.world_from_base.inverse();
@@ -365,6 +367,7 @@ pub fn compute_reach_map(
         orientations,
         voxels: results.into_iter().map(|r| r.0).collect(),
         solutions_checked,
+        branch_style: ik.branch_style(),
     })
 }
 
@@ -458,11 +461,13 @@ impl ReachMap {
             let [i, j, k] = self.grid.coords(idx);
             let c = self.grid.center(i, j, k);
             let branches: Vec<&str> = Branch::ALL
+                .map(|b| b.with_style(self.branch_style))
                 .iter()
                 .filter(|b| v.branches & (1 << b.index()) != 0)
                 .map(|b| b.label())
                 .collect();
-            let best = Branch::from_index(usize::from(v.best_branch));
+            let best = Branch::from_index(usize::from(v.best_branch))
+                .map(|b| b.with_style(self.branch_style));
             w.serialize(MapRow {
                 x: c.x,
                 y: c.y,

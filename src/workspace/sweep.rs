@@ -35,8 +35,8 @@ use rayon::prelude::*;
 
 use super::grid::VoxelGrid;
 use crate::collision::{CollisionModel, Scratch};
-use crate::kinematics::{dh_step, flange_rt};
-use crate::math::{Iso3, Joints, Matrix3, Point3, Vector3};
+use crate::kinematics::{dh_finish, dh_start, dh_step, flange_rt};
+use crate::math::{Iso3, Joints, Point3, Vector3};
 
 /// One swept joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -448,13 +448,13 @@ pub fn sweep_coverage(
                         continue;
                     }
                     // FK keeping every joint axis (origin, z) in the base frame.
-                    let mut rot = Matrix3::identity();
-                    let mut pos = Vector3::zeros();
+                    let (mut rot, mut pos) = dh_start(robot);
                     let mut axes = [(Vector3::zeros(), Vector3::z()); 6];
                     for (i, row) in robot.dh.iter().enumerate() {
                         axes[i] = (pos, rot.column(2).into_owned());
                         dh_step(&mut rot, &mut pos, row, q[i]);
                     }
+                    dh_finish(robot, &mut rot, &mut pos);
                     let p_base = pos + rot * t_tcp;
                     let p_world = Point3::from(rot_wb * p_base + p_wb);
                     let axis_world = rot_wb * (rot * z_tcp);

@@ -4,9 +4,9 @@
 use rapier3d_f64::prelude::*;
 
 use crate::collision::CollisionModel;
-use crate::kinematics::dh_transform;
+use crate::kinematics::{ArmDynamics, dh_transform};
 use crate::math::{Iso3, Joints, PVec, Vector3, to_parry, vec_to_parry};
-use crate::model::{Cell, GripperKind};
+use crate::model::{BodyInertia, Cell, GripperKind};
 
 use super::{G_ARM, G_CUBE};
 
@@ -15,6 +15,11 @@ use super::{G_ARM, G_CUBE};
 /// their own link lengths.
 fn link_com_m(cell: &Cell) -> [Vector3<f64>; 6] {
     let [_, a2, a3, _, _, _] = cell.robot.lengths_m();
+    let (a2, a3) = if a2 == 0.0 || a3 == 0.0 {
+        (0.612, 0.5723)
+    } else {
+        (a2, a3)
+    };
     // UR10: [0.021, 0, 0.027], [0.38, 0, 0.158], [0.24, 0, 0.068],
     // [0, 0.007, 0.018], [0, 0.007, 0.018], [0, 0, -0.026]; a2/a3 scale the arm links.
     let s2 = a2.abs() / 0.612;
@@ -27,6 +32,26 @@ fn link_com_m(cell: &Cell) -> [Vector3<f64>; 6] {
         Vector3::new(0.0, 0.007, 0.018),
         Vector3::new(0.0, 0.0, -0.026),
     ]
+}
+
+/// Each link's published inertial in its frame of `link_frames`, where the
+/// description has a tensor for it: the URDF's, or the preset's (the UR10's and UR10e's;
+/// the UR3 and UR5 are point masses, whose links get [`rod_inertia`]).
+fn published_inertias(cell: &Cell) -> [Option<BodyInertia>; 6] {
+    if let Some(arm) = cell.robot.urdf() {
+        return arm.inertias.map_or([None; 6], |b| b.map(Some));
+    }
+    let Ok(arm) = ArmDynamics::of_model(&cell.robot) else {
+        return [None; 6];
+    };
+    arm.links.map(|l| {
+        let m = l.inertia_kg_m2;
+        (m.abs().max() > 0.0).then(|| BodyInertia {
+            mass_kg: l.mass_kg,
+            com_m: [l.com_m.x, l.com_m.y, l.com_m.z],
+            inertia_kg_m2: std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)])),
+        })
+    })
 }
 
 /// Principal inertias (kg·m²) of a link of mass `m` and length `l` modelled as a rod of
@@ -64,9 +89,13 @@ pub(super) fn insert_arm(
     let x_to_z =
         crate::math::UnitQuaternion::from_euler_angles(0.0, -std::f64::consts::FRAC_PI_2, 0.0);
     let f1 = to_parry(&Iso3::from_parts(Vector3::zeros().into(), x_to_z));
-    let root =
-        pw.insert_body(RigidBodyBuilder::fixed().pose(to_parry(&cell.robot.world_from_base)));
     let frames = crate::kinematics::link_frames(&cell.robot, q0);
+    let world_from_root = match cell.robot.base_from_dh0 {
+        None => cell.robot.world_from_base,
+        Some(_) => cell.robot.world_from_base * frames[0],
+    };
+    let root = pw.insert_body(RigidBodyBuilder::fixed().pose(to_parry(&world_from_root)));
+    let tensors = published_inertias(cell);
     let coms = link_com_m(cell);
     let masses = cell.robot.link_masses_kg;
     let lengths = [
@@ -100,15 +129,40 @@ pub(super) fn insert_arm(
             com = (com * mass + com_tool * m_tool) / (mass + m_tool);
             mass += m_tool;
         }
-        let inertia = rod_inertia(mass, lengths[i], radii[i]);
+        let props = match &tensors[i] {
+            Some(b) => {
+                let m = b.inertia_kg_m2;
+                let tensor = parry3d_f64::math::Matrix::from_cols_array_2d(&m);
+                let arm_part = MassProperties::with_inertia_matrix(
+                    vec_to_parry(&Vector3::from(b.com_m)),
+                    b.mass_kg,
+                    tensor,
+                );
+                if i == 5 {
+                    let m_tool = crate::payload::tool_mass_kg(gripper);
+                    let com_tool = cell.tool.flange_from_tcp.translation.vector * 0.5;
+                    arm_part + MassProperties::new(vec_to_parry(&com_tool), m_tool, PVec::ZERO)
+                } else {
+                    arm_part
+                }
+            }
+            None => MassProperties::new(
+                vec_to_parry(&com),
+                mass,
+                rod_inertia(mass, lengths[i], radii[i]),
+            ),
+        };
         let body = RigidBodyBuilder::dynamic()
             .pose(to_parry(&(cell.robot.world_from_base * frames[i + 1])))
-            .additional_mass_properties(MassProperties::new(vec_to_parry(&com), mass, inertia))
+            .additional_mass_properties(props)
             .can_sleep(false);
         let h = pw.insert_body(body);
         // child = parent · F1 · Rx(q) · F2⁻¹ with F1 = R(x→z), F2 = B⁻¹·R(x→z),
         // B = Tz(d)·Tx(a)·Rx(α) (the DH row at q = 0).
-        let b = dh_transform(&cell.robot.dh[i], 0.0);
+        let b = match (i, &cell.robot.dh6_from_flange) {
+            (5, Some(f)) => dh_transform(&cell.robot.dh[i], 0.0) * f,
+            _ => dh_transform(&cell.robot.dh[i], 0.0),
+        };
         let f2 = to_parry(&(b.inverse() * Iso3::from_parts(Vector3::zeros().into(), x_to_z)));
         // The joint coordinate is measured from q0, so the multibody starts where the
         // bodies were placed: F1 also carries Rz(q0).

@@ -41,7 +41,7 @@ impl Validator<'_> {
         let targets = self.targets(raw.targets, &robot, &bins)?;
         let vision = self.vision(raw.vision)?;
         let thresholds = self.thresholds(raw.thresholds)?;
-        let sim = self.sim(raw.sim, robot.preset)?;
+        let sim = self.sim(raw.sim, &robot)?;
         let tolerance = self.tolerance(raw.tolerance, &bins, &obstacles)?;
         let faults = self.faults(raw.faults)?;
         let motion = self.motion(raw.motion, jerk)?;

@@ -53,14 +53,20 @@ pub fn default_cell() -> Cell {
 }
 
 /// Reads and validates a cell file. Mesh paths are relative to the file's directory.
+/// A cell with `[robot] urdf` needs a URDF reader: [`load_cell_file_with`].
 pub fn load_cell_file(path: &Path) -> Result<Cell, CellError> {
+    load_cell_file_with(path, None)
+}
+
+/// [`load_cell_file`] with the reader for `[robot] urdf`.
+pub fn load_cell_file_with(path: &Path, urdf: Option<UrdfLoader<'_>>) -> Result<Cell, CellError> {
     let file = path.display().to_string();
     let bytes = std::fs::read(path).map_err(|source| CellError::Io {
         file: file.clone(),
         source,
     })?;
     let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    let mut cell = parse_cell_bytes(&bytes, &file, Some(&dir))?;
+    let mut cell = parse_cell_bytes_with(&bytes, &file, Some(&dir), urdf)?;
     cell.source = Some(path.to_path_buf());
     Ok(cell)
 }
@@ -68,8 +74,18 @@ pub fn load_cell_file(path: &Path) -> Result<Cell, CellError> {
 /// Like [`parse_cell`], for raw bytes: text that is not UTF-8 is a syntax error at the
 /// line and column of the first bad byte.
 pub fn parse_cell_bytes(bytes: &[u8], file: &str, dir: Option<&Path>) -> Result<Cell, CellError> {
+    parse_cell_bytes_with(bytes, file, dir, None)
+}
+
+/// [`parse_cell_bytes`] with the reader for `[robot] urdf`.
+pub fn parse_cell_bytes_with(
+    bytes: &[u8],
+    file: &str,
+    dir: Option<&Path>,
+    urdf: Option<UrdfLoader<'_>>,
+) -> Result<Cell, CellError> {
     match std::str::from_utf8(bytes) {
-        Ok(text) => parse_cell(text, file, dir),
+        Ok(text) => parse_cell_with(text, file, dir, urdf),
         Err(e) => {
             let good = e.valid_up_to();
             // The prefix up to `good` is valid UTF-8 by definition.
@@ -91,6 +107,16 @@ pub fn parse_cell_bytes(bytes: &[u8], file: &str, dir: Option<&Path>) -> Result<
 /// Parses and validates cell TOML text. `file` names it in errors; `dir` is where
 /// relative mesh paths start (`None`: the current directory).
 pub fn parse_cell(text: &str, file: &str, dir: Option<&Path>) -> Result<Cell, CellError> {
+    parse_cell_with(text, file, dir, None)
+}
+
+/// [`parse_cell`] with the reader for `[robot] urdf`.
+pub fn parse_cell_with(
+    text: &str,
+    file: &str,
+    dir: Option<&Path>,
+    urdf: Option<UrdfLoader<'_>>,
+) -> Result<Cell, CellError> {
     let root = DeTable::parse(text).map_err(|e| syntax_error(text, file, &e))?;
     let spans = Spans {
         text,
@@ -106,6 +132,7 @@ pub fn parse_cell(text: &str, file: &str, dir: Option<&Path>) -> Result<Cell, Ce
         file: file.to_string(),
         spans,
         dir: dir.map(Path::to_path_buf).unwrap_or_default(),
+        urdf,
     };
     v.cell(raw)
 }

@@ -5,12 +5,16 @@ use crate::spec::raw::*;
 
 use super::validator::{Bound, R, Validator};
 
+/// The servo torque cap when the arm's rated torques are unknown (N·m).
+pub const UNCAPPED_TORQUE_NM: f64 = 1e5;
+
 impl Validator<'_> {
-    pub(super) fn sim(&self, s: RawSim, preset: RobotPreset) -> R<SimParams> {
+    pub(super) fn sim(&self, s: RawSim, robot: &RobotModel) -> R<SimParams> {
         let d = SimParams::default();
         // The servos' torque caps default to the arm's rated torques: the numbers the
-        // torque check holds the certified trajectories to.
-        let rated_nm = preset.rated_torque_nm();
+        // torque check holds the certified trajectories to. A URDF without efforts
+        // leaves the servos uncapped.
+        let rated_nm = robot.rated_torque_nm.unwrap_or([UNCAPPED_TORQUE_NM; 6]);
         // The step count is duration / time_step: 0.1 ms keeps it bounded.
         let dt_s = self.num(
             "sim.time_step",

@@ -128,6 +128,7 @@ pub(super) struct Validator<'t> {
     pub(super) file: String,
     pub(super) spans: Spans<'t>,
     pub(super) dir: PathBuf,
+    pub(super) urdf: Option<UrdfLoader<'t>>,
 }
 
 pub(super) type R<T> = Result<T, CellError>;

@@ -95,7 +95,7 @@ pub fn diagnose_branches(solver: &CellIk, scratch: &mut Scratch) -> Option<Branc
         .map(|(_, _, p)| solver.solve(p, hint))
         .collect();
     let mut best: Option<BranchDiagnosis> = None;
-    for b in Branch::ALL {
+    for b in solver.branches() {
         let mut misses = Vec::new();
         for ((label, fixture, _), sols) in targets.iter().zip(&solved) {
             let why = match sols.get(b) {

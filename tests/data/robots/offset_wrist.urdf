@@ -21,8 +21,8 @@
   </link>
   <link name="link_2">
     <collision>
-      <origin xyz="0.1575 0.0 0.0" rpy="0.0 0.0 0.0"/>
-      <geometry><box size="0.4 0.12 0.12"/></geometry>
+      <origin xyz="0.13 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.34 0.12 0.12"/></geometry>
     </collision>
   </link>
   <link name="link_3">
