@@ -1,4 +1,6 @@
 use super::*;
+use crate::math::Joints;
+use crate::model::MotionProfile;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
