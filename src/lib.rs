@@ -23,6 +23,7 @@ pub mod robot_desc;
 pub mod scene3d;
 pub mod sim;
 pub mod spec;
+pub mod text;
 pub mod tolerance;
 pub mod verify;
 pub mod vision;

@@ -7,7 +7,7 @@
 //!
 //! | layer | modules |
 //! |---|---|
-//! | 0 | `math` |
+//! | 0 | `math`, `text` (how numbers are printed) |
 //! | 1 | `model`, `spec` |
 //! | 2 | `kinematics` |
 //! | 3 | `collision`, `robot_desc` (URDF → kinematics chain and collision shapes) |
@@ -26,6 +26,7 @@ use crate::cli::repo;
 
 const LAYERS: &[(&str, u8)] = &[
     ("math", 0),
+    ("text", 0),
     ("model", 1),
     ("spec", 1),
     ("kinematics", 2),
@@ -45,12 +46,10 @@ const LAYERS: &[(&str, u8)] = &[
     ("fuzz", 7),
 ];
 
-/// Upward edges that exist today, each with the file and why it is still there.
-const KNOWN: &[(&str, &str, &str)] = &[(
-    "sim",
-    "report",
-    "sim/summary.rs formats with report::fmt_f (issue 22: moves with the sim split)",
-)];
+/// Upward edges that exist today, each with the file and why it is still there. There
+/// are none: `fmt_f` lives in `text` (layer 0), so `sim` prints its numbers without
+/// reaching up to `report`, and `sim` → `report` fails as an upward edge.
+const KNOWN: &[(&str, &str, &str)] = &[];
 
 /// A module path under the crate root (`["verify", "stages", "moves"]`).
 type Module = Vec<String>;

@@ -303,7 +303,7 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-pub use crate::report::fmt_f;
+pub use crate::text::fmt_f;
 
 /// Reads the numeric rows of a batch file or `-` (stdin) and calls `row(location,
 /// values)` for each; `widths` are the row lengths allowed. The rules are

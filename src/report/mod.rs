@@ -10,9 +10,9 @@ pub mod labels;
 mod plots;
 mod ply;
 mod stl;
-mod text;
 mod video;
 
+pub use crate::text::fmt_f;
 pub use html::*;
 pub(crate) use labels::Pending;
 pub use labels::{LabelBox, PxRect};
@@ -20,5 +20,4 @@ pub use plots::*;
 pub(crate) use plots::{PlotLabels, render_sized};
 pub use ply::*;
 pub use stl::*;
-pub use text::*;
 pub use video::*;

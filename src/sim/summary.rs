@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::collision::depth_words;
 use crate::model::GripperKind;
-use crate::report::fmt_f;
+use crate::text::fmt_f;
 
 use super::SimReport;
 

@@ -1,4 +1,4 @@
-//! Numbers in text reports.
+//! Numbers in text reports: one formatter for every layer that prints them.
 
 /// Formats a float for tables: fixed decimals, no negative zero; `n/a` for NaN or ±inf.
 pub fn fmt_f(x: f64, decimals: usize) -> String {
