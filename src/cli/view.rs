@@ -77,7 +77,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
             "--max-work",
         )?;
         let per_voxel = std::mem::size_of::<crate::workspace::VoxelReach>() as u64;
-        let mb = super::workspace::estimate_memory_mb(&grid, per_voxel, 0);
+        let mb = grid.estimate_memory_mb(per_voxel, 0);
         if mb > args.max_memory_mb {
             bail!(
                 "a --workspace map of {} voxels at --resolution {} m needs about {mb} MB, more than --max-memory-mb {}; use a coarser --resolution, or raise --max-memory-mb",

@@ -3,6 +3,7 @@
 
 use super::grid::VoxelGrid;
 use super::reach_map::ReachMap;
+use crate::math::{Point3, Vector3};
 
 /// What happened to a voxel between map A (before) and map B (after).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -94,4 +95,52 @@ impl ReachComparison {
     pub fn volume_m3(&self, class: ReachClass) -> f64 {
         self.counts[class.index()] as f64 * self.grid.voxel_volume_m3()
     }
+
+    /// The centroid of the lost and gained voxels' centres (world, m), where the
+    /// difference is; `None` when nothing changed.
+    pub fn change_centroid(&self) -> Option<Point3<f64>> {
+        let changed: Vec<Point3<f64>> = self
+            .classes
+            .iter()
+            .enumerate()
+            .filter(|(_, c)| matches!(c, Some(ReachClass::Lost | ReachClass::Gained)))
+            .map(|(idx, _)| {
+                let [i, j, k] = self.grid.coords(idx);
+                self.grid.center(i, j, k)
+            })
+            .collect();
+        if changed.is_empty() {
+            return None;
+        }
+        let n = changed.len() as f64;
+        let m = changed.iter().fold(Vector3::zeros(), |s, p| s + p.coords) / n;
+        Some(Point3::from(m))
+    }
+}
+
+/// The reachability index of each named target in both maps: A's targets at A's
+/// positions (world, m) in map `a`, B's at B's in map `b`, names in A's order then B's
+/// new ones; `None` where a cell has no such target or it lies outside the grid.
+pub fn target_indices(
+    a: &ReachMap,
+    targets_a: &[(String, Point3<f64>)],
+    b: &ReachMap,
+    targets_b: &[(String, Point3<f64>)],
+) -> Vec<(String, Option<f32>, Option<f32>)> {
+    let mut names: Vec<String> = targets_a.iter().map(|t| t.0.clone()).collect();
+    for (n, _) in targets_b {
+        if !names.contains(n) {
+            names.push(n.clone());
+        }
+    }
+    let index = |map: &ReachMap, list: &[(String, Point3<f64>)], n: &str| {
+        list.iter()
+            .find(|t| t.0 == n)
+            .and_then(|t| map.at(&t.1))
+            .map(|v| v.reach_index)
+    };
+    names
+        .iter()
+        .map(|n| (n.clone(), index(a, targets_a, n), index(b, targets_b, n)))
+        .collect()
 }

@@ -26,6 +26,17 @@ impl VoxelGrid {
         }
     }
 
+    /// Memory (MB) a workspace run over this grid needs: `per_voxel_bytes` of results per
+    /// voxel, the occupancy and the mesher's padded grid and lattice index, plus
+    /// `extra_bytes` that do not scale with the grid (the orientation list).
+    pub fn estimate_memory_mb(&self, per_voxel_bytes: u64, extra_bytes: u64) -> u64 {
+        (self.len() as u64)
+            .saturating_mul(per_voxel_bytes + 1 + 1 + 4)
+            .saturating_add(extra_bytes)
+            / (1 << 20)
+            + 16
+    }
+
     /// Total number of voxels.
     pub fn len(&self) -> usize {
         self.dims[0] * self.dims[1] * self.dims[2]

@@ -8,6 +8,7 @@ use super::grid::VoxelGrid;
 use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::{Branch, UrIk, jacobian_tcp, limit_equivalents, manipulability};
 use crate::math::{Iso3, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use crate::text::fmt_f;
 
 /// A task's orientations: the tool axis (TCP z) within `half_angle_rad` of a world
 /// axis, any roll about it.
@@ -79,6 +80,36 @@ impl OrientationSet {
             directions,
             rolls,
             cone: None,
+        }
+    }
+
+    /// A one-line description: "any orientation: 50 directions × 2 rolls", or the cone.
+    pub fn describe(&self) -> String {
+        match &self.cone {
+            None => format!(
+                "any orientation: {} directions × {} rolls",
+                self.directions, self.rolls
+            ),
+            Some(c) => {
+                let a = c.axis_world;
+                let name = ["x", "y", "z"]
+                    .iter()
+                    .enumerate()
+                    .find(|(i, _)| a[*i].abs() > 0.5)
+                    .map(|(i, n)| format!("{}{n}", if a[i] < 0.0 { "−" } else { "+" }))
+                    .unwrap_or_default();
+                let deg = c.half_angle_rad.to_degrees();
+                if c.half_angle_rad == 0.0 {
+                    format!("tool axis along world {name}: {} rolls", self.rolls)
+                } else {
+                    format!(
+                        "tool axis within {}° of world {name}: {} directions × {} rolls",
+                        fmt_f(deg, 1),
+                        self.directions,
+                        self.rolls
+                    )
+                }
+            }
         }
     }
 
