@@ -17,7 +17,7 @@ use super::common::{
 };
 use super::verify::MAX_SAMPLES;
 use crate::optimize::{
-    Budget, Placement, Problem, Region, Score, ToleranceGoal, Vary, optimize, top_view,
+    Budget, Optimum, Placement, Problem, Region, Score, ToleranceGoal, Vary, optimize, top_view,
 };
 use crate::tolerance::{ToleranceOptions, ToleranceReport};
 
@@ -342,6 +342,97 @@ fn table(
 
 /// Runs `optimize`.
 pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
+    let (problem, file) = problem_of(args)?;
+    if let Some(c) = &args.evaluate {
+        return evaluate_file(args, &problem, c);
+    }
+    let out = args.out.clone().context("--out NEW.toml is required")?;
+    let plot = args
+        .plot
+        .clone()
+        .unwrap_or_else(|| out.with_extension("png"));
+    check_outputs(&[("--out", &out), ("--plot", &plot)])?;
+    for (opt, p) in [("--out", &out), ("--plot", &plot)] {
+        check_not_an_input(opt, p, &[&args.cell])?;
+    }
+    let budget = Budget {
+        restarts: args.restarts,
+        iterations: args.iterations,
+    };
+    check_search_work(args, &problem, budget)?;
+    let t0 = Instant::now();
+    let best = optimize(&problem, budget);
+    let wall_s = t0.elapsed().as_secs_f64();
+    let mut status = Status::Ok;
+    let (new_text, new_cell) = problem.final_text(&best.placement)?;
+    let verified = static_failures(&new_cell);
+    let statically_ok = best.after.static_pass() && verified.is_empty();
+    let tol = tolerance_before_after(&problem, &file, &new_cell, &out, statically_ok)?;
+    let tol_ok = tol.as_ref().is_none_or(|(_, _, a)| {
+        a.as_ref()
+            .is_some_and(|a| a.outcome == crate::verify::Outcome::Pass)
+    });
+    if statically_ok && tol_ok {
+        write_atomic(&out, new_text.as_bytes())?;
+        let png = top_view(
+            &problem.cell,
+            &new_cell,
+            &format!(
+                "{}: before (grey outlines) and after (filled, in colour)",
+                problem.cell.name
+            ),
+        )?;
+        write_atomic(&plot, &png)?;
+    } else {
+        status = Status::Problems;
+    }
+    let found = Found {
+        file,
+        budget,
+        best,
+        wall_s,
+        new_text,
+        verified,
+        statically_ok,
+        tol,
+        status,
+        out,
+        plot,
+    };
+    let mut stdout = std::io::stdout().lock();
+    if args.format == TextOrJson::Json {
+        print_json(&mut stdout, &problem, &found)?;
+    } else {
+        print_text(&mut stdout, &problem, &found)?;
+    }
+    Ok(status)
+}
+
+/// The tolerance goal, the input's report and, when the result passed the static
+/// checks, the result's.
+type ToleranceRuns<'a> = (&'a ToleranceGoal, ToleranceReport, Option<ToleranceReport>);
+
+/// What a search found, and what it wrote.
+struct Found<'a> {
+    /// The cell file as given.
+    file: String,
+    budget: Budget,
+    best: Optimum,
+    wall_s: f64,
+    /// The cell file with the best placement.
+    new_text: String,
+    /// The full verify's failures of the best layout.
+    verified: Vec<String>,
+    statically_ok: bool,
+    tol: Option<ToleranceRuns<'a>>,
+    status: Status,
+    out: PathBuf,
+    plot: PathBuf,
+}
+
+/// The problem of `args`: the cell file read, what varies within which region, and the
+/// tolerance goal of `--tolerance`; with the file's name.
+fn problem_of(args: &OptimizeArgs) -> anyhow::Result<(Problem, String)> {
     let vary = parse_vary(&args.vary)?;
     let region = args.region.as_deref().map(parse_region).transpose()?;
     let text = std::fs::read_to_string(&args.cell)
@@ -370,22 +461,11 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             .with_tolerance(g)
             .with_context(|| format!("cannot optimise `{file}`"))?;
     }
-    if let Some(c) = &args.evaluate {
-        return evaluate_file(args, &problem, c);
-    }
-    let out = args.out.clone().context("--out NEW.toml is required")?;
-    let plot = args
-        .plot
-        .clone()
-        .unwrap_or_else(|| out.with_extension("png"));
-    check_outputs(&[("--out", &out), ("--plot", &plot)])?;
-    for (opt, p) in [("--out", &out), ("--plot", &plot)] {
-        check_not_an_input(opt, p, &[&args.cell])?;
-    }
-    let budget = Budget {
-        restarts: args.restarts,
-        iterations: args.iterations,
-    };
+    Ok((problem, file))
+}
+
+/// Refuses a search whose static verifications exceed `--max-work`.
+fn check_search_work(args: &OptimizeArgs, problem: &Problem, budget: Budget) -> anyhow::Result<()> {
     let dims = problem.start.to_vec().len() as f64;
     let candidates = (budget.restarts as f64 + 1.0) * (2.0 * budget.iterations as f64 + dims + 1.0);
     let full_runs = problem
@@ -393,7 +473,7 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         .as_ref()
         .map_or(0.0, |g| 2.0 * g.opts.samples as f64);
     check_work(
-        candidates * per_candidate(&problem) + full_runs,
+        candidates * per_candidate(problem) + full_runs,
         args.max_work,
         &format!(
             "a search of --restarts {} × --iterations {}{}",
@@ -410,14 +490,12 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         "static verifications",
         "--max-work",
     )?;
-    let t0 = Instant::now();
-    let best = optimize(&problem, budget);
-    let wall_s = t0.elapsed().as_secs_f64();
-    let names: Vec<&str> = problem.vary.iter().map(|v| v.name()).collect();
-    let r = &problem.region;
-    let mut status = Status::Ok;
-    let (new_text, new_cell) = problem.final_text(&best.placement)?;
-    let verified = crate::verify::evaluate(&new_cell, false)
+    Ok(())
+}
+
+/// The failure messages of a full static verify of `cell` (or why it could not run).
+fn static_failures(cell: &crate::model::Cell) -> Vec<String> {
+    crate::verify::evaluate(cell, false)
         .map(|ev| {
             ev.findings
                 .iter()
@@ -425,18 +503,26 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
                 .map(|f| f.message.clone())
                 .collect::<Vec<_>>()
         })
-        .unwrap_or_else(|e| vec![e.to_string()]);
-    let statically_ok = best.after.static_pass() && verified.is_empty();
-    // The tolerance requirement on the full sample count: the input as given, the
-    // result as it would be written.
-    let tol = match &problem.tolerance {
+        .unwrap_or_else(|e| vec![e.to_string()])
+}
+
+/// The tolerance requirement on the full sample count: the input as given, and the
+/// result as it would be written when it passes the static checks.
+fn tolerance_before_after<'a>(
+    problem: &'a Problem,
+    file: &str,
+    new_cell: &crate::model::Cell,
+    out: &Path,
+    statically_ok: bool,
+) -> anyhow::Result<Option<ToleranceRuns<'a>>> {
+    Ok(match &problem.tolerance {
         Some(g) => {
-            let before = crate::tolerance::run(&problem.cell, &file, &g.opts)
+            let before = crate::tolerance::run(&problem.cell, file, &g.opts)
                 .with_context(|| format!("cannot run the tolerance analysis of `{file}`"))?;
             let after = if statically_ok {
                 let name = out.display().to_string();
                 Some(
-                    crate::tolerance::run(&new_cell, &name, &g.opts).with_context(|| {
+                    crate::tolerance::run(new_cell, &name, &g.opts).with_context(|| {
                         format!("cannot run the tolerance analysis of `{name}`")
                     })?,
                 )
@@ -446,66 +532,81 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
             Some((g, before, after))
         }
         None => None,
-    };
-    let tol_ok = tol.as_ref().is_none_or(|(_, _, a)| {
-        a.as_ref()
-            .is_some_and(|a| a.outcome == crate::verify::Outcome::Pass)
+    })
+}
+
+/// The result as JSON.
+fn print_json(stdout: &mut impl Write, problem: &Problem, found: &Found) -> anyhow::Result<()> {
+    let Found {
+        file,
+        best,
+        wall_s,
+        tol,
+        status,
+        out,
+        ..
+    } = found;
+    let (wall_s, status) = (*wall_s, *status);
+    let names: Vec<&str> = problem.vary.iter().map(|v| v.name()).collect();
+    let r = &problem.region;
+    let mut v = serde_json::json!({
+        "schema": "celldesign.optimize/1",
+        "cell": problem.cell.name,
+        "source": file,
+        "vary": names,
+        "region_m": [r.min_m[0], r.min_m[1], r.max_m[0], r.max_m[1]],
+        "evaluations": best.evaluations,
+        // Like every report's: what depends on the machine sits in `timing`, so
+        // the rest is the same bytes for any thread count.
+        "timing": { "wall_s": wall_s },
+        "before": { "placement": problem.start, "score": best.before },
+        "after": { "placement": best.placement, "score": best.after },
+        "written": (status == Status::Ok).then(|| out.display().to_string()),
     });
-    if statically_ok && tol_ok {
-        write_atomic(&out, new_text.as_bytes())?;
-        let png = top_view(
-            &problem.cell,
-            &new_cell,
-            &format!(
-                "{}: before (grey outlines) and after (filled, in colour)",
-                problem.cell.name
-            ),
-        )?;
-        write_atomic(&plot, &png)?;
-    } else {
-        status = Status::Problems;
-    }
-    let mut stdout = std::io::stdout().lock();
-    if args.format == TextOrJson::Json {
-        let mut v = serde_json::json!({
-            "schema": "celldesign.optimize/1",
-            "cell": problem.cell.name,
-            "source": file,
-            "vary": names,
-            "region_m": [r.min_m[0], r.min_m[1], r.max_m[0], r.max_m[1]],
-            "evaluations": best.evaluations,
-            // Like every report's: what depends on the machine sits in `timing`, so
-            // the rest is the same bytes for any thread count.
-            "timing": { "wall_s": wall_s },
-            "before": { "placement": problem.start, "score": best.before },
-            "after": { "placement": best.placement, "score": best.after },
-            "written": (status == Status::Ok).then(|| out.display().to_string()),
+    if let Some((g, before, after)) = &tol {
+        let run = |r: &ToleranceReport| {
+            let t = &r.tolerance;
+            serde_json::json!({
+                "outcome": r.outcome,
+                "samples": t.samples,
+                "passed": t.passed,
+                "pass_probability": t.pass_probability,
+                "ci95": t.ci95,
+            })
+        };
+        v["tolerance"] = serde_json::json!({
+            "position_m": g.opts.position_m,
+            "angle_deg": g.opts.angle_rad.to_degrees(),
+            "seed": g.opts.seed,
+            "samples": g.opts.samples,
+            "search_samples": g.search_samples,
+            "pass_probability_min": problem.cell.thresholds.pass_probability_min,
+            "before": run(before),
+            "after": after.as_ref().map(run),
         });
-        if let Some((g, before, after)) = &tol {
-            let run = |r: &ToleranceReport| {
-                let t = &r.tolerance;
-                serde_json::json!({
-                    "outcome": r.outcome,
-                    "samples": t.samples,
-                    "passed": t.passed,
-                    "pass_probability": t.pass_probability,
-                    "ci95": t.ci95,
-                })
-            };
-            v["tolerance"] = serde_json::json!({
-                "position_m": g.opts.position_m,
-                "angle_deg": g.opts.angle_rad.to_degrees(),
-                "seed": g.opts.seed,
-                "samples": g.opts.samples,
-                "search_samples": g.search_samples,
-                "pass_probability_min": problem.cell.thresholds.pass_probability_min,
-                "before": run(before),
-                "after": after.as_ref().map(run),
-            });
-        }
-        writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
-        return Ok(status);
     }
+    writeln!(stdout, "{}", serde_json::to_string_pretty(&v)?)?;
+    Ok(())
+}
+
+/// The result as text.
+fn print_text(stdout: &mut impl Write, problem: &Problem, found: &Found) -> anyhow::Result<()> {
+    let Found {
+        file,
+        budget,
+        best,
+        wall_s,
+        new_text,
+        verified,
+        statically_ok,
+        tol,
+        status,
+        out,
+        plot,
+    } = found;
+    let (wall_s, status, statically_ok) = (*wall_s, *status, *statically_ok);
+    let names: Vec<&str> = problem.vary.iter().map(|v| v.name()).collect();
+    let r = &problem.region;
     writeln!(
         stdout,
         "optimize {} ({file}): vary {}; region x [{:.2}, {:.2}] m, y [{:.2}, {:.2}] m",
@@ -538,7 +639,7 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
         stdout,
         "{}",
         table(
-            &problem,
+            problem,
             &best.before,
             &best.after,
             &best.placement,
@@ -566,9 +667,9 @@ pub fn run(args: &OptimizeArgs) -> anyhow::Result<Status> {
                 "  result         no layout found where every static check passes; nothing written"
             )?,
         }
-        for f in best.after.failures.iter().chain(&verified).take(6) {
+        for f in best.after.failures.iter().chain(verified.iter()).take(6) {
             writeln!(stdout, "    {f}")?;
         }
     }
-    Ok(status)
+    Ok(())
 }

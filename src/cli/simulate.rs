@@ -125,79 +125,16 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
         .flat_map(|g| (0..n_runs).map(move |k| (*g, args.seed + u64::from(k))))
         .collect();
     let recorder = super::outputs::SimRecorder::new(&args.visual, jobs.len(), duration_s)?;
-    let show = !args.quiet && std::io::stderr().is_terminal();
-    let bar = if show {
-        let b = indicatif::ProgressBar::new(jobs.len() as u64 * 1000);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} ETA {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        Some(b)
-    } else {
-        None
-    };
+    let bar = progress_bar(!args.quiet && std::io::stderr().is_terminal(), jobs.len());
     let wall = Instant::now();
-    let errors = Mutex::new(Vec::new());
-    let runs: Vec<(GripperKind, SimRun)> = jobs
-        .par_iter()
-        .filter_map(|(g, seed)| {
-            let cell = sim::cell_with_gripper(&base, *g);
-            let opts = SimOptions {
-                gripper: *g,
-                duration_s,
-                seed: *seed,
-                yaw_error_rad: args.yaw_error_deg.to_radians(),
-                keep_frames: args.frames.is_some(),
-                ..SimOptions::for_cell(&cell)
-            };
-            let mut perception = match sim::default_perception(&cell) {
-                Ok(p) => p,
-                Err(e) => {
-                    if let Ok(mut v) = errors.lock() {
-                        v.push(anyhow::Error::new(e).context("cannot set up the camera"));
-                    }
-                    return None;
-                }
-            };
-            let mut last = 0u64;
-            let mut progress = |f: f64| {
-                if let Some(b) = &bar {
-                    let now = (f * 1000.0) as u64;
-                    b.inc(now.saturating_sub(last));
-                    last = now;
-                }
-            };
-            let recorder = recorder.as_ref();
-            match super::outputs::SimRecorder::simulate(
-                recorder,
-                &cell,
-                &opts,
-                perception.as_mut(),
-                &mut progress,
-            ) {
-                Ok(r) => Some((*g, r)),
-                Err(e) => {
-                    if let Ok(mut v) = errors.lock() {
-                        v.push(anyhow::Error::new(e).context(format!(
-                            "simulation of cell `{}` ({} gripper, seed {seed}) failed",
-                            cell.name,
-                            g.name()
-                        )));
-                    }
-                    None
-                }
-            }
-        })
-        .collect();
-    if let Some(b) = &bar {
-        b.finish_and_clear();
-    }
-    if let Some(e) = errors.into_inner().ok().and_then(|mut v| v.pop()) {
-        return Err(e);
-    }
+    let runs = simulate_jobs(
+        args,
+        &base,
+        &jobs,
+        duration_s,
+        recorder.as_ref(),
+        bar.as_ref(),
+    )?;
     let wall_s = wall.elapsed().as_secs_f64();
     if let (Some(rec), Some((g, run))) = (recorder, runs.first()) {
         rec.finish(&sim::cell_with_gripper(&base, *g), run)?;
@@ -234,6 +171,92 @@ pub fn run(args: &SimulateArgs) -> anyhow::Result<Status> {
     } else {
         Status::Ok
     })
+}
+
+/// The progress bar over all runs (1000 ticks each), when it is shown.
+fn progress_bar(show: bool, runs: usize) -> Option<indicatif::ProgressBar> {
+    if show {
+        let b = indicatif::ProgressBar::new(runs as u64 * 1000);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} simulating [{bar:40}] {percent:>3}% {elapsed_precise} ETA {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        Some(b)
+    } else {
+        None
+    }
+}
+
+/// Simulates every (gripper, seed) job in parallel; the last error when any failed.
+fn simulate_jobs(
+    args: &SimulateArgs,
+    base: &Cell,
+    jobs: &[(GripperKind, u64)],
+    duration_s: f64,
+    recorder: Option<&super::outputs::SimRecorder>,
+    bar: Option<&indicatif::ProgressBar>,
+) -> anyhow::Result<Vec<(GripperKind, SimRun)>> {
+    let errors = Mutex::new(Vec::new());
+    let runs: Vec<(GripperKind, SimRun)> = jobs
+        .par_iter()
+        .filter_map(|(g, seed)| {
+            let cell = sim::cell_with_gripper(base, *g);
+            let opts = SimOptions {
+                gripper: *g,
+                duration_s,
+                seed: *seed,
+                yaw_error_rad: args.yaw_error_deg.to_radians(),
+                keep_frames: args.frames.is_some(),
+                ..SimOptions::for_cell(&cell)
+            };
+            let mut perception = match sim::default_perception(&cell) {
+                Ok(p) => p,
+                Err(e) => {
+                    if let Ok(mut v) = errors.lock() {
+                        v.push(anyhow::Error::new(e).context("cannot set up the camera"));
+                    }
+                    return None;
+                }
+            };
+            let mut last = 0u64;
+            let mut progress = |f: f64| {
+                if let Some(b) = bar {
+                    let now = (f * 1000.0) as u64;
+                    b.inc(now.saturating_sub(last));
+                    last = now;
+                }
+            };
+            match super::outputs::SimRecorder::simulate(
+                recorder,
+                &cell,
+                &opts,
+                perception.as_mut(),
+                &mut progress,
+            ) {
+                Ok(r) => Some((*g, r)),
+                Err(e) => {
+                    if let Ok(mut v) = errors.lock() {
+                        v.push(anyhow::Error::new(e).context(format!(
+                            "simulation of cell `{}` ({} gripper, seed {seed}) failed",
+                            cell.name,
+                            g.name()
+                        )));
+                    }
+                    None
+                }
+            }
+        })
+        .collect();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(e) = errors.into_inner().ok().and_then(|mut v| v.pop()) {
+        return Err(e);
+    }
+    Ok(runs)
 }
 
 fn save_plots(dir: &Path, cell: &Cell, runs: &[(GripperKind, SimRun)]) -> anyhow::Result<()> {

@@ -115,6 +115,27 @@ pub(super) fn check_verify_outputs(args: &VerifyArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--baseline`: an earlier verify JSON report, checked to be one.
+fn read_baseline(args: &VerifyArgs) -> anyhow::Result<Option<serde_json::Value>> {
+    Ok(match &args.baseline {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read the baseline `{}`", p.display()))?;
+            let v: serde_json::Value = serde_json::from_str(&text).with_context(|| {
+                format!("the baseline `{}` is not a verify JSON report", p.display())
+            })?;
+            if v["schema"] != SCHEMA {
+                anyhow::bail!(
+                    "the baseline `{}` is not a verify JSON report (schema `{SCHEMA}` expected)",
+                    p.display()
+                );
+            }
+            Some(v)
+        }
+        None => None,
+    })
+}
+
 /// Runs `verify` without `--tolerance` (with it, [`super::tolerance::run`]: the
 /// dispatch is in `cli::run`, so this file and the tolerance command's do not use each
 /// other both ways).
@@ -132,23 +153,7 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
             args.sim_duration
         );
     }
-    let baseline: Option<serde_json::Value> = match &args.baseline {
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read the baseline `{}`", p.display()))?;
-            let v: serde_json::Value = serde_json::from_str(&text).with_context(|| {
-                format!("the baseline `{}` is not a verify JSON report", p.display())
-            })?;
-            if v["schema"] != SCHEMA {
-                anyhow::bail!(
-                    "the baseline `{}` is not a verify JSON report (schema `{SCHEMA}` expected)",
-                    p.display()
-                );
-            }
-            Some(v)
-        }
-        None => None,
-    };
+    let baseline = read_baseline(args)?;
     let opts = VerifyOptions {
         simulation: if args.no_sim {
             SimSetting::Skip
