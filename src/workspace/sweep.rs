@@ -36,7 +36,7 @@ use rayon::prelude::*;
 use super::grid::VoxelGrid;
 use crate::collision::{CollisionModel, Scratch};
 use crate::kinematics::{dh_step, flange_rt};
-use crate::math::{Iso3, Joints, Matrix3, Point3, Vector3};
+use crate::math::{Iso3, Joints, Matrix3, Point3, Rotation3, Vector3};
 
 /// One swept joint.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -391,42 +391,9 @@ pub fn sweep_coverage(
     mut progress: impl FnMut(u64),
 ) -> SweepCoverage {
     let total = spec.count();
-    let robot = collision.robot();
-    let world_from_base = robot.world_from_base;
-    let occ: Vec<AtomicBool> = (0..grid.len()).map(|_| AtomicBool::new(false)).collect();
-    let divisions = segment_divisions(collision, spec, max_gap_m);
-    // Per swept joint: (cos, sin) of k·δ/N for k = 1 … N−1.
-    let trig: Vec<Vec<(f64, f64)>> = spec
-        .joints
-        .iter()
-        .zip(&divisions)
-        .map(|(js, &n)| {
-            (1..n)
-                .map(|k| {
-                    let a = js.step_rad() * k as f64 / n as f64;
-                    (a.cos(), a.sin())
-                })
-                .collect()
-        })
-        .collect();
-    // Mixed-radix strides of the swept joints.
-    let mut strides = Vec::with_capacity(spec.joints.len());
-    let mut s = 1u64;
-    for js in &spec.joints {
-        strides.push(s);
-        s *= js.steps as u64;
-    }
-    let mark = |p_world: &Point3<f64>| -> Option<usize> {
-        let [i, j, k] = grid.voxel_of(p_world)?;
-        Some(grid.index(i, j, k))
-    };
+    let sweeper = Sweeper::new(collision, flange_from_tcp, spec, grid, max_gap_m);
     let n_chunks = total.div_ceil(SWEEP_CHUNK);
     let batch = (rayon::current_num_threads() as u64 * 8).max(8);
-    let t_tcp = flange_from_tcp.translation.vector;
-    let z_tcp = flange_from_tcp.rotation * Vector3::z();
-    let down = -Vector3::z();
-    let rot_wb = world_from_base.rotation.to_rotation_matrix();
-    let p_wb = world_from_base.translation.vector;
     let mut acc = GapAcc::default();
     let mut kept = 0u64;
     let mut added_checked = 0u64;
@@ -437,89 +404,7 @@ pub fn sweep_coverage(
         let results: Vec<(Vec<SweepSample>, GapAcc, u64)> = (first..last)
             .into_par_iter()
             .map_init(Scratch::default, |scratch, c| {
-                let lo = c * SWEEP_CHUNK;
-                let hi = (lo + SWEEP_CHUNK).min(total);
-                let mut out = Vec::new();
-                let mut gap = GapAcc::default();
-                let mut checked = 0u64;
-                for n in lo..hi {
-                    let q = spec.config(n);
-                    if collision.in_collision(&q, scratch) {
-                        continue;
-                    }
-                    // FK keeping every joint axis (origin, z) in the base frame.
-                    let mut rot = Matrix3::identity();
-                    let mut pos = Vector3::zeros();
-                    let mut axes = [(Vector3::zeros(), Vector3::z()); 6];
-                    for (i, row) in robot.dh.iter().enumerate() {
-                        axes[i] = (pos, rot.column(2).into_owned());
-                        dh_step(&mut rot, &mut pos, row, q[i]);
-                    }
-                    let p_base = pos + rot * t_tcp;
-                    let p_world = Point3::from(rot_wb * p_base + p_wb);
-                    let axis_world = rot_wb * (rot * z_tcp);
-                    let angle_rad = axis_world.dot(&down).clamp(-1.0, 1.0).acos();
-                    if let Some(idx) = mark(&p_world) {
-                        occ[idx].store(true, Ordering::Relaxed);
-                    }
-                    out.push(SweepSample {
-                        p_world,
-                        angle_rad,
-                        q,
-                    });
-                    for (s, js) in spec.joints.iter().enumerate() {
-                        if js.steps <= 1 {
-                            continue;
-                        }
-                        let i = ((n / strides[s]) % js.steps as u64) as usize;
-                        let (o, z) = axes[js.joint];
-                        let v = p_base - o;
-                        let along = z * z.dot(&v);
-                        let radial = v - along;
-                        let r = radial.norm();
-                        let side = z.cross(&radial);
-                        let nseg = divisions[s];
-                        let delta = js.step_rad();
-                        let chord = 2.0 * r * (0.5 * delta.abs()).sin();
-                        let sub = 2.0 * r * (0.5 * delta.abs() / nseg as f64).sin();
-                        for dir in [1.0f64, -1.0] {
-                            let has_neighbour = if dir > 0.0 {
-                                i + 1 < js.steps || js.wraps()
-                            } else {
-                                i > 0 || js.wraps()
-                            };
-                            if !has_neighbour {
-                                continue;
-                            }
-                            gap.segments += 1;
-                            gap.sum_before_m += chord;
-                            if chord > gap.max_before_m {
-                                gap.max_before_m = chord;
-                                gap.worst = (js.joint, delta.abs(), r);
-                            }
-                            gap.max_after_m = gap.max_after_m.max(sub);
-                            gap.sum_after_m += sub * nseg as f64;
-                            gap.steps_after += nseg as u64;
-                            gap.samples_added += (nseg - 1) as u64;
-                            for (k, &(c, sn)) in trig[s].iter().enumerate() {
-                                let p_sub = o + along + radial * c + side * (sn * dir);
-                                let Some(idx) = mark(&Point3::from(rot_wb * p_sub + p_wb)) else {
-                                    continue;
-                                };
-                                if occ[idx].load(Ordering::Relaxed) {
-                                    continue;
-                                }
-                                let mut q_sub = q;
-                                q_sub[js.joint] += dir * delta * (k + 1) as f64 / nseg as f64;
-                                checked += 1;
-                                if !collision.in_collision(&q_sub, scratch) {
-                                    occ[idx].store(true, Ordering::Relaxed);
-                                }
-                            }
-                        }
-                    }
-                }
-                (out, gap, checked)
+                sweeper.chunk(c, total, scratch)
             })
             .collect();
         for (samples, gap, checked) in &results {
@@ -538,11 +423,195 @@ pub fn sweep_coverage(
         gaps.mean_after_m = gaps.mean_before_m;
     }
     SweepCoverage {
-        occupied: occ.into_iter().map(AtomicBool::into_inner).collect(),
+        occupied: sweeper
+            .occ
+            .into_iter()
+            .map(AtomicBool::into_inner)
+            .collect(),
         tried: done,
         kept,
         added_checked,
         gaps,
         max_gap_m,
+    }
+}
+
+/// What every chunk of a sweep shares: the sweep, the grid's occupancy, and the
+/// geometry of the densified segments.
+struct Sweeper<'a> {
+    collision: &'a CollisionModel,
+    spec: &'a SweepSpec,
+    grid: &'a VoxelGrid,
+    occ: Vec<AtomicBool>,
+    /// Per swept joint: the segments between neighbouring configurations are cut in
+    /// this many.
+    divisions: Vec<usize>,
+    /// Per swept joint: (cos, sin) of k·δ/N for k = 1 … N−1.
+    trig: Vec<Vec<(f64, f64)>>,
+    /// Mixed-radix strides of the swept joints.
+    strides: Vec<u64>,
+    /// The TCP's position and z axis in the flange frame.
+    t_tcp: Vector3<f64>,
+    z_tcp: Vector3<f64>,
+    rot_wb: Rotation3<f64>,
+    p_wb: Vector3<f64>,
+}
+
+impl<'a> Sweeper<'a> {
+    fn new(
+        collision: &'a CollisionModel,
+        flange_from_tcp: &Iso3,
+        spec: &'a SweepSpec,
+        grid: &'a VoxelGrid,
+        max_gap_m: Option<f64>,
+    ) -> Self {
+        let world_from_base = collision.robot().world_from_base;
+        let occ: Vec<AtomicBool> = (0..grid.len()).map(|_| AtomicBool::new(false)).collect();
+        let divisions = segment_divisions(collision, spec, max_gap_m);
+        let trig: Vec<Vec<(f64, f64)>> = spec
+            .joints
+            .iter()
+            .zip(&divisions)
+            .map(|(js, &n)| {
+                (1..n)
+                    .map(|k| {
+                        let a = js.step_rad() * k as f64 / n as f64;
+                        (a.cos(), a.sin())
+                    })
+                    .collect()
+            })
+            .collect();
+        let mut strides = Vec::with_capacity(spec.joints.len());
+        let mut s = 1u64;
+        for js in &spec.joints {
+            strides.push(s);
+            s *= js.steps as u64;
+        }
+        Self {
+            collision,
+            spec,
+            grid,
+            occ,
+            divisions,
+            trig,
+            strides,
+            t_tcp: flange_from_tcp.translation.vector,
+            z_tcp: flange_from_tcp.rotation * Vector3::z(),
+            rot_wb: world_from_base.rotation.to_rotation_matrix(),
+            p_wb: world_from_base.translation.vector,
+        }
+    }
+
+    fn voxel(&self, p_world: &Point3<f64>) -> Option<usize> {
+        let [i, j, k] = self.grid.voxel_of(p_world)?;
+        Some(self.grid.index(i, j, k))
+    }
+
+    /// Configurations `c·SWEEP_CHUNK …` (at most `SWEEP_CHUNK`, below `total`): the
+    /// collision-free samples, their gaps, and the collision checks densifying took.
+    fn chunk(&self, c: u64, total: u64, scratch: &mut Scratch) -> (Vec<SweepSample>, GapAcc, u64) {
+        let lo = c * SWEEP_CHUNK;
+        let hi = (lo + SWEEP_CHUNK).min(total);
+        let mut out = Vec::new();
+        let mut gap = GapAcc::default();
+        let mut checked = 0u64;
+        let down = -Vector3::z();
+        for n in lo..hi {
+            let q = self.spec.config(n);
+            if self.collision.in_collision(&q, scratch) {
+                continue;
+            }
+            // FK keeping every joint axis (origin, z) in the base frame.
+            let mut rot = Matrix3::identity();
+            let mut pos = Vector3::zeros();
+            let mut axes = [(Vector3::zeros(), Vector3::z()); 6];
+            for (i, row) in self.collision.robot().dh.iter().enumerate() {
+                axes[i] = (pos, rot.column(2).into_owned());
+                dh_step(&mut rot, &mut pos, row, q[i]);
+            }
+            let p_base = pos + rot * self.t_tcp;
+            let p_world = Point3::from(self.rot_wb * p_base + self.p_wb);
+            let axis_world = self.rot_wb * (rot * self.z_tcp);
+            let angle_rad = axis_world.dot(&down).clamp(-1.0, 1.0).acos();
+            if let Some(idx) = self.voxel(&p_world) {
+                self.occ[idx].store(true, Ordering::Relaxed);
+            }
+            out.push(SweepSample {
+                p_world,
+                angle_rad,
+                q,
+            });
+            for (s, js) in self.spec.joints.iter().enumerate() {
+                if js.steps <= 1 {
+                    continue;
+                }
+                let (o, z) = axes[js.joint];
+                self.densify(s, n, &q, &p_base, &o, &z, &mut gap, &mut checked, scratch);
+            }
+        }
+        (out, gap, checked)
+    }
+
+    /// The arcs the TCP at `p_base` (base frame) sweeps to its two neighbours along
+    /// swept joint `s` (axis through `o` along `z`): their gaps, and the voxels of
+    /// their collision-free intermediate samples marked.
+    fn densify(
+        &self,
+        s: usize,
+        n: u64,
+        q: &Joints,
+        p_base: &Vector3<f64>,
+        o: &Vector3<f64>,
+        z: &Vector3<f64>,
+        gap: &mut GapAcc,
+        checked: &mut u64,
+        scratch: &mut Scratch,
+    ) {
+        let js = &self.spec.joints[s];
+        let i = ((n / self.strides[s]) % js.steps as u64) as usize;
+        let v = p_base - o;
+        let along = z * z.dot(&v);
+        let radial = v - along;
+        let r = radial.norm();
+        let side = z.cross(&radial);
+        let nseg = self.divisions[s];
+        let delta = js.step_rad();
+        let chord = 2.0 * r * (0.5 * delta.abs()).sin();
+        let sub = 2.0 * r * (0.5 * delta.abs() / nseg as f64).sin();
+        for dir in [1.0f64, -1.0] {
+            let has_neighbour = if dir > 0.0 {
+                i + 1 < js.steps || js.wraps()
+            } else {
+                i > 0 || js.wraps()
+            };
+            if !has_neighbour {
+                continue;
+            }
+            gap.segments += 1;
+            gap.sum_before_m += chord;
+            if chord > gap.max_before_m {
+                gap.max_before_m = chord;
+                gap.worst = (js.joint, delta.abs(), r);
+            }
+            gap.max_after_m = gap.max_after_m.max(sub);
+            gap.sum_after_m += sub * nseg as f64;
+            gap.steps_after += nseg as u64;
+            gap.samples_added += (nseg - 1) as u64;
+            for (k, &(c, sn)) in self.trig[s].iter().enumerate() {
+                let p_sub = o + along + radial * c + side * (sn * dir);
+                let Some(idx) = self.voxel(&Point3::from(self.rot_wb * p_sub + self.p_wb)) else {
+                    continue;
+                };
+                if self.occ[idx].load(Ordering::Relaxed) {
+                    continue;
+                }
+                let mut q_sub = *q;
+                q_sub[js.joint] += dir * delta * (k + 1) as f64 / nseg as f64;
+                *checked += 1;
+                if !self.collision.in_collision(&q_sub, scratch) {
+                    self.occ[idx].store(true, Ordering::Relaxed);
+                }
+            }
+        }
     }
 }
