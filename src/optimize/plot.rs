@@ -7,6 +7,7 @@
 //! the SVG are the same picture.
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::collision::{BodyKind, cell_bodies};
@@ -257,17 +258,8 @@ where
     };
     let mut pending = Vec::new();
     // The reach ring first, under everything.
-    let ring: Vec<(f64, f64)> = (0..=120)
-        .map(|k| {
-            let t = std::f64::consts::TAU * f64::from(k) / 120.0;
-            (
-                scene.base.0 + scene.reach_m * t.cos(),
-                scene.base.1 + scene.reach_m * t.sin(),
-            )
-        })
-        .collect();
     chart.draw_series(DashedLineSeries::new(
-        ring,
+        reach_ring(scene),
         9,
         6,
         RGBColor(90, 90, 160).stroke_width(2),
@@ -285,42 +277,7 @@ where
     // After (or the one layout): filled, hatched, outlined.
     for s in &scene.after {
         let r = px_box(&s.pts);
-        match s.style {
-            Style::Bin(c) => {
-                let col = part_rgb(c);
-                chart.draw_series(std::iter::once(Polygon::new(
-                    s.pts.clone(),
-                    col.mix(0.45).filled(),
-                )))?;
-                chart.draw_series(std::iter::once(PathElement::new(
-                    s.pts.clone(),
-                    col.stroke_width(2),
-                )))?;
-            }
-            Style::Conveyor => {
-                chart.draw_series(std::iter::once(Polygon::new(
-                    s.pts.clone(),
-                    CONVEYOR_FILL.filled(),
-                )))?;
-                chart.draw_series(std::iter::once(PathElement::new(
-                    s.pts.clone(),
-                    RGBColor(80, 80, 80).stroke_width(1),
-                )))?;
-            }
-            Style::Hatched => {
-                main.draw(&Rectangle::new(
-                    [(r[0], r[1]), (r[2] - 1, r[3] - 1)],
-                    WHITE.filled(),
-                ))?;
-                for l in hatch_lines([r[0], r[1], r[2] - 1, r[3] - 1]) {
-                    main.draw(&PathElement::new(l.to_vec(), HATCH.stroke_width(1)))?;
-                }
-                chart.draw_series(std::iter::once(PathElement::new(
-                    s.pts.clone(),
-                    RGBColor(60, 60, 60).stroke_width(2),
-                )))?;
-            }
-        }
+        draw_shape(&mut chart, &main, s, r)?;
         pending.push(Pending {
             text: s.label.clone(),
             own: r,
@@ -374,6 +331,69 @@ where
         pending,
         area: [px_x.start, px_y.start, px_x.end, px_y.end],
     })
+}
+
+/// The reach ring about the robot base (world x, y in m), closed, 120 segments.
+fn reach_ring(scene: &LayoutScene) -> Vec<(f64, f64)> {
+    (0..=120)
+        .map(|k| {
+            let t = std::f64::consts::TAU * f64::from(k) / 120.0;
+            (
+                scene.base.0 + scene.reach_m * t.cos(),
+                scene.base.1 + scene.reach_m * t.sin(),
+            )
+        })
+        .collect()
+}
+
+/// One shape of the layout in its style: a bin filled in its colour, the conveyor
+/// grey, an obstacle hatched within its pixel box `r`.
+fn draw_shape<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    main: &DrawingArea<DB, Shift>,
+    s: &Shape,
+    r: [i32; 4],
+) -> Result<(), Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    match s.style {
+        Style::Bin(c) => {
+            let col = part_rgb(c);
+            chart.draw_series(std::iter::once(Polygon::new(
+                s.pts.clone(),
+                col.mix(0.45).filled(),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                s.pts.clone(),
+                col.stroke_width(2),
+            )))?;
+        }
+        Style::Conveyor => {
+            chart.draw_series(std::iter::once(Polygon::new(
+                s.pts.clone(),
+                CONVEYOR_FILL.filled(),
+            )))?;
+            chart.draw_series(std::iter::once(PathElement::new(
+                s.pts.clone(),
+                RGBColor(80, 80, 80).stroke_width(1),
+            )))?;
+        }
+        Style::Hatched => {
+            main.draw(&Rectangle::new(
+                [(r[0], r[1]), (r[2] - 1, r[3] - 1)],
+                WHITE.filled(),
+            ))?;
+            for l in hatch_lines([r[0], r[1], r[2] - 1, r[3] - 1]) {
+                main.draw(&PathElement::new(l.to_vec(), HATCH.stroke_width(1)))?;
+            }
+            chart.draw_series(std::iter::once(PathElement::new(
+                s.pts.clone(),
+                RGBColor(60, 60, 60).stroke_width(2),
+            )))?;
+        }
+    }
+    Ok(())
 }
 
 /// The legend panel: one swatch per kind of thing drawn.

@@ -272,6 +272,46 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras, he
     // The failures with their fixes (or one line saying there are none), beside the
     // layout from above.
     h.push_str("<div class=\"lead\">\n<div class=\"text\">\n");
+    failures_list(h, r);
+    notes_list(h, r);
+    let bound = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.1} cubes/min"));
+    let _ = writeln!(
+        h,
+        "<p class=\"small\">{} gripper; cycle branch {} ({}); throughput bound {} (required {:.1} cubes/min).</p>",
+        html_escape(r.gripper.name()),
+        html_escape(r.branch.map_or("none", |b| b.label())),
+        html_escape(&r.branch_reason),
+        bound(r.throughput_bound_per_min),
+        r.thresholds.throughput_min_per_min
+    );
+    if let Some(href) = &extra.gltf_href {
+        let _ = writeln!(
+            h,
+            "<p class=\"small\">3D scene with the certified cycle: <a href=\"{}\">{}</a> (binary glTF: Blender, the three.js editor, Windows 3D Viewer)</p>",
+            html_escape(href),
+            html_escape(href)
+        );
+    }
+    h.push_str("</div>\n");
+    if let Some(png) = &extra.layout_png {
+        let _ = writeln!(
+            h,
+            "<figure class=\"layout\">{}<figcaption>The layout from above: bins in their colours, obstacles hatched, the robot's reach as a ring, the pick and the drops marked.</figcaption></figure>",
+            png_img(png, "layout seen from above", &format!("layout-{k}"))
+        );
+    }
+    h.push_str("</div>\n");
+    pictures(h, k, r, extra);
+    margins_table(h, r);
+    cycle_table(h, r);
+    simulation_table(h, r);
+    passing_groups(h, r);
+    h.push_str("</section>\n");
+}
+
+/// The failed checks with their causes, binding constraints and fixes, or one line
+/// saying there are none.
+fn failures_list(h: &mut String, r: &CellReport) {
     let fails: Vec<&Finding> = r
         .findings
         .iter()
@@ -323,6 +363,10 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras, he
         }
         h.push_str("</ol>\n");
     }
+}
+
+/// The warnings and skipped checks, one line each.
+fn notes_list(h: &mut String, r: &CellReport) {
     let notes: Vec<&Finding> = r
         .findings
         .iter()
@@ -341,33 +385,10 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras, he
         }
         h.push_str("</ul>\n");
     }
-    let bound = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.1} cubes/min"));
-    let _ = writeln!(
-        h,
-        "<p class=\"small\">{} gripper; cycle branch {} ({}); throughput bound {} (required {:.1} cubes/min).</p>",
-        html_escape(r.gripper.name()),
-        html_escape(r.branch.map_or("none", |b| b.label())),
-        html_escape(&r.branch_reason),
-        bound(r.throughput_bound_per_min),
-        r.thresholds.throughput_min_per_min
-    );
-    if let Some(href) = &extra.gltf_href {
-        let _ = writeln!(
-            h,
-            "<p class=\"small\">3D scene with the certified cycle: <a href=\"{}\">{}</a> (binary glTF: Blender, the three.js editor, Windows 3D Viewer)</p>",
-            html_escape(href),
-            html_escape(href)
-        );
-    }
-    h.push_str("</div>\n");
-    if let Some(png) = &extra.layout_png {
-        let _ = writeln!(
-            h,
-            "<figure class=\"layout\">{}<figcaption>The layout from above: bins in their colours, obstacles hatched, the robot's reach as a ring, the pick and the drops marked.</figcaption></figure>",
-            png_img(png, "layout seen from above", &format!("layout-{k}"))
-        );
-    }
-    h.push_str("</div>\n");
+}
+
+/// The reachability and camera pictures when given, the cycle-time and clearance plots.
+fn pictures(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras) {
     h.push_str("<h3>Pictures</h3>\n<div class=\"plots\">\n");
     if let Some((png, what)) = &extra.reach_png {
         let _ = writeln!(
@@ -396,8 +417,10 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras, he
         clearance_svg(r)
     );
     h.push_str("</div>\n");
-    margins_table(h, r);
-    cycle_table(h, r);
+}
+
+/// The simulation's counts, when it ran.
+fn simulation_table(h: &mut String, r: &CellReport) {
     if let Some(s) = &r.simulation {
         let _ = writeln!(
             h,
@@ -417,8 +440,6 @@ fn cell_section(h: &mut String, k: usize, r: &CellReport, extra: &HtmlExtras, he
             if s.stalled { "yes" } else { "no" }
         );
     }
-    passing_groups(h, r);
-    h.push_str("</section>\n");
 }
 
 /// The passing checks, one collapsed `<details>` group per stage (no script needed),
