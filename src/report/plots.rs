@@ -5,6 +5,7 @@
 //! the bytes atomically. Text uses the bundled DejaVu Sans (no system font lookup).
 
 use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::collision::{BodyKind, BodyPart, CollisionModel};
@@ -466,15 +467,7 @@ where
         ijk[h] = a;
         ijk[v] = b;
         ijk[n] = layer;
-        let idx = grid.index(ijk[0], ijk[1], ijk[2]);
-        let colour = match data {
-            SectionData::Index(map) => {
-                let r = map.voxels[idx].reach_index;
-                (r > 0.0).then(|| reach_colour(r))
-            }
-            SectionData::Occupancy(occ) => occ[idx].then_some(REACHABLE_RGB),
-            SectionData::Classes(c) => c[idx].map(|c| CLASS_COLOURS[c.index()]),
-        }?;
+        let colour = voxel_colour(data, grid.index(ijk[0], ijk[1], ijk[2]))?;
         let (x, y) = (oh + a as f64 * s, ov + b as f64 * s);
         Some(Rectangle::new(
             [(x, y), (x + s, y + s)],
@@ -512,26 +505,14 @@ where
         }
     }
     // The base axis: a dashed line in vertical sections, a ring in horizontal ones.
-    let mut base_legend = false;
-    if let Some(base) = scene.base_world {
-        if matches!(plane, SectionPlane::Z(_)) {
-            chart.draw_series(std::iter::once(Circle::new(
-                (base[h], base[v]),
-                6,
-                BLACK.stroke_width(2),
-            )))?;
-            base_legend = true;
-        } else if (base[n] - layer_c).abs() <= 0.5 * s + 1e-9 {
-            let (y0, y1) = (ov, ov + nv as f64 * s);
-            chart.draw_series(DashedLineSeries::new(
-                [(base[h], y0), (base[h], y1)],
-                8,
-                5,
-                BLACK.stroke_width(2),
-            ))?;
-            base_legend = true;
-        }
-    }
+    let base_legend = draw_base_axis(
+        &mut chart,
+        scene,
+        plane,
+        layer_c,
+        s,
+        (ov, ov + nv as f64 * s),
+    )?;
     // Targets within the section's layer.
     for (label, p) in &scene.targets {
         if (p[n] - layer_c).abs() > 0.5 * s + 1e-9 {
@@ -555,6 +536,85 @@ where
         pending: labels,
         area,
     })
+}
+
+/// The base axis: a ring in horizontal sections, a dashed line (over `v_range`, m) in
+/// vertical ones whose voxel layer (centred at `layer_c`, `voxel_m` thick) holds it;
+/// `true` when drawn.
+fn draw_base_axis<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    scene: &PlotScene,
+    plane: SectionPlane,
+    layer_c: f64,
+    voxel_m: f64,
+    v_range: (f64, f64),
+) -> Result<bool, Box<dyn std::error::Error>>
+where
+    DB::ErrorType: 'static,
+{
+    let (h, v, n, _) = plane.axes();
+    let mut base_legend = false;
+    if let Some(base) = scene.base_world {
+        if matches!(plane, SectionPlane::Z(_)) {
+            chart.draw_series(std::iter::once(Circle::new(
+                (base[h], base[v]),
+                6,
+                BLACK.stroke_width(2),
+            )))?;
+            base_legend = true;
+        } else if (base[n] - layer_c).abs() <= 0.5 * voxel_m + 1e-9 {
+            let (y0, y1) = v_range;
+            chart.draw_series(DashedLineSeries::new(
+                [(base[h], y0), (base[h], y1)],
+                8,
+                5,
+                BLACK.stroke_width(2),
+            ))?;
+            base_legend = true;
+        }
+    }
+    Ok(base_legend)
+}
+
+/// The colour of voxel `idx` in `data`; `None` where nothing is drawn.
+fn voxel_colour(data: SectionData<'_>, idx: usize) -> Option<[u8; 3]> {
+    match data {
+        SectionData::Index(map) => {
+            let r = map.voxels[idx].reach_index;
+            (r > 0.0).then(|| reach_colour(r))
+        }
+        SectionData::Occupancy(occ) => occ[idx].then_some(REACHABLE_RGB),
+        SectionData::Classes(c) => c[idx].map(|c| CLASS_COLOURS[c.index()]),
+    }
+}
+
+/// The reach index colour bar at the top of the legend panel.
+fn draw_index_bar<DB: DrawingBackend>(side: &DrawingArea<DB, Shift>) -> DrawResult
+where
+    DB::ErrorType: 'static,
+{
+    let (bar, _) = side.split_vertically(380);
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(50)
+        .margin_bottom(20)
+        .margin_right(100)
+        .margin_left(12)
+        .y_label_area_size(0)
+        .right_y_label_area_size(45)
+        .caption("reach index", (FAMILY, 14))
+        .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
+    cb.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .disable_y_mesh()
+        .y_labels(6)
+        .label_style((FAMILY, 13))
+        .draw()?;
+    cb.draw_series((0..100).map(|n| {
+        let (a, b) = (n as f64 / 100.0, (n + 1) as f64 / 100.0);
+        Rectangle::new([(0.0, a), (1.0, b)], rgb(reach_colour(a as f32)).filled())
+    }))?;
+    Ok(())
 }
 
 /// Draws a legend swatch at a pixel position of the legend panel.
@@ -586,27 +646,7 @@ where
     };
     match data {
         SectionData::Index(_) => {
-            let (bar, _) = side.split_vertically(380);
-            let mut cb = ChartBuilder::on(&bar)
-                .margin_top(50)
-                .margin_bottom(20)
-                .margin_right(100)
-                .margin_left(12)
-                .y_label_area_size(0)
-                .right_y_label_area_size(45)
-                .caption("reach index", (FAMILY, 14))
-                .build_cartesian_2d(0.0..1.0, 0.0..1.0)?;
-            cb.configure_mesh()
-                .disable_x_mesh()
-                .disable_x_axis()
-                .disable_y_mesh()
-                .y_labels(6)
-                .label_style((FAMILY, 13))
-                .draw()?;
-            cb.draw_series((0..100).map(|n| {
-                let (a, b) = (n as f64 / 100.0, (n + 1) as f64 / 100.0);
-                Rectangle::new([(0.0, a), (1.0, b)], rgb(reach_colour(a as f32)).filled())
-            }))?;
+            draw_index_bar(side)?;
             y = 410;
         }
         SectionData::Occupancy(_) => {
