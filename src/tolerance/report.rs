@@ -216,119 +216,13 @@ pub(super) fn summarize(h: &RunHeader, records: &[SampleRecord]) -> ToleranceRep
     let p = passed as f64 / n_f;
     let fail: Vec<bool> = records.iter().map(|r| !r.pass).collect();
 
-    let mut per_check: Vec<CheckRate> = CHECKS
-        .iter()
-        .map(|c| {
-            let k = records
-                .iter()
-                .filter(|r| r.failed.iter().any(|f| f.check == *c))
-                .count() as u64;
-            CheckRate {
-                check: (*c).into(),
-                failures: k,
-                fail_probability: k as f64 / n_f,
-            }
-        })
-        .collect();
-    let errors = records
-        .iter()
-        .filter(|r| r.failed.iter().any(|f| f.check == "error"))
-        .count() as u64;
-    if errors > 0 {
-        per_check.push(CheckRate {
-            check: "error".into(),
-            failures: errors,
-            fail_probability: errors as f64 / n_f,
-        });
-    }
-    let mut by_subject: BTreeMap<(String, String), u64> = BTreeMap::new();
-    for r in records {
-        let mut seen: Vec<(&str, &str)> = Vec::new();
-        for f in &r.failed {
-            if !seen.contains(&(f.check.as_str(), f.subject.as_str())) {
-                seen.push((&f.check, &f.subject));
-                *by_subject
-                    .entry((f.check.clone(), f.subject.clone()))
-                    .or_default() += 1;
-            }
-        }
-    }
-    let mut failures: Vec<SubjectRate> = by_subject
-        .into_iter()
-        .map(|((check, subject), k)| SubjectRate {
-            check,
-            subject,
-            failures: k,
-            fail_probability: k as f64 / n_f,
-        })
-        .collect();
-    failures.sort_by_key(|f| std::cmp::Reverse(f.failures));
-    failures.truncate(TOP_FAILURES);
+    let per_check = per_check_rates(records, n_f);
+    let failures = subject_rates(records, n_f);
 
-    let targets: Vec<TargetMargins> = h
-        .targets
-        .iter()
-        .enumerate()
-        .map(|(k, id)| TargetMargins {
-            id: id.clone(),
-            margins: MarginKind::ALL
-                .into_iter()
-                .enumerate()
-                .map(|(m, kind)| {
-                    let mut v: Vec<f64> = records
-                        .iter()
-                        .filter_map(|r| r.margins.get(k).and_then(|row| row[m]))
-                        .collect();
-                    v.sort_by(f64::total_cmp);
-                    let threshold = kind.threshold(&h.thresholds);
-                    MarginStats {
-                        key: kind,
-                        threshold,
-                        p5: quantile_sorted(&v, 0.05),
-                        median: quantile_sorted(&v, 0.5),
-                        below_threshold: threshold
-                            .filter(|_| !v.is_empty())
-                            .map(|t| v.iter().filter(|x| **x < t).count() as f64 / v.len() as f64),
-                    }
-                })
-                .collect(),
-        })
-        .collect();
+    let targets = target_margins(h, records);
     let cycle_s = quantiles(records.iter().filter_map(|r| r.cycle_mean_s).collect());
 
-    // Sensitivity: per part, the displacement component most correlated with failure.
-    let mut sensitivities: Vec<(Sensitivity, usize, usize)> = Vec::new();
-    for (k, part) in h.parts.iter().enumerate() {
-        let names = components(&part.key);
-        let mut best: Option<(f64, usize)> = None;
-        for c in 0..4 {
-            let x: Vec<f64> = records
-                .iter()
-                .map(|r| {
-                    let d = r.offsets[k];
-                    if c < 3 { d[c] } else { d[0].hypot(d[1]) }
-                })
-                .collect();
-            if let Some(r) = point_biserial(&x, &fail)
-                && best.is_none_or(|b| r.abs() > b.0.abs())
-            {
-                best = Some((r, c));
-            }
-        }
-        if let Some((r, c)) = best {
-            sensitivities.push((
-                Sensitivity {
-                    part: part.key.clone(),
-                    name: part.name.clone(),
-                    component: if c < 3 { names[c] } else { "distance" }.into(),
-                    correlation: r,
-                },
-                k,
-                c,
-            ));
-        }
-    }
-    sensitivities.sort_by(|a, b| b.0.correlation.abs().total_cmp(&a.0.correlation.abs()));
+    let sensitivities = sensitivities(h, records, &fail);
     let most = sensitivities.first().cloned();
     let advice = advice(h, records, &fail, most.as_ref(), &targets, p);
     let outcome = if p >= h.thresholds.pass_probability_min {
@@ -362,6 +256,139 @@ pub(super) fn summarize(h: &RunHeader, records: &[SampleRecord]) -> ToleranceRep
     }
 }
 
+/// Per check, how often it failed; an `error` row when some samples could not be
+/// verified.
+fn per_check_rates(records: &[SampleRecord], n_f: f64) -> Vec<CheckRate> {
+    let mut per_check: Vec<CheckRate> = CHECKS
+        .iter()
+        .map(|c| {
+            let k = records
+                .iter()
+                .filter(|r| r.failed.iter().any(|f| f.check == *c))
+                .count() as u64;
+            CheckRate {
+                check: (*c).into(),
+                failures: k,
+                fail_probability: k as f64 / n_f,
+            }
+        })
+        .collect();
+    let errors = records
+        .iter()
+        .filter(|r| r.failed.iter().any(|f| f.check == "error"))
+        .count() as u64;
+    if errors > 0 {
+        per_check.push(CheckRate {
+            check: "error".into(),
+            failures: errors,
+            fail_probability: errors as f64 / n_f,
+        });
+    }
+    per_check
+}
+
+/// The most frequent failing (check, subject) pairs, each counted once per sample.
+fn subject_rates(records: &[SampleRecord], n_f: f64) -> Vec<SubjectRate> {
+    let mut by_subject: BTreeMap<(String, String), u64> = BTreeMap::new();
+    for r in records {
+        let mut seen: Vec<(&str, &str)> = Vec::new();
+        for f in &r.failed {
+            if !seen.contains(&(f.check.as_str(), f.subject.as_str())) {
+                seen.push((&f.check, &f.subject));
+                *by_subject
+                    .entry((f.check.clone(), f.subject.clone()))
+                    .or_default() += 1;
+            }
+        }
+    }
+    let mut failures: Vec<SubjectRate> = by_subject
+        .into_iter()
+        .map(|((check, subject), k)| SubjectRate {
+            check,
+            subject,
+            failures: k,
+            fail_probability: k as f64 / n_f,
+        })
+        .collect();
+    failures.sort_by_key(|f| std::cmp::Reverse(f.failures));
+    failures.truncate(TOP_FAILURES);
+    failures
+}
+
+/// Per target and margin, the 5 % quantile, the median and the share below threshold.
+fn target_margins(h: &RunHeader, records: &[SampleRecord]) -> Vec<TargetMargins> {
+    h.targets
+        .iter()
+        .enumerate()
+        .map(|(k, id)| TargetMargins {
+            id: id.clone(),
+            margins: MarginKind::ALL
+                .into_iter()
+                .enumerate()
+                .map(|(m, kind)| {
+                    let mut v: Vec<f64> = records
+                        .iter()
+                        .filter_map(|r| r.margins.get(k).and_then(|row| row[m]))
+                        .collect();
+                    v.sort_by(f64::total_cmp);
+                    let threshold = kind.threshold(&h.thresholds);
+                    MarginStats {
+                        key: kind,
+                        threshold,
+                        p5: quantile_sorted(&v, 0.05),
+                        median: quantile_sorted(&v, 0.5),
+                        below_threshold: threshold
+                            .filter(|_| !v.is_empty())
+                            .map(|t| v.iter().filter(|x| **x < t).count() as f64 / v.len() as f64),
+                    }
+                })
+                .collect(),
+        })
+        .collect()
+}
+
+/// Per part, the displacement component most correlated with failure (with the part's
+/// and the component's index), the strongest first.
+fn sensitivities(
+    h: &RunHeader,
+    records: &[SampleRecord],
+    fail: &[bool],
+) -> Vec<(Sensitivity, usize, usize)> {
+    let mut sensitivities: Vec<(Sensitivity, usize, usize)> = Vec::new();
+    for (k, part) in h.parts.iter().enumerate() {
+        let names = components(&part.key);
+        let mut best: Option<(f64, usize)> = None;
+        for c in 0..4 {
+            let x: Vec<f64> = records
+                .iter()
+                .map(|r| {
+                    let d = r.offsets[k];
+                    if c < 3 { d[c] } else { d[0].hypot(d[1]) }
+                })
+                .collect();
+            if let Some(r) = point_biserial(&x, fail)
+                && best.is_none_or(|b| r.abs() > b.0.abs())
+            {
+                best = Some((r, c));
+            }
+        }
+        if let Some((r, c)) = best {
+            sensitivities.push((
+                Sensitivity {
+                    part: part.key.clone(),
+                    name: part.name.clone(),
+                    component: if c < 3 { names[c] } else { "distance" }.into(),
+                    correlation: r,
+                },
+                k,
+                c,
+            ));
+        }
+    }
+    sensitivities.sort_by(|a, b| b.0.correlation.abs().total_cmp(&a.0.correlation.abs()));
+    sensitivities
+}
+
 /// Words for a floor-plane direction `u` at `anchor`: `toward the robot`, `away from the
 /// robot`, or `along (+0.71, −0.71)`.
 fn direction_words(h: &RunHeader, anchor: [f64; 2], u: [f64; 2]) -> String {
@@ -379,6 +406,34 @@ fn direction_words(h: &RunHeader, anchor: [f64; 2], u: [f64; 2]) -> String {
     format!("along ({:+.2}, {:+.2})", u[0], u[1])
 }
 
+/// The advice when every sample passed, naming the tightest margin relative to its
+/// threshold at the 5th percentile.
+fn all_passed_advice(targets: &[TargetMargins]) -> String {
+    // The tightest margin relative to its threshold, at the 5th percentile.
+    let mut tight: Option<(f64, String)> = None;
+    for t in targets {
+        for m in &t.margins {
+            if let (Some(p5), Some(th)) = (m.p5, m.threshold) {
+                let slack = p5 - th;
+                let rel = if th > 0.0 { slack / th } else { slack };
+                if tight.as_ref().is_none_or(|x| rel < x.0) {
+                    tight = Some((
+                        rel,
+                        format!(
+                            "{} {} {p5:.4} against {th:.4} at the 5th percentile",
+                            t.id, m.key
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    format!(
+        "every sample passed: the layout tolerates these installation errors (tightest margin: {})",
+        tight.map_or_else(|| "none computed".into(), |t| t.1)
+    )
+}
+
 fn advice(
     h: &RunHeader,
     records: &[SampleRecord],
@@ -389,29 +444,7 @@ fn advice(
 ) -> String {
     let n_fail = fail.iter().filter(|f| **f).count();
     if n_fail == 0 {
-        // The tightest margin relative to its threshold, at the 5th percentile.
-        let mut tight: Option<(f64, String)> = None;
-        for t in targets {
-            for m in &t.margins {
-                if let (Some(p5), Some(th)) = (m.p5, m.threshold) {
-                    let slack = p5 - th;
-                    let rel = if th > 0.0 { slack / th } else { slack };
-                    if tight.as_ref().is_none_or(|x| rel < x.0) {
-                        tight = Some((
-                            rel,
-                            format!(
-                                "{} {} {p5:.4} against {th:.4} at the 5th percentile",
-                                t.id, m.key
-                            ),
-                        ));
-                    }
-                }
-            }
-        }
-        return format!(
-            "every sample passed: the layout tolerates these installation errors (tightest margin: {})",
-            tight.map_or_else(|| "none computed".into(), |t| t.1)
-        );
+        return all_passed_advice(targets);
     }
     if !h.nominal_pass {
         return "the cell fails as drawn: fix the layout first (`celldesign verify` without --tolerance), then certify its tolerance".into();
