@@ -181,6 +181,61 @@ fn free_per_branch(
     out
 }
 
+/// Every assignment of the cycle's targets on branch `b`: per 2π-equivalent of the pick
+/// approach, each other target's equivalent nearest it, with the cycle and home-move
+/// times; none when the branch misses a target.
+fn assignments_on(
+    cell: &Cell,
+    solved: &Solved,
+    home: &Joints,
+    duration_s: &dyn Fn(&Joints, &Joints) -> f64,
+    b: Branch,
+) -> Vec<Assignment> {
+    let limits = &cell.robot.limits;
+    let k = b.index();
+    let (Some(pa0), Some(p0)) = (solved.pa[k], solved.pick[k]) else {
+        return Vec::new();
+    };
+    let mut out = Vec::new();
+    'pa: for (index, pa) in crate::kinematics::limit_equivalents(&pa0, limits).enumerate() {
+        let Some(pick) = nearest_equivalent(&p0, limits, &pa) else {
+            continue;
+        };
+        let mut cycle_s = 0.0;
+        let t_pick = 2.0 * duration_s(&pa, &pick);
+        let mut bins = Vec::with_capacity(solved.bins.len());
+        for (a, d) in &solved.bins {
+            let (Some(a0), Some(d0)) = (a[k], d[k]) else {
+                return Vec::new();
+            };
+            let Some(d) = nearest_equivalent(&d0, limits, &pa) else {
+                continue 'pa;
+            };
+            let Some(a) = nearest_equivalent(&a0, limits, &d) else {
+                continue 'pa;
+            };
+            bins.push((a, d));
+        }
+        // Every colour's cycle: the bins of the produced colours.
+        for c in &cell.producer.colors {
+            if let Some(i) = cell.bins.iter().position(|bin| bin.color == *c) {
+                let d = bins[i].1;
+                cycle_s += t_pick + duration_s(&pa, &d) + duration_s(&d, &pa);
+            }
+        }
+        out.push(Assignment {
+            cycle_s,
+            home_s: duration_s(home, &pa),
+            branch: b,
+            index,
+            pa,
+            pick,
+            bins,
+        });
+    }
+    out
+}
+
 /// Chooses the cycle's configurations (see the module docs). `duration_s(a, b)` times
 /// a move with the cell's profile; `path_clear(a, b)` certifies the direct move.
 pub fn choose_configs(
@@ -192,7 +247,6 @@ pub fn choose_configs(
     scratch: &mut Scratch,
 ) -> CycleConfigs {
     let cell = ik.cell();
-    let limits = &cell.robot.limits;
     let home = targets.home;
     let hint = home[5];
     let solved = Solved {
@@ -209,50 +263,7 @@ pub fn choose_configs(
             })
             .collect(),
     };
-    let assignments_on = |b: Branch| -> Vec<Assignment> {
-        let k = b.index();
-        let (Some(pa0), Some(p0)) = (solved.pa[k], solved.pick[k]) else {
-            return Vec::new();
-        };
-        let mut out = Vec::new();
-        'pa: for (index, pa) in crate::kinematics::limit_equivalents(&pa0, limits).enumerate() {
-            let Some(pick) = nearest_equivalent(&p0, limits, &pa) else {
-                continue;
-            };
-            let mut cycle_s = 0.0;
-            let t_pick = 2.0 * duration_s(&pa, &pick);
-            let mut bins = Vec::with_capacity(solved.bins.len());
-            for (a, d) in &solved.bins {
-                let (Some(a0), Some(d0)) = (a[k], d[k]) else {
-                    return Vec::new();
-                };
-                let Some(d) = nearest_equivalent(&d0, limits, &pa) else {
-                    continue 'pa;
-                };
-                let Some(a) = nearest_equivalent(&a0, limits, &d) else {
-                    continue 'pa;
-                };
-                bins.push((a, d));
-            }
-            // Every colour's cycle: the bins of the produced colours.
-            for c in &cell.producer.colors {
-                if let Some(i) = cell.bins.iter().position(|bin| bin.color == *c) {
-                    let d = bins[i].1;
-                    cycle_s += t_pick + duration_s(&pa, &d) + duration_s(&d, &pa);
-                }
-            }
-            out.push(Assignment {
-                cycle_s,
-                home_s: duration_s(&home, &pa),
-                branch: b,
-                index,
-                pa,
-                pick,
-                bins,
-            });
-        }
-        out
-    };
+    let assignments_on = |b: Branch| assignments_on(cell, &solved, &home, duration_s, b);
     let (mut all, reason) = match forced.map(|b| (b, assignments_on(b))) {
         Some((_, a)) if !a.is_empty() => (a, "the branch the cell's IK seeds converge to"),
         _ => (

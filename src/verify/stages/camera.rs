@@ -56,16 +56,22 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
             )];
         }
     };
+    let points = top_face_points(cell);
+    vec![
+        field_of_view(cell, &cam, &points),
+        line_of_sight(cell, &points),
+    ]
+}
+
+/// Whether every top-face point of a cube at the pick projects into the image.
+fn field_of_view(cell: &Cell, cam: &PinholeCamera, points: &[(String, Point3<f64>)]) -> Finding {
     let (w, h) = (
         f64::from(cell.camera.width_px),
         f64::from(cell.camera.height_px),
     );
-    let points = top_face_points(cell);
-    let mut out = Vec::new();
-    // Field of view.
     let mut outside = Vec::new();
     let (mut u_lo, mut u_hi, mut v_lo, mut v_hi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for (name, p) in &points {
+    for (name, p) in points {
         match cam.project(p) {
             Some([u, v]) if (0.0..=w).contains(&u) && (0.0..=h).contains(&v) => {
                 u_lo = u_lo.min(u);
@@ -83,7 +89,7 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
             )),
         }
     }
-    out.push(if outside.is_empty() {
+    if outside.is_empty() {
         Finding::new(
             CheckKind::Camera,
             Subject::FieldOfView,
@@ -108,24 +114,26 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
         // Moving the camera (with its mount) in the floor plane moves its view: the fix
         // search tries that, re-verified like every fix.
         .fixture(Some(Fixture::CameraMount))
-    });
-    // Line of sight.
+    }
+}
+
+/// Whether a cell body hides any top-face point of a cube at the pick from the camera.
+fn line_of_sight(cell: &Cell, points: &[(String, Point3<f64>)]) -> Finding {
     let bodies = match cell_bodies(cell) {
         Ok(b) => b,
         Err(e) => {
-            out.push(Finding::new(
+            return Finding::new(
                 CheckKind::Camera,
                 Subject::LineOfSight,
                 Outcome::Fail,
                 format!("the cell cannot be turned into geometry: {e}"),
-            ));
-            return out;
+            );
         }
     };
     let eye = Point3::from(cell.camera.world_from_camera.translation.vector);
     let mut hidden = Vec::new();
     let mut first_body: Option<BodyKind> = None;
-    for (name, p) in &points {
+    for (name, p) in points {
         // Stop 1 mm short of the face: the face itself is not an obstruction.
         let d = p - eye;
         let to = eye + d * (1.0 - 0.001 / d.norm().max(1e-9));
@@ -151,7 +159,7 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
             }
         }
     }
-    out.push(if hidden.is_empty() {
+    if hidden.is_empty() {
         Finding::new(
             CheckKind::Camera,
             Subject::LineOfSight,
@@ -183,8 +191,7 @@ pub fn camera_view(cell: &Cell) -> Vec<Finding> {
         .fix(first_body.filter(|k| *k == BodyKind::Camera).map(|_| {
             "the camera's own mount hides the pick point, which no floor-plane move changes: aim the camera past its mount, or mount it beside the line of sight".to_string()
         }))
-    });
-    out
+    }
 }
 
 #[cfg(test)]
