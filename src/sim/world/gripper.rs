@@ -126,61 +126,17 @@ pub(super) fn insert_gripper(
         GripperKind::Rg2 => {
             // Two pads that slide along the TCP y axis; joint coordinate = the pad's
             // inner face distance from the TCP axis.
-            let open_m = 0.5 * tool.stroke_m;
             let mut out = Vec::new();
             for side in [1.0, -1.0] {
-                let tcp_from_pad =
-                    Iso3::translation(0.0, side * 0.5 * FINGER_THICKNESS_M, -0.5 * FINGER_LENGTH_M);
-                let world_from_pad = *world_from_flange
-                    * tool.flange_from_tcp
-                    * Iso3::translation(0.0, side * open_m, 0.0)
-                    * tcp_from_pad;
-                let body = RigidBodyBuilder::dynamic()
-                    .pose(to_parry(&world_from_pad))
-                    .can_sleep(false);
-                let h = pw.insert_body(body);
-                let c = ColliderBuilder::cuboid(
-                    0.5 * FINGER_WIDTH_M,
-                    0.5 * FINGER_THICKNESS_M,
-                    0.5 * FINGER_LENGTH_M,
-                )
-                .collision_groups(tool_groups)
-                .friction(tool.finger_friction)
-                .mass(FINGER_MASS_KG);
-                let ch = pw.colliders.insert_with_parent(c, h, &mut pw.bodies);
-                parts.push((ch, if side > 0.0 { "finger +y" } else { "finger -y" }));
-                // Prismatic along the flange's ±y, anchored at the TCP on the flange.
-                let flange_from_anchor = tool.flange_from_tcp
-                    * Iso3::translation(0.0, side * open_m, 0.0)
-                    * Iso3::from_parts(
-                        Vector3::zeros().into(),
-                        crate::math::UnitQuaternion::from_euler_angles(
-                            0.0,
-                            0.0,
-                            side * std::f64::consts::FRAC_PI_2,
-                        ),
-                    );
-                let pad_from_anchor = tcp_from_pad.inverse()
-                    * Iso3::from_parts(
-                        Vector3::zeros().into(),
-                        crate::math::UnitQuaternion::from_euler_angles(
-                            0.0,
-                            0.0,
-                            side * std::f64::consts::FRAC_PI_2,
-                        ),
-                    );
-                let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
-                    .local_frame1(to_parry(&flange_from_anchor))
-                    .local_frame2(to_parry(&pad_from_anchor))
-                    .limits(JointAxis::LinX, [-open_m, 0.002])
-                    .motor_model(JointAxis::LinX, MotorModel::ForceBased)
-                    .motor_max_force(JointAxis::LinX, tool.force_n)
-                    .build();
-                joint.set_motor(JointAxis::LinX, 0.0, 0.0, FINGER_KP_N_M, FINGER_KD_N_S_M);
-                let jh = pw
-                    .insert_multibody_joint(flange, h, joint)
-                    .expect("a finger on the flange is a valid multibody branch");
-                out.push(jh);
+                out.push(insert_finger(
+                    pw,
+                    flange,
+                    world_from_flange,
+                    tool,
+                    tool_groups,
+                    side,
+                    &mut parts,
+                ));
             }
             // The palm: the gripper body above the finger roots, 1 cm clear of
             // the top of a cube held with the fingertips 1 cm above the belt.
@@ -208,4 +164,68 @@ pub(super) fn insert_gripper(
         cup,
         parts,
     }
+}
+
+/// Inserts one RG2 finger (`side` +1 or −1 along the TCP y axis), open, on a prismatic
+/// joint to the `flange` body; its collider is named in `parts`.
+fn insert_finger(
+    pw: &mut PhysicsWorld,
+    flange: RigidBodyHandle,
+    world_from_flange: &Iso3,
+    tool: &ToolSpec,
+    tool_groups: InteractionGroups,
+    side: f64,
+    parts: &mut Vec<(ColliderHandle, &'static str)>,
+) -> MultibodyJointHandle {
+    let open_m = 0.5 * tool.stroke_m;
+    let tcp_from_pad =
+        Iso3::translation(0.0, side * 0.5 * FINGER_THICKNESS_M, -0.5 * FINGER_LENGTH_M);
+    let world_from_pad = *world_from_flange
+        * tool.flange_from_tcp
+        * Iso3::translation(0.0, side * open_m, 0.0)
+        * tcp_from_pad;
+    let body = RigidBodyBuilder::dynamic()
+        .pose(to_parry(&world_from_pad))
+        .can_sleep(false);
+    let h = pw.insert_body(body);
+    let c = ColliderBuilder::cuboid(
+        0.5 * FINGER_WIDTH_M,
+        0.5 * FINGER_THICKNESS_M,
+        0.5 * FINGER_LENGTH_M,
+    )
+    .collision_groups(tool_groups)
+    .friction(tool.finger_friction)
+    .mass(FINGER_MASS_KG);
+    let ch = pw.colliders.insert_with_parent(c, h, &mut pw.bodies);
+    parts.push((ch, if side > 0.0 { "finger +y" } else { "finger -y" }));
+    // Prismatic along the flange's ±y, anchored at the TCP on the flange.
+    let flange_from_anchor = tool.flange_from_tcp
+        * Iso3::translation(0.0, side * open_m, 0.0)
+        * Iso3::from_parts(
+            Vector3::zeros().into(),
+            crate::math::UnitQuaternion::from_euler_angles(
+                0.0,
+                0.0,
+                side * std::f64::consts::FRAC_PI_2,
+            ),
+        );
+    let pad_from_anchor = tcp_from_pad.inverse()
+        * Iso3::from_parts(
+            Vector3::zeros().into(),
+            crate::math::UnitQuaternion::from_euler_angles(
+                0.0,
+                0.0,
+                side * std::f64::consts::FRAC_PI_2,
+            ),
+        );
+    let mut joint = GenericJointBuilder::new(JointAxesMask::LOCKED_PRISMATIC_AXES)
+        .local_frame1(to_parry(&flange_from_anchor))
+        .local_frame2(to_parry(&pad_from_anchor))
+        .limits(JointAxis::LinX, [-open_m, 0.002])
+        .motor_model(JointAxis::LinX, MotorModel::ForceBased)
+        .motor_max_force(JointAxis::LinX, tool.force_n)
+        .build();
+    joint.set_motor(JointAxis::LinX, 0.0, 0.0, FINGER_KP_N_M, FINGER_KD_N_S_M);
+    pw.insert_multibody_joint(flange, h, joint)
+        .expect("a finger on the flange is a valid multibody branch")
 }
