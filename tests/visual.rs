@@ -575,23 +575,8 @@ fn certified_cycle_as_gltf_animation_plays_the_certified_trajectories() {
         for (leg_s, b) in legs {
             // Between two keys the viewer shows FK of the linearly interpolated joints:
             // within a millimetre of the trajectory at 60 Hz (`KEY_RATE_HZ`).
-            let ts = &motion.robot.times_s;
-            let (k0, k1) = (
-                ts.partition_point(|&x| x < leg_s),
-                ts.partition_point(|&x| x <= leg_s + b.duration_s()),
-            );
-            for k in k0..k1 - 1 {
-                let mid_s = 0.5 * (ts[k] + ts[k + 1]);
-                let (q0, q1) = (motion.robot.q[k], motion.robot.q[k + 1]);
-                let lerp: Joints = std::array::from_fn(|i| 0.5 * (q0[i] + q1[i]));
-                let exact = b.trajectory.sample(mid_s - leg_s).q;
-                let tcp = |q: &Joints| {
-                    world_from_tcp(&cell.robot, q, &cell.tool.flange_from_tcp)
-                        .translation
-                        .vector
-                };
-                worst_between_m = worst_between_m.max((tcp(&lerp) - tcp(&exact)).norm());
-            }
+            worst_between_m =
+                worst_between_m.max(tcp_error_between_keys_m(&cell, &motion, leg_s, b));
             for frac in [0.2, 0.5, 0.8] {
                 let t = leg_s + frac * b.duration_s();
                 let k = motion.robot.times_s.partition_point(|&x| x < t);
@@ -630,12 +615,56 @@ fn certified_cycle_as_gltf_animation_plays_the_certified_trajectories() {
         worst_between_m < 1e-3,
         "TCP {worst_between_m} m off between keys"
     );
+    assert_keys_reach_the_pick_and_cubes_end_in_their_bins(
+        &loaded, &cell, &motion, &joints, &report,
+    );
+}
+
+/// The largest TCP distance (m) between FK of the joints interpolated halfway between
+/// two keys and the blend's exact trajectory there, over the keys of blend `b` started
+/// at `leg_s`.
+fn tcp_error_between_keys_m(
+    cell: &celldesign::model::Cell,
+    motion: &celldesign::scene3d::SceneMotion,
+    leg_s: f64,
+    b: &celldesign::motion::CycleBlend,
+) -> f64 {
+    let mut worst_m: f64 = 0.0;
+    let ts = &motion.robot.times_s;
+    let (k0, k1) = (
+        ts.partition_point(|&x| x < leg_s),
+        ts.partition_point(|&x| x <= leg_s + b.duration_s()),
+    );
+    for k in k0..k1 - 1 {
+        let mid_s = 0.5 * (ts[k] + ts[k + 1]);
+        let (q0, q1) = (motion.robot.q[k], motion.robot.q[k + 1]);
+        let lerp: Joints = std::array::from_fn(|i| 0.5 * (q0[i] + q1[i]));
+        let exact = b.trajectory.sample(mid_s - leg_s).q;
+        let tcp = |q: &Joints| {
+            world_from_tcp(&cell.robot, q, &cell.tool.flange_from_tcp)
+                .translation
+                .vector
+        };
+        worst_m = worst_m.max((tcp(&lerp) - tcp(&exact)).norm());
+    }
+    worst_m
+}
+
+/// Every key of the animated chain is FK of its joints, the TCP reaches the pick in
+/// each cycle, keys come at ≥ 30 Hz inside every move, and each cube ends in its bin.
+fn assert_keys_reach_the_pick_and_cubes_end_in_their_bins(
+    loaded: &Loaded,
+    cell: &celldesign::model::Cell,
+    motion: &celldesign::scene3d::SceneMotion,
+    joints: &[&ReadChannel],
+    report: &celldesign::verify::CellReport,
+) {
     let mut worst: f64 = 0.0;
     let mut at_pick = 0;
     let pick = cell.pick_pose_world().translation.vector;
     for (k, q) in motion.robot.q.iter().enumerate() {
-        let o = joint_overrides(&loaded, &joints, k, 0.0);
-        worst = worst.max(chain_error_m(&loaded, &cell, q, &o));
+        let o = joint_overrides(loaded, joints, k, 0.0);
+        worst = worst.max(chain_error_m(loaded, cell, q, &o));
         // The TCP from the file reaches the cell's pick pose (an independent number).
         let tcp = loaded.world_from_node("tcp", &o).translation.vector;
         if (tcp - pick).norm() < 1e-5 {
