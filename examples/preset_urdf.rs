@@ -80,8 +80,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dynamics = ArmDynamics::of_preset(preset);
     let out = Path::new(out);
     std::fs::create_dir_all(out.join("meshes"))?;
-    // Per body: its collision elements, in link order (the elbow's last on body 2).
+    // Per body: its collision elements, in link order; the elbow's on a link of its own
+    // fixed to the upper arm (the last of body 2's pieces, as the reader splits them).
     let mut collisions: [String; 7] = Default::default();
+    let mut elbow = String::new();
     for link in links
         .iter()
         .filter(|l| !matches!(l.id, LinkId::Gripper | LinkId::Tip))
@@ -92,8 +94,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let (v, t) = p.triangles();
             std::fs::write(out.join("meshes").join(&file), stl(&file, &v, &t))?;
             let row = (body > 0).then(|| &model.dh[body - 1]);
+            let into = if link.id == LinkId::Elbow {
+                &mut elbow
+            } else {
+                &mut collisions[body]
+            };
             let _ = write!(
-                collisions[body],
+                into,
                 "\n    <collision name=\"{} {k}\">\n      {}\n      <geometry><mesh filename=\"meshes/{file}\"/></geometry>\n    </collision>",
                 link.id.name(),
                 origin(row)
@@ -135,6 +142,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             collisions[i]
         );
     }
+    let _ = write!(urdf, "  <link name=\"elbow_link\">{elbow}\n  </link>\n");
+    urdf += "  <joint name=\"upper_arm-elbow\" type=\"fixed\">\n    <parent link=\"upper_arm_link\"/>\n    <child link=\"elbow_link\"/>\n    <origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\n  </joint>\n";
     urdf += "  <link name=\"tool0\"/>\n";
     for (i, j) in JOINTS.iter().enumerate() {
         let row = (i > 0).then(|| &model.dh[i - 1]);

@@ -176,6 +176,20 @@ fn make_input(dir: &Path, name: &str, comment: Option<&str>, at: &str) {
     std::fs::write(dir.join(name), lines.join("\n") + "\n").unwrap();
 }
 
+/// Copies the files of `from` (recursively) into `to`.
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let p = entry.unwrap().path();
+        let dest = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            copy_dir(&p, &dest);
+        } else {
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
+}
+
 /// Runs one checked block in its own temporary directory (as if from a clone); returns
 /// how many commands ran, and pushes a message per command whose output differs.
 fn run_block(file: &str, block: &Block, failures: &mut Vec<String>) -> usize {
@@ -196,7 +210,12 @@ fn run_block(file: &str, block: &Block, failures: &mut Vec<String>) -> usize {
             if from.is_file() && comment.is_none() {
                 let to = dir.path().join(w);
                 std::fs::create_dir_all(to.parent().unwrap()).unwrap();
-                std::fs::copy(from, to).unwrap();
+                std::fs::copy(&from, &to).unwrap();
+                // A URDF cell's robots/ directory goes with it.
+                let robots = from.parent().unwrap().join("robots");
+                if robots.is_dir() {
+                    copy_dir(&robots, &to.parent().unwrap().join("robots"));
+                }
             } else {
                 make_input(dir.path(), w, comment, &at);
             }

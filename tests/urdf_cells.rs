@@ -25,7 +25,7 @@ fn ur10_urdf() -> PathBuf {
 }
 
 /// A verify report of the URDF twin with its description put back to the preset's:
-/// the cell file, the joint names, where the inertias come from.
+/// the cell file, the joint and link names, where the inertias come from.
 fn as_preset(report: &str, twin: &Path) -> String {
     let names = [
         ("shoulder_pan_joint", "base"),
@@ -36,6 +36,14 @@ fn as_preset(report: &str, twin: &Path) -> String {
         ("wrist_3_joint", "wrist 3"),
         ("the URDF's <inertial> elements", "UR's published tensors"),
         ("the ur10's rated payload", "the UR10's rated payload"),
+        ("base_link", "base column"),
+        ("shoulder_link", "shoulder"),
+        ("upper_arm_link", "upper arm"),
+        ("elbow_link", "elbow"),
+        ("forearm_link", "forearm"),
+        ("wrist_1_link", "wrist 1"),
+        ("wrist_2_link", "wrist 2"),
+        ("wrist_3_link", "wrist 3"),
     ];
     let mut out = report.replace(
         &twin.display().to_string(),

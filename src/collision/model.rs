@@ -423,10 +423,31 @@ impl CollisionModel {
             .map(|(id, _, _)| id)
     }
 
+    /// A link's name in reports: a preset's (`upper arm`, `wrist 2`), or the URDF link its
+    /// first piece comes from; the tool's `gripper` and `tcp tip` either way.
+    pub fn link_name(&self, id: LinkId) -> &str {
+        self.links[id.index()].name.as_deref().unwrap_or(id.name())
+    }
+
+    /// "a hits b" for a self-contact.
+    pub fn describe_links(&self, pair: &LinkPair) -> String {
+        format!("{} hits {}", self.link_name(pair.a), self.link_name(pair.b))
+    }
+
+    /// "a – b, clearance 0.0163 m" for a self pair.
+    pub fn describe_self_clearance(&self, pair: &LinkPair) -> String {
+        format!(
+            "{} – {}, clearance {:.4} m",
+            self.link_name(pair.a),
+            self.link_name(pair.b),
+            pair.clearance_m
+        )
+    }
+
     /// A one-line description of a robot–cell pair: "forearm hits bin 'red'
     /// (bin:red/wall+x), clearance −0.012 m".
     pub fn describe(&self, pair: &CellPair) -> String {
-        self.describe_as(pair, pair.link.name())
+        self.describe_as(pair, self.link_name(pair.link))
     }
 
     /// [`CollisionModel::describe`] with the link named `link` (the tool tip holding

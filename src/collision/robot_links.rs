@@ -308,6 +308,9 @@ pub struct RobotLink {
     /// The convex pieces whose union is the link (empty: the primitive is the link).
     /// Certified clearances are distances to these.
     pub pieces: Vec<LinkPiece>,
+    /// The robot description's name for it (a URDF arm: the link its first piece comes
+    /// from); `None`: the preset's [`LinkId::name`].
+    pub name: Option<String>,
 }
 
 impl RobotLink {
@@ -429,20 +432,20 @@ fn urdf_links(
     r_grip: f64,
     l_grip: f64,
 ) -> Result<[RobotLink; N_LINKS], CollisionError> {
-    let mut per_body: [Vec<LinkPiece>; 7] = Default::default();
+    let mut per_body: [Vec<(LinkPiece, &str)>; 7] = Default::default();
     for p in &arm.pieces {
         let mut v: Vec<Vector3<f64>> = p.vertices_m.iter().map(|v| Vector3::from(*v)).collect();
         if p.body == 0 {
             v = clip_below_in_base(model, &v);
         }
-        per_body[p.body.min(6)].push(hull_piece(&p.name, v)?);
+        per_body[p.body.min(6)].push((hull_piece(&p.name, v)?, p.link.as_str()));
     }
     let elbow = if per_body[2].len() > 1 {
         per_body[2].pop()
     } else {
         None
     };
-    let mut slots: [Option<Vec<LinkPiece>>; 8] = Default::default();
+    let mut slots: [Option<Vec<(LinkPiece, &str)>>; 8] = Default::default();
     slots[LinkId::Elbow.index()] = elbow.map(|p| vec![p]);
     for (k, id) in LinkId::ALL[..8].iter().enumerate() {
         if *id == LinkId::Elbow {
@@ -457,8 +460,11 @@ fn urdf_links(
         let link = if k >= 8 {
             gripper.clone()
         } else {
-            let pieces = match slots[k].take() {
-                Some(p) => p,
+            let (pieces, name) = match slots[k].take() {
+                Some(p) => {
+                    let name = p[0].1.to_string();
+                    (p.into_iter().map(|(piece, _)| piece).collect(), name)
+                }
                 None => {
                     let centre = match out.iter().find(|l| link_body(l.id) == URDF_BODY[k]) {
                         Some(l) => l.pieces.first().map_or(Vector3::zeros(), |p| {
@@ -467,18 +473,20 @@ fn urdf_links(
                         None => Vector3::zeros(),
                     };
                     let r = EMPTY_BODY_RADIUS_M;
-                    vec![piece(
+                    let point = piece(
                         &format!("{id} (no collision geometry)"),
                         boxed(
                             &Iso3::translation(centre.x, centre.y, centre.z),
                             Vector3::repeat(-r),
                             Vector3::repeat(r),
                         ),
-                    )?]
+                    )?;
+                    (vec![point], arm.body_names[URDF_BODY[k]].clone())
                 }
             };
             let mut l = pieces_link(*id, pieces);
             l.frame = URDF_BODY[k];
+            l.name = Some(name);
             l
         };
         out.push(link);
@@ -559,6 +567,7 @@ fn capsule_links(model: &RobotModel, tool: &Tool) -> Result<[RobotLink; N_LINKS]
     let p = Point3::new;
     let cap = |id: LinkId, a: Point3<f64>, b: Point3<f64>, radius_m| RobotLink {
         id,
+        name: None,
         frame: id.frame(),
         pieces: Vec::new(),
         primitive: LinkPrimitive::Capsule {
@@ -571,6 +580,7 @@ fn capsule_links(model: &RobotModel, tool: &Tool) -> Result<[RobotLink; N_LINKS]
     };
     let cyl = |id: LinkId, z0_m: f64, z1_m: f64, radius_m| RobotLink {
         id,
+        name: None,
         frame: id.frame(),
         pieces: Vec::new(),
         primitive: LinkPrimitive::Cylinder {
@@ -738,6 +748,7 @@ fn pieces_link(id: LinkId, pieces: Vec<LinkPiece>) -> RobotLink {
         .collect();
     let (a, b, radius_m) = bounding_capsule(&all);
     RobotLink {
+        name: None,
         id,
         frame: id.frame(),
         primitive: LinkPrimitive::Capsule {

@@ -279,6 +279,8 @@ pub struct UrdfArm {
 pub struct BodyPiece {
     /// The body, 0 (base) … 6 (flange).
     pub body: usize,
+    /// The URDF link whose `<collision>` it is.
+    pub link: String,
     /// What it is, e.g. `forearm_link collision 1 (mesh forearm.stl)`.
     pub name: String,
     /// Vertices of the piece in the body's frame (m).

@@ -103,6 +103,7 @@ pub fn robot_from_description(desc: &RobotDescription) -> UrdfRobot {
                 .map_or(String::new(), |n| format!(" `{n}`"));
             pieces.push(BodyPiece {
                 body: i,
+                link: c.link.clone(),
                 name: format!("{} collision {}{label} ({what})", c.link, k + 1),
                 vertices_m,
             });

@@ -91,7 +91,7 @@ fn kr6_reads_shapes_the_package_mesh_and_folds_tool0() {
     assert!((max - 0.05).abs() < 1e-9, "{max}");
     assert!(matches!(
         d.bodies[2].collisions[0].geometry,
-        Geometry::Box { size_m } if size_m == [0.4, 0.12, 0.12]
+        Geometry::Box { size_m } if size_m == [0.34, 0.12, 0.12]
     ));
     assert!((d.joints[1].lower_rad + 190f64.to_radians()).abs() < 1e-15);
 }

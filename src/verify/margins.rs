@@ -152,8 +152,8 @@ fn is_held(
 pub fn pair_name(col: &CollisionModel, pair: &CellPair) -> String {
     let body = &col.bodies()[pair.body];
     match body.id.split_once('/') {
-        Some((_, part)) => format!("{} ↔ {} ({part})", pair.link, body.kind),
-        None => format!("{} ↔ {}", pair.link, body.kind),
+        Some((_, part)) => format!("{} ↔ {} ({part})", col.link_name(pair.link), body.kind),
+        None => format!("{} ↔ {}", col.link_name(pair.link), body.kind),
     }
 }
 
@@ -387,7 +387,7 @@ impl Margins {
             self_clearance_m: rep.min_self_clearance.map(|p| p.clearance_m),
             self_clearance_pair: rep
                 .min_self_clearance
-                .map(|p| format!("{} – {}, clearance {:.4} m", p.a, p.b, p.clearance_m)),
+                .map(|p| col.describe_self_clearance(&p)),
             manipulability: Some(manipulability(&jacobian_tcp(
                 robot,
                 q,

@@ -76,21 +76,21 @@ pub struct MoveCheck {
 
 /// A link's name in a move's report: the tool tip of a move that carries the part is
 /// named with it (the part is one of the tip's pieces).
-pub fn link_name(link: LinkId, carrying: bool) -> &'static str {
+pub fn link_name(col: &CollisionModel, link: LinkId, carrying: bool) -> &str {
     match link {
         LinkId::Tip if carrying => "tcp tip with the carried part",
-        l => l.name(),
+        l => col.link_name(l),
     }
 }
 
 fn contact(col: &CollisionModel, c: &SegmentCheck, carrying: bool) -> Option<String> {
     c.first_contact.as_ref().map(|c| {
         let what = match &c.pair {
-            ContactPair::Cell(p) => col.describe_as(p, link_name(p.link, carrying)),
+            ContactPair::Cell(p) => col.describe_as(p, link_name(col, p.link, carrying)),
             ContactPair::Links(p) => format!(
                 "{} hits {}",
-                link_name(p.a, carrying),
-                link_name(p.b, carrying)
+                link_name(col, p.a, carrying),
+                link_name(col, p.b, carrying)
             ),
         };
         format!("{what} {}", c.at)
@@ -103,7 +103,7 @@ pub fn why_uncertified(col: &CollisionModel, c: &SegmentCheck, carrying: bool) -
     if let Some(hit) = contact(col, c, carrying) {
         return Some(format!("collision: {hit}"));
     }
-    let name = |l: LinkId| link_name(l, carrying);
+    let name = |l: LinkId| link_name(col, l, carrying);
     if let Some(p) = c
         .min_clearance
         .filter(|p| p.pair.clearance_m < c.required_clearance_m)
@@ -135,7 +135,7 @@ impl MoveCheck {
     pub fn of(mv: &CycleMove, col: &CollisionModel) -> Self {
         let c = &mv.cert;
         let carrying = Load::of(&mv.from, &mv.to).carries();
-        let name = |l: LinkId| link_name(l, carrying);
+        let name = |l: LinkId| link_name(col, l, carrying);
         let (a, b) = (mv.trajectory.start(), mv.trajectory.goal());
         let (path_rad, blended, budget) = match &mv.method {
             MoveMethod::Planned { waypoints, blended } => (waypoints.clone(), *blended, None),

@@ -254,11 +254,11 @@ impl SegmentCheck {
     /// else "collision-free" with the margins and the check density.
     pub fn describe(&self, col: &CollisionModel) -> String {
         let cell = |p: &CellPair| col.describe(p);
-        let links = |p: &LinkPair| format!("{} – {}, clearance {:.4} m", p.a, p.b, p.clearance_m);
+        let links = |p: &LinkPair| col.describe_self_clearance(p);
         if let Some(c) = &self.first_contact {
             let what = match &c.pair {
                 ContactPair::Cell(p) => cell(p),
-                ContactPair::Links(p) => format!("{} hits {}", p.a, p.b),
+                ContactPair::Links(p) => col.describe_links(p),
             };
             return format!("collision: {what} {}", c.at);
         }

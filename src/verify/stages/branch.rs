@@ -110,7 +110,7 @@ pub fn diagnose_branches(solver: &CellIk, scratch: &mut Scratch) -> Option<Branc
                             None => rep
                                 .self_contacts
                                 .first()
-                                .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b)),
+                                .map_or(String::new(), |p| solver.col().describe_links(p)),
                         };
                         Some(OffBranch::Collides(contact))
                     }

@@ -209,7 +209,7 @@ fn why_unreachable(
         None => (
             rep.self_contacts
                 .first()
-                .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b)),
+                .map_or(String::new(), |p| solver.col().describe_links(p)),
             None,
         ),
     };
@@ -273,7 +273,7 @@ fn check_target(
                 || {
                     rep.self_contacts
                         .first()
-                        .map_or(String::new(), |p| format!("{} hits {}", p.a, p.b))
+                        .map_or(String::new(), |p| col.describe_links(p))
                 },
                 |c| col.describe(c),
             );

@@ -27,10 +27,6 @@
       <origin xyz="-0.612 0 0.0" rpy="0.0 0 0"/>
       <geometry><mesh filename="meshes/upper_arm_1.stl"/></geometry>
     </collision>
-    <collision name="elbow 0">
-      <origin xyz="-0.612 0 0.0" rpy="0.0 0 0"/>
-      <geometry><mesh filename="meshes/elbow_0.stl"/></geometry>
-    </collision>
     <inertial>
       <origin xyz="-0.23199999999999998 0.0 0.158" rpy="0.0 0 0"/>
       <mass value="12.7"/>
@@ -89,6 +85,17 @@
       <inertia ixx="0.0" ixy="0.0" ixz="0.0" iyy="0.0004" iyz="0.0" izz="0.0003"/>
     </inertial>
   </link>
+  <link name="elbow_link">
+    <collision name="elbow 0">
+      <origin xyz="-0.612 0 0.0" rpy="0.0 0 0"/>
+      <geometry><mesh filename="meshes/elbow_0.stl"/></geometry>
+    </collision>
+  </link>
+  <joint name="upper_arm-elbow" type="fixed">
+    <parent link="upper_arm_link"/>
+    <child link="elbow_link"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/>
+  </joint>
   <link name="tool0"/>
   <joint name="shoulder_pan_joint" type="revolute">
     <parent link="base_link"/>
