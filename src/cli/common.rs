@@ -23,7 +23,7 @@ pub enum Format {
 /// Loads `--cell`, or the built-in default cell when none is given.
 pub fn load_cell(path: Option<&Path>) -> anyhow::Result<Cell> {
     match path {
-        Some(p) => Ok(spec::load_cell_file(p)?),
+        Some(p) => Ok(crate::robot_desc::load_cell_file(p)?),
         None => Ok(spec::default_cell()),
     }
 }
@@ -303,7 +303,7 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     })
 }
 
-pub use crate::report::fmt_f;
+pub use crate::text::fmt_f;
 
 /// Reads the numeric rows of a batch file or `-` (stdin) and calls `row(location,
 /// values)` for each; `widths` are the row lengths allowed. The rules are
