@@ -74,7 +74,7 @@ impl<'a> CellIk<'a> {
             cell,
             carry: self.carry.relocated(&col)?,
             col,
-            ik: ArmIk::new(&cell.robot)?,
+            ik: self.ik.clone(),
             base_from_world: cell.robot.world_from_base.inverse(),
         })
     }
