@@ -1,9 +1,14 @@
 //! The published JSON schemas (docs/schema/) hold for the real output: `verify
 //! --format json` (`celldesign.verify/3`) and `simulate --format json`.
 //!
+//! The cell file's schema (docs/schema/cell.schema.json) is generated from the types
+//! (`celldesign::spec::cell_schema`); the committed file is the generated one, and every
+//! cell file the loader accepts follows it.
+//!
 //! The checker is a small subset of JSON Schema 2020-12 (type, const, enum, required,
-//! properties, items, anyOf, minimum, minItems, maxItems) and refuses any other keyword,
-//! so no part of a schema is silently ignored. Not the `jsonschema` or `boon` crates:
+//! properties, additionalProperties, items, anyOf, minimum, minItems, maxItems, format
+//! for the number formats, `$ref` into `$defs`) and refuses any other keyword, so no
+//! part of a schema is silently ignored. Not the `jsonschema` or `boon` crates:
 //! both change the features of crates the binary shares (hashbrown and regex; syn and
 //! smallvec), so `cargo test --release` would rebuild parry and rapier after `cargo run
 //! --release` instead of reusing its build.
@@ -30,8 +35,9 @@ fn type_ok(t: &str, v: &Value) -> bool {
     }
 }
 
-/// Every violation of `s` by `v`, as `path: what`.
-fn check(s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
+/// Every violation of `s` by `v`, as `path: what`; `root` holds the `$defs` that `$ref`
+/// names.
+fn check(root: &Value, s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
     let s = s.as_object().expect("a schema is an object");
     for key in s.keys() {
         assert!(
@@ -39,6 +45,8 @@ fn check(s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
                 key.as_str(),
                 "$schema"
                     | "$id"
+                    | "$defs"
+                    | "$ref"
                     | "title"
                     | "description"
                     | "type"
@@ -46,14 +54,26 @@ fn check(s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
                     | "enum"
                     | "required"
                     | "properties"
+                    | "additionalProperties"
                     | "items"
                     | "anyOf"
                     | "minimum"
                     | "minItems"
                     | "maxItems"
+                    | "format"
             ),
             "{path}: schema keyword `{key}` is not supported by this checker"
         );
+    }
+    if let Some(r) = s.get("$ref") {
+        let name = r
+            .as_str()
+            .and_then(|r| r.strip_prefix("#/$defs/"))
+            .unwrap_or_else(|| panic!("{path}: `$ref` {r} is not into `#/$defs/`"));
+        let target = root["$defs"]
+            .get(name)
+            .unwrap_or_else(|| panic!("{path}: `$ref` to a missing definition `{name}`"));
+        check(root, target, v, path, errs);
     }
     if let Some(t) = s.get("type") {
         let ok = match t {
@@ -64,6 +84,17 @@ fn check(s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
         if !ok {
             errs.push(format!("{path}: {v} is not of type {t}"));
             return;
+        }
+    }
+    if let Some(f) = s.get("format").and_then(Value::as_str) {
+        let ok = match f {
+            "double" | "float" => !v.is_number() || v.as_f64().is_some_and(f64::is_finite),
+            "int64" => !v.is_number() || v.is_i64(),
+            "uint" | "uint64" => !v.is_number() || v.is_u64(),
+            other => panic!("{path}: `format` {other} is not supported by this checker"),
+        };
+        if !ok {
+            errs.push(format!("{path}: {v} is not a {f}"));
         }
     }
     if let Some(c) = s.get("const")
@@ -104,23 +135,36 @@ fn check(s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
             }
         }
     }
-    if let (Some(Value::Object(props)), Some(obj)) = (s.get("properties"), v.as_object()) {
+    let props = s.get("properties").and_then(Value::as_object);
+    if let (Some(props), Some(obj)) = (props, v.as_object()) {
         for (k, sub) in props {
             if let Some(x) = obj.get(k) {
-                check(sub, x, &format!("{path}.{k}"), errs);
+                check(root, sub, x, &format!("{path}.{k}"), errs);
+            }
+        }
+    }
+    if let (Some(extra), Some(obj)) = (s.get("additionalProperties"), v.as_object()) {
+        for (k, x) in obj {
+            if props.is_some_and(|p| p.contains_key(k)) {
+                continue;
+            }
+            match extra {
+                Value::Bool(false) => errs.push(format!("{path}: unknown key `{k}`")),
+                Value::Bool(true) => {}
+                sub => check(root, sub, x, &format!("{path}.{k}"), errs),
             }
         }
     }
     if let (Some(items), Some(arr)) = (s.get("items"), v.as_array()) {
         for (i, x) in arr.iter().enumerate() {
-            check(items, x, &format!("{path}[{i}]"), errs);
+            check(root, items, x, &format!("{path}[{i}]"), errs);
         }
     }
     if let Some(Value::Array(any)) = s.get("anyOf") {
         let mut best: Option<Vec<String>> = None;
         for option in any {
             let mut e = Vec::new();
-            check(option, v, path, &mut e);
+            check(root, option, v, path, &mut e);
             if e.is_empty() {
                 return;
             }
@@ -134,7 +178,7 @@ fn check(s: &Value, v: &Value, path: &str, errs: &mut Vec<String>) {
 
 fn violations(schema: &Value, v: &Value) -> Vec<String> {
     let mut errs = Vec::new();
-    check(schema, v, "$", &mut errs);
+    check(schema, schema, v, "$", &mut errs);
     errs
 }
 
@@ -257,5 +301,110 @@ fn simulate_json_follows_its_published_schema() {
     assert_eq!(list.len(), 4);
     for r in list {
         assert_eq!(violations(&s, r), Vec::<String>::new());
+    }
+}
+
+/// `SCHEMA_UPDATE=1 cargo test --release --test main cell_schema` rewrites the file
+/// from the types; review the diff with `git diff docs/schema/`.
+#[test]
+fn cell_schema_file_is_the_one_the_types_generate() {
+    let generated = celldesign::spec::cell_schema_json();
+    let path = repo("docs/schema/cell.schema.json");
+    if std::env::var_os("SCHEMA_UPDATE").is_some() {
+        std::fs::write(&path, &generated).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "docs/schema/cell.schema.json is not the schema src/spec/raw.rs generates \
+         (SCHEMA_UPDATE=1 cargo test --release --test main cell_schema rewrites it)"
+    );
+}
+
+fn toml_files(dir: &std::path::Path, out: &mut Vec<std::path::PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            toml_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "toml") {
+            out.push(p);
+        }
+    }
+}
+
+/// A cell file as the JSON value a TOML language server checks against the schema.
+fn cell_json(text: &str) -> Value {
+    serde_json::to_value(toml::from_str::<toml::Value>(text).unwrap()).unwrap()
+}
+
+#[test]
+fn every_cell_file_the_loader_accepts_follows_the_cell_schema() {
+    let s = schema("cell");
+    let mut files = Vec::new();
+    toml_files(&repo("cells"), &mut files);
+    toml_files(&repo("tests/data"), &mut files);
+    files.sort();
+    let mut checked = Vec::new();
+    for f in &files {
+        if celldesign::robot_desc::load_cell_file(f).is_err() {
+            continue;
+        }
+        let v = cell_json(&std::fs::read_to_string(f).unwrap());
+        assert_eq!(violations(&s, &v), Vec::<String>::new(), "{}", f.display());
+        checked.push(f.clone());
+    }
+    let valid = crate::test_cells::PASSING
+        .iter()
+        .map(|rel| repo(&format!("tests/data/{rel}")))
+        .chain(["cells/default.toml", "cells/irb2400.toml"].map(repo));
+    for f in valid {
+        assert!(checked.contains(&f), "{}: not loaded", f.display());
+    }
+    assert!(checked.len() >= 30, "{} cell files checked", checked.len());
+}
+
+/// The schema can fail, where the loader fails too: an unknown key (top level and in a
+/// table), an array of the wrong length (a key, a table of seeds, an HSV range), a
+/// number where a table goes, a fraction where a count goes.
+#[test]
+fn the_cell_schema_refuses_what_the_loader_refuses() {
+    let s = schema("cell");
+    let path = repo("cells/default.toml");
+    let default = cell_json(&std::fs::read_to_string(&path).unwrap());
+    assert_eq!(violations(&s, &default), Vec::<String>::new());
+    type Edit = fn(&mut Value);
+    let edits: [(&str, Edit); 8] = [
+        ("$: unknown key `robto`", |v| v["robto"] = Value::from(1)),
+        ("$.robot: unknown key `modle`", |v| {
+            v["robot"]["modle"] = Value::from("ur10")
+        }),
+        ("$.tool.tcp_offset: 4 items", |v| {
+            v["tool"]["tcp_offset"] = serde_json::json!([0.0, 0.0, 0.1, 0.5])
+        }),
+        ("$.robot.lower_deg: 5 items", |v| {
+            v["robot"]["lower_deg"] = serde_json::json!([0, 0, 0, 0, 0])
+        }),
+        ("$.targets.seeds_deg.pick: 7 items", |v| {
+            v["targets"]["seeds_deg"] = serde_json::json!({"pick": [0, 0, 0, 0, 0, 0, 0]})
+        }),
+        ("$.vision.hsv.red.h: 3 items", |v| {
+            v["vision"]["hsv"] = serde_json::json!({"red": {"h": [170, 10, 5]}})
+        }),
+        ("$.floor: 0 is not of type", |v| v["floor"] = Value::from(0)),
+        ("$.camera.width: 256.5 is not of type", |v| {
+            v["camera"]["width"] = Value::from(256.5)
+        }),
+    ];
+    for (want, edit) in edits {
+        let mut v = default.clone();
+        edit(&mut v);
+        let errs = violations(&s, &v);
+        assert!(errs.iter().any(|e| e.starts_with(want)), "{want}: {errs:?}");
+        let text = toml::to_string(&v).unwrap();
+        let dir = path.parent();
+        assert!(
+            celldesign::spec::parse_cell(&text, "edited.toml", dir).is_err(),
+            "{want}: the loader accepts it"
+        );
     }
 }

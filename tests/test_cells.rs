@@ -7,7 +7,7 @@ use std::path::Path;
 use crate::cli::{repo, run, stdout};
 
 /// Cells meant to pass `verify` (static checks and the simulation).
-const PASSING: &[&str] = &[
+pub(crate) const PASSING: &[&str] = &[
     "motion/guard_wall.toml",
     "motion/robot_on_plate.toml",
     "motion/short_pole.toml",

@@ -4,6 +4,8 @@
 mod error;
 mod load;
 mod raw;
+mod schema;
 
 pub use error::{CellError, InvalidKey};
 pub use load::*;
+pub use schema::{cell_schema, cell_schema_json};
