@@ -20,6 +20,7 @@ mod robust_commands;
 mod schema;
 mod sim;
 mod snapshot;
+mod source_size;
 mod test_cells;
 mod tolerance;
 mod urdf;

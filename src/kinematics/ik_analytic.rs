@@ -513,32 +513,14 @@ impl UrIk {
             }
         };
 
-        // θ1 from the wrist centre.
         let p05 = p - d6 * z6;
-        let r_m = p05.x.hypot(p05.y);
-        let mut theta1 = [0.0; 2];
-        let shoulder_flag;
-        if d4.abs() <= SHOULDER_SINGULAR_TOL_M && r_m <= SHOULDER_SINGULAR_TOL_M {
-            // θ1 free (only possible for a table with d4 = 0): choose 0.
-            theta1 = [0.0, 0.0];
-            shoulder_flag = true;
-        } else {
-            let Some(ratio) = (if r_m > 0.0 {
-                clamp_unit(d4 / r_m)
-            } else {
-                None
-            }) else {
-                miss(d4.abs() - r_m, UnreachableCause::InsideShoulderCylinder);
-                out.unreachable = best_miss;
+        let (theta1, shoulder_flag) = match shoulder(&p05, d4) {
+            Ok(v) => v,
+            Err(u) => {
+                out.unreachable = Some(u);
                 return out;
-            };
-            let phi = p05.y.atan2(p05.x);
-            let alpha = ratio.acos();
-            theta1[0] = phi + FRAC_PI_2 + alpha;
-            theta1[1] = phi + FRAC_PI_2 - alpha;
-            let s_m = (r_m * r_m - d4 * d4).max(0.0).sqrt();
-            shoulder_flag = s_m < SHOULDER_SINGULAR_TOL_M;
-        }
+            }
+        };
 
         for (si, &t1) in theta1.iter().enumerate() {
             let (s1, c1) = t1.sin_cos();
@@ -617,6 +599,33 @@ impl UrIk {
         }
         out
     }
+}
+
+/// θ1 of both shoulder branches from the wrist centre `p05` (base frame), and whether
+/// the shoulder is singular; or how far the wrist centre is inside the shoulder
+/// cylinder of radius |d4|.
+#[inline(always)]
+fn shoulder(p05: &Vector3<f64>, d4: f64) -> Result<([f64; 2], bool), Unreachable> {
+    let r_m = p05.x.hypot(p05.y);
+    if d4.abs() <= SHOULDER_SINGULAR_TOL_M && r_m <= SHOULDER_SINGULAR_TOL_M {
+        // θ1 free (only possible for a table with d4 = 0): choose 0.
+        return Ok(([0.0, 0.0], true));
+    }
+    let Some(ratio) = (if r_m > 0.0 {
+        clamp_unit(d4 / r_m)
+    } else {
+        None
+    }) else {
+        return Err(Unreachable {
+            by_m: d4.abs() - r_m,
+            cause: UnreachableCause::InsideShoulderCylinder,
+        });
+    };
+    let phi = p05.y.atan2(p05.x);
+    let alpha = ratio.acos();
+    let theta1 = [phi + FRAC_PI_2 + alpha, phi + FRAC_PI_2 - alpha];
+    let s_m = (r_m * r_m - d4 * d4).max(0.0).sqrt();
+    Ok((theta1, s_m < SHOULDER_SINGULAR_TOL_M))
 }
 
 /// Every solution for a flange target, see [`UrIk::solve`]. Checks the DH layout on each

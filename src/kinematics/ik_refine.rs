@@ -283,6 +283,58 @@ impl QpRefiner {
         Some(x)
     }
 
+    /// The damped Gauss–Newton step `h·dq = g` inside the box `lo ≤ dq ≤ hi` (rad): the
+    /// free solution when it lies inside (and the QP is not forced), else the box QP
+    /// in units of the free step's largest component, else the free step clamped into
+    /// the box. Counts the QP's solves and failures.
+    #[inline]
+    fn step(
+        &mut self,
+        h: &Matrix6<f64>,
+        g: &Vector6<f64>,
+        lo: &[f64; 6],
+        hi: &[f64; 6],
+        qp_solves: &mut usize,
+        qp_failures: &mut usize,
+    ) -> Vector6<f64> {
+        let free = h.cholesky().map(|c| c.solve(g));
+        let inside = |d: &Vector6<f64>| (0..6).all(|i| d[i] >= lo[i] && d[i] <= hi[i]);
+        match free {
+            Some(d) if !self.settings.force_qp && inside(&d) => d,
+            _ => {
+                let sigma = free
+                    .map(|d| d.amax())
+                    .filter(|v| v.is_finite() && *v > 0.0)
+                    .unwrap_or(1.0);
+                let mut lo_n = [0.0; 6];
+                let mut hi_n = [0.0; 6];
+                for i in 0..6 {
+                    lo_n[i] = (lo[i] / sigma).clamp(-BOUND_CAP, 0.0);
+                    hi_n[i] = (hi[i] / sigma).clamp(0.0, BOUND_CAP);
+                }
+                *qp_solves += 1;
+                self.last_failed = false;
+                let x = self.solve_box_qp(h, &(g / sigma), &lo_n, &hi_n);
+                if self.last_failed {
+                    *qp_failures += 1;
+                }
+                match x {
+                    Some(x) => x * sigma,
+                    None => {
+                        if !self.last_failed {
+                            *qp_failures += 1;
+                        }
+                        let mut d = free.unwrap_or_else(Vector6::zeros);
+                        for i in 0..6 {
+                            d[i] = d[i].clamp(lo[i], hi[i]);
+                        }
+                        d
+                    }
+                }
+            }
+        }
+    }
+
     /// Refines `q_start` toward the flange target `base_from_flange` (base frame) inside
     /// `model.limits`. A start outside the limits is first clamped into them.
     pub fn refine(
@@ -345,42 +397,7 @@ impl QpRefiner {
                     hi[i] = hi[i].min(m);
                 }
             }
-            let free = h.cholesky().map(|c| c.solve(&g));
-            let inside = |d: &Vector6<f64>| (0..6).all(|i| d[i] >= lo[i] && d[i] <= hi[i]);
-            let dq = match free {
-                Some(d) if !s.force_qp && inside(&d) => d,
-                _ => {
-                    let sigma = free
-                        .map(|d| d.amax())
-                        .filter(|v| v.is_finite() && *v > 0.0)
-                        .unwrap_or(1.0);
-                    let mut lo_n = [0.0; 6];
-                    let mut hi_n = [0.0; 6];
-                    for i in 0..6 {
-                        lo_n[i] = (lo[i] / sigma).clamp(-BOUND_CAP, 0.0);
-                        hi_n[i] = (hi[i] / sigma).clamp(0.0, BOUND_CAP);
-                    }
-                    qp_solves += 1;
-                    self.last_failed = false;
-                    let x = self.solve_box_qp(&h, &(g / sigma), &lo_n, &hi_n);
-                    if self.last_failed {
-                        qp_failures += 1;
-                    }
-                    match x {
-                        Some(x) => x * sigma,
-                        None => {
-                            if !self.last_failed {
-                                qp_failures += 1;
-                            }
-                            let mut d = free.unwrap_or_else(Vector6::zeros);
-                            for i in 0..6 {
-                                d[i] = d[i].clamp(lo[i], hi[i]);
-                            }
-                            d
-                        }
-                    }
-                }
-            };
+            let dq = self.step(&h, &g, &lo, &hi, &mut qp_solves, &mut qp_failures);
             // Backtrack until the weighted error decreases; the box contains 0 and is
             // convex, so every scaled step stays feasible.
             let mut alpha = 1.0;

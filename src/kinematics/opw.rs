@@ -382,36 +382,8 @@ impl OpwIk {
             for sg in elbows {
                 let theta2 = pl.dir_rad - sg * pl.beta_rad;
                 let theta3 = sg * pl.gamma_rad - self.psi3_rad;
-                let (s23, c23) = (theta2 + theta3).sin_cos();
-                // m = R_0cᵀ·R with R_0c = Rz(θ1)·Ry(θ2+θ3); columns 0 and 2 suffice.
-                let row0 = Vector3::new(c1 * c23, s1 * c23, -s23);
-                let row1 = Vector3::new(-s1, c1, 0.0);
-                let row2 = Vector3::new(c1 * s23, s1 * s23, c23);
-                let (r0, r2) = (r.column(0), r.column(2));
-                let m0 = Vector3::new(row0.dot(&r0), row1.dot(&r0), row2.dot(&r0));
-                let m2 = Vector3::new(row0.dot(&r2), row1.dot(&r2), row2.dot(&r2));
-                let s5 = (m2.x * m2.x + m2.y * m2.y).sqrt();
-                let wrist_singular = s5 < WRIST_SINGULAR_TOL;
-                let (theta4, theta5, theta6) = if wrist_singular {
-                    let theta6 = p.signs[5] * q6_hint_rad - p.offsets_rad[5];
-                    // Rz(θ4)·Ry(θ5) = m·Rz(θ6)ᵀ, whose second column is (−s4, c4, 0).
-                    let r1 = r.column(1);
-                    let m1 = Vector3::new(row0.dot(&r1), row1.dot(&r1), row2.dot(&r1));
-                    let (sn6, cs6) = theta6.sin_cos();
-                    let n01 = m0.x * sn6 + m1.x * cs6;
-                    let n11 = m0.y * sn6 + m1.y * cs6;
-                    ((-n01).atan2(n11), s5.atan2(m2.z), theta6)
-                } else {
-                    // cos/sin of θ4 = atan2(m12, m02) and θ5 = atan2(s5, m22), then
-                    // Rz(θ6) = (Rz(θ4)·Ry(θ5))ᵀ·m, whose first column is (c6, s6, 0).
-                    let (cs4, sn4) = (m2.x / s5, m2.y / s5);
-                    let n5 = (s5 * s5 + m2.z * m2.z).sqrt();
-                    let (sn5, cs5) = (s5 / n5, m2.z / n5);
-                    let u = cs4 * m0.x + sn4 * m0.y;
-                    let c6 = cs5 * u - sn5 * m0.z;
-                    let s6 = -sn4 * m0.x + cs4 * m0.y;
-                    (m2.y.atan2(m2.x), s5.atan2(m2.z), s6.atan2(c6))
-                };
+                let ([theta4, theta5, theta6], wrist_singular) =
+                    wrist(p, &r, s1, c1, theta2 + theta3, q6_hint_rad);
                 let up = (sg > 0.0) == (sh == 0);
                 let shoulder = if sh == 0 {
                     OpwShoulder::Front
@@ -456,6 +428,49 @@ impl OpwIk {
             out.unreachable = closest;
         }
         out
+    }
+}
+
+/// The wrist angles θ4, θ5, θ6 for the flange rotation `r` (OPW frame), with θ1 given
+/// by its sine and cosine and `theta23_rad` = θ2 + θ3, and whether the wrist is
+/// singular (then θ6 is the one of `q6_hint_rad`).
+#[inline(always)]
+fn wrist(
+    p: &OpwParameters,
+    r: &Matrix3<f64>,
+    s1: f64,
+    c1: f64,
+    theta23_rad: f64,
+    q6_hint_rad: f64,
+) -> ([f64; 3], bool) {
+    let (s23, c23) = theta23_rad.sin_cos();
+    // m = R_0cᵀ·R with R_0c = Rz(θ1)·Ry(θ2+θ3); columns 0 and 2 suffice.
+    let row0 = Vector3::new(c1 * c23, s1 * c23, -s23);
+    let row1 = Vector3::new(-s1, c1, 0.0);
+    let row2 = Vector3::new(c1 * s23, s1 * s23, c23);
+    let (r0, r2) = (r.column(0), r.column(2));
+    let m0 = Vector3::new(row0.dot(&r0), row1.dot(&r0), row2.dot(&r0));
+    let m2 = Vector3::new(row0.dot(&r2), row1.dot(&r2), row2.dot(&r2));
+    let s5 = (m2.x * m2.x + m2.y * m2.y).sqrt();
+    if s5 < WRIST_SINGULAR_TOL {
+        let theta6 = p.signs[5] * q6_hint_rad - p.offsets_rad[5];
+        // Rz(θ4)·Ry(θ5) = m·Rz(θ6)ᵀ, whose second column is (−s4, c4, 0).
+        let r1 = r.column(1);
+        let m1 = Vector3::new(row0.dot(&r1), row1.dot(&r1), row2.dot(&r1));
+        let (sn6, cs6) = theta6.sin_cos();
+        let n01 = m0.x * sn6 + m1.x * cs6;
+        let n11 = m0.y * sn6 + m1.y * cs6;
+        ([(-n01).atan2(n11), s5.atan2(m2.z), theta6], true)
+    } else {
+        // cos/sin of θ4 = atan2(m12, m02) and θ5 = atan2(s5, m22), then
+        // Rz(θ6) = (Rz(θ4)·Ry(θ5))ᵀ·m, whose first column is (c6, s6, 0).
+        let (cs4, sn4) = (m2.x / s5, m2.y / s5);
+        let n5 = (s5 * s5 + m2.z * m2.z).sqrt();
+        let (sn5, cs5) = (s5 / n5, m2.z / n5);
+        let u = cs4 * m0.x + sn4 * m0.y;
+        let c6 = cs5 * u - sn5 * m0.z;
+        let s6 = -sn4 * m0.x + cs4 * m0.y;
+        ([m2.y.atan2(m2.x), s5.atan2(m2.z), s6.atan2(c6)], false)
     }
 }
 

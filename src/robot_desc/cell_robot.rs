@@ -115,6 +115,39 @@ pub fn robot_from_description(desc: &RobotDescription) -> UrdfRobot {
         .iter()
         .all(|j| j.effort_nm > 0.0)
         .then(|| desc.joints.each_ref().map(|j| j.effort_nm));
+    let notes = description_notes(desc, effort_nm.is_none());
+    UrdfRobot {
+        dh: form.dh,
+        base_from_dh0,
+        dh6_from_flange,
+        lower_rad: desc.joints.each_ref().map(|j| j.lower_rad),
+        upper_rad: desc.joints.each_ref().map(|j| j.upper_rad),
+        speed_rad_s: desc
+            .joints
+            .each_ref()
+            .map(|j| (j.velocity_rad_s > 0.0).then_some(j.velocity_rad_s)),
+        arm: UrdfArm {
+            file: desc.file.clone(),
+            robot_name: desc.robot_name.clone(),
+            base_link: desc.base_link.clone(),
+            tip_link: desc.tip_link.clone(),
+            joint_names: desc.joints.each_ref().map(|j| j.name.clone()),
+            body_names: desc
+                .bodies
+                .each_ref()
+                .map(|b| b.links.first().cloned().unwrap_or_default()),
+            pieces,
+            inertias,
+            effort_nm,
+            notes,
+        },
+    }
+}
+
+/// What `check` says about a description beyond its chain: continuous joints, bodies
+/// without collision geometry or mass, a missing `<limit effort>` (`no_effort`), links
+/// off the chain.
+fn description_notes(desc: &RobotDescription, no_effort: bool) -> Vec<String> {
     let mut notes = Vec::new();
     for j in &desc.joints {
         if j.kind == ArmJointKind::Continuous {
@@ -149,7 +182,7 @@ pub fn robot_from_description(desc: &RobotDescription) -> UrdfRobot {
             massless.join(", ")
         ));
     }
-    if effort_nm.is_none() {
+    if no_effort {
         notes.push("no <limit effort> on some joint: the simulation's servos are uncapped".into());
     }
     if !desc.ignored_links.is_empty() {
@@ -158,32 +191,7 @@ pub fn robot_from_description(desc: &RobotDescription) -> UrdfRobot {
             desc.ignored_links.join(", ")
         ));
     }
-    UrdfRobot {
-        dh: form.dh,
-        base_from_dh0,
-        dh6_from_flange,
-        lower_rad: desc.joints.each_ref().map(|j| j.lower_rad),
-        upper_rad: desc.joints.each_ref().map(|j| j.upper_rad),
-        speed_rad_s: desc
-            .joints
-            .each_ref()
-            .map(|j| (j.velocity_rad_s > 0.0).then_some(j.velocity_rad_s)),
-        arm: UrdfArm {
-            file: desc.file.clone(),
-            robot_name: desc.robot_name.clone(),
-            base_link: desc.base_link.clone(),
-            tip_link: desc.tip_link.clone(),
-            joint_names: desc.joints.each_ref().map(|j| j.name.clone()),
-            body_names: desc
-                .bodies
-                .each_ref()
-                .map(|b| b.links.first().cloned().unwrap_or_default()),
-            pieces,
-            inertias,
-            effort_nm,
-            notes,
-        },
-    }
+    notes
 }
 
 /// Removes repeated points (bit-equal), keeping the first of each.

@@ -200,57 +200,7 @@ impl SimReport {
             f.ik_attempts,
             f.given_up.len()
         );
-        let c = &r.contacts;
-        s += &format!(
-            "  contacts          {} (cell {} steps, self {} steps, other cubes {} steps, held part {} steps; deepest {} mm)\n",
-            c.events_total,
-            c.cell_steps,
-            c.self_steps,
-            c.cube_steps,
-            c.part_steps,
-            fmt_f(1e3 * c.max_depth_m, 1)
-        );
-        for e in c.events.iter().take(10) {
-            s += &format!(
-                "    {:>8} s … {:>8} s  {} touches {} ({}, {} steps)\n",
-                fmt_f(e.start_s, 2),
-                fmt_f(e.end_s, 2),
-                e.link,
-                e.body,
-                depth_words(e.max_depth_m),
-                e.steps
-            );
-        }
-        if c.events_total > 10 {
-            s += &format!("    … {} more\n", c.events_total - 10);
-        }
-        for e in r.accounting_errors.iter().take(10) {
-            s += &format!(
-                "  ACCOUNTING ERROR  {} s: {}\n",
-                fmt_f(e.time_s, 2),
-                e.message
-            );
-        }
-        for u in &r.uncertified_motion {
-            s += &format!("  UNCERTIFIED       {}: {}\n", u.what, u.why);
-        }
-        for f in &r.bins_filled {
-            s += &format!(
-                "  BIN FULL          bin '{}' at {} s after {} parts: {}\n",
-                f.bin,
-                fmt_f(f.time_s, 1),
-                f.parts,
-                f.why
-            );
-        }
-        if let Some(st) = &r.stall {
-            s += &format!(
-                "  STALLED           at {} s, nothing progressed for {} s: {}\n",
-                fmt_f(st.time_s, 1),
-                fmt_f(st.idle_s, 1),
-                st.waiting
-            );
-        }
+        r.incidents_text(&mut s);
         let g = &r.grasp_offsets;
         s += &format!(
             "  grasp offsets     {} grasps, rms {} mm, max {} mm, max yaw error {}°\n",
@@ -277,6 +227,63 @@ impl SimReport {
             fmt_f(r.timing.contact_check_s, 3)
         );
         s
+    }
+
+    /// [`Self::text`]'s contacts and incidents: the contact events (the first 10),
+    /// accounting errors, uncertified motion, full bins and a stall.
+    fn incidents_text(&self, s: &mut String) {
+        let r = self;
+        let c = &r.contacts;
+        *s += &format!(
+            "  contacts          {} (cell {} steps, self {} steps, other cubes {} steps, held part {} steps; deepest {} mm)\n",
+            c.events_total,
+            c.cell_steps,
+            c.self_steps,
+            c.cube_steps,
+            c.part_steps,
+            fmt_f(1e3 * c.max_depth_m, 1)
+        );
+        for e in c.events.iter().take(10) {
+            *s += &format!(
+                "    {:>8} s … {:>8} s  {} touches {} ({}, {} steps)\n",
+                fmt_f(e.start_s, 2),
+                fmt_f(e.end_s, 2),
+                e.link,
+                e.body,
+                depth_words(e.max_depth_m),
+                e.steps
+            );
+        }
+        if c.events_total > 10 {
+            *s += &format!("    … {} more\n", c.events_total - 10);
+        }
+        for e in r.accounting_errors.iter().take(10) {
+            *s += &format!(
+                "  ACCOUNTING ERROR  {} s: {}\n",
+                fmt_f(e.time_s, 2),
+                e.message
+            );
+        }
+        for u in &r.uncertified_motion {
+            *s += &format!("  UNCERTIFIED       {}: {}\n", u.what, u.why);
+        }
+        for f in &r.bins_filled {
+            *s += &format!(
+                "  BIN FULL          bin '{}' at {} s after {} parts: {}\n",
+                f.bin,
+                fmt_f(f.time_s, 1),
+                f.parts,
+                f.why
+            );
+        }
+        if let Some(st) = &r.stall {
+            *s += &format!(
+                "  STALLED           at {} s, nothing progressed for {} s: {}\n",
+                fmt_f(st.time_s, 1),
+                fmt_f(st.idle_s, 1),
+                st.waiting
+            );
+        }
     }
 }
 

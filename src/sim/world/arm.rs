@@ -62,6 +62,67 @@ fn rod_inertia(m: f64, l: f64, r: f64) -> PVec {
     PVec::new(axial, perp, perp)
 }
 
+/// The six links' mass properties in their body frames: a URDF's or the published
+/// inertia where the cell has one, else a rod of the link's length and housing radius;
+/// the last link carries the tool's body.
+fn link_mass_properties(cell: &Cell, gripper: GripperKind) -> [MassProperties; 6] {
+    let tensors = published_inertias(cell);
+    let coms = link_com_m(cell);
+    let masses = cell.robot.link_masses_kg;
+    let lengths = [
+        0.15,
+        cell.robot.dh[1].a_m.abs(),
+        cell.robot.dh[2].a_m.abs(),
+        0.12,
+        0.12,
+        0.05,
+    ];
+    // Inertia radii from the cell's [robot.links] housings (not fixed UR10 numbers).
+    let lg = &cell.robot.links;
+    let radii = [
+        lg.shoulder_radius_m,
+        lg.upper_arm_radius_m,
+        lg.forearm_radius_m,
+        lg.wrist_radius_m,
+        lg.wrist_radius_m,
+        lg.wrist_radius_m,
+    ];
+    std::array::from_fn(|i| {
+        let mut mass = masses[i];
+        let mut com = coms[i];
+        if i == 5 {
+            // The tool body rides on the last link.
+            let m_tool = crate::payload::tool_mass_kg(gripper);
+            let com_tool = cell.tool.flange_from_tcp.translation.vector * 0.5;
+            com = (com * mass + com_tool * m_tool) / (mass + m_tool);
+            mass += m_tool;
+        }
+        match &tensors[i] {
+            Some(b) => {
+                let m = b.inertia_kg_m2;
+                let tensor = parry3d_f64::math::Matrix::from_cols_array_2d(&m);
+                let arm_part = MassProperties::with_inertia_matrix(
+                    vec_to_parry(&Vector3::from(b.com_m)),
+                    b.mass_kg,
+                    tensor,
+                );
+                if i == 5 {
+                    let m_tool = crate::payload::tool_mass_kg(gripper);
+                    let com_tool = cell.tool.flange_from_tcp.translation.vector * 0.5;
+                    arm_part + MassProperties::new(vec_to_parry(&com_tool), m_tool, PVec::ZERO)
+                } else {
+                    arm_part
+                }
+            }
+            None => MassProperties::new(
+                vec_to_parry(&com),
+                mass,
+                rod_inertia(mass, lengths[i], radii[i]),
+            ),
+        }
+    })
+}
+
 /// The arm's bodies and joints in the physics world.
 pub(super) struct Arm {
     /// The six links, each body frame on its DH frame (the last one the flange).
@@ -95,66 +156,14 @@ pub(super) fn insert_arm(
         Some(_) => cell.robot.world_from_base * frames[0],
     };
     let root = pw.insert_body(RigidBodyBuilder::fixed().pose(to_parry(&world_from_root)));
-    let tensors = published_inertias(cell);
-    let coms = link_com_m(cell);
-    let masses = cell.robot.link_masses_kg;
-    let lengths = [
-        0.15,
-        cell.robot.dh[1].a_m.abs(),
-        cell.robot.dh[2].a_m.abs(),
-        0.12,
-        0.12,
-        0.05,
-    ];
-    // Inertia radii from the cell's [robot.links] housings (not fixed UR10 numbers).
-    let lg = &cell.robot.links;
-    let radii = [
-        lg.shoulder_radius_m,
-        lg.upper_arm_radius_m,
-        lg.forearm_radius_m,
-        lg.wrist_radius_m,
-        lg.wrist_radius_m,
-        lg.wrist_radius_m,
-    ];
+    let props = link_mass_properties(cell, gripper);
     let mut links = [root; 6];
     let mut joints_h = Vec::with_capacity(6);
     let mut parent = root;
     for i in 0..6 {
-        let mut mass = masses[i];
-        let mut com = coms[i];
-        if i == 5 {
-            // The tool body rides on the last link.
-            let m_tool = crate::payload::tool_mass_kg(gripper);
-            let com_tool = cell.tool.flange_from_tcp.translation.vector * 0.5;
-            com = (com * mass + com_tool * m_tool) / (mass + m_tool);
-            mass += m_tool;
-        }
-        let props = match &tensors[i] {
-            Some(b) => {
-                let m = b.inertia_kg_m2;
-                let tensor = parry3d_f64::math::Matrix::from_cols_array_2d(&m);
-                let arm_part = MassProperties::with_inertia_matrix(
-                    vec_to_parry(&Vector3::from(b.com_m)),
-                    b.mass_kg,
-                    tensor,
-                );
-                if i == 5 {
-                    let m_tool = crate::payload::tool_mass_kg(gripper);
-                    let com_tool = cell.tool.flange_from_tcp.translation.vector * 0.5;
-                    arm_part + MassProperties::new(vec_to_parry(&com_tool), m_tool, PVec::ZERO)
-                } else {
-                    arm_part
-                }
-            }
-            None => MassProperties::new(
-                vec_to_parry(&com),
-                mass,
-                rod_inertia(mass, lengths[i], radii[i]),
-            ),
-        };
         let body = RigidBodyBuilder::dynamic()
             .pose(to_parry(&(cell.robot.world_from_base * frames[i + 1])))
-            .additional_mass_properties(props)
+            .additional_mass_properties(props[i])
             .can_sleep(false);
         let h = pw.insert_body(body);
         // child = parent · F1 · Rx(q) · F2⁻¹ with F1 = R(x→z), F2 = B⁻¹·R(x→z),

@@ -99,7 +99,28 @@ impl Validator<'_> {
     }
 
     pub(super) fn robot(&self, r: RawRobot) -> R<RobotModel> {
-        let mut m = match (&r.model, &r.urdf) {
+        let mut m = self.robot_source(&r)?;
+        if let Some(kg) = r.rated_payload {
+            m.rated_payload_kg =
+                Some(self.num("robot.rated_payload", kg, Bound::above(0.0, 10_000.0, "kg"))?);
+        }
+        if let Some(t) = r.rated_torque {
+            m.rated_torque_nm =
+                Some(self.num_n("robot.rated_torque", t, Bound::above(0.0, 1e6, "N·m"))?);
+        }
+        let pos = self.num_n("robot.position", r.position.unwrap_or([0.0; 3]), POSITION_M)?;
+        let rpy = self.angles(
+            "robot.", "rpy", "_deg", r.rpy, r.rpy_deg, [0.0; 3], ANGLE_RAD,
+        )?;
+        m.world_from_base = iso_from_xyz_rpy(pos, rpy);
+        self.joint_limits(&r, &mut m)?;
+        self.link_cover(&r.links, &mut m)?;
+        Ok(m)
+    }
+
+    /// `[robot]`'s arm: the URDF's, or the preset's (with the URDF-only keys refused).
+    fn robot_source(&self, r: &RawRobot) -> R<RobotModel> {
+        Ok(match (&r.model, &r.urdf) {
             (Some(_), Some(_)) => {
                 return self.err(
                     "robot.urdf",
@@ -114,7 +135,7 @@ impl Validator<'_> {
                     "a URDF file, relative to the cell file",
                 );
             }
-            (_, Some(rel)) => self.urdf_model(&r, rel)?,
+            (_, Some(rel)) => self.urdf_model(r, rel)?,
             (name, None) => {
                 for (key, given) in [
                     ("robot.package_dirs", r.package_dirs.is_some()),
@@ -139,20 +160,11 @@ impl Validator<'_> {
                 };
                 RobotModel::from_preset(preset)
             }
-        };
-        if let Some(kg) = r.rated_payload {
-            m.rated_payload_kg =
-                Some(self.num("robot.rated_payload", kg, Bound::above(0.0, 10_000.0, "kg"))?);
-        }
-        if let Some(t) = r.rated_torque {
-            m.rated_torque_nm =
-                Some(self.num_n("robot.rated_torque", t, Bound::above(0.0, 1e6, "N·m"))?);
-        }
-        let pos = self.num_n("robot.position", r.position.unwrap_or([0.0; 3]), POSITION_M)?;
-        let rpy = self.angles(
-            "robot.", "rpy", "_deg", r.rpy, r.rpy_deg, [0.0; 3], ANGLE_RAD,
-        )?;
-        m.world_from_base = iso_from_xyz_rpy(pos, rpy);
+        })
+    }
+
+    /// `[robot]`'s joint limits (position, speed, acceleration) over the arm's own.
+    fn joint_limits(&self, r: &RawRobot, m: &mut RobotModel) -> R<()> {
         let lower = self.angles(
             "robot.",
             "lower",
@@ -211,10 +223,14 @@ impl Validator<'_> {
             JOINT_ACCEL_RAD_S2,
         )?;
         m.limits.accel_rad_s2 = accel;
+        Ok(())
+    }
+
+    /// `[robot.links]`: a capsule cover instead of the preset's published geometry.
+    fn link_cover(&self, links: &RawLinks, m: &mut RobotModel) -> R<()> {
         let is_urdf = m.urdf().is_some();
         let mut capsules = false;
         let l = &mut m.links;
-        let links = r.links;
         for (key, val, dst) in [
             (
                 "robot.links.base_radius",
@@ -257,6 +273,6 @@ impl Validator<'_> {
         if capsules {
             m.link_shapes = LinkShapes::Capsules;
         }
-        Ok(m)
+        Ok(())
     }
 }
