@@ -261,7 +261,7 @@ fn issue_14_each_failure_gets_a_fix_that_reverifies_when_applied() {
     let text = edited(&[RED_FAR, FENCE_IN_POST]);
     let cell = celldesign::spec::parse_cell(&text, "two-failures.toml", None).unwrap();
     let opts = VerifyOptions {
-        simulation: celldesign::verify::SimSetting::Skip,
+        simulation: celldesign::verify::SimSetting::SKIP,
         suggest_fixes: true,
     };
     let report = verify_cell(&cell, "two-failures.toml", &opts).unwrap();
@@ -322,8 +322,12 @@ fn issue_14_each_failure_gets_a_fix_that_reverifies_when_applied() {
                 "{id} not among {targets:?}"
             );
         }
-        let fix = search_fix(&cell, &FixGoal::new(targets.clone(), &failing), fixture)
-            .unwrap_or_else(|| panic!("no fix for {fixture:?}"));
+        let fix = search_fix(
+            &cell,
+            &FixGoal::new(targets.clone(), &failing, 120.0),
+            fixture,
+        )
+        .unwrap_or_else(|| panic!("no fix for {fixture:?}"));
         let moved = fixture.moved(&cell, fix.dx_m, fix.dy_m);
         let after = verify_cell(
             &moved,
@@ -367,7 +371,7 @@ fn issue_14_a_fix_into_another_obstacle_is_refused() {
         .collect();
     assert_eq!(failing.len(), 1, "{failing:?}");
     let fence = Fixture::Obstacle(cell.obstacles.iter().position(|o| o.id == "fence").unwrap());
-    let goal = FixGoal::new(failing.clone(), &failing);
+    let goal = FixGoal::new(failing.clone(), &failing, 120.0);
     // (+0.95, +0.4) puts the fence (centre (0, −1.2)) at (0.95, −0.8): into the right
     // post, clear of the belt.
     assert_eq!(reverify(&cell, &goal, fence, 0.95, 0.4), None);

@@ -96,6 +96,32 @@ fn issue_20_a_bin_too_small_for_the_certification_run_fails_naming_what_it_holds
 }
 
 #[test]
+fn issue_20_without_the_simulation_the_bins_hold_the_run_sim_duration_names() {
+    // The same bins certified for a 30 s run (5 parts at most each) pass; the 120 s
+    // default fails them, with or without `--no-sim`.
+    let path = repo("tests/data/part/bin_full.toml");
+    let o = run(&[
+        "verify",
+        "--no-sim",
+        "--no-fix",
+        "--sim-duration",
+        "30",
+        path.to_str().unwrap(),
+    ]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    for bin in ["red", "blue", "green"] {
+        assert!(
+            out.lines().any(|l| l.contains("PASS")
+                && l.contains(&format!("bin '{bin}': at the drop pose"))
+                && l.contains("it holds 5 parts")
+                && l.contains("the 30 s certification run can bring it 5")),
+            "{bin}: {out}"
+        );
+    }
+}
+
+#[test]
 fn issue_20_a_small_cube_under_a_large_cup_does_not_seal_and_a_small_cup_does() {
     let out = check("small_cube.toml");
     assert!(

@@ -647,7 +647,7 @@ fn sim_names_the_bin_its_releases_fill_and_a_bigger_bin_takes_the_run() {
 fn sim_rate_is_within_3_percent_of_verifys_certified_throughput() {
     use celldesign::verify::{SimSetting, VerifyOptions, verify_cell};
     let opts = VerifyOptions {
-        simulation: SimSetting::Skip,
+        simulation: SimSetting::SKIP,
         suggest_fixes: false,
     };
     for (gripper, interval_s) in [

@@ -515,7 +515,7 @@ fn certified_cycle_as_gltf_animation_plays_the_certified_trajectories() {
         &cell,
         "default",
         &VerifyOptions {
-            simulation: SimSetting::Skip,
+            simulation: SimSetting::SKIP,
             suggest_fixes: false,
         },
     )

@@ -156,7 +156,9 @@ pub fn run(args: &VerifyArgs) -> anyhow::Result<Status> {
     let baseline = read_baseline(args)?;
     let opts = VerifyOptions {
         simulation: if args.no_sim {
-            SimSetting::Skip
+            SimSetting::Skip {
+                run_s: args.sim_duration,
+            }
         } else {
             SimSetting::Run {
                 duration_s: args.sim_duration,

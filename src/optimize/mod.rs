@@ -54,6 +54,7 @@ use toml_edit::DocumentMut;
 use crate::model::Cell;
 use crate::spec::{CellError, parse_cell};
 use crate::tolerance::{PartInfo, ToleranceError, ToleranceOptions, part_infos};
+use crate::verify::ReleaseCells;
 
 /// A floor rectangle `[x0, y0, x1, y1]` (m) the moved fixtures must stay inside.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -299,15 +300,32 @@ impl Problem {
         Ok((text, cell))
     }
 
-    /// Scores placement `p` (an invalid candidate cell scores as infeasible).
+    /// Scores placement `p` (an invalid candidate cell scores as infeasible), every
+    /// check as `verify` runs it: what is reported.
     pub fn score(&self, p: &Placement) -> Score {
-        let (mut s, cell) = match self.cell_with(p) {
-            Ok(c) => (score(&c, p, &self.region), Some(c)),
-            Err(e) => (Score::invalid(e.to_string()), None),
+        self.score_with(p, ReleaseCells::Controller)
+    }
+
+    /// Scores placement `p` for the search: the release check over each bin's whole
+    /// pattern ([`ReleaseCells::Pattern`]), which holds at least as many parts as the
+    /// cells the controller reaches; the result is scored again with [`Problem::score`].
+    pub fn screen(&self, p: &Placement) -> Score {
+        self.score_with(p, ReleaseCells::Pattern)
+    }
+
+    fn score_with(&self, p: &Placement, release: ReleaseCells) -> Score {
+        let (mut s, cell, cells) = match self.cell_with(p) {
+            Ok(c) => {
+                let (s, cells) = score(&c, p, &self.region, release);
+                (s, Some(c), cells)
+            }
+            Err(e) => (Score::invalid(e.to_string()), None, None),
         };
         if let Some(g) = &self.tolerance {
             let cell = cell.as_ref().unwrap_or(&self.cell);
-            add_tolerance(&mut s, cell, &self.parts, g.opts.seed, g.search_samples);
+            let release = cells.map_or(ReleaseCells::Pattern, ReleaseCells::Given);
+            let run = (g.opts.seed, g.search_samples);
+            add_tolerance(&mut s, cell, &self.parts, run, release);
         }
         s
     }
@@ -372,7 +390,7 @@ impl CostFunction for Cost<'_> {
     fn cost(&self, x: &Self::Param) -> Result<f64, argmin::core::Error> {
         self.evals
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        Ok(self.problem.score(&self.problem.start.with_vec(x)).cost)
+        Ok(self.problem.screen(&self.problem.start.with_vec(x)).cost)
     }
 }
 

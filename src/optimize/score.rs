@@ -17,6 +17,8 @@
 //! A candidate with any violation costs its mean cycle (or [`UNTIMED_S`]) +
 //! [`INFEASIBLE_S`] + the penalty: every feasible layout beats every infeasible one.
 
+use std::sync::Arc;
+
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -24,7 +26,7 @@ use super::{Placement, Region, placement_points};
 use crate::collision::{BodyKind, CollisionModel, body_clearance_m};
 use crate::model::Cell;
 use crate::tolerance::{PartInfo, sample_cell};
-use crate::verify::{CheckKind, Evaluation, Outcome, evaluate};
+use crate::verify::{BinCells, CheckKind, Evaluation, Outcome, ReleaseCells, evaluate_with};
 
 /// Added to the cost of every infeasible candidate (s).
 pub const INFEASIBLE_S: f64 = 10.0;
@@ -122,8 +124,16 @@ fn min_opt(a: Option<f64>, b: Option<f64>) -> Option<f64> {
     }
 }
 
-/// Scores a candidate cell whose moved fixtures are at `p`.
-pub fn score(cell: &Cell, p: &Placement, region: &Region) -> Score {
+/// Scores a candidate cell whose moved fixtures are at `p`, with the release check
+/// over `release` ([`ReleaseCells::Pattern`] while searching,
+/// [`ReleaseCells::Controller`] for what is reported); with the release cells the check
+/// used when they were the controller's.
+pub fn score(
+    cell: &Cell,
+    p: &Placement,
+    region: &Region,
+    release: ReleaseCells,
+) -> (Score, Option<Arc<BinCells>>) {
     let mut penalty = 0.0;
     let mut failures = Vec::new();
     for (name, x, y) in placement_points(p) {
@@ -136,7 +146,7 @@ pub fn score(cell: &Cell, p: &Placement, region: &Region) -> Score {
     // Overlaps of the bins with anything (as the layout check pairs them), with a gap.
     let col = match CollisionModel::new(cell) {
         Ok(c) => c,
-        Err(e) => return Score::invalid(e.to_string()),
+        Err(e) => return (Score::invalid(e.to_string()), None),
     };
     let bodies = col.bodies();
     for (i, a) in bodies.iter().enumerate() {
@@ -160,11 +170,11 @@ pub fn score(cell: &Cell, p: &Placement, region: &Region) -> Score {
     {
         penalty += 100.0 * (GAP_M - b.clearance_m);
     }
-    let ev = match evaluate(cell, false) {
+    let ev = match evaluate_with(cell, release) {
         Ok(ev) => ev,
-        Err(e) => return Score::invalid(e.to_string()),
+        Err(e) => return (Score::invalid(e.to_string()), None),
     };
-    judge(cell, &ev, penalty, failures)
+    (judge(cell, &ev, penalty, failures), ev.release_cells)
 }
 
 /// The evaluation's part of a score: margins, moves, findings, throughput, added to the
@@ -241,8 +251,8 @@ fn judge(cell: &Cell, ev: &Evaluation, mut penalty: f64, mut failures: Vec<Strin
 /// One displaced sample of a candidate: whether every static check but the seeds
 /// passes, and its margin penalty ([`score`]'s table without the region and overlap
 /// rows: the layout check's findings cover a displaced fixture's overlaps).
-pub fn sample_verdict(cell: &Cell) -> (bool, f64) {
-    match evaluate(cell, false) {
+pub fn sample_verdict(cell: &Cell, release: ReleaseCells) -> (bool, f64) {
+    match evaluate_with(cell, release) {
         Ok(ev) => {
             let s = judge(cell, &ev, 0.0, Vec::new());
             (s.feasible, s.penalty)
@@ -260,7 +270,17 @@ pub fn sample_verdict(cell: &Cell) -> (bool, f64) {
 /// of its samples, so a candidate whose failing samples fail by less scores better. A
 /// candidate that fails a static check is not sampled: it is charged `TOLERANCE_W · P_min
 /// + 1`, more than any sampled candidate can be charged.
-pub fn add_tolerance(s: &mut Score, cell: &Cell, parts: &[PartInfo], seed: u64, samples: u64) {
+///
+/// The samples' release checks stack over `release`: the candidate's release cells
+/// where its score computed them ([`ReleaseCells::Given`]), else the bins' whole
+/// patterns.
+pub fn add_tolerance(
+    s: &mut Score,
+    cell: &Cell,
+    parts: &[PartInfo],
+    (seed, samples): (u64, u64),
+    release: ReleaseCells,
+) {
     let p_min = cell.thresholds.pass_probability_min;
     if !s.feasible {
         let add = TOLERANCE_W * p_min + 1.0;
@@ -270,7 +290,7 @@ pub fn add_tolerance(s: &mut Score, cell: &Cell, parts: &[PartInfo], seed: u64, 
     }
     let verdicts: Vec<(bool, f64)> = (0..samples)
         .into_par_iter()
-        .map(|i| sample_verdict(&sample_cell(cell, parts, seed, i).0))
+        .map(|i| sample_verdict(&sample_cell(cell, parts, seed, i).0, release.clone()))
         .collect();
     let n = verdicts.len().max(1) as f64;
     let passed = verdicts.iter().filter(|v| v.0).count() as u64;

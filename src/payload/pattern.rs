@@ -1,7 +1,14 @@
 //! Where in a bin each release goes: a pattern of cube-sized cells over the bin's inner
 //! floor, the same for the simulation's controller and for `verify`'s capacity.
 
+use std::collections::BTreeMap;
+
 use crate::math::Vector3;
+
+/// Per bin id, release offsets in the bin's frame (m, relative to its drop point), in
+/// the order the controller takes them: the cells of [`drop_offset_m`]'s pattern that a
+/// layout's certified moves reach.
+pub type BinCells = BTreeMap<String, Vec<Vector3<f64>>>;
 
 /// How many releases one round of [`drop_offset_m`]'s pattern takes: the `n × n`
 /// grid, then the `(n − 1) × (n − 1)` staggered layer over its gaps.

@@ -2,8 +2,11 @@
 //! to the controller ([`super::controller`]); the options and results are in
 //! [`super::options`].
 
+use std::sync::Arc;
+
 use crate::model::Cell;
 use crate::motion::{CellIk, CyclePlan};
+use crate::payload::BinCells;
 
 use super::controller::Simulation;
 use super::options::{SimError, SimOptions, SimRun, cell_with_gripper};
@@ -41,7 +44,31 @@ pub fn simulate_watched(
     let ik = CellIk::new(cell).map_err(|_| SimError::UnsupportedRobot)?;
     let mut scratch = crate::collision::Scratch::default();
     let plan = CyclePlan::for_cell(&ik, &mut scratch);
-    Simulation::new(cell, opts, ik, plan)?.run(perception, progress, watch)
+    Simulation::new(cell, opts, ik, plan, None)?.run(perception, progress, watch)
+}
+
+/// [`simulate`] of a cycle planned already, with the default perception: `ik` is the
+/// cell's, `plan` its [`CyclePlan::for_cell`] and `release_cells`, when given, its
+/// [`super::release_cells`] — what `verify` computed in its static checks, not computed
+/// again. When `opts.gripper` is not the cell's own (the plan is then another cell's),
+/// this is [`simulate`].
+pub fn simulate_planned(
+    opts: &SimOptions,
+    ik: CellIk<'_>,
+    plan: CyclePlan,
+    release_cells: Option<Arc<BinCells>>,
+) -> Result<SimRun, SimError> {
+    let cell = ik.cell();
+    if cell.tool.gripper.kind != opts.gripper {
+        return simulate(cell, opts);
+    }
+    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
+        return Err(SimError::BadDuration {
+            duration_s: opts.duration_s,
+        });
+    }
+    let mut p = super::default_perception(cell)?;
+    Simulation::new(cell, opts, ik, plan, release_cells)?.run(p.as_mut(), &mut |_| {}, None)
 }
 
 /// Runs the simulation with the default perception (the camera pipeline) and IK.

@@ -6,7 +6,9 @@
 //! ([`perturb`] documents the distributions and pivots) and runs every static check on
 //! the displaced cell: [`crate::verify::evaluate`] with nothing left out, i.e. what
 //! `verify --no-sim` runs (layout, seeds, reach, margins, branch, motions, cycle,
-//! camera).
+//! part, camera). A sample's release check stacks each bin's parts over the drawn
+//! cell's release cells ([`RunHeader::release_cells`]), in the bin's displaced frame:
+//! the cells the controller's corrected moves reach are computed once, not per sample.
 //!
 //! The run is a pure function of (cell, seed, i) per sample: [`run_samples`] evaluates
 //! any subset of indices (a shard, `i ≡ I mod N`) in parallel and returns the records in
@@ -35,6 +37,8 @@
 //! JSON lines: the first line is the [`RunHeader`], every further line one
 //! [`SampleRecord`].
 
+use std::sync::Arc;
+
 mod perturb;
 mod report;
 mod stats;
@@ -51,7 +55,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::model::{Cell, Thresholds};
 use crate::motion::TargetId;
-use crate::verify::{MarginKind, Outcome, VerifyError, evaluate};
+use crate::verify::{
+    BinCells, MarginKind, Outcome, ReleaseCells, VerifyError, evaluate, evaluate_with,
+};
 
 /// The schema of a shard file's header line.
 pub const SHARD_SCHEMA: &str = "celldesign.tolerance-shard/1";
@@ -170,6 +176,12 @@ pub struct RunHeader {
     pub thresholds: Thresholds,
     /// Whether the drawn (undisplaced) cell passes every static check.
     pub nominal_pass: bool,
+    /// The drawn cell's release cells ([`crate::sim::release_cells`]), which every
+    /// sample's release check stacks its bins' parts over
+    /// ([`ReleaseCells::Given`]): not in a shard file, each shard's process computes
+    /// them with its header.
+    #[serde(skip)]
+    pub release_cells: Option<Arc<BinCells>>,
 }
 
 /// One failed finding of a sample.
@@ -456,6 +468,7 @@ pub fn header(
         targets: nominal.targets.iter().map(|t| t.id.clone()).collect(),
         thresholds: cell.thresholds.clone(),
         nominal_pass: nominal.findings.iter().all(|f| f.outcome != Outcome::Fail),
+        release_cells: nominal.release_cells,
     })
 }
 
@@ -470,7 +483,11 @@ pub fn run_sample(cell: &Cell, header: &RunHeader, index: u64) -> SampleRecord {
         margins: vec![vec![None; MarginKind::ALL.len()]; header.targets.len()],
         cycle_mean_s: None,
     };
-    match evaluate(&c, false) {
+    let release = header
+        .release_cells
+        .clone()
+        .map_or(ReleaseCells::Pattern, ReleaseCells::Given);
+    match evaluate_with(&c, release) {
         Ok(ev) => {
             rec.failed = ev
                 .findings

@@ -66,13 +66,21 @@ pub struct FixGoal {
     pub targets: BTreeSet<CaseName>,
     /// The failing static findings of the cell as given, minus `targets`.
     pub allowed: BTreeSet<CaseName>,
+    /// The certification run's length (s) the moved layout is checked for
+    /// ([`stages::SimSetting::run_s`]).
+    pub run_s: f64,
 }
 
 impl FixGoal {
-    /// The goal for `targets` in a cell whose failing static findings are `failing`.
-    pub fn new(targets: BTreeSet<CaseName>, failing: &BTreeSet<CaseName>) -> Self {
+    /// The goal for `targets` in a cell whose failing static findings are `failing`,
+    /// certified for a run of `run_s` (s).
+    pub fn new(targets: BTreeSet<CaseName>, failing: &BTreeSet<CaseName>, run_s: f64) -> Self {
         let allowed = failing.difference(&targets).cloned().collect();
-        Self { targets, allowed }
+        Self {
+            targets,
+            allowed,
+            run_s,
+        }
     }
 }
 
@@ -113,11 +121,12 @@ fn failures(
     goal: &FixGoal,
     seeds: Vec<stages::SeedMemo>,
     with_camera: bool,
-    release_cells: bool,
+    release: stages::ReleaseCells,
 ) -> Option<BTreeSet<CaseName>> {
     let allowed = &goal.allowed;
-    let mut cx = stages::Context::with_solver(solver, stages::SimSetting::Skip);
-    cx.release_cells = release_cells;
+    let run_s = goal.run_s;
+    let mut cx = stages::Context::with_solver(solver, stages::SimSetting::Skip { run_s });
+    cx.release = release;
     cx.reuse_seeds(seeds);
     cx.plan_first(
         goal.targets
@@ -163,7 +172,15 @@ fn passes(base: &Base, goal: &FixGoal, fixture: Fixture, dx: f64, dy: f64) -> bo
     base.ik
         .relocated(&moved)
         .ok()
-        .and_then(|solver| failures(solver, goal, base.seeds.clone(), camera, false))
+        .and_then(|solver| {
+            failures(
+                solver,
+                goal,
+                base.seeds.clone(),
+                camera,
+                stages::ReleaseCells::Pattern,
+            )
+        })
         .is_some()
 }
 
@@ -171,7 +188,14 @@ fn passes(base: &Base, goal: &FixGoal, fixture: Fixture, dx: f64, dy: f64) -> bo
 pub fn reverify(cell: &Cell, goal: &FixGoal, fixture: Fixture, dx: f64, dy: f64) -> Option<Fix> {
     let moved = fixture.moved(cell, dx, dy);
     let solver = CellIk::new(&moved).ok()?;
-    failures(solver, goal, Vec::new(), true, true).map(|remaining| Fix {
+    failures(
+        solver,
+        goal,
+        Vec::new(),
+        true,
+        stages::ReleaseCells::Controller,
+    )
+    .map(|remaining| Fix {
         fixture,
         dx_m: dx,
         dy_m: dy,

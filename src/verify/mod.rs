@@ -133,9 +133,9 @@ pub use motion::{CycleTime, MoveCheck};
 pub use part::{BinRelease, JOINT_NAMES, PartReport, grasp_findings, part_findings};
 pub use report::{CellReport, RunOutcome, SCHEMA, Section, VerifyReport};
 pub use stages::{
-    BranchDiagnosis, Evaluation, OffBranch, RECONFIG_MAX_RAD, SeedResult, SimSetting, SimSummary,
-    TargetRow, camera_view, check_seeds, diagnose_branches, evaluate, evaluate_until,
-    judge_simulation,
+    BinCells, BranchDiagnosis, Evaluation, OffBranch, RECONFIG_MAX_RAD, ReleaseCells, SeedResult,
+    SimSetting, SimSummary, TargetRow, camera_view, check_seeds, diagnose_branches, evaluate,
+    evaluate_until, evaluate_with, judge_simulation,
 };
 pub use targets::{PICK_ALONG_TOL_M, PoseSample, Target, TargetKind, cell_targets, rg2_yaws_rad};
 pub use timing::{ControllerTime, EXPECTED_SAMPLES, controller_time};
@@ -174,7 +174,7 @@ pub fn verify_cell(
     let ev = cx.ev;
     let mut findings = ev.findings;
     if opts.suggest_fixes {
-        suggest_fixes(cell, &mut findings);
+        suggest_fixes(cell, &mut findings, opts.simulation.run_s());
     }
     ranking::rank(&mut findings);
     Ok(CellReport {
@@ -205,7 +205,8 @@ pub fn verify_cell(
 /// fixture's failures (searched once per fixture). A finding that follows from a
 /// failure no floor-plane move changes (the part at a drop pose inside the bin: the
 /// release check, with its own fix) starts no search: it is listed after its cause.
-fn suggest_fixes(cell: &Cell, findings: &mut [Finding]) {
+/// The moved layouts are certified for a run of `run_s` (s).
+fn suggest_fixes(cell: &Cell, findings: &mut [Finding], run_s: f64) {
     // The cell's own overlap notes may stay; a fix may not add one.
     let failing: BTreeSet<CaseName> = findings
         .iter()
@@ -235,7 +236,7 @@ fn suggest_fixes(cell: &Cell, findings: &mut [Finding]) {
             .filter(|(_, b)| **b)
             .map(|(f, _)| f.case_name())
             .collect();
-        let text = suggest_fix(cell, fx, &FixGoal::new(targets, &failing));
+        let text = suggest_fix(cell, fx, &FixGoal::new(targets, &failing, run_s));
         for (f, _) in findings.iter_mut().zip(&is_for).filter(|(_, b)| **b) {
             f.fix = Some(text.clone());
         }

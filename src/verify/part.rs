@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use crate::model::Cell;
 use std::collections::BTreeMap;
 
-use crate::motion::{CellIk, CyclePlan};
+use crate::motion::CyclePlan;
 use crate::payload::{GraspCheck, ReleaseCheck, TorqueCheck, release_at, torque_along_plan};
 
 use super::{CheckKind, Finding, Outcome, Subject};
@@ -258,14 +258,13 @@ fn release_findings(
 }
 
 /// Every part finding of a planned cycle, and the report section; `run_s` the
-/// certification run's length (s), which every bin must hold the parts of. With `ik`
-/// each bin's parts are stacked over the release cells the controller uses
-/// ([`crate::sim::release_cells`]), without (or when the simulation cannot resolve its
-/// targets) over its whole release pattern.
+/// certification run's length (s), which every bin must hold the parts of. With
+/// `release_cells` each bin's parts are stacked over those cells (the controller's,
+/// [`crate::sim::release_cells`]), without over its whole release pattern.
 pub fn part_findings(
     cell: &Cell,
     plan: &CyclePlan,
-    ik: Option<&CellIk>,
+    release_cells: Option<&super::BinCells>,
     rate_per_min: Option<f64>,
     run_s: f64,
 ) -> (PartReport, Vec<Finding>) {
@@ -309,14 +308,12 @@ pub fn part_findings(
             })
             .collect()
     };
-    // Without the controller's cells (no solver given, or a target the simulation
-    // cannot reach, which other checks report), the bin's whole pattern.
-    let cells = match ik.map(|ik| crate::sim::release_cells(cell, ik, plan)) {
-        Some(Ok(m)) => m
-            .into_iter()
-            .map(|(b, v)| (b, v.iter().map(|o| [o.x, o.y]).collect()))
+    let cells = match release_cells {
+        Some(m) => m
+            .iter()
+            .map(|(b, v)| (b.clone(), v.iter().map(|o| [o.x, o.y]).collect()))
             .collect(),
-        _ => pattern(),
+        None => pattern(),
     };
     let (rel, f) = release_findings(cell, &cells, rate_per_min, run_s);
     findings.extend(f);

@@ -149,14 +149,8 @@ pub(super) struct DropCells {
 }
 
 impl DropCells {
-    /// The reachable cells of each bin, for its drop configuration in `drops`.
-    pub(super) fn new(
-        cell: &Cell,
-        collision: &crate::collision::CollisionModel,
-        ik: &CellIk<'_>,
-        plan: &CyclePlan,
-        drops: &[Config],
-    ) -> Self {
+    /// Each bin's empty pile, over `cells` ([`reachable_drop_cells`]).
+    pub(super) fn new(cell: &Cell, cells: BTreeMap<String, Vec<Vector3<f64>>>) -> Self {
         let s = cell.producer.cube_size_m;
         let margin_m = cell.thresholds.clearance_m;
         let piles = cell
@@ -171,7 +165,7 @@ impl DropCells {
             })
             .collect();
         Self {
-            cells: reachable_drop_cells(cell, collision, ik, plan, drops),
+            cells,
             piles,
             cursor: BTreeMap::new(),
             filled: Vec::new(),

@@ -142,12 +142,19 @@ impl<'c> Simulation<'c> {
         opts: &SimOptions,
         ik: CellIk<'c>,
         cycle_plan: CyclePlan,
+        release_cells: Option<std::sync::Arc<crate::payload::BinCells>>,
     ) -> Result<Self, SimError> {
         let mut uncertified = Vec::new();
         let targets = resolve_targets(cell, &ik, &cycle_plan, &mut uncertified)?;
         let q_wait = targets.pa.q;
         let collision = crate::collision::CollisionModel::new(cell)?;
-        let drops = DropCells::new(cell, &collision, &ik, &cycle_plan, &targets.drops);
+        let cells = match release_cells {
+            Some(c) => (*c).clone(),
+            None => {
+                drop_cells::reachable_drop_cells(cell, &collision, &ik, &cycle_plan, &targets.drops)
+            }
+        };
+        let drops = DropCells::new(cell, cells);
         let drop_cells = cell
             .bins
             .iter()
@@ -210,7 +217,7 @@ pub fn release_cells(
     cell: &Cell,
     ik: &CellIk<'_>,
     plan: &CyclePlan,
-) -> Result<std::collections::BTreeMap<String, Vec<Vector3<f64>>>, SimError> {
+) -> Result<crate::payload::BinCells, SimError> {
     let targets = resolve_targets(cell, ik, plan, &mut Vec::new())?;
     let collision = crate::collision::CollisionModel::new(cell)?;
     Ok(drop_cells::reachable_drop_cells(

@@ -38,11 +38,13 @@ mod simulation;
 mod targets;
 
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 use crate::collision::Scratch;
 use crate::kinematics::Branch;
 use crate::model::Cell;
 use crate::motion::{CellIk, CycleConfigs, CyclePlan, seed_branch};
+pub use crate::payload::BinCells;
 
 use super::{CaseName, CycleTime, Finding, MoveCheck, Outcome, VerifyError};
 
@@ -82,8 +84,28 @@ pub struct Evaluation {
     pub part: Option<super::PartReport>,
     /// The simulation's numbers, when it ran.
     pub simulation: Option<SimSummary>,
+    /// The release cells the part stage stacked each bin's parts over, when they were
+    /// the controller's ([`ReleaseCells::Controller`] or [`ReleaseCells::Given`]).
+    pub release_cells: Option<Arc<BinCells>>,
     /// Every finding, in stage order.
     pub findings: Vec<Finding>,
+}
+
+/// Which cells of each bin the part stage's release check stacks the bin's parts over.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum ReleaseCells {
+    /// The cells the controller's corrected moves reach ([`crate::sim::release_cells`]),
+    /// computed for the cell: what `verify` certifies, and what its simulation stage
+    /// hands to the simulation.
+    #[default]
+    Controller,
+    /// These cells: another layout's controller cells, reused for a layout displaced by
+    /// installation errors (a tolerance sample reuses its nominal cell's).
+    Given(Arc<BinCells>),
+    /// Each bin's whole release pattern, which holds at least as many parts: the
+    /// screening of fix and optimize candidates, re-checked with
+    /// [`ReleaseCells::Controller`] before a result is reported.
+    Pattern,
 }
 
 /// What the stages share: the cell, its solver, one scratch space, the simulation
@@ -112,11 +134,8 @@ pub struct Context<'a> {
     seed_memo: Vec<seeds::SeedMemo>,
     /// Moves the cycle's planning takes first ([`CyclePlan::with_configs`]).
     first_moves: Vec<crate::motion::MoveId>,
-    /// The release check stacks each bin's parts over the cells the controller's
-    /// corrected moves reach ([`crate::sim::release_cells`]); without, over its whole
-    /// release pattern (the fix search's screening of candidates; a fix found is
-    /// re-verified with them).
-    pub release_cells: bool,
+    /// Which cells the release check stacks each bin's parts over.
+    pub release: ReleaseCells,
 }
 
 impl<'a> Context<'a> {
@@ -148,6 +167,7 @@ impl<'a> Context<'a> {
                 lever_arms_m,
                 part: None,
                 simulation: None,
+                release_cells: None,
                 findings: Vec::new(),
             },
             seed_branch: None,
@@ -155,7 +175,7 @@ impl<'a> Context<'a> {
             cycle: None,
             allowed: None,
             first_moves: Vec::new(),
-            release_cells: true,
+            release: ReleaseCells::Controller,
             seed_memo: Vec::new(),
         }
     }
@@ -289,6 +309,14 @@ pub fn evaluate(cell: &Cell, stop_early: bool) -> Result<Evaluation, VerifyError
     evaluate_until(cell, stop_early.then_some(&none))
 }
 
+/// Every static check of [`evaluate`], with the release check over `release`.
+pub fn evaluate_with(cell: &Cell, release: ReleaseCells) -> Result<Evaluation, VerifyError> {
+    let mut cx = Context::new(cell, SimSetting::SKIP)?;
+    cx.release = release;
+    run(&mut cx, &STATIC, None);
+    Ok(cx.ev)
+}
+
 /// [`evaluate`] for the fix search: with `allowed`, returns after the first stage with a
 /// failing finding whose case name (`check:subject`) is not in `allowed`; `None` runs
 /// every check.
@@ -296,7 +324,7 @@ pub fn evaluate_until(
     cell: &Cell,
     allowed: Option<&BTreeSet<CaseName>>,
 ) -> Result<Evaluation, VerifyError> {
-    let mut cx = Context::new(cell, SimSetting::Skip)?;
+    let mut cx = Context::new(cell, SimSetting::SKIP)?;
     run(&mut cx, &STATIC, allowed);
     Ok(cx.ev)
 }

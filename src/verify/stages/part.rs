@@ -5,16 +5,27 @@
 //! the parts the certification run ([`SimSetting::run_s`](super::SimSetting::run_s))
 //! can bring it.
 
+use std::sync::Arc;
+
 use super::super::{Finding, part_findings};
-use super::{Context, Stage};
+use super::{Context, ReleaseCells, Stage};
 
 pub(super) const STAGE: Stage = Stage { name: "part", run };
 
 fn run(cx: &mut Context) -> Vec<Finding> {
     let (cell, rate_per_min) = (cx.cell, cx.ev.throughput_bound_per_min);
-    let (run_s, exact) = (cx.simulation.run_s(), cx.release_cells);
+    let run_s = cx.simulation.run_s();
+    let release = cx.release.clone();
     let (plan, ik, _) = cx.plan();
-    let (part, findings) = part_findings(cell, plan, exact.then_some(ik), rate_per_min, run_s);
+    // Without the controller's cells (a target the simulation cannot resolve, which
+    // other checks report), the check stacks over the bin's whole pattern.
+    let cells = match release {
+        ReleaseCells::Controller => crate::sim::release_cells(cell, ik, plan).ok().map(Arc::new),
+        ReleaseCells::Given(c) => Some(c),
+        ReleaseCells::Pattern => None,
+    };
+    let (part, findings) = part_findings(cell, plan, cells.as_deref(), rate_per_min, run_s);
     cx.ev.part = Some(part);
+    cx.ev.release_cells = cells;
     findings
 }

@@ -11,10 +11,14 @@
 //! Deterministic: the same cell and duration give the same finding. Cost: 120 s
 //! simulated take about 1 s of wall time in a release build (default cell).
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::model::Cell;
-use crate::sim::{SimOptions, SimReport, simulate};
+use crate::motion::{CellIk, CyclePlan};
+use crate::payload::BinCells;
+use crate::sim::{SimOptions, SimReport, simulate_planned};
 
 use super::super::{CheckKind, Finding, Outcome, Subject};
 use super::{Context, Stage};
@@ -27,8 +31,12 @@ pub(super) const STAGE: Stage = Stage {
 /// Whether and how long to simulate.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SimSetting {
-    /// Do not simulate: the finding is `skipped`, not a pass.
-    Skip,
+    /// Do not simulate: the finding is `skipped`, not a pass. The static checks certify
+    /// the cell for a run this long (each bin holds what it can bring).
+    Skip {
+        /// The certification run's length (s).
+        run_s: f64,
+    },
     /// Simulate this long (s of simulated time).
     Run {
         /// Simulated duration (s).
@@ -37,12 +45,17 @@ pub enum SimSetting {
 }
 
 impl SimSetting {
-    /// The certification run's length (s): the simulated one, or without the
-    /// simulation the run `verify` simulates by default ([`DEFAULT_RUN_S`]). The
-    /// static checks certify the cell for it (each bin holds what it can bring).
+    /// No simulation; the static checks certify the cell for the run `verify`
+    /// simulates by default ([`DEFAULT_RUN_S`]).
+    pub const SKIP: Self = Self::Skip {
+        run_s: DEFAULT_RUN_S,
+    };
+
+    /// The certification run's length (s): the simulated one, or the one the static
+    /// checks certify the cell for without the simulation.
     pub fn run_s(&self) -> f64 {
         match self {
-            Self::Skip => DEFAULT_RUN_S,
+            Self::Skip { run_s } => *run_s,
             Self::Run { duration_s } => *duration_s,
         }
     }
@@ -127,13 +140,22 @@ pub fn judge(cell: &Cell, r: &SimReport) -> Vec<String> {
 }
 
 fn run(cx: &mut Context) -> Vec<Finding> {
-    let (f, summary) = certify(cx.cell, cx.simulation);
+    let (setting, cells) = (cx.simulation, cx.ev.release_cells.clone());
+    let (plan, ik, _) = cx.plan();
+    let (f, summary) = certify(ik, plan, cells, setting);
     cx.ev.simulation = summary;
     vec![f]
 }
 
-/// The simulation finding (and its numbers when it ran).
-fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>) {
+/// The simulation finding (and its numbers when it ran): the cycle `plan` the static
+/// checks certified, run by the controller over the release cells they checked.
+fn certify(
+    ik: &CellIk,
+    plan: &CyclePlan,
+    release_cells: Option<Arc<BinCells>>,
+    setting: SimSetting,
+) -> (Finding, Option<SimSummary>) {
+    let cell = ik.cell();
     let finding = |outcome, message: String| {
         Finding::new(
             CheckKind::Simulation,
@@ -143,7 +165,7 @@ fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>) {
         )
     };
     let duration_s = match setting {
-        SimSetting::Skip => {
+        SimSetting::Skip { .. } => {
             let skipped = "skipped: simulation not run (--no-sim)".to_string();
             return (finding(Outcome::Skipped, skipped), None);
         }
@@ -154,7 +176,7 @@ fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>) {
         seed: 0,
         ..SimOptions::for_cell(cell)
     };
-    let r = match simulate(cell, &opts) {
+    let r = match simulate_planned(&opts, ik.clone(), plan.clone(), release_cells) {
         Ok(run) => run.report,
         Err(e) => {
             let f = finding(Outcome::Fail, format!("the simulation cannot run: {e}"));
@@ -184,4 +206,32 @@ fn certify(cell: &Cell, setting: SimSetting) -> (Finding, Option<SimSummary>) {
             .binding(first.clone()),
     };
     (f, Some(SimSummary::from(&r)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{Context, STATIC, run};
+    use super::*;
+
+    /// The simulation stage runs the static stages' plan and release cells instead of
+    /// planning again: they must be what the simulation would compute itself.
+    #[test]
+    fn the_simulation_gets_the_plan_and_release_cells_it_would_compute() {
+        for gripper in [
+            crate::model::GripperKind::Vacuum,
+            crate::model::GripperKind::Rg2,
+        ] {
+            let cell = crate::sim::cell_with_gripper(&crate::spec::default_cell(), gripper);
+            let mut cx = Context::new(&cell, SimSetting::SKIP).unwrap();
+            run(&mut cx, &STATIC, None);
+            let given = cx.ev.release_cells.clone().expect("the controller's cells");
+            let (plan, ik, _) = cx.plan();
+            let mut scratch = crate::collision::Scratch::default();
+            let own = CyclePlan::for_cell(&CellIk::new(&cell).unwrap(), &mut scratch);
+            assert!(plan == &own, "{gripper:?}: the plans differ");
+            let cells = crate::sim::release_cells(&cell, ik, &own).unwrap();
+            assert_eq!(*given, cells, "{gripper:?}");
+            assert!(cells.values().all(|c| c.len() > 1), "{cells:?}");
+        }
+    }
 }
