@@ -1,15 +1,12 @@
 //! The collision model of one cell: robot links, cell bodies, the pairs to check, and
 //! the queries (boolean with early exit, full report with clearances).
 //!
-//! This file holds the model and its scratch space and builds them; [`pairs`] places
-//! the links and measures one pair, [`query`] answers at one configuration, [`along`]
-//! at the checks of a path.
+//! This file holds the model and its scratch space and builds them; [`query`] answers
+//! at one configuration and at the checks of a path.
 
-mod along;
-mod pairs;
 mod query;
 
-pub use along::{AlongNeed, PathMemo};
+pub use query::{AlongNeed, PathMemo};
 
 use parry3d_f64::shape::SharedShape;
 
