@@ -16,6 +16,8 @@
   axes 4 and 6 -x, tool0 turned so its z axis points out of the flange. Simple box and
   cylinder collision shapes, one STL mesh found through package://, no inertials; joint
   ranges and speeds illustrative (near KUKA's data sheet, not checked against it).
+  `<visual>` elements for `view`: a binary STL block on the base, the flange STL, a
+  cylinder, a box and a sphere.
 - cells/robots/abb_irb2400.urdf: the ABB IRB 2400/10 from its OPW parameters as
   opw_kinematics lists them (makeIrb2400_10, the one it tests against IKFast: c1 0.615,
   c2 0.705, c3 0.755, c4 0.085, a1 0.100, a2 -0.135, b 0), laid out as ROS-Industrial's
@@ -33,6 +35,7 @@ Usage: python3 scripts/robot_urdfs.py   (writes the files; needs only the standa
 """
 
 import os
+import struct
 from math import pi
 
 OUT = os.path.join(os.path.dirname(__file__), "..", "tests", "data", "robots")
@@ -46,8 +49,10 @@ def origin(xyz, rpy=(0, 0, 0)):
     return '<origin xyz="%s" rpy="%s"/>' % (" ".join(map(f, xyz)), " ".join(map(f, rpy)))
 
 
-def link(name, collisions=(), inertial=None):
+def link(name, collisions=(), inertial=None, visuals=()):
     body = []
+    for v in visuals:
+        body.append("    <visual>\n      %s\n      <geometry>%s</geometry>\n    </visual>" % v)
     for c in collisions:
         body.append("    <collision>\n      %s\n      <geometry>%s</geometry>\n    </collision>" % c)
     if inertial is not None:
@@ -145,16 +150,22 @@ def kr6(offset_wrist):
     flange_geom = (
         '<mesh filename="package://kr6_description/meshes/flange.stl" scale="0.001 0.001 0.001"/>'
     )
+    # Visuals (drawn by `view`, never checked) on the OPW arm only: a binary STL on the
+    # base, the ASCII flange STL, and one of each primitive.
+    vis = lambda *v: () if offset_wrist else v
+    base_visual = (
+        '<mesh filename="package://kr6_description/meshes/visual/base_link.stl" scale="0.001 0.001 0.001"/>'
+    )
     parts = [
-        link("base_link", [(origin((0, 0, 0.1)), cyl(0.1, 0.2))]),
+        link("base_link", [(origin((0, 0, 0.1)), cyl(0.1, 0.2))], visuals=vis((origin((0, 0, 0)), base_visual))),
         link("base"),
         joint("base_link-base", "fixed", "base_link", "base", (0, 0, 0)),
-        link("link_1", [(origin((0, 0, 0.1)), cyl(0.09, 0.2))]),
-        link("link_2", [(origin((0.13, 0, 0)), box(0.34, 0.12, 0.12))]),
-        link("link_3", [(origin((0.0, 0, 0.0175)), box(0.12, 0.12, 0.12))]),
+        link("link_1", [(origin((0, 0, 0.1)), cyl(0.09, 0.2))], visuals=vis((origin((0, 0, 0.1)), cyl(0.085, 0.2)))),
+        link("link_2", [(origin((0.13, 0, 0)), box(0.34, 0.12, 0.12))], visuals=vis((origin((0.13, 0, 0)), box(0.33, 0.11, 0.11)))),
+        link("link_3", [(origin((0.0, 0, 0.0175)), box(0.12, 0.12, 0.12))], visuals=vis((origin((0.0, 0, 0.0175)), '<sphere radius="0.06"/>'))),
         link("link_4", [(origin((0.18, 0, 0), (0, pi / 2, 0)), cyl(0.045, 0.3))]),
         link("link_5", [(origin((0, 0, 0), (pi / 2, 0, 0)), cyl(0.04, 0.09))]),
-        link("link_6", [(origin((-0.005, 0, 0), (0, pi / 2, 0)), flange_geom)]),
+        link("link_6", [(origin((-0.005, 0, 0), (0, pi / 2, 0)), flange_geom)], visuals=vis((origin((-0.005, 0, 0), (0, pi / 2, 0)), flange_geom))),
         link("tool0"),
         joint("joint_a1", "revolute", "base_link", "link_1", (0, 0, 0.208), axis=(0, 0, -1), limit=lim[0]),
         joint("joint_a2", "revolute", "link_1", "link_2", (0.025, 0, 0.192), axis=(0, 1, 0), limit=lim[1]),
@@ -233,6 +244,25 @@ def flange_stl():
         fh.write("\n".join(out))
 
 
+def base_visual_stl():
+    # A binary STL: the base's 0.2 m by 0.2 m by 0.2 m block, in millimetres (scaled by
+    # 0.001 in the URDF), 12 triangles.
+    h, t = 100.0, 200.0
+    v = [(-h, -h, 0), (h, -h, 0), (h, h, 0), (-h, h, 0), (-h, -h, t), (h, -h, t), (h, h, t), (-h, h, t)]
+    faces = [(0, 2, 1), (0, 3, 2), (4, 5, 6), (4, 6, 7), (0, 1, 5), (0, 5, 4), (1, 2, 6), (1, 6, 5), (2, 3, 7), (2, 7, 6), (3, 0, 4), (3, 4, 7)]
+    out = bytearray(b"binary STL of the KR6 test arm's base visual".ljust(80, b" "))
+    out += struct.pack("<I", len(faces))
+    for face in faces:
+        out += struct.pack("<3f", 0, 0, 0)
+        for k in face:
+            out += struct.pack("<3f", *v[k])
+        out += b"\0\0"
+    path = os.path.join(OUT, "kr6_description", "meshes", "visual", "base_link.stl")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "wb") as fh:
+        fh.write(out)
+
+
 if __name__ == "__main__":
     os.makedirs(os.path.join(OUT, "kr6_description", "meshes"), exist_ok=True)
     ur10()
@@ -240,3 +270,4 @@ if __name__ == "__main__":
     kr6(True)
     irb2400()
     flange_stl()
+    base_visual_stl()

@@ -263,3 +263,205 @@ fn bad_urdf_cells_exit_2_naming_the_file_and_what_is_allowed() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("robot.package_dirs"), "{}", stderr(&o));
 }
+
+fn kr6_dirs() -> String {
+    format!(
+        "package_dirs = [{:?}]",
+        repo("tests/data/robots").display().to_string()
+    )
+}
+
+/// `text` without its `<visual>…</visual>` elements.
+fn without_visuals(text: &str) -> String {
+    let mut out = String::new();
+    let mut rest = text;
+    while let Some(start) = rest.find("<visual>") {
+        out.push_str(&rest[..start]);
+        let end = rest[start..].find("</visual>").expect("a closed <visual>");
+        rest = &rest[start + end + "</visual>".len()..];
+    }
+    out.push_str(rest);
+    out
+}
+
+#[test]
+fn view_draws_a_urdf_arms_visuals_under_their_links_frames_and_nothing_checked_changes() {
+    use std::collections::BTreeMap;
+
+    use celldesign::kinematics::chain_frames;
+    use celldesign::robot_desc::{LoadOptions, load_urdf};
+
+    use crate::visual::Loaded;
+
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = repo("tests/data/robots/kr6_r700.urdf");
+    let cell_path = default_cell_with_urdf(dir.path(), &urdf, &kr6_dirs());
+    let o = crate::cli::run_in(
+        dir.path(),
+        &["view", "--cell", "cell.toml", "--out", "kr6.glb"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(!stdout(&o).contains("note"), "{}", stdout(&o));
+    let loaded = Loaded::read(&dir.path().join("kr6.glb"));
+
+    // Each visual is a node named by its link, under the frame of the link's body, with
+    // a material of that name; the two STL meshes (binary on the base, ASCII on the
+    // flange) keep their 12 triangles.
+    let expected = [
+        ("base_link", "robot base", Some(12)),
+        ("link_1", "frame 1", None),
+        ("link_2", "frame 2", Some(12)),
+        ("link_3", "frame 3", None),
+        ("link_6", "flange", Some(12)),
+    ];
+    let visual_nodes: Vec<String> = loaded
+        .names()
+        .into_iter()
+        .filter(|n| n.starts_with("visual/"))
+        .collect();
+    assert_eq!(visual_nodes.len(), expected.len(), "{visual_nodes:?}");
+    for (link, parent, triangles) in expected {
+        let name = format!("visual/{link}");
+        assert_eq!(loaded.parent_name(&name).as_deref(), Some(parent), "{name}");
+        let mesh = loaded.node(&name).mesh().unwrap();
+        let prim = mesh.primitives().next().unwrap();
+        assert_eq!(prim.material().name(), Some(name.as_str()));
+        let count = prim.indices().unwrap().count() / 3;
+        match triangles {
+            Some(n) => assert_eq!(count, n, "{name}"),
+            None => assert!(count > 0, "{name}"),
+        }
+    }
+    // The collision pieces are still drawn beside them.
+    let cell = celldesign::robot_desc::load_cell_file(&cell_path).unwrap();
+    let names = loaded.names();
+    for (piece, _) in crate::visual::link_nodes(&cell) {
+        assert!(
+            names.contains(&piece),
+            "no collision node `{piece}` in {names:?}"
+        );
+    }
+
+    // Each visual node sits where the URDF puts it: composed from the file's nodes
+    // (DH frames) against the URDF chain's own FK at the home pose.
+    let options = LoadOptions {
+        package_dirs: vec![repo("tests/data/robots")],
+        ..LoadOptions::default()
+    };
+    let desc = load_urdf(&urdf, &options).unwrap();
+    let frames = chain_frames(&desc.chain, &cell.targets.home);
+    let mut worst_m: f64 = 0.0;
+    for (b, body) in desc.bodies.iter().enumerate() {
+        let base_from_body = if b == 0 {
+            celldesign::math::Iso3::identity()
+        } else {
+            frames.base_from_joint[b - 1]
+        };
+        for v in &body.visuals {
+            let want = cell.robot.world_from_base * base_from_body * v.body_from_geometry;
+            let got = loaded.world_from_node(&format!("visual/{}", v.link), &BTreeMap::new());
+            for p in [
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+            ] {
+                let p = nalgebra::Point3::from(p);
+                worst_m = worst_m.max((got * p - want * p).norm());
+            }
+        }
+    }
+    assert!(worst_m < 1e-5, "visual poses off by {worst_m:e} m");
+
+    // Everything the checks read is the same as for the URDF without its visuals.
+    let bare = dir.path().join("bare.urdf");
+    let text = std::fs::read_to_string(&urdf).unwrap();
+    let stripped = without_visuals(&text);
+    assert!(stripped.len() < text.len() && !stripped.contains("<visual"));
+    std::fs::write(&bare, stripped).unwrap();
+    let bare_cell = celldesign::robot_desc::load_cell_file(&default_cell_with_urdf(
+        dir.path(),
+        &bare,
+        &kr6_dirs(),
+    ))
+    .unwrap();
+    let (mut a, b) = (cell.clone(), bare_cell);
+    let celldesign::model::RobotSource::Urdf(arm) = &mut a.robot.source else {
+        panic!("a URDF cell");
+    };
+    assert_eq!(arm.visuals.len(), expected.len());
+    let arm = std::sync::Arc::make_mut(arm);
+    arm.visuals.clear();
+    arm.file = bare.clone();
+    assert_eq!(a, b, "the cell model changes with the URDF's visuals");
+}
+
+#[test]
+fn a_visual_that_cannot_be_drawn_is_a_note_and_the_rest_is_drawn() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(repo("tests/data/robots/kr6_r700.urdf")).unwrap();
+    let extra = [
+        (
+            "link_4",
+            r#"<visual><geometry><mesh filename="package://kr6_description/meshes/visual/link_4.dae"/></geometry></visual>"#,
+        ),
+        (
+            "link_5",
+            r#"<visual><geometry><cone radius="0.1"/></geometry></visual>"#,
+        ),
+        (
+            "tool0",
+            r#"<visual><geometry><mesh filename="meshes/gone.stl"/></geometry></visual>"#,
+        ),
+    ];
+    let mut edited = text.clone();
+    for (link, visual) in extra {
+        let open = format!("<link name=\"{link}\">");
+        let empty = format!("<link name=\"{link}\"/>");
+        edited = if edited.contains(&open) {
+            edited.replacen(&open, &format!("{open}\n    {visual}"), 1)
+        } else {
+            edited.replacen(&empty, &format!("{open}\n    {visual}\n  </link>"), 1)
+        };
+    }
+    assert_eq!(edited.matches("<visual>").count(), 8, "{edited}");
+    let urdf = dir.path().join("kr6_dae.urdf");
+    std::fs::write(&urdf, edited).unwrap();
+    let cell = default_cell_with_urdf(dir.path(), &urdf, &kr6_dirs());
+    let o = run(&["check", cell.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = crate::cli::run_in(
+        dir.path(),
+        &["view", "--cell", "cell.toml", "--out", "a.glb"],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let out = stdout(&o);
+    let notes: Vec<&str> = out.lines().filter(|l| l.starts_with("note: ")).collect();
+    assert_eq!(notes.len(), 3, "{out}");
+    assert!(
+        notes[0].starts_with(
+            "note: visual/link_4 not drawn: `package://kr6_description/meshes/visual/link_4.dae`"
+        ) && notes[0].ends_with("is not STL: only STL visual meshes are drawn"),
+        "{out}"
+    );
+    assert!(
+        notes[1].starts_with("note: visual/link_5 not drawn: ") && notes[1].contains("cone"),
+        "{out}"
+    );
+    assert!(
+        notes[2].starts_with("note: visual/tool0 not drawn: ")
+            && notes[2].contains("gone.stl cannot be read"),
+        "{out}"
+    );
+    let loaded = crate::visual::Loaded::read(&dir.path().join("a.glb"));
+    let names = loaded.names();
+    for drawn in ["visual/base_link", "visual/link_2", "visual/link_6"] {
+        assert!(names.iter().any(|n| n == drawn), "{drawn} not in {names:?}");
+    }
+    for skipped in ["visual/link_4", "visual/link_5", "visual/tool0"] {
+        assert!(
+            !names.iter().any(|n| n == skipped),
+            "{skipped} in {names:?}"
+        );
+    }
+}

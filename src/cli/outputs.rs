@@ -230,8 +230,12 @@ impl SimRecorder {
             scene
                 .add_motion(&motion)
                 .context("cannot animate the simulated run")?;
+            let notes = std::mem::take(&mut scene.notes);
             let bytes = scene.to_glb();
             write_atomic(path, &bytes)?;
+            for n in &notes {
+                eprintln!("gltf: note: {n}");
+            }
             eprintln!(
                 "gltf: {} ({:.1} kB): {} keys over {:.1} s, {} cubes",
                 path.display(),
@@ -411,8 +415,11 @@ impl VerifyOutputArgs {
             } else {
                 per_cell_path(base, &report.source)
             };
-            let (bytes, keys) = certified_scene(cell, report)?;
+            let (bytes, keys, notes) = certified_scene(cell, report)?;
             write_atomic(&path, &bytes)?;
+            for n in &notes {
+                eprintln!("gltf: note: {n}");
+            }
             if keys > 0 {
                 eprintln!(
                     "gltf: {} ({:.1} kB): certified cycle, {keys} keys",
@@ -513,8 +520,12 @@ fn relative_href(html: &Path, target: &Path) -> String {
     }
 }
 
-/// The scene of a verified cell with its certified cycle, and the number of robot keys.
-pub fn certified_scene(cell: &Cell, report: &CellReport) -> anyhow::Result<(Vec<u8>, usize)> {
+/// The scene of a verified cell with its certified cycle, the number of robot keys, and
+/// the scene's notes ([`CellScene::notes`]).
+pub fn certified_scene(
+    cell: &Cell,
+    report: &CellReport,
+) -> anyhow::Result<(Vec<u8>, usize, Vec<String>)> {
     // The plan verify certified, planned again (deterministic: the same trajectories).
     let ik = crate::motion::CellIk::new(cell)?;
     let plan = crate::motion::CyclePlan::for_cell(&ik, &mut crate::collision::Scratch::default());
@@ -522,7 +533,8 @@ pub fn certified_scene(cell: &Cell, report: &CellReport) -> anyhow::Result<(Vec<
         .with_context(|| format!("cannot animate the certified cycle of `{}`", report.source))?;
     let mut scene = CellScene::new(cell, &cell.targets.home).context("cannot build the scene")?;
     scene.add_motion(&motion)?;
-    Ok((scene.to_glb(), motion.robot.times_s.len()))
+    let notes = std::mem::take(&mut scene.notes);
+    Ok((scene.to_glb(), motion.robot.times_s.len(), notes))
 }
 
 /// `out/run.glb` + `cells/a.toml` → `out/run-a.glb`.

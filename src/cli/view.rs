@@ -102,6 +102,7 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
         boundary = Some(scene.add_reach_map(&map));
     }
     let t0 = Instant::now();
+    let notes = std::mem::take(&mut scene.notes);
     let bytes = scene.to_glb();
     write_atomic(&args.out, &bytes)?;
     let scene_s = t0.elapsed().as_secs_f64();
@@ -112,6 +113,9 @@ pub fn run(args: &ViewArgs) -> anyhow::Result<Status> {
         args.out.display(),
         bytes.len() as f64 / 1e3
     )?;
+    for n in &notes {
+        writeln!(stdout, "note: {n}")?;
+    }
     if let (Some(ws), Some(n)) = (workspace_s, boundary) {
         writeln!(
             stdout,

@@ -272,6 +272,59 @@ pub struct UrdfArm {
     pub effort_nm: Option<[f64; 6]>,
     /// What the reader noted: continuous joints given ±2π, links left out.
     pub notes: Vec<String>,
+    /// The `<visual>` elements, drawn by the 3D scene only: nothing is checked
+    /// against them.
+    pub visuals: Vec<BodyVisual>,
+}
+
+/// One `<visual>` element of a URDF body, placed in the body's frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyVisual {
+    /// The body, 0 (base) … 6 (flange).
+    pub body: usize,
+    /// The URDF link whose `<visual>` it is.
+    pub link: String,
+    /// The element's `name` attribute, if any.
+    pub name: Option<String>,
+    /// Pose of the shape in the body's frame of [`crate::kinematics::link_frames`].
+    pub frame_from_visual: Iso3,
+    /// The shape, or why it is not drawn.
+    pub shape: VisualShape,
+}
+
+/// What a `<visual>` element draws, in its own frame (metres).
+#[derive(Clone, Debug, PartialEq)]
+pub enum VisualShape {
+    /// `<box size>`: full edge lengths, centred.
+    Box {
+        /// Edge lengths along x, y, z.
+        size_m: [f64; 3],
+    },
+    /// `<cylinder radius length>`: along z, centred.
+    Cylinder {
+        /// Radius.
+        radius_m: f64,
+        /// Length along z.
+        length_m: f64,
+    },
+    /// `<sphere radius>`, centred.
+    Sphere {
+        /// Radius.
+        radius_m: f64,
+    },
+    /// `<mesh filename scale>` naming an STL file, read when the scene is drawn.
+    Mesh {
+        /// The file the filename resolved to.
+        path: PathBuf,
+        /// The `scale` attribute (default 1 1 1).
+        scale: [f64; 3],
+    },
+    /// Not drawn: a mesh in another format, a file no package directory has, or a
+    /// malformed element (visuals are decoration, so none of these is an error).
+    Skipped {
+        /// Why, for the user.
+        reason: String,
+    },
 }
 
 /// One convex collision piece of a URDF body.

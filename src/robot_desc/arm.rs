@@ -5,12 +5,13 @@ use std::path::Path;
 
 use crate::kinematics::{Chain, ChainJoint};
 use crate::math::{Iso3, Unit};
+use crate::model::VisualShape;
 
 use super::error::UrdfError;
-use super::geometry::{Body, Collision, Geometry, MeshGeometry};
+use super::geometry::{Body, Collision, Geometry, MeshGeometry, Visual};
 use super::mesh::read_stl_vertices;
 use super::paths::resolve_mesh_uri;
-use super::xml::{JointType, RawGeometry, RawUrdf};
+use super::xml::{JointType, RawCollision, RawGeometry, RawJoint, RawUrdf, RawVisual};
 use super::{ArmJoint, ArmJointKind, LoadOptions, RobotDescription};
 
 type R<T> = Result<T, UrdfError>;
@@ -210,6 +211,48 @@ impl<'a> Tree<'a> {
 /// Builds the description from the parsed URDF (see [`super::parse_urdf`]).
 pub(super) fn build(raw: &RawUrdf, file: &Path, options: &LoadOptions) -> R<RobotDescription> {
     let tree = Tree::new(raw, file)?;
+    let (base, tip) = chain_ends(&tree, file, options)?;
+    let path = tree
+        .path(base, tip)
+        .ok_or_else(|| UrdfError::TipNotBelowBase {
+            file: file.to_path_buf(),
+            base: raw.links[base].name.clone(),
+            tip: raw.links[tip].name.clone(),
+        })?;
+    let moving = moving_joints(raw, &path, file, base, tip)?;
+    let chain = fold_chain(raw, &path, file)?;
+    let joints: [ArmJoint; 6] = std::array::from_fn(|i| arm_joint(&raw.joints[moving[i]]));
+    let body_roots: [usize; 7] = std::array::from_fn(|b| {
+        if b == 0 {
+            base
+        } else {
+            tree.ends[moving[b - 1]].1
+        }
+    });
+    let (bodies, in_body) = collect_bodies(&tree, &body_roots, file, options)?;
+    let ignored_links = raw
+        .links
+        .iter()
+        .zip(&in_body)
+        .filter(|(_, in_body)| !**in_body)
+        .map(|(l, _)| l.name.clone())
+        .collect();
+    Ok(RobotDescription {
+        file: file.to_path_buf(),
+        robot_name: raw.name.clone(),
+        base_link: raw.links[base].name.clone(),
+        tip_link: raw.links[tip].name.clone(),
+        chain,
+        joints,
+        bodies,
+        ignored_links,
+    })
+}
+
+/// The chain's base and tip links: the options', else the root and `tool0` (when below
+/// the base) or the base's single leaf.
+fn chain_ends(tree: &Tree, file: &Path, options: &LoadOptions) -> R<(usize, usize)> {
+    let raw = tree.raw;
     let base = match &options.base_link {
         Some(name) => tree.lookup(file, "base_link", name)?,
         None => tree.root(),
@@ -231,15 +274,20 @@ pub(super) fn build(raw: &RawUrdf, file: &Path, options: &LoadOptions) -> R<Robo
             }
         },
     };
-    let path = tree
-        .path(base, tip)
-        .ok_or_else(|| UrdfError::TipNotBelowBase {
-            file: file.to_path_buf(),
-            base: raw.links[base].name.clone(),
-            tip: raw.links[tip].name.clone(),
-        })?;
+    Ok((base, tip))
+}
+
+/// The moving joints of `path` (base first): exactly six, each revolute or continuous
+/// and not a mimic.
+fn moving_joints(
+    raw: &RawUrdf,
+    path: &[usize],
+    file: &Path,
+    base: usize,
+    tip: usize,
+) -> R<Vec<usize>> {
     let mut moving = Vec::new();
-    for &j in &path {
+    for &j in path {
         let joint = &raw.joints[j];
         match joint.kind {
             JointType::Fixed => {}
@@ -271,14 +319,19 @@ pub(super) fn build(raw: &RawUrdf, file: &Path, options: &LoadOptions) -> R<Robo
             joints: moving.iter().map(|&j| raw.joints[j].name.clone()).collect(),
         });
     }
-    // Fold fixed joints into the next moving joint's origin (or the tip).
+    Ok(moving)
+}
+
+/// The chain of `path` (six moving joints, checked by [`moving_joints`]), each fixed
+/// joint folded into the next moving joint's origin or into the tip.
+fn fold_chain(raw: &RawUrdf, path: &[usize], file: &Path) -> R<Chain> {
     let mut acc = Iso3::identity();
     let mut chain_joints = [ChainJoint {
         parent_from_joint_zero: Iso3::identity(),
         axis: crate::math::Vector3::z_axis(),
     }; 6];
     let mut k = 0;
-    for &j in &path {
+    for &j in path {
         let joint = &raw.joints[j];
         acc *= joint.origin;
         if joint.kind != JointType::Fixed {
@@ -290,112 +343,174 @@ pub(super) fn build(raw: &RawUrdf, file: &Path, options: &LoadOptions) -> R<Robo
             k += 1;
         }
     }
-    let chain = Chain::new(chain_joints, acc).map_err(|source| UrdfError::Chain {
+    Chain::new(chain_joints, acc).map_err(|source| UrdfError::Chain {
         file: file.to_path_buf(),
         source,
-    })?;
-    let joints: [ArmJoint; 6] = std::array::from_fn(|i| {
-        let joint = &raw.joints[moving[i]];
-        let (kind, lower_rad, upper_rad) = match joint.kind {
-            JointType::Continuous => (
-                ArmJointKind::Continuous,
-                -std::f64::consts::TAU,
-                std::f64::consts::TAU,
-            ),
-            _ => (
-                ArmJointKind::Revolute,
-                joint.limit.map_or(0.0, |l| l.lower),
-                joint.limit.map_or(0.0, |l| l.upper),
-            ),
-        };
-        ArmJoint {
-            name: joint.name.clone(),
-            kind,
-            lower_rad,
-            upper_rad,
-            velocity_rad_s: joint.limit.map_or(0.0, |l| l.velocity),
-            effort_nm: joint.limit.map_or(0.0, |l| l.effort),
-        }
-    });
-    let body_roots: [usize; 7] = std::array::from_fn(|b| {
-        if b == 0 {
-            base
-        } else {
-            tree.ends[moving[b - 1]].1
-        }
-    });
+    })
+}
+
+/// A moving joint's type and limits (a continuous joint gets ±2π).
+fn arm_joint(joint: &RawJoint) -> ArmJoint {
+    let (kind, lower_rad, upper_rad) = match joint.kind {
+        JointType::Continuous => (
+            ArmJointKind::Continuous,
+            -std::f64::consts::TAU,
+            std::f64::consts::TAU,
+        ),
+        _ => (
+            ArmJointKind::Revolute,
+            joint.limit.map_or(0.0, |l| l.lower),
+            joint.limit.map_or(0.0, |l| l.upper),
+        ),
+    };
+    ArmJoint {
+        name: joint.name.clone(),
+        kind,
+        lower_rad,
+        upper_rad,
+        velocity_rad_s: joint.limit.map_or(0.0, |l| l.velocity),
+        effort_nm: joint.limit.map_or(0.0, |l| l.effort),
+    }
+}
+
+/// The seven bodies (each root link with the links fixed to it: their collisions,
+/// visuals and inertials in the body frame), and which links are in one.
+fn collect_bodies(
+    tree: &Tree,
+    body_roots: &[usize; 7],
+    file: &Path,
+    options: &LoadOptions,
+) -> R<([Body; 7], Vec<bool>)> {
+    let raw = tree.raw;
     let urdf_dir = file.parent().unwrap_or(Path::new("."));
     let mut in_body = vec![false; raw.links.len()];
     let mut bodies: [Body; 7] = Default::default();
-    for (body, &root) in bodies.iter_mut().zip(&body_roots) {
-        let group = tree.rigid_group(root);
-        for (l, body_from_link) in group {
+    for (body, &root) in bodies.iter_mut().zip(body_roots) {
+        for (l, body_from_link) in tree.rigid_group(root) {
             in_body[l] = true;
             let link = &raw.links[l];
             body.links.push(link.name.clone());
             body.body_from_link.push(body_from_link);
-            if let Some(i) = link.inertial {
-                let mut i = i;
+            if let Some(mut i) = link.inertial {
                 i.body_from_com = body_from_link * i.body_from_com;
                 body.inertials.push((link.name.clone(), i));
             }
             for c in &link.collisions {
-                let geometry = match &c.geometry {
-                    RawGeometry::Shape(g) => g.clone(),
-                    RawGeometry::Mesh { filename, scale } => {
-                        let path = resolve_mesh_uri(filename, urdf_dir, &options.package_dirs)
-                            .map_err(|_| UrdfError::Package {
-                                file: file.to_path_buf(),
-                                at: c.at,
-                                link: link.name.clone(),
-                                uri: filename.clone(),
-                                searched: options.package_dirs.clone(),
-                            })?;
-                        let vertices_m = if options.read_meshes {
-                            read_stl_vertices(&path, *scale, &options.mesh_limits).map_err(
-                                |problem| UrdfError::Mesh {
-                                    file: file.to_path_buf(),
-                                    at: c.at,
-                                    link: link.name.clone(),
-                                    mesh: path.clone(),
-                                    problem,
-                                },
-                            )?
-                        } else {
-                            Vec::new()
-                        };
-                        Geometry::Mesh(MeshGeometry {
-                            uri: filename.clone(),
-                            path,
-                            scale: *scale,
-                            vertices_m,
-                        })
-                    }
-                };
                 body.collisions.push(Collision {
                     link: link.name.clone(),
                     name: c.name.clone(),
                     body_from_geometry: body_from_link * c.link_from_geometry,
-                    geometry,
+                    geometry: collision_geometry(c, &link.name, file, urdf_dir, options)?,
+                });
+            }
+            for v in &link.visuals {
+                let (link_from_geometry, shape) = visual_shape(v, urdf_dir, options);
+                body.visuals.push(Visual {
+                    link: link.name.clone(),
+                    name: v.name.clone(),
+                    body_from_geometry: body_from_link * link_from_geometry,
+                    shape,
                 });
             }
         }
     }
-    let ignored_links = raw
-        .links
-        .iter()
-        .zip(&in_body)
-        .filter(|(_, in_body)| !**in_body)
-        .map(|(l, _)| l.name.clone())
-        .collect();
-    Ok(RobotDescription {
-        file: file.to_path_buf(),
-        robot_name: raw.name.clone(),
-        base_link: raw.links[base].name.clone(),
-        tip_link: raw.links[tip].name.clone(),
-        chain,
-        joints,
-        bodies,
-        ignored_links,
-    })
+    Ok((bodies, in_body))
+}
+
+/// A `<collision>` element's shape, its mesh resolved and (with
+/// [`LoadOptions::read_meshes`]) read.
+fn collision_geometry(
+    c: &RawCollision,
+    link: &str,
+    file: &Path,
+    urdf_dir: &Path,
+    options: &LoadOptions,
+) -> R<Geometry> {
+    let (filename, scale) = match &c.geometry {
+        RawGeometry::Shape(g) => return Ok(g.clone()),
+        RawGeometry::Mesh { filename, scale } => (filename, *scale),
+    };
+    let path = resolve_mesh_uri(filename, urdf_dir, &options.package_dirs).map_err(|_| {
+        UrdfError::Package {
+            file: file.to_path_buf(),
+            at: c.at,
+            link: link.to_string(),
+            uri: filename.clone(),
+            searched: options.package_dirs.clone(),
+        }
+    })?;
+    let vertices_m = if options.read_meshes {
+        read_stl_vertices(&path, scale, &options.mesh_limits).map_err(|problem| {
+            UrdfError::Mesh {
+                file: file.to_path_buf(),
+                at: c.at,
+                link: link.to_string(),
+                mesh: path.clone(),
+                problem,
+            }
+        })?
+    } else {
+        Vec::new()
+    };
+    Ok(Geometry::Mesh(MeshGeometry {
+        uri: filename.clone(),
+        path,
+        scale,
+        vertices_m,
+    }))
+}
+
+/// A `<visual>` element's pose in its link and what it draws: a mesh is resolved but
+/// not read (the scene reads it); a mesh that is not STL, a package no directory has,
+/// and a malformed element are [`VisualShape::Skipped`] with the reason.
+fn visual_shape(v: &RawVisual, urdf_dir: &Path, options: &LoadOptions) -> (Iso3, VisualShape) {
+    let at = v.at;
+    let (link_from_geometry, geometry) = match &v.read {
+        Ok(read) => read,
+        Err(reason) => {
+            return (
+                Iso3::identity(),
+                VisualShape::Skipped {
+                    reason: reason.clone(),
+                },
+            );
+        }
+    };
+    let shape = match geometry {
+        RawGeometry::Shape(Geometry::Box { size_m }) => VisualShape::Box { size_m: *size_m },
+        RawGeometry::Shape(Geometry::Cylinder { radius_m, length_m }) => VisualShape::Cylinder {
+            radius_m: *radius_m,
+            length_m: *length_m,
+        },
+        RawGeometry::Shape(Geometry::Sphere { radius_m }) => VisualShape::Sphere {
+            radius_m: *radius_m,
+        },
+        RawGeometry::Shape(Geometry::Mesh(_)) => VisualShape::Skipped {
+            reason: format!("line {at}: a mesh not named by a filename"),
+        },
+        RawGeometry::Mesh { filename, scale } => {
+            let extension = Path::new(filename)
+                .extension()
+                .map(|e| e.to_string_lossy().to_lowercase())
+                .unwrap_or_default();
+            match resolve_mesh_uri(filename, urdf_dir, &options.package_dirs) {
+                _ if extension != "stl" => VisualShape::Skipped {
+                    reason: format!(
+                        "`{filename}` (line {at}) is not STL: only STL visual meshes are drawn"
+                    ),
+                },
+                Ok(path) => VisualShape::Mesh {
+                    path,
+                    scale: *scale,
+                },
+                Err(rest) => VisualShape::Skipped {
+                    reason: format!(
+                        "`{filename}` (line {at}): no package_dirs entry has `{}`",
+                        rest.display()
+                    ),
+                },
+            }
+        }
+    };
+    (*link_from_geometry, shape)
 }

@@ -8,6 +8,7 @@
 //!   its eight corners, a cylinder the 16-sided prism around it, a sphere the
 //!   icosphere around it, a mesh its vertices (the hull is taken by
 //!   [`crate::collision`]).
+//! - Visuals: each `<visual>` element placed in its body's frame, for the scene only.
 //! - Inertials: the body's `<inertial>` elements combined (parallel-axis theorem) in
 //!   the body's frame; `None` unless every moving body has mass.
 
@@ -15,7 +16,9 @@ use std::path::Path;
 
 use crate::kinematics::{LinkInertia, chain_frames, dh_from_chain, link_frames};
 use crate::math::{Iso3, Matrix3, Point3, Vector3};
-use crate::model::{BodyInertia, BodyPiece, Cell, RobotModel, UrdfArm, UrdfRequest, UrdfRobot};
+use crate::model::{
+    BodyInertia, BodyPiece, BodyVisual, Cell, RobotModel, UrdfArm, UrdfRequest, UrdfRobot,
+};
 use crate::spec::CellError;
 
 use super::{ArmJointKind, Geometry, LoadOptions, RobotDescription, UrdfError, load_urdf};
@@ -109,12 +112,46 @@ pub fn robot_from_description(desc: &RobotDescription) -> UrdfRobot {
             });
         }
     }
+    let visuals = body_visuals(desc, &frame_from_body);
     let inertias = body_inertias(desc, &frame_from_body);
     let effort_nm = desc
         .joints
         .iter()
         .all(|j| j.effort_nm > 0.0)
         .then(|| desc.joints.each_ref().map(|j| j.effort_nm));
+    let notes = description_notes(desc, effort_nm.is_some());
+    UrdfRobot {
+        dh: form.dh,
+        base_from_dh0,
+        dh6_from_flange,
+        lower_rad: desc.joints.each_ref().map(|j| j.lower_rad),
+        upper_rad: desc.joints.each_ref().map(|j| j.upper_rad),
+        speed_rad_s: desc
+            .joints
+            .each_ref()
+            .map(|j| (j.velocity_rad_s > 0.0).then_some(j.velocity_rad_s)),
+        arm: UrdfArm {
+            file: desc.file.clone(),
+            robot_name: desc.robot_name.clone(),
+            base_link: desc.base_link.clone(),
+            tip_link: desc.tip_link.clone(),
+            joint_names: desc.joints.each_ref().map(|j| j.name.clone()),
+            body_names: desc
+                .bodies
+                .each_ref()
+                .map(|b| b.links.first().cloned().unwrap_or_default()),
+            pieces,
+            inertias,
+            effort_nm,
+            notes,
+            visuals,
+        },
+    }
+}
+
+/// What `check` says about a description: continuous joints, bodies without collision
+/// geometry or mass, missing efforts, links left out.
+fn description_notes(desc: &RobotDescription, has_efforts: bool) -> Vec<String> {
     let mut notes = Vec::new();
     for j in &desc.joints {
         if j.kind == ArmJointKind::Continuous {
@@ -149,7 +186,7 @@ pub fn robot_from_description(desc: &RobotDescription) -> UrdfRobot {
             massless.join(", ")
         ));
     }
-    if effort_nm.is_none() {
+    if !has_efforts {
         notes.push("no <limit effort> on some joint: the simulation's servos are uncapped".into());
     }
     if !desc.ignored_links.is_empty() {
@@ -158,32 +195,25 @@ pub fn robot_from_description(desc: &RobotDescription) -> UrdfRobot {
             desc.ignored_links.join(", ")
         ));
     }
-    UrdfRobot {
-        dh: form.dh,
-        base_from_dh0,
-        dh6_from_flange,
-        lower_rad: desc.joints.each_ref().map(|j| j.lower_rad),
-        upper_rad: desc.joints.each_ref().map(|j| j.upper_rad),
-        speed_rad_s: desc
-            .joints
-            .each_ref()
-            .map(|j| (j.velocity_rad_s > 0.0).then_some(j.velocity_rad_s)),
-        arm: UrdfArm {
-            file: desc.file.clone(),
-            robot_name: desc.robot_name.clone(),
-            base_link: desc.base_link.clone(),
-            tip_link: desc.tip_link.clone(),
-            joint_names: desc.joints.each_ref().map(|j| j.name.clone()),
-            body_names: desc
-                .bodies
-                .each_ref()
-                .map(|b| b.links.first().cloned().unwrap_or_default()),
-            pieces,
-            inertias,
-            effort_nm,
-            notes,
-        },
-    }
+    notes
+}
+
+/// Each body's `<visual>` elements, placed in the body's frame of
+/// [`crate::kinematics::link_frames`].
+fn body_visuals(desc: &RobotDescription, frame_from_body: &[Iso3; 7]) -> Vec<BodyVisual> {
+    desc.bodies
+        .iter()
+        .enumerate()
+        .flat_map(|(i, body)| {
+            body.visuals.iter().map(move |v| BodyVisual {
+                body: i,
+                link: v.link.clone(),
+                name: v.name.clone(),
+                frame_from_visual: frame_from_body[i] * v.body_from_geometry,
+                shape: v.shape.clone(),
+            })
+        })
+        .collect()
 }
 
 /// Removes repeated points (bit-equal), keeping the first of each.

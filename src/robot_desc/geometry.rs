@@ -1,8 +1,9 @@
-//! Collision geometry and inertials of a robot description's bodies.
+//! Collision and visual geometry and inertials of a robot description's bodies.
 
 use std::path::PathBuf;
 
 use crate::math::{Iso3, Matrix3, Point3};
+use crate::model::VisualShape;
 
 /// A collision shape as URDF gives it, in its own frame (metres).
 #[derive(Clone, Debug, PartialEq)]
@@ -55,6 +56,21 @@ pub struct Collision {
     pub geometry: Geometry,
 }
 
+/// One `<visual>` element, placed in its body's frame. Visuals are drawn, never
+/// checked.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Visual {
+    /// The link it belongs to.
+    pub link: String,
+    /// The element's `name` attribute, if any.
+    pub name: Option<String>,
+    /// Pose of the shape in the body frame (the link's pose when the element's
+    /// `<origin>` could not be read).
+    pub body_from_geometry: Iso3,
+    /// The shape, or why it is not drawn.
+    pub shape: VisualShape,
+}
+
 /// One `<inertial>` element, placed in its body's frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Inertial {
@@ -76,6 +92,8 @@ pub struct Body {
     pub body_from_link: Vec<Iso3>,
     /// Collision shapes.
     pub collisions: Vec<Collision>,
+    /// Visual shapes.
+    pub visuals: Vec<Visual>,
     /// Inertials, with the link they belong to.
     pub inertials: Vec<(String, Inertial)>,
 }

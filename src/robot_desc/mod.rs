@@ -8,7 +8,11 @@
 //!   sphere, and STL meshes (binary or ASCII, [`read_stl_vertices`], bounded by
 //!   [`MeshLimits`]) with `scale`. `package://NAME/rest` resolves to `DIR/NAME/rest` for
 //!   the first of [`LoadOptions::package_dirs`] that has it; other file names are
-//!   relative to the URDF. `<visual>` is not read.
+//!   relative to the URDF.
+//! - `<visual>` geometry, for the 3D scene only ([`Visual`]): the same shapes, its STL
+//!   mesh resolved but not read here. A visual mesh in another format (DAE, OBJ), one
+//!   no package directory has, or a malformed `<visual>` is kept as the reason it is not
+//!   drawn, never an error: nothing is checked against visuals.
 //!
 //! ## The chain
 //! Between `base_link` (default: the URDF's root link) and `tip_link` (default: `tool0`
@@ -44,7 +48,7 @@ use crate::kinematics::Chain;
 
 pub use cell_robot::{load_cell_file, robot_from_description, urdf_robot};
 pub use error::{MeshProblem, TextLoc, UrdfError};
-pub use geometry::{Body, Collision, Geometry, Inertial, MeshGeometry};
+pub use geometry::{Body, Collision, Geometry, Inertial, MeshGeometry, Visual};
 pub use mesh::{MeshLimits, read_stl_vertices};
 pub use paths::resolve_mesh_uri;
 pub use xml::MAX_XML_NODES;

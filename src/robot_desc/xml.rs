@@ -1,5 +1,8 @@
 //! The URDF text → raw links and joints, mirroring the XML (names not yet resolved).
 //!
+//! `<visual>` elements are read with the same rules, but a malformed one is kept as the
+//! reason it cannot be drawn instead of failing the file.
+//!
 //! Defaults are URDF's own (ROS wiki, "urdf/XML"): a missing `<origin>` is the
 //! identity, a missing `<axis>` is `1 0 0`, a missing `lower`/`upper` is 0, a missing
 //! mesh `scale` is `1 1 1`. Everything else that is missing or malformed is an error.
@@ -33,11 +36,21 @@ pub(super) enum RawGeometry {
     Mesh { filename: String, scale: [f64; 3] },
 }
 
+/// A `<visual>` element: its pose and shape, or why it could not be read (a malformed
+/// visual is skipped with that reason, not an error: nothing is checked against it).
+#[derive(Clone, Debug)]
+pub(super) struct RawVisual {
+    pub name: Option<String>,
+    pub at: TextLoc,
+    pub read: Result<(Iso3, RawGeometry), String>,
+}
+
 #[derive(Clone, Debug)]
 pub(super) struct RawLink {
     pub name: String,
     pub at: TextLoc,
     pub collisions: Vec<RawCollision>,
+    pub visuals: Vec<RawVisual>,
     /// Inertial in the link frame.
     pub inertial: Option<Inertial>,
 }
@@ -305,6 +318,21 @@ impl<'a, 'input> Ctx<'a, 'input> {
                 geometry: self.geometry(c, &el)?,
             });
         }
+        let visuals = node
+            .children()
+            .filter(|c| c.has_tag_name("visual"))
+            .map(|v| {
+                let el = format!("{element} <visual>");
+                RawVisual {
+                    name: v.attribute("name").map(str::to_string),
+                    at: self.loc(v),
+                    read: self
+                        .origin(v, &el)
+                        .and_then(|o| Ok((o, self.geometry(v, &el)?)))
+                        .map_err(|e| e.to_string()),
+                }
+            })
+            .collect();
         let inertial = match child(node, "inertial") {
             Some(i) => Some(self.inertial(i, &format!("{element} <inertial>"))?),
             None => None,
@@ -313,6 +341,7 @@ impl<'a, 'input> Ctx<'a, 'input> {
             name: name.to_string(),
             at: self.loc(node),
             collisions,
+            visuals,
             inertial,
         })
     }

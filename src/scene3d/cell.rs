@@ -12,7 +12,8 @@ use super::mesh::{LineMesh, TriMesh};
 use crate::collision::{BodyKind, BodyPart, CellBody, LinkPrimitive, cell_bodies, robot_links};
 use crate::kinematics::dh_transform;
 use crate::math::{Iso3, Joints, Point3, Translation3, UnitQuaternion, Vector3, vec_from_parry};
-use crate::model::{Cell, PartColor};
+use crate::model::{BodyVisual, Cell, PartColor, VisualShape};
+use crate::robot_desc::{MeshLimits, MeshProblem, read_stl_vertices};
 use crate::vision::{BELT_RGB, FLOOR_RGB, FRAME_RGB, OBSTACLE_RGB, RAIL_RGB, robot_link_rgb};
 use crate::workspace::ReachMap;
 
@@ -54,6 +55,13 @@ const FRUSTUM_RGB: [u8; 3] = [250, 200, 40];
 const PICK_RGB: [u8; 3] = [255, 120, 0];
 /// Radius of the pick and drop marker spheres (m).
 const MARKER_RADIUS_M: f64 = 0.015;
+/// Colour of a URDF arm's visual shapes (sRGB): a light grey, apart from the collision
+/// pieces' colours.
+const VISUAL_RGB: [u8; 3] = [214, 216, 220];
+/// The most triangles of all a robot's visual meshes together (each read with the mesh
+/// reader's budget set to what is left): a ROS-Industrial arm's visual meshes have tens
+/// of thousands each.
+pub const VISUAL_MAX_TRIANGLES: u64 = 1_000_000;
 /// Margin of the drawn floor beyond the cell's bodies (m).
 const FLOOR_MARGIN_M: f64 = 0.5;
 
@@ -81,6 +89,9 @@ pub struct CellScene {
     pub world: json::Index<json::Node>,
     /// The robot's joint nodes.
     pub robot: RobotNodes,
+    /// What the scene left out and why (a URDF visual mesh that is not STL, cannot be
+    /// read, or is over the triangle budget), one sentence each; empty for every preset.
+    pub notes: Vec<String>,
     cube_size_m: f64,
     cube_meshes: Vec<(PartColor, json::Index<json::Mesh>)>,
 }
@@ -99,11 +110,13 @@ impl CellScene {
         add_bodies(&mut glb, world, cell, &bodies);
         add_camera(&mut glb, world, cell);
         add_markers(&mut glb, world, cell);
-        let robot = add_robot(&mut glb, world, cell, q)?;
+        let mut notes = Vec::new();
+        let robot = add_robot(&mut glb, world, cell, q, &mut notes)?;
         Ok(Self {
             glb,
             world,
             robot,
+            notes,
             cube_size_m: cell.producer.cube_size_m,
             cube_meshes: Vec::new(),
         })
@@ -361,12 +374,13 @@ fn add_markers(glb: &mut Glb, world: json::Index<json::Node>, cell: &Cell) {
 
 /// The robot: base node at `world_from_base`, then per joint a rotation node and a
 /// fixed DH-offset node, each link's collision primitive under the frame it is fixed
-/// in, and the TCP under the flange.
+/// in, a URDF arm's visuals ([`add_visuals`]), and the TCP under the flange.
 fn add_robot(
     glb: &mut Glb,
     world: json::Index<json::Node>,
     cell: &Cell,
     q: &Joints,
+    notes: &mut Vec<String>,
 ) -> Result<RobotNodes, Scene3dError> {
     let links = robot_links(&cell.robot, &cell.tool)?;
     let mut frames = Vec::with_capacity(7);
@@ -436,11 +450,86 @@ fn add_robot(
             glb.node(&name, &Iso3::identity(), Some(m), Some(frames[link.frame]));
         }
     }
+    if let Some(arm) = cell.robot.urdf() {
+        add_visuals(glb, &frames, &arm.visuals, notes);
+    }
     glb.node(TCP_NODE, &cell.tool.flange_from_tcp, None, Some(frames[6]));
     let joints: [json::Index<json::Node>; 6] = std::array::from_fn(|i| joints[i]);
     Ok(RobotNodes {
         joints,
         theta_offset_rad,
+    })
+}
+
+/// A URDF arm's `<visual>` shapes, each a node `visual/<link>` (`visual/<link> <k>`
+/// when the link has several) under the frame of its body, with the material
+/// `visual/<link>`, so a viewer can hide them and see the collision pieces the checks
+/// use. STL meshes are read here within [`VISUAL_MAX_TRIANGLES`] for all of them; a
+/// visual that is skipped or cannot be read is a note, never an error.
+fn add_visuals(
+    glb: &mut Glb,
+    frames: &[json::Index<json::Node>],
+    visuals: &[BodyVisual],
+    notes: &mut Vec<String>,
+) {
+    let mut budget = VISUAL_MAX_TRIANGLES;
+    for (k, v) in visuals.iter().enumerate() {
+        let on_link = visuals.iter().filter(|o| o.link == v.link).count();
+        let name = if on_link == 1 {
+            format!("visual/{}", v.link)
+        } else {
+            let nth = visuals[..=k].iter().filter(|o| o.link == v.link).count();
+            format!("visual/{} {nth}", v.link)
+        };
+        let mesh = match visual_mesh(&v.shape, budget) {
+            Ok(mesh) => mesh,
+            Err(reason) => {
+                notes.push(format!("{name} not drawn: {reason}"));
+                continue;
+            }
+        };
+        budget = budget.saturating_sub(mesh.triangles.len() as u64);
+        let Some(&frame) = frames.get(v.body) else {
+            continue;
+        };
+        let material = glb.material(
+            &format!("visual/{}", v.link),
+            Material::srgb(VISUAL_RGB, 0.5),
+        );
+        let m = glb.mesh(&name, &mesh, material);
+        glb.node(&name, &v.frame_from_visual, Some(m), Some(frame));
+    }
+}
+
+/// The triangles of a visual shape in its frame, at most `max_triangles` of them for a
+/// mesh; `Err` says why it is not drawn.
+fn visual_mesh(shape: &VisualShape, max_triangles: u64) -> Result<TriMesh, String> {
+    Ok(match shape {
+        VisualShape::Box { size_m } => TriMesh::cuboid(&(Vector3::from(*size_m) * 0.5)),
+        VisualShape::Cylinder { radius_m, length_m } => {
+            TriMesh::cylinder_centered(*radius_m, 0.5 * length_m)
+        }
+        VisualShape::Sphere { radius_m } => TriMesh::sphere(*radius_m),
+        VisualShape::Mesh { path, scale } => {
+            let limits = MeshLimits {
+                max_triangles,
+                ..MeshLimits::default()
+            };
+            let vertices_m = read_stl_vertices(path, *scale, &limits).map_err(|problem| {
+                let shared = match problem {
+                    MeshProblem::TooManyTriangles { .. } => format!(
+                        " (the robot's visual meshes share {VISUAL_MAX_TRIANGLES} triangles)"
+                    ),
+                    _ => String::new(),
+                };
+                format!("{} {problem}{shared}", path.display())
+            })?;
+            let triangles: Vec<[u32; 3]> = (0..vertices_m.len() as u32 / 3)
+                .map(|t| [3 * t, 3 * t + 1, 3 * t + 2])
+                .collect();
+            TriMesh::flat(&vertices_m, &triangles)
+        }
+        VisualShape::Skipped { reason } => return Err(reason.clone()),
     })
 }
 
@@ -510,4 +599,46 @@ fn push_face(mesh: &mut TriMesh, c: &Point3<f64>, axis: usize, sign: f64, h: f64
     }
     mesh.triangles.push([k, k + 1, k + 2]);
     mesh.triangles.push([k, k + 2, k + 3]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_visual_mesh_over_the_triangle_budget_is_refused_with_the_shared_budget_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("v.stl");
+        let mut stl = String::from("solid v\n");
+        for k in 0..4 {
+            let z = k as f64;
+            stl += &format!(
+                "facet normal 0 0 1\nouter loop\nvertex 0 0 {z}\nvertex 1 0 {z}\nvertex 0 1 {z}\nendloop\nendfacet\n"
+            );
+        }
+        stl += "endsolid v\n";
+        std::fs::write(&path, stl).unwrap();
+        let shape = VisualShape::Mesh {
+            path: path.clone(),
+            scale: [0.001; 3],
+        };
+        let mesh = visual_mesh(&shape, 4).unwrap();
+        assert_eq!(mesh.triangles.len(), 4);
+        assert!((mesh.positions[1] - Point3::new(0.001, 0.0, 0.0)).norm() < 1e-15);
+        let e = visual_mesh(&shape, 3).unwrap_err();
+        assert!(e.contains("at most 3 are read"), "{e}");
+        assert!(
+            e.contains(&format!("share {VISUAL_MAX_TRIANGLES} triangles")),
+            "{e}"
+        );
+        let e = visual_mesh(
+            &VisualShape::Mesh {
+                path: dir.path().join("none.stl"),
+                scale: [1.0; 3],
+            },
+            4,
+        )
+        .unwrap_err();
+        assert!(e.contains("cannot be read"), "{e}");
+    }
 }

@@ -22,6 +22,12 @@
 //!   (`shoulder`, `upper arm`, …, `gripper`, `tcp tip`) under the frame it is fixed in
 //!   and a `tcp` node under the flange. Composing the chain is FK
 //!   ([`crate::kinematics::link_frames`]).
+//! - A URDF arm's `<visual>` shapes (its real link meshes, when STL, and box, cylinder
+//!   and sphere primitives) as nodes `visual/<link>` with materials `visual/<link>`,
+//!   under the frame of the body the link is fixed to, beside the collision pieces the
+//!   checks use. They are decoration: nothing is checked against them. A visual that
+//!   is not drawn (a DAE or OBJ mesh, a file that cannot be read, over
+//!   [`VISUAL_MAX_TRIANGLES`]) is one of [`CellScene::notes`].
 //! - Optionally the reachability map as one vertex-coloured mesh.
 //!
 //! Colours are the renderer's ([`crate::vision::robot_link_rgb`] and the fixture
@@ -34,8 +40,8 @@ mod motion;
 mod record;
 
 pub use cell::{
-    CellScene, ROOT_NODE, RobotNodes, TCP_NODE, frame_node_name, gltf_from_world, joint_node_name,
-    reach_boundary_mesh,
+    CellScene, ROOT_NODE, RobotNodes, TCP_NODE, VISUAL_MAX_TRIANGLES, frame_node_name,
+    gltf_from_world, joint_node_name, reach_boundary_mesh,
 };
 pub use glb::{Animation, Channel, Glb, Material, Track, quat_xyzw, srgb_to_linear};
 pub use mesh::{LineMesh, TriMesh};

@@ -2,6 +2,10 @@
 <!-- KUKA KR6 R700 sixx from its published OPW parameters (opw_kinematics), written by scripts/robot_urdfs.py; simple collision shapes, no inertials; the joint ranges and speeds are illustrative (near KUKA's data sheet, not checked against it). -->
 <robot name="kuka_kr6r700sixx_opw">
   <link name="base_link">
+    <visual>
+      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><mesh filename="package://kr6_description/meshes/visual/base_link.stl" scale="0.001 0.001 0.001"/></geometry>
+    </visual>
     <collision>
       <origin xyz="0.0 0.0 0.1" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.1" length="0.2"/></geometry>
@@ -14,18 +18,30 @@
     <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>
   </joint>
   <link name="link_1">
+    <visual>
+      <origin xyz="0.0 0.0 0.1" rpy="0.0 0.0 0.0"/>
+      <geometry><cylinder radius="0.085" length="0.2"/></geometry>
+    </visual>
     <collision>
       <origin xyz="0.0 0.0 0.1" rpy="0.0 0.0 0.0"/>
       <geometry><cylinder radius="0.09" length="0.2"/></geometry>
     </collision>
   </link>
   <link name="link_2">
+    <visual>
+      <origin xyz="0.13 0.0 0.0" rpy="0.0 0.0 0.0"/>
+      <geometry><box size="0.33 0.11 0.11"/></geometry>
+    </visual>
     <collision>
       <origin xyz="0.13 0.0 0.0" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.34 0.12 0.12"/></geometry>
     </collision>
   </link>
   <link name="link_3">
+    <visual>
+      <origin xyz="0.0 0.0 0.0175" rpy="0.0 0.0 0.0"/>
+      <geometry><sphere radius="0.06"/></geometry>
+    </visual>
     <collision>
       <origin xyz="0.0 0.0 0.0175" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.12 0.12 0.12"/></geometry>
@@ -44,6 +60,10 @@
     </collision>
   </link>
   <link name="link_6">
+    <visual>
+      <origin xyz="-0.005 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
+      <geometry><mesh filename="package://kr6_description/meshes/flange.stl" scale="0.001 0.001 0.001"/></geometry>
+    </visual>
     <collision>
       <origin xyz="-0.005 0.0 0.0" rpy="0.0 1.5707963267948966 0.0"/>
       <geometry><mesh filename="package://kr6_description/meshes/flange.stl" scale="0.001 0.001 0.001"/></geometry>
