@@ -71,10 +71,59 @@ struct NumericArm {
     seeds: Vec<Joints>,
 }
 
+/// How far the wrist can be from the shoulder by the solver's geometry: what an
+/// unreachable target's distance ([`Unreachable::by_m`]) is measured against.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WristReach {
+    /// UR layout: the frame-4 origin at most `|a2| + |a3|` from the shoulder.
+    Ur {
+        /// `|a2| + |a3|` (m).
+        a2_a3_m: f64,
+    },
+    /// OPW: the wrist centre between `|c2 − k|` and `c2 + k` from the axis-2 shoulder,
+    /// `k = √(c3² + a2²)` (the forearm from axis 3 to the wrist centre).
+    Opw {
+        /// Nearest the wrist centre comes to the shoulder (m).
+        inner_m: f64,
+        /// Farthest it reaches (m).
+        outer_m: f64,
+    },
+    /// No closed form: the flange at most the sum of the link steps from the shoulder.
+    Numeric {
+        /// That bound (m).
+        flange_m: f64,
+    },
+}
+
+impl WristReach {
+    /// The solver's reach in words, for the sentence of an unreachable target whose
+    /// wrist is `cause`: `arm |a2| + |a3| = 1.184 m` for UR arms, the shoulder-to-wrist-
+    /// centre reach (OPW) or the flange's bound (numeric) for the others, with no DH
+    /// symbol the arm does not have.
+    pub fn describe(&self, cause: UnreachableCause) -> String {
+        match (*self, cause) {
+            (Self::Ur { a2_a3_m }, _) => format!("arm |a2| + |a3| = {a2_a3_m:.3} m"),
+            (Self::Opw { outer_m, .. }, UnreachableCause::BeyondArmReach) => {
+                format!("shoulder-to-wrist-centre reach {outer_m:.3} m")
+            }
+            (Self::Opw { inner_m, .. }, UnreachableCause::InsideArmReach) => {
+                format!("the wrist centre comes no nearer than {inner_m:.3} m to the shoulder")
+            }
+            (Self::Opw { inner_m, outer_m }, _) => {
+                format!("shoulder-to-wrist-centre reach {inner_m:.3} to {outer_m:.3} m")
+            }
+            (Self::Numeric { flange_m }, _) => {
+                format!("the flange reaches at most {flange_m:.3} m from the shoulder")
+            }
+        }
+    }
+}
+
 /// The IK of one arm (module docs).
 #[derive(Clone, Debug)]
 pub struct ArmIk {
     solver: Solver,
+    wrist_reach: WristReach,
     dh0_from_base: Option<Iso3>,
     flange_from_dh6: Option<Iso3>,
 }
@@ -119,11 +168,33 @@ impl ArmIk {
                 }
             }
         };
+        let wrist_reach = match &solver {
+            Solver::Ur(_) => WristReach::Ur {
+                a2_a3_m: model.dh[1].a_m.abs() + model.dh[2].a_m.abs(),
+            },
+            Solver::Opw(opw) => {
+                let p = opw.params();
+                let k_m = p.c3_m.hypot(p.a2_m);
+                WristReach::Opw {
+                    inner_m: (p.c2_m - k_m).abs(),
+                    outer_m: p.c2_m + k_m,
+                }
+            }
+            Solver::Numeric(arm) => WristReach::Numeric {
+                flange_m: arm.dh_model.max_reach_m(&Iso3::identity()),
+            },
+        };
         Ok(Self {
             solver,
+            wrist_reach,
             dh0_from_base,
             flange_from_dh6,
         })
+    }
+
+    /// How far the wrist can be from the shoulder, by this solver's geometry.
+    pub fn wrist_reach(&self) -> WristReach {
+        self.wrist_reach
     }
 
     /// Which solver it is.

@@ -130,7 +130,7 @@ pub use fixture::{Fixture, describe_offset};
 pub use limits::{LimitViolation, nearest_to_range_rad, wound_angle};
 pub use margins::{HELD_TOL_M, MarginKind, Margins, Violation, closest_moving_pair, pair_name};
 pub use motion::{CycleTime, MoveCheck};
-pub use part::{BinRelease, JOINT_NAMES, PartReport, grasp_findings, part_findings};
+pub use part::{BinRelease, PartReport, grasp_findings, part_findings};
 pub use report::{CellReport, RunOutcome, SCHEMA, Section, VerifyReport};
 pub use stages::{
     BranchDiagnosis, Evaluation, OffBranch, RECONFIG_MAX_RAD, SeedResult, SimSetting, SimSummary,

@@ -14,9 +14,6 @@ use crate::payload::{GraspCheck, ReleaseCheck, TorqueCheck, release_at, torque_a
 
 use super::{CheckKind, Finding, Outcome, Subject};
 
-/// UR's joint names, joints 1–6.
-pub const JOINT_NAMES: [&str; 6] = ["base", "shoulder", "elbow", "wrist 1", "wrist 2", "wrist 3"];
-
 /// The report's `part` section: the numbers behind the grasp, hold, release and torque
 /// findings.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -84,8 +84,8 @@ pub enum Unusable {
         cause: crate::kinematics::UnreachableCause,
         /// How far out (m).
         by_m: f64,
-        /// `|a2| + |a3|` (m).
-        arm_m: f64,
+        /// What the solver's geometry allows, for the sentence.
+        arm: crate::kinematics::WristReach,
     },
     /// Every IK solution is outside the joint limits.
     OutsideLimits {
@@ -116,11 +116,12 @@ impl std::fmt::Display for Unusable {
                 reach_m,
                 cause,
                 by_m,
-                arm_m,
+                arm,
             } => {
                 write!(
                     f,
-                    "unreachable: the TCP is {tcp_from_shoulder_m:.2} m from the shoulder (the TCP's reach in any orientation is {reach_m:.2} m); in this orientation the wrist is {cause}: out by {by_m:.3} m (arm |a2| + |a3| = {arm_m:.3} m)"
+                    "unreachable: the TCP is {tcp_from_shoulder_m:.2} m from the shoulder (the TCP's reach in any orientation is {reach_m:.2} m); in this orientation the wrist is {cause}: out by {by_m:.3} m ({})",
+                    arm.describe(*cause)
                 )
             }
             Self::OutsideLimits { solutions, nearest } => {
@@ -179,7 +180,7 @@ fn why_unreachable(
                 reach_m: cell.robot.max_reach_m(&cell.tool.flange_from_tcp),
                 cause: u.cause,
                 by_m: u.by_m,
-                arm_m: cell.robot.arm_reach_m(),
+                arm: solver.arm_ik().wrist_reach(),
             },
             Margins::unreachable(u.by_m),
             None,
@@ -466,14 +467,17 @@ mod tests {
         let (mut row, failure) = check_target(&solver, &cycle.configs, &red_drop, &mut scratch);
         let failure = failure.expect("the red bin is out of reach");
         let Unusable::OutOfReach {
-            by_m, cause, arm_m, ..
+            by_m, cause, arm, ..
         } = failure.why
         else {
             panic!("{failure:?}");
         };
         assert_eq!(cause, crate::kinematics::UnreachableCause::BeyondArmReach);
         assert!((by_m - 0.547).abs() < 5e-4, "{by_m}");
-        assert!((arm_m - cell.robot.arm_reach_m()).abs() < 1e-12);
+        let crate::kinematics::WristReach::Ur { a2_a3_m } = arm else {
+            panic!("{arm:?}");
+        };
+        assert!((a2_a3_m - cell.robot.arm_reach_m()).abs() < 1e-12);
         assert!(!row.reachable);
         assert_eq!(row.margins.reach_slack_m, Some(-by_m));
         let findings = target_findings(&solver, &red_drop, &mut row, Some(&failure));
@@ -484,5 +488,49 @@ mod tests {
         );
         assert!(findings[0].message.contains(&format!("out by {by_m:.3} m")));
         assert_eq!(row.outcome, Outcome::Fail);
+    }
+
+    /// The same red bin served by the OPW test arm and by the offset-wrist arm: the
+    /// sentence gives each solver's own reach, with no UR symbol.
+    #[test]
+    fn an_unreachable_bin_of_a_urdf_arm_is_worded_by_its_solvers_reach() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let text =
+            std::fs::read_to_string(root.join("tests/data/verify/bin_out_of_reach.toml")).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        // OPW: c2 + √(c3² + a2²) = 0.315 + √(0.365² + 0.035²) m (opw_kinematics' KR6 R700).
+        for (urdf, want) in [
+            ("kr6_r700.urdf", "(shoulder-to-wrist-centre reach 0.682 m)"),
+            ("offset_wrist.urdf", "(the flange reaches at most "),
+        ] {
+            let robot = format!(
+                "urdf = {:?}\npackage_dirs = [{:?}]",
+                root.join("tests/data/robots")
+                    .join(urdf)
+                    .display()
+                    .to_string(),
+                root.join("tests/data/robots").display().to_string()
+            );
+            let cell_text = text
+                .replacen("model = \"ur10\"", &robot, 1)
+                .replacen("lower_deg", "# lower_deg", 1)
+                .replacen("upper_deg", "# upper_deg", 1)
+                .replacen("max_speed_deg_s", "# max_speed_deg_s", 1);
+            let path = dir.path().join("cell.toml");
+            std::fs::write(&path, cell_text).unwrap();
+            let cell = crate::robot_desc::load_cell_file(&path).unwrap();
+            let solver = CellIk::new(&cell).unwrap();
+            let mut scratch = Scratch::default();
+            let cycle = CyclePlan::for_cell(&solver, &mut scratch);
+            let red_drop = cell_targets(&cell)
+                .into_iter()
+                .find(|t| t.id == TargetId::BinDrop("red".into()))
+                .unwrap();
+            let (_, failure) = check_target(&solver, &cycle.configs, &red_drop, &mut scratch);
+            let failure = failure.expect("the red bin is out of reach");
+            let text = failure.to_string();
+            assert!(text.contains(want), "{urdf}: {text}");
+            assert!(!text.contains("a2") && !text.contains("a3"), "{text}");
+        }
     }
 }
