@@ -178,6 +178,33 @@ fn issue_20_a_trajectory_over_a_joints_rated_torque_names_joint_torque_move_and_
     assert!(fail_lines(&out).is_empty(), "{out}");
 }
 
+#[test]
+fn issue_20_a_rail_just_above_the_pick_approach_is_cleared_on_the_planned_path_itself() {
+    // The planner keeps the 10 mm threshold along its path; the stopped timing must not
+    // leave that path, or the check asks the threshold plus the deviation (0.11 m).
+    let out = check("rail_low.toml");
+    assert!(fail_lines(&out).is_empty(), "{out}");
+    let path = repo("tests/data/part/rail_low.toml");
+    let o = run(&[
+        "verify",
+        "--no-sim",
+        "--format",
+        "json",
+        path.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let moves = v["cells"][0]["moves"].as_array().unwrap();
+    let planned: Vec<_> = moves
+        .iter()
+        .filter(|m| m["method"] == "planned" && m["blended"] == false)
+        .collect();
+    assert!(!planned.is_empty(), "no stopped planned move");
+    for m in planned {
+        assert_eq!(m["deviation_m"], 0.0, "{m}");
+        assert!(m["min_clearance_m"].as_f64().unwrap() >= 0.010, "{m}");
+    }
+}
+
 /// The moves that carry the part, from a report: every `move … carrying the part` line.
 fn carrying_moves(out: &str) -> Vec<&str> {
     out.lines()

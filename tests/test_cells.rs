@@ -13,6 +13,7 @@ const PASSING: &[&str] = &[
     "motion/short_pole.toml",
     "part/heavy_block_big_cup.toml",
     "part/rail.toml",
+    "part/rail_low.toml",
     "part/rated_payload.toml",
     "part/small_cube_small_cup.toml",
     "part/torque_within.toml",

@@ -17,8 +17,10 @@
 //!    fixed seed per move, so the same cell gives the same path. The path is timed
 //!    with blends ([`PathTrajectory::new`]: the arm does not stop at the waypoints) and
 //!    certified on its polyline with the blends' deviation allowance; if that does not
-//!    fit, it stops at the waypoints ([`PathTrajectory::with_stops`]), which is
-//!    certified on the polyline itself.
+//!    fit, it stops at the waypoints ([`PathTrajectory::with_stops`]), and where a
+//!    segment of that leaves the polyline (time-synchronised) beyond its allowance,
+//!    every segment is straight ([`PathTrajectory::with_straight_stops`]), certified
+//!    on the polyline itself.
 //! 3. **Blocked** when the planner finds no path within the budget: the direct move is
 //!    kept (so the cycle can still be timed) with its failing certificate, the
 //!    blocking bodies and the budget spent.
@@ -328,7 +330,15 @@ impl CyclePlan {
                 let n = w.len();
                 w[0] = *start;
                 w[n - 1] = *goal;
-                self.timing.path(&w, *blended)
+                let tr = self.timing.path(&w, *blended);
+                // A path certified at rest on its polyline stays on it.
+                let on_polyline =
+                    matches!(&mv.trajectory, Trajectory::Path(p) if p.is_straight_stops());
+                if on_polyline && tr.max_deviation_rad().iter().any(|d| *d != 0.0) {
+                    self.timing.straight_path(&w)
+                } else {
+                    tr
+                }
             }
             _ => match &mv.trajectory {
                 Trajectory::Ptp(p) if !p.is_straight() => self.timing.ptp(start, goal),
@@ -525,7 +535,10 @@ fn plan_move(
 }
 
 /// The blended timing of a planned path when its certificate with the blends'
-/// allowance passes, else the timing with stops.
+/// allowance passes, else the timing with stops; when a segment of that leaves the
+/// polyline (time-synchronised joints) and its allowance does not fit, every segment
+/// straight in joint space, certified on the polyline itself (the planner kept the
+/// required clearance there).
 fn timed_path(
     ik: &CellIk,
     g: Geometry,
@@ -534,15 +547,18 @@ fn timed_path(
     scratch: &mut Scratch,
 ) -> (Trajectory, SegmentCheck, bool) {
     let blended = |t: &Trajectory| matches!(t, Trajectory::Path(p) if p.is_blended());
-    let tr = timing.path(waypoints, true);
-    let cert = certify_trajectory(ik, g, timing, waypoints, &tr, scratch);
-    if cert.passes() || !blended(&tr) {
-        let b = blended(&tr);
-        return (tr, cert, b);
+    let mut tr = timing.path(waypoints, true);
+    let mut cert = certify_trajectory(ik, g, timing, waypoints, &tr, scratch);
+    if !cert.passes() && blended(&tr) {
+        tr = timing.path(waypoints, false);
+        cert = certify_trajectory(ik, g, timing, waypoints, &tr, scratch);
     }
-    let tr = timing.path(waypoints, false);
-    let cert = certify_trajectory(ik, g, timing, waypoints, &tr, scratch);
-    (tr, cert, false)
+    if !cert.passes() && tr.max_deviation_rad().iter().any(|d| *d != 0.0) {
+        tr = timing.straight_path(waypoints);
+        cert = certify(ik, g, waypoints, &[0.0; 6], scratch);
+    }
+    let b = blended(&tr);
+    (tr, cert, b)
 }
 
 /// The certificate of the reverse of a passing direct move, from the forward one: the

@@ -180,6 +180,15 @@ impl Timing {
         }
     }
 
+    /// A path through `waypoints` at rest at each, every segment a straight line in
+    /// joint space: zero deviation from the polyline.
+    pub fn straight_path(&self, waypoints: &[Joints]) -> Trajectory {
+        match PathTrajectory::with_straight_stops(waypoints, &self.limits) {
+            Ok(p) => Trajectory::Path(p),
+            Err(_) => self.straight(&waypoints[0], &waypoints[waypoints.len() - 1]),
+        }
+    }
+
     /// The slowest joint and its limit of a trajectory: for a path, of its slowest
     /// segment timed on its own.
     pub fn limiting(&self, t: &Trajectory) -> (usize, LimitKind) {

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::collision::{CollisionModel, LinkId};
 use crate::math::Joints;
-use crate::motion::path::{ContactPair, SegmentCheck};
+use crate::motion::path::{ContactPair, SegmentCheck, required_words};
 use crate::motion::{CycleMove, LimitKind, Load, MoveId, MoveKind, MoveMethod, TargetId};
 
 use super::Subject;
@@ -109,9 +109,9 @@ pub fn why_uncertified(col: &CollisionModel, c: &SegmentCheck, carrying: bool) -
         .filter(|p| p.pair.clearance_m < c.required_clearance_m)
     {
         return Some(format!(
-            "clearance {:.4} m < {:.4} m required: {} {}",
+            "clearance {:.4} m < {}: {} {}",
             p.pair.clearance_m,
-            c.required_clearance_m,
+            required_words(c.required_clearance_m, c.deviation_m),
             col.describe_as(&p.pair, name(p.pair.link)),
             p.at
         ));
@@ -120,9 +120,9 @@ pub fn why_uncertified(col: &CollisionModel, c: &SegmentCheck, carrying: bool) -
         .filter(|p| p.pair.clearance_m < c.required_self_clearance_m)
         .map(|p| {
             format!(
-                "self-clearance {:.4} m < {:.4} m required: {} – {} {}",
+                "self-clearance {:.4} m < {}: {} – {} {}",
                 p.pair.clearance_m,
-                c.required_self_clearance_m,
+                required_words(c.required_self_clearance_m, c.deviation_m),
                 name(p.pair.a),
                 name(p.pair.b),
                 p.at

@@ -53,6 +53,21 @@ pub struct Located<P> {
     pub at: PathAt,
 }
 
+/// A required clearance in words: "0.0100 m required", and where it is more than the
+/// threshold because the timed trajectory may leave the checked path by
+/// `deviation_m`, what it is made of: "0.1107 m required (0.0100 m + 0.1007 m the timed
+/// trajectory may leave the checked path by)".
+pub fn required_words(required_m: f64, deviation_m: f64) -> String {
+    if deviation_m > 0.0 {
+        format!(
+            "{required_m:.4} m required ({:.4} m + {deviation_m:.4} m the timed trajectory may leave the checked path by)",
+            required_m - deviation_m
+        )
+    } else {
+        format!("{required_m:.4} m required")
+    }
+}
+
 /// The certificate of a segment, polyline or timed trajectory.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SegmentCheck {
@@ -266,9 +281,9 @@ impl SegmentCheck {
             && c.pair.clearance_m < self.required_clearance_m
         {
             return format!(
-                "clearance {:.4} m < {:.4} m required: {} {}",
+                "clearance {:.4} m < {}: {} {}",
                 c.pair.clearance_m,
-                self.required_clearance_m,
+                required_words(self.required_clearance_m, self.deviation_m),
                 cell(&c.pair),
                 c.at
             );
@@ -277,9 +292,9 @@ impl SegmentCheck {
             && c.pair.clearance_m < self.required_self_clearance_m
         {
             return format!(
-                "self-clearance {:.4} m < {:.4} m required: {} {}",
+                "self-clearance {:.4} m < {}: {} {}",
                 c.pair.clearance_m,
-                self.required_self_clearance_m,
+                required_words(self.required_self_clearance_m, self.deviation_m),
                 links(&c.pair),
                 c.at
             );
@@ -291,5 +306,19 @@ impl SegmentCheck {
             "collision-free, clearance ≥ {min:.3} m; {} checks ≤ {:.4} m apart",
             self.checks, self.step_bound_m
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::required_words;
+
+    #[test]
+    fn a_requirement_above_the_threshold_says_what_it_is_made_of() {
+        assert_eq!(required_words(0.05, 0.0), "0.0500 m required");
+        assert_eq!(
+            required_words(0.1107, 0.1007),
+            "0.1107 m required (0.0100 m + 0.1007 m the timed trajectory may leave the checked path by)"
+        );
     }
 }

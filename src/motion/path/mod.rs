@@ -64,7 +64,7 @@ pub use certify::{
     CheckSpec, certify_polyline, certify_polyline_within, certify_segment, certify_timed,
 };
 pub(crate) use certify::{certify_polyline_within_or_fail, certify_timed_or_fail};
-pub use check::{ContactPair, Located, PathAt, SegmentCheck};
+pub use check::{ContactPair, Located, PathAt, SegmentCheck, required_words};
 pub use free::segment_free;
 pub(crate) use free::{Verdict, segment_verdict};
 pub use step::{

@@ -114,6 +114,26 @@ impl PathTrajectory {
         ))
     }
 
+    /// [`Self::with_stops`] with every segment a straight line in joint space
+    /// ([`Synchronisation::Straight`]): the trajectory never leaves the polyline.
+    pub fn with_straight_stops(
+        waypoints: &[Joints],
+        limits: &MotionLimits,
+    ) -> Result<Self, ProfileError> {
+        Self::check(waypoints, limits)?;
+        Ok(Self::stops_synced(
+            waypoints,
+            limits,
+            Synchronisation::Straight,
+        ))
+    }
+
+    /// `true` for a path at rest at every waypoint whose segments are all straight
+    /// lines in joint space: it never leaves its polyline.
+    pub fn is_straight_stops(&self) -> bool {
+        matches!(&self.timing, PathTiming::Stops { moves, .. } if moves.iter().all(PtpMove::is_straight))
+    }
+
     /// Point-to-point moves through `waypoints` (at least two), each started before the
     /// previous one has ended, so the arm passes the interior waypoints without
     /// stopping (blending by superposition: during the overlap the two moves' joint

@@ -8,6 +8,7 @@
 
 use crate::collision::CollisionModel;
 use crate::model::Cell;
+use crate::motion::path::required_words;
 use crate::motion::{CycleMove, MoveKind};
 
 use super::super::{CheckKind, Finding, Fixture, MoveCheck, Outcome, Subject};
@@ -86,8 +87,8 @@ fn blocked(m: &MoveCheck) -> Finding {
         .or_else(|| {
             m.min_clearance_at.as_ref().map(|c| {
                 format!(
-                    "clearance below the required {:.4} m: {c}",
-                    m.required_clearance_m
+                    "clearance below the {}: {c}",
+                    required_words(m.required_clearance_m, m.deviation_m)
                 )
             })
         })
@@ -133,10 +134,10 @@ fn move_finding(m: &MoveCheck, cell: &Cell, col: &CollisionModel) -> Finding {
         let at = m.min_clearance_at.clone().unwrap_or_default();
         fail(
             format!(
-                "move {}: {how}clearance along the path {:.4} m < {:.4} m required: {at}",
+                "move {}: {how}clearance along the path {:.4} m < {}: {at}",
                 m.id(),
                 m.min_clearance_m.unwrap_or(0.0),
-                m.required_clearance_m
+                required_words(m.required_clearance_m, m.deviation_m)
             ),
             at,
         )
@@ -147,10 +148,10 @@ fn move_finding(m: &MoveCheck, cell: &Cell, col: &CollisionModel) -> Finding {
         let at = m.min_self_clearance_at.clone().unwrap_or_default();
         fail(
             format!(
-                "move {}: {how}self-clearance along the path {:.4} m < {:.4} m required: {at}",
+                "move {}: {how}self-clearance along the path {:.4} m < {}: {at}",
                 m.id(),
                 m.min_self_clearance_m.unwrap_or(0.0),
-                m.required_self_clearance_m
+                required_words(m.required_self_clearance_m, m.deviation_m)
             ),
             at,
         )
