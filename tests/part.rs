@@ -96,6 +96,32 @@ fn issue_20_a_bin_too_small_for_the_certification_run_fails_naming_what_it_holds
 }
 
 #[test]
+fn issue_20_without_the_simulation_the_bins_hold_the_run_sim_duration_names() {
+    // The same bins certified for a 30 s run (5 parts at most each) pass; the 120 s
+    // default fails them, with or without `--no-sim`.
+    let path = repo("tests/data/part/bin_full.toml");
+    let o = run(&[
+        "verify",
+        "--no-sim",
+        "--no-fix",
+        "--sim-duration",
+        "30",
+        path.to_str().unwrap(),
+    ]);
+    let out = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{out}{}", stderr(&o));
+    for bin in ["red", "blue", "green"] {
+        assert!(
+            out.lines().any(|l| l.contains("PASS")
+                && l.contains(&format!("bin '{bin}': at the drop pose"))
+                && l.contains("it holds 5 parts")
+                && l.contains("the 30 s certification run can bring it 5")),
+            "{bin}: {out}"
+        );
+    }
+}
+
+#[test]
 fn issue_20_a_small_cube_under_a_large_cup_does_not_seal_and_a_small_cup_does() {
     let out = check("small_cube.toml");
     assert!(
@@ -150,6 +176,33 @@ fn issue_20_a_trajectory_over_a_joints_rated_torque_names_joint_torque_move_and_
     assert!(line.contains(" -> "), "{line}");
     let out = check("torque_within.toml");
     assert!(fail_lines(&out).is_empty(), "{out}");
+}
+
+#[test]
+fn issue_20_a_rail_just_above_the_pick_approach_is_cleared_on_the_planned_path_itself() {
+    // The planner keeps the 10 mm threshold along its path; the stopped timing must not
+    // leave that path, or the check asks the threshold plus the deviation (0.11 m).
+    let out = check("rail_low.toml");
+    assert!(fail_lines(&out).is_empty(), "{out}");
+    let path = repo("tests/data/part/rail_low.toml");
+    let o = run(&[
+        "verify",
+        "--no-sim",
+        "--format",
+        "json",
+        path.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let moves = v["cells"][0]["moves"].as_array().unwrap();
+    let planned: Vec<_> = moves
+        .iter()
+        .filter(|m| m["method"] == "planned" && m["blended"] == false)
+        .collect();
+    assert!(!planned.is_empty(), "no stopped planned move");
+    for m in planned {
+        assert_eq!(m["deviation_m"], 0.0, "{m}");
+        assert!(m["min_clearance_m"].as_f64().unwrap() >= 0.010, "{m}");
+    }
 }
 
 /// The moves that carry the part, from a report: every `move … carrying the part` line.
