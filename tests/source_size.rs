@@ -16,12 +16,8 @@ const MAX_FN_LINES: usize = 120;
 /// Files written by a script, exempt from both limits (paths below src/).
 const GENERATED: &[(&str, &str)] = &[("collision/ur_hulls.rs", "scripts/ur_hulls.py")];
 
-/// Functions over [`MAX_FN_LINES`] today: (file below src/, function, why).
-const KNOWN: &[(&str, &str, &str)] = &[(
-    "robot_desc/arm.rs",
-    "build",
-    "the URDF arm builder, being split on its own branch",
-)];
+/// Functions over [`MAX_FN_LINES`] today: (file below src/, function, why). None.
+const KNOWN: &[(&str, &str, &str)] = &[];
 
 /// `text` with comments, string literals and character literals blanked to spaces
 /// (newlines kept), so the braces left are the code's.
