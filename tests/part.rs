@@ -226,6 +226,12 @@ fn issue_20_raised_rails_send_the_carried_cube_around_the_conveyor_or_fail_namin
             .find(|l| l.contains(&format!("pick/approach -> bin:{bin}/drop")))
             .unwrap_or_else(|| panic!("no carried transfer to {bin} in\n{out}"));
         assert!(line.contains("planned around the conveyor"), "{line}");
+        // No blend is dropped silently: the carrying blend through the pick approach is
+        // not tried, and the report says why.
+        let blend = format!(
+            "WARN  blend pick -> bin:{bin}/drop (through pick/approach): not tried: the move pick/approach -> bin:{bin}/drop is planned around what blocks the straight move"
+        );
+        assert!(out.contains(&blend), "{blend}\nnot in\n{out}");
     }
     let out = check("rail_no_detour.toml");
     let fails = fail_lines(&out);

@@ -23,7 +23,7 @@ use crate::collision::Scratch;
 use crate::model::MotionProfile;
 
 use super::carry::Load;
-use super::id::{BlendId, TargetId};
+use super::id::{BlendId, MoveId, TargetId};
 use super::ik::CellIk;
 use super::moves::{CycleMove, MoveMethod, Timing};
 use super::path::{SegmentCheck, certify_timed, lever_arms_m};
@@ -72,16 +72,29 @@ impl CycleBlend {
     }
 }
 
-/// A blend through the pick approach that was tried and did not certify: the cycle
-/// stops at the pick approach there, on its two moves (certified on their own).
+/// A blend through the pick approach the cycle does without: it stops at the pick
+/// approach there, on its two moves (certified on their own).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RejectedBlend {
     /// Which blend.
     pub id: BlendId,
-    /// Tried with the carried cube on the tool.
+    /// Tried (or it would be) with the carried cube on the tool.
     pub carrying: bool,
-    /// The certificate of its last try (the smallest overlap tried).
-    pub cert: SegmentCheck,
+    /// Why not.
+    pub why: BlendRejection,
+}
+
+/// Why a blend through the pick approach is not used.
+#[derive(Clone, Debug, PartialEq)]
+pub enum BlendRejection {
+    /// Tried, and the certificate of its last try (the smallest overlap tried) did not
+    /// pass.
+    Uncertified(SegmentCheck),
+    /// Not tried: this move of the pair is not a certified direct move (planned around
+    /// something, blocked, or failing); a blend joins two direct moves.
+    NotDirect(MoveId),
+    /// Not tried: no overlap of the two moves fits the joints' limits.
+    NoOverlap,
 }
 
 /// The blends through the pick approach of a vacuum cycle (module docs).
@@ -98,11 +111,17 @@ pub(super) fn blends(
     }
     let carry = ik.carry();
     let bare_lever_m = lever_arms_m(ik.col());
-    let find = |from: &TargetId, to: &TargetId| {
-        moves
+    // A pair's move, or the move a blend cannot start from (`None`: not planned).
+    let find = |from: &TargetId, to: &TargetId| -> Result<&CycleMove, Option<MoveId>> {
+        let m = moves
             .iter()
             .find(|m| &m.from == from && &m.to == to)
-            .filter(|m| m.method == MoveMethod::Direct && m.certified())
+            .ok_or(None)?;
+        if m.method == MoveMethod::Direct && m.certified() {
+            Ok(m)
+        } else {
+            Err(Some(MoveId::new(from.clone(), to.clone())))
+        }
     };
     let (pa, pick) = (&TargetId::PickApproach, &TargetId::Pick);
     let mut out = Vec::new();
@@ -110,13 +129,27 @@ pub(super) fn blends(
     for bin in &cell.bins {
         let drop = TargetId::BinDrop(bin.id.clone());
         for carrying in [true, false] {
-            let (first, second) = if carrying {
-                (find(pick, pa), find(pa, &drop))
+            let (from, to) = if carrying {
+                (pick, &drop)
             } else {
-                (find(&drop, pa), find(pa, pick))
+                (&drop, pick)
             };
-            let (Some(m1), Some(m2)) = (first, second) else {
-                continue;
+            let id = BlendId {
+                from: from.clone(),
+                via: pa.clone(),
+                to: to.clone(),
+            };
+            let (m1, m2) = match (find(from, pa), find(pa, to)) {
+                (Ok(m1), Ok(m2)) => (m1, m2),
+                (Err(Some(m)), _) | (_, Err(Some(m))) => {
+                    rejected.push(RejectedBlend {
+                        id,
+                        carrying,
+                        why: BlendRejection::NotDirect(m),
+                    });
+                    continue;
+                }
+                _ => continue,
             };
             let (col, lever) = match carry.model(Load::of(&m1.from, &m2.to)) {
                 Some(g) => g,
@@ -130,7 +163,7 @@ pub(super) fn blends(
             let pick_side = if carrying { m1 } else { m2 };
             let mut cap_s = PICK_SIDE_OVERLAP * pick_side.duration_s();
             let stop_and_go_s = m1.duration_s() + m2.duration_s();
-            let mut last_fail = None;
+            let mut last_fail = Some(BlendRejection::NoOverlap);
             for _try in 0..3 {
                 let Ok(p) = PathTrajectory::overlapped(&w, &timing.limits, &[cap_s]) else {
                     break;
@@ -170,19 +203,11 @@ pub(super) fn blends(
                     last_fail = None;
                     break;
                 }
-                last_fail = Some(cert);
+                last_fail = Some(BlendRejection::Uncertified(cert));
                 cap_s = 0.5 * overlap_s;
             }
-            if let Some(cert) = last_fail {
-                rejected.push(RejectedBlend {
-                    id: BlendId {
-                        from: m1.from.clone(),
-                        via: m1.to.clone(),
-                        to: m2.to.clone(),
-                    },
-                    carrying,
-                    cert,
-                });
+            if let Some(why) = last_fail {
+                rejected.push(RejectedBlend { id, carrying, why });
             }
         }
     }

@@ -31,7 +31,7 @@ pub mod path;
 pub mod planner;
 pub mod profile;
 
-pub use blend::{CycleBlend, PICK_SIDE_OVERLAP, RejectedBlend};
+pub use blend::{BlendRejection, CycleBlend, PICK_SIDE_OVERLAP, RejectedBlend};
 pub use carry::{Carry, Load, lift_trim_m};
 pub use config::{
     CycleConfigs, CycleTargets, MAX_PATH_TRIES, TIE_S, choose_configs, landed_branch, seed_branch,

@@ -3,7 +3,10 @@
 //! blends are kept by the plan; a pair whose blend does not certify stops at the pick
 //! approach and is timed so (the moves stage covers its two moves, with the part where
 //! they carry it), and a note says which blend and why
-//! ([`crate::motion::RejectedBlend`]).
+//! ([`crate::motion::RejectedBlend`]): its certificate failed, or it was not tried
+//! because one of its moves is planned, blocked or failing, or no overlap fits.
+
+use crate::motion::{BlendRejection, MoveMethod};
 
 use super::super::motion::why_uncertified;
 use super::super::{CheckKind, Finding, Outcome, Subject};
@@ -38,18 +41,45 @@ fn run(cx: &mut Context) -> Vec<Finding> {
         ));
     }
     for r in &cycle.rejected_blends {
-        let why = why_uncertified(ik.col(), &r.cert, r.carrying)
-            .unwrap_or_else(|| "its certificate did not pass".into());
+        let why = match &r.why {
+            BlendRejection::Uncertified(cert) => {
+                let why = why_uncertified(ik.col(), cert, r.carrying)
+                    .unwrap_or_else(|| "its certificate did not pass".into());
+                format!(
+                    "not used: the timed trajectory{} does not certify ({why}); the cycle stops at {} there, on its two certified moves",
+                    if r.carrying {
+                        " with the carried cube"
+                    } else {
+                        ""
+                    },
+                    r.id.via
+                )
+            }
+            BlendRejection::NotDirect(id) => {
+                let how = match cycle.find(&id.from, &id.to).map(|m| &m.method) {
+                    Some(MoveMethod::Planned { .. }) => {
+                        "planned around what blocks the straight move"
+                    }
+                    Some(MoveMethod::Blocked { .. }) => {
+                        "without a collision-free path within the planning budget"
+                    }
+                    _ => "not collision-free",
+                };
+                format!(
+                    "not tried: the move {id} is {how}, and a blend joins two direct moves; the cycle stops at {} there",
+                    r.id.via
+                )
+            }
+            BlendRejection::NoOverlap => format!(
+                "not tried: no overlap of its two moves fits the joints' limits; the cycle stops at {} there, on its two certified moves",
+                r.id.via
+            ),
+        };
         out.push(Finding::new(
             CheckKind::Motion,
             Subject::Blend(r.id.clone()),
             Outcome::Warn,
-            format!(
-                "blend {}: not used: the timed trajectory{} does not certify ({why}); the cycle stops at {} there, on its two certified moves",
-                r.id,
-                if r.carrying { " with the carried cube" } else { "" },
-                r.id.via,
-            ),
+            format!("blend {}: {why}", r.id),
         ));
     }
     out

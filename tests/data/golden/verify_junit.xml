@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<testsuites name="celldesign verify" tests="96" skipped="2" failures="3" errors="0">
+<testsuites name="celldesign verify" tests="98" skipped="2" failures="3" errors="0">
     <testsuite name="cell.toml" tests="51" skipped="1" errors="0" failures="0">
         <testcase name="simulation:certification" classname="cell.toml">
             <skipped message="skipped: simulation not run (--no-sim)"/>
@@ -155,7 +155,7 @@
             <system-out>nothing in the cell blocks the camera&apos;s view of the pick point (9 lines of sight)</system-out>
         </testcase>
     </testsuite>
-    <testsuite name="obstacle_in_path.toml" tests="45" skipped="1" errors="0" failures="3">
+    <testsuite name="obstacle_in_path.toml" tests="47" skipped="1" errors="0" failures="3">
         <testcase name="motion:pick/approach -&gt; bin:red/drop" classname="obstacle_in_path.toml">
             <failure message="move pick/approach -&gt; bin:red/drop: carrying the part, no collision-free path found within the 1 ms planning budget; in the direct path: obstacle &apos;pillar&apos; (collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0011 m at 42 % of the move)">move pick/approach -&gt; bin:red/drop: carrying the part, no collision-free path found within the 1 ms planning budget; in the direct path: obstacle &apos;pillar&apos; (collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0011 m at 42 % of the move)
 binding: collision along the path: wrist 3 hits obstacle &apos;pillar&apos; (obstacle:pillar), clearance -0.0011 m at 42 % of the move
@@ -170,6 +170,12 @@ fix: moving obstacle &apos;pillar&apos; 0.14 m (by x -0.00 m, y -0.14 m) fixes t
             <failure message="cycle time red 4.07 s, green 3.78 s, blue 5.18 s (mean 4.34 s incl. 2 × 0.20 s gripper actuation and 0.35 s the controller adds: settle waits, perception, its corrections to the cube and the drop cell): the arm moves at most 13.8 cubes/min, the producer supplies 15.0/min; throughput bound 13.8/min (set by the arm; required 10.0/min); not certified: timed with the straight move of pick/approach -&gt; bin:red/drop, bin:red/drop -&gt; pick/approach, for which no collision-free path was found">cycle time red 4.07 s, green 3.78 s, blue 5.18 s (mean 4.34 s incl. 2 × 0.20 s gripper actuation and 0.35 s the controller adds: settle waits, perception, its corrections to the cube and the drop cell): the arm moves at most 13.8 cubes/min, the producer supplies 15.0/min; throughput bound 13.8/min (set by the arm; required 10.0/min); not certified: timed with the straight move of pick/approach -&gt; bin:red/drop, bin:red/drop -&gt; pick/approach, for which no collision-free path was found
 follows from: motion:pick/approach -&gt; bin:red/drop
 binding: pick/approach -&gt; bin:red/drop: no collision-free path, the cycle cannot run as timed</failure>
+        </testcase>
+        <testcase name="motion:pick -&gt; bin:red/drop (through pick/approach)" classname="obstacle_in_path.toml">
+            <system-out>blend pick -&gt; bin:red/drop (through pick/approach): not tried: the move pick/approach -&gt; bin:red/drop is without a collision-free path within the planning budget, and a blend joins two direct moves; the cycle stops at pick/approach there</system-out>
+        </testcase>
+        <testcase name="motion:bin:red/drop -&gt; pick (through pick/approach)" classname="obstacle_in_path.toml">
+            <system-out>blend bin:red/drop -&gt; pick (through pick/approach): not tried: the move bin:red/drop -&gt; pick/approach is without a collision-free path within the planning budget, and a blend joins two direct moves; the cycle stops at pick/approach there</system-out>
         </testcase>
         <testcase name="simulation:certification" classname="obstacle_in_path.toml">
             <skipped message="skipped: simulation not run (--no-sim)"/>
