@@ -323,7 +323,7 @@ impl Problem {
         };
         if let Some(g) = &self.tolerance {
             let cell = cell.as_ref().unwrap_or(&self.cell);
-            let release = cells.map_or(ReleaseCells::Pattern, ReleaseCells::Given);
+            let release = ReleaseCells::from(cells);
             let run = (g.opts.seed, g.search_samples);
             add_tolerance(&mut s, cell, &self.parts, run, release);
         }

@@ -19,11 +19,6 @@ pub fn simulate_with(
     perception: &mut dyn Perception,
     progress: &mut dyn FnMut(f64),
 ) -> Result<SimRun, SimError> {
-    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
-        return Err(SimError::BadDuration {
-            duration_s: opts.duration_s,
-        });
-    }
     simulate_watched(cell, opts, perception, progress, None)
 }
 
@@ -36,11 +31,7 @@ pub fn simulate_watched(
     progress: &mut dyn FnMut(f64),
     watch: Option<&mut super::Watch<'_>>,
 ) -> Result<SimRun, SimError> {
-    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
-        return Err(SimError::BadDuration {
-            duration_s: opts.duration_s,
-        });
-    }
+    check_duration(opts)?;
     let ik = CellIk::new(cell).map_err(|_| SimError::UnsupportedRobot)?;
     let mut scratch = crate::collision::Scratch::default();
     let plan = CyclePlan::for_cell(&ik, &mut scratch);
@@ -62,13 +53,20 @@ pub fn simulate_planned(
     if cell.tool.gripper.kind != opts.gripper {
         return simulate(cell, opts);
     }
-    if !(opts.duration_s.is_finite() && opts.duration_s > 0.0) {
-        return Err(SimError::BadDuration {
-            duration_s: opts.duration_s,
-        });
-    }
+    check_duration(opts)?;
     let mut p = super::default_perception(cell)?;
     Simulation::new(cell, opts, ik, plan, release_cells)?.run(p.as_mut(), &mut |_| {}, None)
+}
+
+/// A run's duration must be positive and finite.
+fn check_duration(opts: &SimOptions) -> Result<(), SimError> {
+    if opts.duration_s.is_finite() && opts.duration_s > 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::BadDuration {
+            duration_s: opts.duration_s,
+        })
+    }
 }
 
 /// Runs the simulation with the default perception (the camera pipeline) and IK.

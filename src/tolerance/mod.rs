@@ -483,11 +483,7 @@ pub fn run_sample(cell: &Cell, header: &RunHeader, index: u64) -> SampleRecord {
         margins: vec![vec![None; MarginKind::ALL.len()]; header.targets.len()],
         cycle_mean_s: None,
     };
-    let release = header
-        .release_cells
-        .clone()
-        .map_or(ReleaseCells::Pattern, ReleaseCells::Given);
-    match evaluate_with(&c, release) {
+    match evaluate_with(&c, ReleaseCells::from(header.release_cells.clone())) {
         Ok(ev) => {
             rec.failed = ev
                 .findings

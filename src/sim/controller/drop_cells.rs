@@ -3,13 +3,14 @@
 //! bin, taken in turn where the bin's pile takes the part.
 
 use std::collections::BTreeMap;
+use std::sync::Arc;
 
 use crate::math::{Iso3, Translation3, Vector3};
 use crate::model::Cell;
 use rayon::prelude::*;
 
 use crate::motion::{CellIk, Config, CyclePlan, TargetId};
-use crate::payload::{Pile, drop_offset_m, drop_pattern_len};
+use crate::payload::{BinCells, Pile, drop_offset_m, drop_pattern_len};
 
 /// Per bin, the cells of the release pattern ([`drop_offset_m`], one round, in its
 /// visiting order) the controller may use: the drop pose has a solution on the drop
@@ -29,7 +30,7 @@ pub(super) fn reachable_drop_cells(
     ik: &CellIk,
     plan: &CyclePlan,
     drops: &[Config],
-) -> BTreeMap<String, Vec<Vector3<f64>>> {
+) -> BinCells {
     let s = cell.producer.cube_size_m;
     let (pa, pick) = (TargetId::PickApproach, TargetId::Pick);
     let q_of = |id: &TargetId| {
@@ -141,7 +142,7 @@ pub struct BinFilled {
 /// `verify`'s capacity comes from): the first release that does not fit is a
 /// [`BinFilled`].
 pub(super) struct DropCells {
-    pub(super) cells: BTreeMap<String, Vec<Vector3<f64>>>,
+    pub(super) cells: Arc<BinCells>,
     piles: BTreeMap<String, Pile>,
     /// Per bin: the cell after the last one released into.
     cursor: BTreeMap<String, usize>,
@@ -150,7 +151,7 @@ pub(super) struct DropCells {
 
 impl DropCells {
     /// Each bin's empty pile, over `cells` ([`reachable_drop_cells`]).
-    pub(super) fn new(cell: &Cell, cells: BTreeMap<String, Vec<Vector3<f64>>>) -> Self {
+    pub(super) fn new(cell: &Cell, cells: Arc<BinCells>) -> Self {
         let s = cell.producer.cube_size_m;
         let margin_m = cell.thresholds.clearance_m;
         let piles = cell

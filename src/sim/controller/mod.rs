@@ -148,12 +148,15 @@ impl<'c> Simulation<'c> {
         let targets = resolve_targets(cell, &ik, &cycle_plan, &mut uncertified)?;
         let q_wait = targets.pa.q;
         let collision = crate::collision::CollisionModel::new(cell)?;
-        let cells = match release_cells {
-            Some(c) => (*c).clone(),
-            None => {
-                drop_cells::reachable_drop_cells(cell, &collision, &ik, &cycle_plan, &targets.drops)
-            }
-        };
+        let cells = release_cells.unwrap_or_else(|| {
+            std::sync::Arc::new(drop_cells::reachable_drop_cells(
+                cell,
+                &collision,
+                &ik,
+                &cycle_plan,
+                &targets.drops,
+            ))
+        });
         let drops = DropCells::new(cell, cells);
         let drop_cells = cell
             .bins

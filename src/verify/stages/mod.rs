@@ -108,6 +108,13 @@ pub enum ReleaseCells {
     Pattern,
 }
 
+impl From<Option<Arc<BinCells>>> for ReleaseCells {
+    /// Given cells, else each bin's whole pattern.
+    fn from(cells: Option<Arc<BinCells>>) -> Self {
+        cells.map_or(Self::Pattern, Self::Given)
+    }
+}
+
 /// What the stages share: the cell, its solver, one scratch space, the simulation
 /// setting, the certified cycle once planned, and what the stages computed so far.
 pub struct Context<'a> {
